@@ -1,0 +1,1 @@
+"""Model files -> FE assembly -> modal reduction -> compiled CasADi right-hand side."""

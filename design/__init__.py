@@ -1,0 +1,1 @@
+"""Linear analysis, stability maps, sweeps and the optimisation layer."""

@@ -1,0 +1,1 @@
+"""Scenarios, compiled integration, results files and plots."""

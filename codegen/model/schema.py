@@ -1,0 +1,405 @@
+"""Validated, frozen description of a rotor model, every number in SI units.
+
+Built by :func:`codegen.model.load_model` from a TOML file; the FE assembly, the force
+elements and the compiled right-hand side read only these objects.
+
+Frames and signs follow docs/ARCHITECTURE.md: spin axis y, lateral x (horizontal) and
+z (vertical, up); axial positions ``position`` are y coordinates in the base frame R (m).
+
+Parameters and structure
+------------------------
+Fields declared with :func:`parameter` are the quantities a design study may vary without a
+rebuild (controller gains and corners, unbalance, bias current, current limits, amplifier
+bandwidth, bearing coefficients, modal damping): the engine puts them in the parameter
+vector ``p``. :meth:`Model.parameters` lists them by dotted name;
+:meth:`Model.structure_hash` hashes every *other* field, i.e. what changes the compiled
+structure (mesh, geometry, numbers of states, force laws, which filters exist).
+
+Action-line angle convention
+----------------------------
+An action line (or any measuring direction) at angle ``beta`` from the vertical has the unit
+vector ``e = (sin beta, cos beta)`` in the (x, z) plane: 0 deg is +z (up), 90 deg is +x,
+45 and 135 deg are the seed's "load between axes" lines (4.1.2). A displacement
+(u, w) projects on the line as ``u sin beta + w cos beta``; a force f along the line acts as
+``(f sin beta, f cos beta)`` on (u, w).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Mapping
+
+LINEAR = "linear"
+NONLINEAR = "nonlinear"
+FORCE_LAWS = (LINEAR, NONLINEAR)
+
+FILTER_KINDS = ("low_pass", "first_order_lag", "lead_lag", "notch", "transfer_function")
+
+
+def parameter(**kwargs):
+    """A dataclass field that belongs to the parameter vector p (not to the structure)."""
+    return field(metadata={"parameter": True}, **kwargs)
+
+
+def _is_parameter(f: dataclasses.Field) -> bool:
+    return bool(f.metadata.get("parameter", False))
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic linear-elastic material."""
+
+    name: str
+    density: float  # kg/m^3
+    young_modulus: float  # Pa
+    shear_modulus: float  # Pa; from the Poisson ratio as E / (2 (1 + nu)) when not given
+
+    @property
+    def poisson_ratio(self) -> float:
+        """nu = E / (2 G) - 1 (isotropic elasticity)."""
+        return self.young_modulus / (2.0 * self.shear_modulus) - 1.0
+
+
+@dataclass(frozen=True)
+class ShaftSection:
+    """A uniform tube of the shaft, meshed into ``elements`` equal Timoshenko elements."""
+
+    outer_diameter: float  # m
+    inner_diameter: float  # m (0 for a solid shaft)
+    length: float  # m
+    elements: int
+    material: str  # name of a Material of the model
+    shear_coefficient: float  # k_S of eq. A.58 (Cowper's value for a tube when not given)
+
+    @property
+    def element_length(self) -> float:
+        return self.length / self.elements
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """The shaft as consecutive sections from ``start`` (y of the first node, m)."""
+
+    sections: tuple[ShaftSection, ...]
+    start: float = 0.0  # m
+
+    @property
+    def length(self) -> float:
+        return sum(section.length for section in self.sections)
+
+    @property
+    def end(self) -> float:
+        return self.start + self.length
+
+    @property
+    def element_count(self) -> int:
+        return sum(section.elements for section in self.sections)
+
+    @property
+    def node_positions(self) -> tuple[float, ...]:
+        """Axial positions y of the FE nodes (m), element_count + 1 of them."""
+        positions = [self.start]
+        for section in self.sections:
+            for _ in range(section.elements):
+                positions.append(positions[-1] + section.element_length)
+        return tuple(positions)
+
+    def nearest_node(self, position: float) -> int:
+        """Index of the FE node closest to axial position ``position`` (m)."""
+        nodes = self.node_positions
+        return min(range(len(nodes)), key=lambda i: abs(nodes[i] - position))
+
+
+@dataclass(frozen=True)
+class Disc:
+    """Rigid disc at a node (eq. A.1 disc matrices)."""
+
+    name: str
+    position: float  # m
+    mass: float  # kg
+    diametral_inertia: float  # kg m^2 (about x or z through the centre)
+    polar_inertia: float  # kg m^2 (about the spin axis y)
+
+
+@dataclass(frozen=True)
+class AddedMass:
+    """Mass without stiffness (lamination stack, sleeve) spread uniformly over [start, end]
+    (m); start == end is a point mass. Inertias are totals about the item's own centre."""
+
+    name: str
+    start: float  # m
+    end: float  # m
+    mass: float  # kg
+    diametral_inertia: float  # kg m^2
+    polar_inertia: float  # kg m^2
+
+    @property
+    def position(self) -> float:
+        return 0.5 * (self.start + self.end)
+
+
+@dataclass(frozen=True)
+class Unbalance:
+    """Unbalance m e at ``position``; ``phase`` is its angle at spin angle zero (rad)."""
+
+    name: str
+    position: float  # m
+    mass_radius: float = parameter()  # kg m
+    phase: float = parameter()  # rad
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """Displacement sensor plane at its own axial position (non-collocated)."""
+
+    name: str
+    position: float  # m
+
+
+@dataclass(frozen=True)
+class Electromagnet:
+    """Electromagnet data of seed Table 4.2 (eq. 2.16, 2.17)."""
+
+    pole_angle: float  # rad: alpha of eq. 2.17 (pi/8 on the rig), NOT the action-line angle
+    pole_area: float  # m^2: S
+    turns: int  # N, turns of one coil
+    air_gap: float  # m: nominal air gap g0
+    relative_permeability: float  # mu_r, dimensionless
+    iron_path_length: float  # m: L, mean iron length of the flux path
+    vacuum_permeability: float = 4e-7 * math.pi  # H/m: mu0 as printed in Table 4.2
+
+
+@dataclass(frozen=True)
+class ActionLine:
+    """One differential pair of electromagnets of an AMB, with its SISO controller."""
+
+    name: str  # e.g. "DE_v45"
+    angle: float  # rad from the vertical, see the module docstring
+    controller: str  # name of a Controller of the model
+
+
+@dataclass(frozen=True)
+class AMB:
+    """Radial active magnetic bearing: electromagnets, amplifier and sensor wiring."""
+
+    name: str
+    position: float  # m, axial position of the magnet centre plane
+    sensor: str  # name of the Sensor feeding its controllers
+    action_lines: tuple[ActionLine, ...]
+    electromagnet: Electromagnet
+    force_law: str  # "linear" (eq. 2.18) or "nonlinear" (eq. 2.17)
+    bias_current: float = parameter()  # A: I0
+    current_min: float = parameter()  # A: lower limit of each coil current
+    current_max: float = parameter()  # A: upper limit of each coil current
+    amplifier_bandwidth: float = parameter()  # Hz: corner of the first-order amplifier
+    sampling_delay: float = parameter(default=0.0)  # s (0: no delay)
+    delay_pade_order: int = 0  # order of the Pade approximant of the delay (0: none)
+    weight_current: float = parameter(default=0.0)  # A: I_W of eq. 2.20 (static current)
+
+
+@dataclass(frozen=True)
+class Filter:
+    """One filter of an augmented PID, unit gain at zero frequency except transfer_function.
+
+    kind = "low_pass":          order 1: 1 / (1 + s/w);  order 2: w^2 / (s^2 + 2 zeta w s + w^2)
+                                (w = 2 pi frequency, zeta = damping_ratio)
+    kind = "first_order_lag":   (1 + s/w_z) / (1 + s/w_p), w_z = 2 pi zero_frequency,
+                                w_p = 2 pi pole_frequency (lag when w_p < w_z, lead otherwise)
+    kind = "lead_lag":          second order, (s^2/w_z^2 + 2 zeta_z s/w_z + 1)
+                                             / (s^2/w_p^2 + 2 zeta_p s/w_p + 1)
+    kind = "notch":             (s^2 + 2 zeta_z w s + w^2) / (s^2 + 2 zeta_p w s + w^2),
+                                w = 2 pi frequency, zeta_z = depth_damping (0: full notch),
+                                zeta_p = damping_ratio (width)
+    kind = "transfer_function": numerator / denominator, coefficients in descending powers
+                                of s (SI: s in rad/s)
+    """
+
+    kind: str
+    order: int = 0  # low_pass only (1 or 2)
+    frequency: float = parameter(default=0.0)  # Hz (low_pass, notch)
+    damping_ratio: float = parameter(default=0.0)  # low_pass order 2, notch width
+    depth_damping: float = parameter(default=0.0)  # notch depth
+    zero_frequency: float = parameter(default=0.0)  # Hz (first_order_lag, lead_lag)
+    pole_frequency: float = parameter(default=0.0)  # Hz (first_order_lag, lead_lag)
+    zero_damping: float = parameter(default=0.0)  # lead_lag
+    pole_damping: float = parameter(default=0.0)  # lead_lag
+    numerator: tuple[float, ...] = parameter(default=())  # transfer_function
+    denominator: tuple[float, ...] = parameter(default=())  # transfer_function
+
+
+@dataclass(frozen=True)
+class Controller:
+    """SISO augmented PID of eq. 2.21 with a filtered derivative, times its filters:
+
+        C(s) = [K_P + K_I / s + K_D s / (1 + s / w_d)] * prod(filters),  w_d = 2 pi f_d
+
+    Input: sensor displacement along the action line (m); output: control current (A).
+    With the seed's negative k_i (-104.8 N/A) positive gains give a restoring force.
+    """
+
+    name: str
+    proportional_gain: float = parameter()  # A/m: K_P
+    integral_gain: float = parameter()  # A/(m s): K_I
+    derivative_gain: float = parameter()  # A s/m: K_D
+    derivative_filter_frequency: float = parameter()  # Hz: f_d, corner of the derivative
+    filters: tuple[Filter, ...] = ()
+
+
+@dataclass(frozen=True)
+class LinearBearing:
+    """Plain linear bearing (spring-damper to the base) at ``position``."""
+
+    name: str
+    position: float  # m
+    stiffness_x: float = parameter()  # N/m
+    stiffness_z: float = parameter()  # N/m
+    damping_x: float = parameter(default=0.0)  # N s/m
+    damping_z: float = parameter(default=0.0)  # N s/m
+
+
+@dataclass(frozen=True)
+class ModalReduction:
+    """Pseudo-modal reduction of eq. 2.5 on the first ``modes`` modes of the non-rotating
+    rotor on its bearings, with modal damping ratio ``damping_ratio`` on each."""
+
+    modes: int
+    damping_ratio: float = parameter(default=0.0)
+
+
+@dataclass(frozen=True)
+class Model:
+    """A complete rotor model in SI units."""
+
+    name: str
+    file: str | None
+    file_hash: str  # sha256 of the file's bytes ("" for models built in Python)
+    materials: Mapping[str, Material]
+    shaft: Shaft
+    discs: tuple[Disc, ...] = ()
+    added_masses: tuple[AddedMass, ...] = ()
+    unbalances: tuple[Unbalance, ...] = ()
+    sensors: tuple[Sensor, ...] = ()
+    ambs: tuple[AMB, ...] = ()
+    controllers: Mapping[str, Controller] = field(default_factory=lambda: MappingProxyType({}))
+    linear_bearings: tuple[LinearBearing, ...] = ()
+    tdb_tables: Mapping[str, Mapping[str, Any]] = field(
+        default_factory=lambda: MappingProxyType({}))  # raw [tdb.NAME] tables for codegen/tdb
+    reduction: ModalReduction | None = None
+    gravity: bool = True
+    gravity_acceleration: float = 9.80665  # m/s^2, along -z of the base
+
+    # ---- look-ups ---------------------------------------------------------------------
+    def sensor(self, name: str) -> Sensor:
+        for sensor in self.sensors:
+            if sensor.name == name:
+                return sensor
+        raise KeyError(name)
+
+    def material(self, name: str) -> Material:
+        return self.materials[name]
+
+    @property
+    def action_lines(self) -> tuple[tuple[AMB, ActionLine], ...]:
+        """All (AMB, action line) pairs in file order."""
+        return tuple((amb, line) for amb in self.ambs for line in amb.action_lines)
+
+    # ---- parameters and structure ----------------------------------------------------
+    def parameters(self) -> dict[str, float]:
+        """Every parameter field as ``{dotted name: value}``, e.g.
+        ``"controllers.DE.proportional_gain"``, ``"unbalances.disc.mass_radius"``,
+        ``"controllers.DE.filters.0.pole_frequency"``; tuples of floats give ``.0, .1...``."""
+        out: dict[str, float] = {}
+        _collect(self, "", out, parameters=True)
+        return out
+
+    def structure_hash(self) -> str:
+        """sha256 of everything except the parameter fields, the file name and its hash."""
+        skeleton = _structure(self)
+        text = json.dumps(skeleton, sort_keys=True, default=repr)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def with_parameters(self, values: Mapping[str, float]) -> "Model":
+        """A copy with the named parameters (names of :meth:`parameters`) replaced."""
+        known = self.parameters()
+        model = self
+        for name, value in values.items():
+            if name not in known:
+                raise KeyError(f"{name!r} is not a parameter; known: {sorted(known)}")
+            model = _replace_path(model, name.split("."), float(value))
+        return model
+
+
+def _key_of(item) -> str | None:
+    return getattr(item, "name", None)
+
+
+def _collect(obj, prefix: str, out: dict, parameters: bool) -> None:
+    if dataclasses.is_dataclass(obj):
+        for f in dataclasses.fields(obj):
+            value = getattr(obj, f.name)
+            path = f"{prefix}{f.name}"
+            if _is_parameter(f):
+                if isinstance(value, tuple):
+                    for i, v in enumerate(value):
+                        out[f"{path}.{i}"] = float(v)
+                else:
+                    out[path] = float(value)
+            else:
+                _collect(value, path + ".", out, parameters)
+    elif isinstance(obj, Mapping):
+        for key, value in obj.items():
+            _collect(value, f"{prefix}{key}.", out, parameters)
+    elif isinstance(obj, tuple):
+        for i, value in enumerate(obj):
+            key = _key_of(value)
+            _collect(value, f"{prefix}{key if key is not None else i}.", out, parameters)
+
+
+def _structure(obj):
+    if dataclasses.is_dataclass(obj):
+        out = {"__type__": type(obj).__name__}
+        for f in dataclasses.fields(obj):
+            if f.name in ("file", "file_hash"):
+                continue
+            value = getattr(obj, f.name)
+            if _is_parameter(f):
+                # only the number of entries of a tuple parameter is structure
+                out[f.name] = ["p"] * len(value) if isinstance(value, tuple) else "p"
+            else:
+                out[f.name] = _structure(value)
+        return out
+    if isinstance(obj, Mapping):
+        return {str(k): _structure(v) for k, v in obj.items()}
+    if isinstance(obj, (tuple, list)):
+        return [_structure(v) for v in obj]
+    return obj
+
+
+def _replace_path(obj, parts: list[str], value: float):
+    head, rest = parts[0], parts[1:]
+    if dataclasses.is_dataclass(obj):
+        current = getattr(obj, head)
+        if not rest:
+            return dataclasses.replace(obj, **{head: value})
+        if isinstance(current, tuple) and all(isinstance(v, (int, float)) for v in current):
+            index = int(rest[0])
+            new = current[:index] + (value,) + current[index + 1:]
+            return dataclasses.replace(obj, **{head: new})
+        return dataclasses.replace(obj, **{head: _replace_path(current, rest, value)})
+    if isinstance(obj, Mapping):
+        new = dict(obj)
+        new[head] = _replace_path(obj[head], rest, value)
+        return MappingProxyType(new)
+    if isinstance(obj, tuple):
+        items = list(obj)
+        for i, item in enumerate(items):
+            if _key_of(item) == head or (_key_of(item) is None and str(i) == head):
+                items[i] = _replace_path(item, rest, value)
+                return tuple(items)
+        raise KeyError(head)
+    raise KeyError(head)

@@ -1,0 +1,131 @@
+"""Quantities written in input files -> floats in SI units (pint underneath).
+
+A value in a model, scenario or accelerogram file is either a plain number, taken as SI
+(metres, kilograms, seconds, amperes, radians, rad/s, Hz for frequencies), or a string with
+a unit, e.g. ``"100 um"``, ``"9500 rpm"``, ``"3 G"``, ``"45 deg"``, ``"17 g mm"``,
+``"2 kHz"``. Each *kind* of quantity fixes the SI unit it is converted to and checks the
+dimension; a mismatch raises :class:`codegen.errors.InputError` (one line).
+
+Conventions that pint alone gets wrong, handled here:
+
+- ``G`` is standard gravity, 9.80665 m/s^2 (pint reads it as gauss).
+- pint treats the radian as dimensionless, so ``"9500 rpm"`` converted to Hz would give
+  994.8 "Hz". Angular and cyclic rates are told apart by their unit names: a rotational
+  speed (kind ``"angular_speed"``, rad/s) written in Hz means revolutions per second and is
+  multiplied by 2 pi; a frequency (kind ``"frequency"``, Hz) written in rad/s or rpm is
+  divided by 2 pi.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from functools import lru_cache
+
+import pint
+
+from codegen.errors import InputError
+
+STANDARD_GRAVITY = 9.80665  # m/s^2, exact by definition (CGPM 1901)
+
+_REGISTRY = pint.UnitRegistry()
+
+# kind -> (SI unit for pint, words for the error message, example)
+KINDS: dict[str, tuple[str, str, str]] = {
+    "length": ("m", "a length", "'100 um'"),
+    "area": ("m**2", "an area", "'233 mm^2'"),
+    "mass": ("kg", "a mass", "'6.5 kg'"),
+    "inertia": ("kg*m**2", "a moment of inertia", "'1.4e-5 kg m^2'"),
+    "mass_radius": ("kg*m", "an unbalance (mass x radius)", "'17 g mm'"),
+    "density": ("kg/m**3", "a density", "'7800 kg/m^3'"),
+    "modulus": ("Pa", "an elastic modulus", "'210 GPa'"),
+    "angle": ("rad", "an angle", "'45 deg'"),
+    "angular_speed": ("rad/s", "a rotational speed", "'9500 rpm'"),
+    "angular_acceleration": ("rad/s**2", "a rotational acceleration", "'50 rpm/s'"),
+    "frequency": ("Hz", "a frequency", "'2 kHz'"),
+    "time": ("s", "a time", "'5 us'"),
+    "current": ("A", "a current", "'1 A'"),
+    "acceleration": ("m/s**2", "an acceleration", "'3 G'"),
+    "velocity": ("m/s", "a velocity", "'1 mm/s'"),
+    "force": ("N", "a force", "'210 N'"),
+    "stiffness": ("N/m", "a stiffness", "'8e5 N/m'"),
+    "damping": ("N*s/m", "a damping coefficient", "'100 N s/m'"),
+    "current_stiffness": ("N/A", "a current stiffness", "'-104.8 N/A'"),
+    "proportional_gain": ("A/m", "a proportional gain", "'5000 A/m'"),
+    "integral_gain": ("A/(m*s)", "an integral gain", "'1e5 A/(m s)'"),
+    "derivative_gain": ("A*s/m", "a derivative gain", "'3 A s/m'"),
+    "permeability": ("H/m", "a magnetic permeability", "'1.2566e-6 H/m'"),
+    "dimensionless": ("dimensionless", "a plain number", "'0.3'"),
+}
+
+_ANGULAR_NAMES = ("radian", "revolution", "degree", "turn", "grade", "arcminute",
+                  "arcsecond", "revolutions_per")
+_G_TOKEN = re.compile(r"(?<![A-Za-z_])G(?![A-Za-z_])")
+
+
+def _is_angular(quantity: pint.Quantity) -> bool:
+    names = " ".join(str(name) for name in quantity._units.keys())
+    return any(angular in names for angular in _ANGULAR_NAMES)
+
+
+def _is_cyclic(quantity: pint.Quantity) -> bool:
+    names = " ".join(str(name) for name in quantity._units.keys())
+    return "hertz" in names
+
+
+@lru_cache(maxsize=4096)
+def _parse_text(text: str) -> pint.Quantity:
+    return _REGISTRY.Quantity(_G_TOKEN.sub("standard_gravity", text))
+
+
+def _bad(file, field, value, kind):
+    words, example = KINDS[kind][1], KINDS[kind][2]
+    return InputError(file, field, value, f"{words} in {KINDS[kind][0]} or with a unit, e.g. {example}")
+
+
+def to_si(value, kind: str, *, file=None, field: str = "<value>") -> float:
+    """Return ``value`` as a float in the SI unit of ``kind`` (see :data:`KINDS`).
+
+    Plain numbers (int or float, not bool) are taken as already in SI. Strings are parsed
+    by pint after mapping ``G`` to standard gravity. NaN and infinite values are rejected.
+    Raises InputError(file, field, value, expected) on anything else.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"unknown quantity kind {kind!r}; known: {sorted(KINDS)}")
+    unit = KINDS[kind][0]
+    if isinstance(value, bool) or value is None:
+        raise _bad(file, field, value, kind)
+    if isinstance(value, (int, float)):
+        number = float(value)
+    elif isinstance(value, str):
+        try:
+            quantity = _parse_text(value.strip())
+        except Exception:
+            raise _bad(file, field, value, kind) from None
+        if not isinstance(quantity, pint.Quantity) or not quantity._units:
+            number = float(getattr(quantity, "magnitude", quantity))  # bare number: SI
+        else:
+            number = _convert(quantity, kind, unit, file, field, value)
+    else:
+        raise _bad(file, field, value, kind)
+    if not math.isfinite(number):
+        raise InputError(file, field, value, f"a finite number ({KINDS[kind][1]})")
+    return number
+
+
+def _convert(quantity, kind, unit, file, field, value) -> float:
+    if kind in ("angular_speed", "angular_acceleration") and _is_cyclic(quantity):
+        quantity = quantity * 2.0 * math.pi  # Hz written for a speed: revolutions per second
+    try:
+        number = float(quantity.to(unit).magnitude)
+    except (pint.DimensionalityError, pint.UndefinedUnitError, AttributeError):
+        raise _bad(file, field, value, kind) from None
+    if kind == "frequency" and _is_angular(quantity):
+        number /= 2.0 * math.pi  # rad/s or rpm written for a frequency in Hz
+    return number
+
+
+def parse_unit(text: str, kind: str, *, file=None, field: str = "<unit>") -> float:
+    """Factor that converts a number written in unit ``text`` (e.g. ``"G"``, ``"mm/s"``)
+    to the SI unit of ``kind``. Used for CSV headers such as ``z0_ddot [G]``."""
+    return to_si(f"1 {text}", kind, file=file, field=field)

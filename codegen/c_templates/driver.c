@@ -1,0 +1,384 @@
+/* onboard integration driver: compiled TOGETHER with the CasADi-generated C of
+ * ONBOARD_RHS(t, x, u, p) -> xdot and ONBOARD_OUT(t, x, u, p) -> y (both dense outputs).
+ *
+ * Python (simulate/integrate.py, through ctypes) hands this driver chunks of time: a list of
+ * output times; the driver steps through them in C and writes the state and the outputs at
+ * every output time. The driver state (time, state, step size, error memory, last step's
+ * stages) lives in a caller-owned buffer, so successive chunks continue exactly as one long
+ * call would.
+ *
+ * Methods
+ *   0  Dormand-Prince 5(4) (Dormand & Prince 1980), FSAL, PI step-size control
+ *      (Gustafsson / Soederlind, alpha = 0.7/5, beta = 0.4/5), dense output of order 4
+ *      (Shampine's interpolant, the coefficients scipy's RK45 uses).
+ *   1  classical fixed-step RK4.
+ *   2  fixed-step 5th-order: the Dormand-Prince 5th-order solution used without error control.
+ * For fixed-step methods the interval between two output times is split into
+ * n = ceil(dt / h) equal steps, so outputs fall on steps exactly and a step size that divides
+ * the output period (the seed's 5 us) is used as is.
+ *
+ * Exogenous inputs u(t) come as a table (t_u[k], u[k, :]) interpolated linearly in t and held
+ * constant outside the table.
+ *
+ * Status codes: 0 ok, 1 non-finite state, 2 state beyond its limit, 3 step below h_min,
+ * 4 too many steps in this call, 5 rhs/outputs evaluation failed.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef casadi_real
+#define casadi_real double
+#endif
+#ifndef casadi_int
+#define casadi_int long long int
+#endif
+
+#ifndef ONBOARD_EXPORT
+#define ONBOARD_EXPORT __attribute__((visibility("default")))
+#endif
+
+#define CAT2(a, b) a##b
+#define CAT(a, b) CAT2(a, b)
+
+int ONBOARD_RHS(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int CAT(ONBOARD_RHS, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);
+int CAT(ONBOARD_RHS, _checkout)(void);
+void CAT(ONBOARD_RHS, _release)(int mem);
+int ONBOARD_OUT(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int CAT(ONBOARD_OUT, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);
+int CAT(ONBOARD_OUT, _checkout)(void);
+void CAT(ONBOARD_OUT, _release)(int mem);
+
+enum { ST_OK = 0, ST_NONFINITE = 1, ST_LIMIT = 2, ST_HMIN = 3, ST_MAXSTEPS = 4, ST_EVAL = 5 };
+
+/* layout of the caller-owned driver state buffer (doubles) */
+enum { DS_T = 0, DS_H, DS_ERR_OLD, DS_T_OLD, DS_HAVE_STEP, DS_HEADER };
+/* then x (nx), x_old (nx), k[7] (7 nx) */
+
+typedef struct {
+  const casadi_real** arg;
+  casadi_real** res;
+  casadi_int* iw;
+  casadi_real* w;
+  int mem;
+} eval_t;
+
+typedef struct {
+  int nx, nu, ny, n_table;
+  const double* p;
+  const double* t_table;
+  const double* u_table;
+  double* u; /* nu */
+  eval_t rhs, out;
+  long n_rhs;
+} problem_t;
+
+static int eval_alloc(eval_t* e, int is_out) {
+  casadi_int sz_arg, sz_res, sz_iw, sz_w;
+  if (is_out) CAT(ONBOARD_OUT, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
+  else CAT(ONBOARD_RHS, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
+  e->arg = (const casadi_real**)calloc(sz_arg > 4 ? sz_arg : 4, sizeof(casadi_real*));
+  e->res = (casadi_real**)calloc(sz_res > 1 ? sz_res : 1, sizeof(casadi_real*));
+  e->iw = (casadi_int*)calloc(sz_iw > 1 ? sz_iw : 1, sizeof(casadi_int));
+  e->w = (casadi_real*)calloc(sz_w > 1 ? sz_w : 1, sizeof(casadi_real));
+  e->mem = is_out ? CAT(ONBOARD_OUT, _checkout)() : CAT(ONBOARD_RHS, _checkout)();
+  return (e->arg && e->res && e->iw && e->w) ? 0 : 1;
+}
+
+static void eval_free(eval_t* e, int is_out) {
+  if (is_out) CAT(ONBOARD_OUT, _release)(e->mem);
+  else CAT(ONBOARD_RHS, _release)(e->mem);
+  free((void*)e->arg); free(e->res); free(e->iw); free(e->w);
+}
+
+static void input_at(problem_t* P, double t) {
+  int j, lo, hi, mid;
+  double s;
+  if (P->nu == 0) return;
+  if (P->n_table <= 0) { for (j = 0; j < P->nu; ++j) P->u[j] = 0.0; return; }
+  if (P->n_table == 1 || t <= P->t_table[0]) {
+    for (j = 0; j < P->nu; ++j) P->u[j] = P->u_table[j];
+    return;
+  }
+  if (t >= P->t_table[P->n_table - 1]) {
+    for (j = 0; j < P->nu; ++j) P->u[j] = P->u_table[(P->n_table - 1) * P->nu + j];
+    return;
+  }
+  lo = 0; hi = P->n_table - 1;
+  while (hi - lo > 1) { mid = (lo + hi) / 2; if (P->t_table[mid] <= t) lo = mid; else hi = mid; }
+  s = (t - P->t_table[lo]) / (P->t_table[hi] - P->t_table[lo]);
+  for (j = 0; j < P->nu; ++j)
+    P->u[j] = (1.0 - s) * P->u_table[lo * P->nu + j] + s * P->u_table[hi * P->nu + j];
+}
+
+static int f_eval(problem_t* P, double t, const double* x, double* xdot) {
+  double tt = t;
+  input_at(P, t);
+  P->rhs.arg[0] = &tt; P->rhs.arg[1] = x; P->rhs.arg[2] = P->nu ? P->u : 0; P->rhs.arg[3] = P->p;
+  P->rhs.res[0] = xdot;
+  P->n_rhs++;
+  return ONBOARD_RHS(P->rhs.arg, P->rhs.res, P->rhs.iw, P->rhs.w, P->rhs.mem);
+}
+
+static int y_eval(problem_t* P, double t, const double* x, double* y) {
+  double tt = t;
+  if (P->ny == 0) return 0;
+  input_at(P, t);
+  P->out.arg[0] = &tt; P->out.arg[1] = x; P->out.arg[2] = P->nu ? P->u : 0; P->out.arg[3] = P->p;
+  P->out.res[0] = y;
+  return ONBOARD_OUT(P->out.arg, P->out.res, P->out.iw, P->out.w, P->out.mem);
+}
+
+/* Dormand-Prince 5(4) tableau */
+static const double C2 = 1.0 / 5, C3 = 3.0 / 10, C4 = 4.0 / 5, C5 = 8.0 / 9;
+static const double A21 = 1.0 / 5;
+static const double A31 = 3.0 / 40, A32 = 9.0 / 40;
+static const double A41 = 44.0 / 45, A42 = -56.0 / 15, A43 = 32.0 / 9;
+static const double A51 = 19372.0 / 6561, A52 = -25360.0 / 2187, A53 = 64448.0 / 6561, A54 = -212.0 / 729;
+static const double A61 = 9017.0 / 3168, A62 = -355.0 / 33, A63 = 46732.0 / 5247, A64 = 49.0 / 176,
+                    A65 = -5103.0 / 18656;
+static const double B1 = 35.0 / 384, B3 = 500.0 / 1113, B4 = 125.0 / 192, B5 = -2187.0 / 6784, B6 = 11.0 / 84;
+static const double E1 = -71.0 / 57600, E3 = 71.0 / 16695, E4 = -71.0 / 1920, E5 = 17253.0 / 339200,
+                    E6 = -22.0 / 525, E7 = 1.0 / 40;
+/* dense output: x(t_old + s h) = x_old + h sum_i k_i (P_i1 s + P_i2 s^2 + P_i3 s^3 + P_i4 s^4) */
+static const double PD[7][4] = {
+    {1.0, -8048581381.0 / 2820520608, 8663915743.0 / 2820520608, -12715105075.0 / 11282082432},
+    {0, 0, 0, 0},
+    {0, 131558114200.0 / 32700410799, -68118460800.0 / 10900136933, 87487479700.0 / 32700410799},
+    {0, -1754552775.0 / 470086768, 14199869525.0 / 1410260304, -10690763975.0 / 1880347072},
+    {0, 127303824393.0 / 49829197408, -318862633887.0 / 49829197408, 701980252875.0 / 199316789632},
+    {0, -282668133.0 / 205662961, 2019193451.0 / 616988883, -1453857185.0 / 822651844},
+    {0, 40617522.0 / 29380423, -110615467.0 / 29380423, 69997945.0 / 29380423}};
+
+static int first_bad(int nx, const double* x, const double* limit, int* why) {
+  int i;
+  for (i = 0; i < nx; ++i) {
+    if (!isfinite(x[i])) { *why = ST_NONFINITE; return i; }
+    if (limit && fabs(x[i]) > limit[i]) { *why = ST_LIMIT; return i; }
+  }
+  return -1;
+}
+
+ONBOARD_EXPORT int onboard_state_size(int nx) { return DS_HEADER + 9 * nx; }
+
+/* Integrate through the output times t_out[0..n_out-1] (ascending, >= current time).
+ * settings: [rtol, atol, h_fixed, h_min, h_max, max_steps]
+ * state: driver state buffer (onboard_state_size(nx) doubles); on first call the caller sets
+ *        state[DS_T] = t0, x = x0, h = 0 (automatic first step), have_step = 0.
+ * x_out: n_out * nx, y_out: n_out * ny (row per output time).
+ * info (out): [n_done, n_steps, n_rejected, n_rhs, bad_component, t_bad, h]
+ */
+ONBOARD_EXPORT int onboard_integrate(
+    int method, int nx, int nu, int ny, const double* p,
+    int n_table, const double* t_table, const double* u_table,
+    int n_out, const double* t_out, const double* settings, const double* x_limit,
+    double* state, double* x_out, double* y_out, double* info) {
+  problem_t P;
+  double rtol = settings[0], atol = settings[1], h_fixed = settings[2];
+  double h_min = settings[3], h_max = settings[4];
+  long max_steps = (long)settings[5];
+  double* x = state + DS_HEADER;
+  double* x_old = x + nx;
+  double* k[7];
+  double *xs, *xn, *tmp;
+  long n_steps = 0, n_rej = 0;
+  int status = ST_OK, bad = -1, n_done = 0, i, j, why;
+  double t = state[DS_T], t_bad = NAN;
+  for (j = 0; j < 7; ++j) k[j] = x_old + nx * (1 + j);
+
+  memset(&P, 0, sizeof(P));
+  P.nx = nx; P.nu = nu; P.ny = ny; P.p = p; P.n_table = n_table; P.t_table = t_table;
+  P.u_table = u_table;
+  P.u = (double*)calloc(nu > 0 ? nu : 1, sizeof(double));
+  xs = (double*)calloc(nx, sizeof(double));
+  xn = (double*)calloc(nx, sizeof(double));
+  tmp = (double*)calloc(nx, sizeof(double));
+  if (eval_alloc(&P.rhs, 0) || eval_alloc(&P.out, 1)) { status = ST_EVAL; goto done; }
+
+  if (method == 0) {
+    /* state[DS_HAVE_STEP]: 0 fresh start, 1 k[0] = f(t, x) ready, 2 k[0..6] describe the last
+     * accepted step [t_old, t] (dense output valid) and k[6] = f(t, x) (FSAL) */
+    double h = state[DS_H], err_old = state[DS_ERR_OLD];
+    double t_old = state[DS_T_OLD];
+    int mode = (int)state[DS_HAVE_STEP];
+    const double safety = 0.9, alpha = 0.7 / 5.0, beta = 0.4 / 5.0;
+    if (err_old <= 0.0) err_old = 1e-4;
+    if (mode == 0) {
+      if ((bad = first_bad(nx, x, x_limit, &why)) >= 0) { status = why; t_bad = t; goto done_dp; }
+      if (f_eval(&P, t, x, k[0])) { status = ST_EVAL; goto done_dp; }
+      if (h <= 0.0) { /* automatic first step (Hairer, Norsett & Wanner I, II.4) */
+        double d0 = 0, d1 = 0, d2 = 0, h0, h1, sc;
+        for (i = 0; i < nx; ++i) {
+          sc = atol + rtol * fabs(x[i]);
+          d0 += (x[i] / sc) * (x[i] / sc); d1 += (k[0][i] / sc) * (k[0][i] / sc);
+        }
+        d0 = sqrt(d0 / nx); d1 = sqrt(d1 / nx);
+        h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+        if (h0 > h_max) h0 = h_max;
+        for (i = 0; i < nx; ++i) xn[i] = x[i] + h0 * k[0][i];
+        if (f_eval(&P, t + h0, xn, k[1])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i) {
+          sc = atol + rtol * fabs(x[i]);
+          d2 += ((k[1][i] - k[0][i]) / sc) * ((k[1][i] - k[0][i]) / sc);
+        }
+        d2 = sqrt(d2 / nx) / h0;
+        h1 = (d1 <= 1e-15 && d2 <= 1e-15) ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / fmax(d1, d2), 0.2);
+        h = fmin(100 * h0, h1);
+        if (h > h_max) h = h_max;
+      }
+      t_old = t;
+      memcpy(x_old, x, nx * sizeof(double));
+      mode = 1;
+    }
+    for (j = 0; j < n_out; ++j) {
+      double to = t_out[j];
+      while (t < to) {
+        double err = 0.0, fac;
+        if (n_steps + n_rej >= max_steps) { status = ST_MAXSTEPS; t_bad = t; goto done_dp; }
+        if (mode == 2) { memcpy(k[0], k[6], nx * sizeof(double)); mode = 1; }
+        if (h > h_max) h = h_max;
+        for (i = 0; i < nx; ++i) xs[i] = x[i] + h * A21 * k[0][i];
+        if (f_eval(&P, t + C2 * h, xs, k[1])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (A31 * k[0][i] + A32 * k[1][i]);
+        if (f_eval(&P, t + C3 * h, xs, k[2])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (A41 * k[0][i] + A42 * k[1][i] + A43 * k[2][i]);
+        if (f_eval(&P, t + C4 * h, xs, k[3])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i)
+          xs[i] = x[i] + h * (A51 * k[0][i] + A52 * k[1][i] + A53 * k[2][i] + A54 * k[3][i]);
+        if (f_eval(&P, t + C5 * h, xs, k[4])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i)
+          xs[i] = x[i] + h * (A61 * k[0][i] + A62 * k[1][i] + A63 * k[2][i] + A64 * k[3][i] + A65 * k[4][i]);
+        if (f_eval(&P, t + h, xs, k[5])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i)
+          xn[i] = x[i] + h * (B1 * k[0][i] + B3 * k[2][i] + B4 * k[3][i] + B5 * k[4][i] + B6 * k[5][i]);
+        if (f_eval(&P, t + h, xn, k[6])) { status = ST_EVAL; goto done_dp; }
+        for (i = 0; i < nx; ++i) {
+          double e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
+          double sc = atol + rtol * fmax(fabs(x[i]), fabs(xn[i]));
+          tmp[i] = e / sc;
+          err += tmp[i] * tmp[i];
+        }
+        err = sqrt(err / nx);
+        if (!(isfinite(err) && err <= 1.0)) { /* rejected */
+          n_rej++;
+          fac = isfinite(err) ? fmax(0.2, safety * pow(err, -alpha)) : 0.25;
+          h *= fac;
+          if (h < h_min) {
+            double emax = -1.0;
+            t_bad = t;
+            bad = first_bad(nx, xn, NULL, &why);
+            if (bad >= 0) status = ST_NONFINITE;
+            else {
+              status = ST_HMIN;
+              for (i = 0; i < nx; ++i) if (fabs(tmp[i]) > emax) { emax = fabs(tmp[i]); bad = i; }
+            }
+            goto done_dp;
+          }
+          continue;
+        }
+        /* accepted (PI controller) */
+        fac = (err == 0.0) ? 5.0 : safety * pow(err, -alpha) * pow(err_old, beta);
+        fac = fmin(5.0, fmax(0.2, fac));
+        err_old = fmax(err, 1e-4);
+        n_steps++;
+        memcpy(x_old, x, nx * sizeof(double));
+        t_old = t;
+        t = t + h;
+        memcpy(x, xn, nx * sizeof(double));
+        mode = 2;
+        h *= fac;
+        if ((bad = first_bad(nx, x, x_limit, &why)) >= 0) { status = why; t_bad = t; goto done_dp; }
+      }
+      {
+        double* xo = x_out + (long)j * nx;
+        if (to == t || mode != 2) {
+          memcpy(xo, x, nx * sizeof(double));
+        } else {
+          double hh = t - t_old, s = (to - t_old) / hh, q[4];
+          int m;
+          q[0] = s; q[1] = s * s; q[2] = q[1] * s; q[3] = q[2] * s;
+          for (i = 0; i < nx; ++i) {
+            double acc = 0.0;
+            for (m = 0; m < 7; ++m)
+              acc += k[m][i] * (PD[m][0] * q[0] + PD[m][1] * q[1] + PD[m][2] * q[2] + PD[m][3] * q[3]);
+            xo[i] = x_old[i] + hh * acc;
+          }
+        }
+        if (y_eval(&P, to, xo, y_out + (long)j * ny)) { status = ST_EVAL; goto done_dp; }
+        n_done = j + 1;
+      }
+    }
+  done_dp:
+    state[DS_HAVE_STEP] = (double)mode;
+    state[DS_T] = t; state[DS_H] = h; state[DS_ERR_OLD] = err_old; state[DS_T_OLD] = t_old;
+    info[6] = h;
+  } else {
+    /* fixed-step RK4 (method 1) or DP 5th order (method 2) */
+    double* kk[7];
+    for (j = 0; j < 7; ++j) kk[j] = k[j];
+    if ((bad = first_bad(nx, x, x_limit, &why)) >= 0) { status = why; t_bad = t; goto done_fix; }
+    for (j = 0; j < n_out; ++j) {
+      double to = t_out[j], dt = to - t, hs;
+      long n, s;
+      if (dt > 0) {
+        n = (long)ceil(dt / h_fixed - 1e-9);
+        if (n < 1) n = 1;
+        hs = dt / (double)n;
+        for (s = 0; s < n; ++s) {
+          double ts = t + s * hs; /* no drift: times from the interval start */
+          if (n_steps >= max_steps) { status = ST_MAXSTEPS; t_bad = ts; goto done_fix; }
+          if (method == 1) {
+            if (f_eval(&P, ts, x, kk[0])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i) xs[i] = x[i] + 0.5 * hs * kk[0][i];
+            if (f_eval(&P, ts + 0.5 * hs, xs, kk[1])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i) xs[i] = x[i] + 0.5 * hs * kk[1][i];
+            if (f_eval(&P, ts + 0.5 * hs, xs, kk[2])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i) xs[i] = x[i] + hs * kk[2][i];
+            if (f_eval(&P, ts + hs, xs, kk[3])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i)
+              x[i] += hs / 6.0 * (kk[0][i] + 2.0 * kk[1][i] + 2.0 * kk[2][i] + kk[3][i]);
+          } else {
+            double h = hs;
+            if (f_eval(&P, ts, x, kk[0])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i) xs[i] = x[i] + h * A21 * kk[0][i];
+            if (f_eval(&P, ts + C2 * h, xs, kk[1])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (A31 * kk[0][i] + A32 * kk[1][i]);
+            if (f_eval(&P, ts + C3 * h, xs, kk[2])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i) xs[i] = x[i] + h * (A41 * kk[0][i] + A42 * kk[1][i] + A43 * kk[2][i]);
+            if (f_eval(&P, ts + C4 * h, xs, kk[3])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i)
+              xs[i] = x[i] + h * (A51 * kk[0][i] + A52 * kk[1][i] + A53 * kk[2][i] + A54 * kk[3][i]);
+            if (f_eval(&P, ts + C5 * h, xs, kk[4])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i)
+              xs[i] = x[i] + h * (A61 * kk[0][i] + A62 * kk[1][i] + A63 * kk[2][i] + A64 * kk[3][i] + A65 * kk[4][i]);
+            if (f_eval(&P, ts + h, xs, kk[5])) { status = ST_EVAL; goto done_fix; }
+            for (i = 0; i < nx; ++i)
+              x[i] += h * (B1 * kk[0][i] + B3 * kk[2][i] + B4 * kk[3][i] + B5 * kk[4][i] + B6 * kk[5][i]);
+          }
+          n_steps++;
+          if ((bad = first_bad(nx, x, x_limit, &why)) >= 0) {
+            status = why; t_bad = (s + 1 == n) ? to : t + (s + 1) * hs;
+            t = t_bad;
+            goto done_fix;
+          }
+        }
+        t = to;
+      }
+      memcpy(x_out + (long)j * nx, x, nx * sizeof(double));
+      if (y_eval(&P, to, x, y_out + (long)j * ny)) { status = ST_EVAL; goto done_fix; }
+      n_done = j + 1;
+    }
+  done_fix:
+    state[DS_T] = t;
+    info[6] = h_fixed;
+  }
+
+done:
+  info[0] = n_done; info[1] = (double)n_steps; info[2] = (double)n_rej; info[3] = (double)P.n_rhs;
+  info[4] = bad; info[5] = t_bad;
+  if (P.rhs.arg) eval_free(&P.rhs, 0);
+  if (P.out.arg) eval_free(&P.out, 1);
+  free(P.u); free(xs); free(xn); free(tmp);
+  return status;
+}

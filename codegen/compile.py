@@ -1,0 +1,270 @@
+"""C generation, compilation and loading of CasADi Functions (issue 3, item 6).
+
+:func:`compile_functions` turns CasADi Functions into C with ``casadi.CodeGenerator``,
+compiles the C with the system compiler into one shared library (optionally together with
+extra C sources, e.g. the integration driver of ``codegen/c_templates/driver.c``), caches
+the library on disk (:mod:`codegen.cache`) and loads every Function back with
+``casadi.external``.
+
+The cache key is the caller's structure key, a hash of the serialised Functions, the onboard
+and CasADi versions, the compiler (path and ``--version``), the flags and the extra sources.
+Numbers that a study varies must be inputs ``p`` of the Functions, so one library serves a
+sweep; anything else in the Functions is structure and changes the key.
+
+Without a compiler (none found, or ``ONBOARD_NO_COMPILER=1``) the Functions are returned as
+they are, evaluated by CasADi's virtual machine, with a ``warnings.warn`` once per process.
+
+:func:`compile_system` is the form the integrator uses: ``rhs(t, x, u, p) -> xdot`` and
+``outputs(t, x, u, p) -> (y_1, ..., y_m)`` are wrapped into dense ``onboard_rhs``,
+``onboard_out`` (all outputs stacked column-major into one vector) and the Jacobian
+``jac_onboard_rhs`` (for CVODES), compiled with the driver into one library.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import os
+import shutil
+import subprocess
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import casadi
+
+from . import cache
+
+DEFAULT_FLAGS = ("-O2", "-fPIC", "-shared")
+TEMPLATE_DIR = Path(__file__).parent / "c_templates"
+DRIVER_SOURCE = TEMPLATE_DIR / "driver.c"
+RHS_NAME = "onboard_rhs"
+OUT_NAME = "onboard_out"
+
+_warned_fallback = False
+
+
+def _onboard_version() -> str:
+    try:
+        from onboard import __version__
+    except Exception:  # pragma: no cover - codegen must not need the top package
+        return "unknown"
+    return __version__
+
+
+def find_compiler() -> str | None:
+    """The C compiler to use: ``$CC``, else ``cc``, else ``gcc``; None when disabled/absent."""
+    if os.environ.get("ONBOARD_NO_COMPILER", "").strip() not in ("", "0"):
+        return None
+    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+@functools.lru_cache(maxsize=8)
+def compiler_version(compiler: str) -> str:
+    try:
+        out = subprocess.run([compiler, "--version"], capture_output=True, text=True, timeout=30)
+        return out.stdout.splitlines()[0] if out.stdout else compiler
+    except (OSError, subprocess.SubprocessError):
+        return compiler
+
+
+def _warn_fallback(reason: str) -> None:
+    global _warned_fallback
+    if not _warned_fallback:
+        warnings.warn(f"onboard: {reason}; falling back to CasADi's own (slower) evaluation",
+                      RuntimeWarning, stacklevel=3)
+        _warned_fallback = True
+
+
+@dataclass
+class CompiledLibrary:
+    """Loaded Functions and where they came from.
+
+    ``functions`` maps name -> casadi.Function (``casadi.external`` when compiled, else the
+    original). ``compile_time`` is the wall time of C generation plus compilation in s
+    (0 on a cache hit). ``driver`` is the ctypes handle of the library (None uncompiled).
+    """
+
+    functions: dict
+    compiled: bool
+    library: Path | None = None
+    key: str = ""
+    cache_hit: bool = False
+    compile_time: float = 0.0
+    codegen_time: float = 0.0
+    compiler: str | None = None
+    flags: tuple = ()
+    manifest: dict = field(default_factory=dict)
+    driver: object | None = None
+
+
+def _function_hash(functions: dict) -> str:
+    digest = hashlib.sha256()
+    for name in sorted(functions):
+        digest.update(name.encode())
+        digest.update(functions[name].serialize().encode())
+    return digest.hexdigest()
+
+
+def compile_functions(functions: dict, structure_key: str = "", *, extra_sources=(),
+                      defines: dict | None = None, flags=None, generate_jacobians=(),
+                      load_driver: bool = False) -> CompiledLibrary:
+    """Generate C for ``functions`` (name -> casadi.Function), compile, cache and load.
+
+    Parameters
+    ----------
+    functions : dict
+        name -> casadi.Function; each Function is generated under its own ``name()``, which
+        must equal the key.
+    structure_key : str
+        The caller's description of the structure (e.g. part C's model structure hash).
+    extra_sources : sequence of path
+        C files compiled into the same library (their content enters the key).
+    defines : dict
+        ``-D`` macros for the compilation (enter the key).
+    flags : sequence of str
+        Compiler flags; default ``-O2 -fPIC -shared`` (recorded in the manifest).
+    generate_jacobians : sequence of str
+        Names of functions whose ``jacobian()`` is generated as well (``jac_<name>``), so that
+        ``casadi.external`` offers derivatives (CVODES uses them).
+    """
+    for name, function in functions.items():
+        if function.name() != name:
+            raise ValueError(f"function {function.name()!r} registered under name {name!r}")
+    compiler = find_compiler()
+    if compiler is None:
+        _warn_fallback("no C compiler (or ONBOARD_NO_COMPILER=1)")
+        return CompiledLibrary(functions=dict(functions), compiled=False)
+    flags = tuple(flags or DEFAULT_FLAGS)
+    defines = dict(defines or {})
+    extra_sources = [Path(s) for s in extra_sources]
+    key = cache.make_key({
+        "structure": structure_key,
+        "functions": _function_hash(functions),
+        "jacobians": sorted(generate_jacobians),
+        "onboard": _onboard_version(),
+        "casadi": casadi.__version__,
+        "compiler": [compiler, compiler_version(compiler)],
+        "flags": flags,
+        "defines": defines,
+        "sources": [hashlib.sha256(s.read_bytes()).hexdigest() for s in extra_sources],
+    })
+    root = cache.cache_root()
+    final = cache.entry_dir(key, root)
+    manifest = cache.read_valid_manifest(final)
+    cache_hit = manifest is not None
+    codegen_time = compile_time = 0.0
+    if not cache_hit:
+        build = cache.new_build_dir(key, root)
+        try:
+            start = time.perf_counter()
+            generator = casadi.CodeGenerator("functions.c", {"with_header": False})
+            for name in functions:
+                generator.add(functions[name])
+                if name in generate_jacobians:
+                    generator.add(functions[name].jacobian())
+            generator.generate(str(build) + os.sep)
+            codegen_time = time.perf_counter() - start
+            sources = [build / "functions.c"]
+            for extra in extra_sources:
+                shutil.copy(extra, build / extra.name)
+                sources.append(build / extra.name)
+            command = [compiler, *flags, *[f"-D{k}={v}" for k, v in defines.items()],
+                       "-o", str(build / cache.LIBRARY_NAME), *map(str, sources), "-lm"]
+            start = time.perf_counter()
+            result = subprocess.run(command, capture_output=True, text=True)
+            compile_time = time.perf_counter() - start
+            if result.returncode != 0:
+                raise RuntimeError("C compilation failed: " + " ".join(command) + "\n"
+                                   + result.stderr[-4000:])
+            cache.write_manifest(build, {
+                "key": key, "structure_key": structure_key, "functions": sorted(functions),
+                "onboard_version": _onboard_version(), "casadi_version": casadi.__version__,
+                "compiler": compiler, "compiler_version": compiler_version(compiler),
+                "flags": list(flags), "defines": defines, "command": command,
+                "codegen_time_s": codegen_time, "compile_time_s": compile_time,
+            })
+            final, manifest = cache.publish(build, key, root)
+        finally:
+            if build.exists():
+                shutil.rmtree(build, ignore_errors=True)
+    library = final / cache.LIBRARY_NAME
+    loaded = {name: casadi.external(name, str(library)) for name in functions}
+    driver = ctypes.CDLL(str(library)) if load_driver else None
+    return CompiledLibrary(functions=loaded, compiled=True, library=library, key=key,
+                           cache_hit=cache_hit, compile_time=compile_time,
+                           codegen_time=codegen_time, compiler=compiler, flags=flags,
+                           manifest=manifest, driver=driver)
+
+
+# --------------------------------------------------------------------------- system form
+@dataclass
+class SystemFunctions:
+    """The dense wrappers the integrator drives, and the layout of the stacked outputs.
+
+    ``output_layout`` is a list of (name, shape) in the order of ``outputs``; the stacked
+    vector holds each output flattened column-major (CasADi's order).
+    """
+
+    rhs: casadi.Function
+    out: casadi.Function
+    nx: int
+    nu: int
+    np: int
+    ny: int
+    output_layout: list
+
+
+def _wrap(function: casadi.Function, name: str, stack: bool) -> casadi.Function:
+    if function.n_in() != 4:
+        raise ValueError(f"{function.name()} must take (t, x, u, p); it has {function.n_in()} inputs")
+    inputs = function.sx_in() if function.is_a("SXFunction") else function.mx_in()
+    results = function.call(inputs)
+    if stack:
+        pieces = [casadi.vec(casadi.densify(r)) for r in results]
+        outs = [casadi.vertcat(*pieces) if pieces else casadi.DM.zeros(0, 1)]
+        if not pieces:
+            outs = [casadi.SX.zeros(0, 1) if function.is_a("SXFunction") else casadi.MX.zeros(0, 1)]
+    else:
+        outs = [casadi.densify(results[0])]
+    return casadi.Function(name, inputs, outs, ["t", "x", "u", "p"],
+                           ["xdot" if not stack else "y"])
+
+
+def system_functions(rhs: casadi.Function, outputs: casadi.Function | None) -> SystemFunctions:
+    """Dense wrappers ``onboard_rhs`` and ``onboard_out`` of the caller's Functions."""
+    wrapped_rhs = _wrap(rhs, RHS_NAME, stack=False)
+    nx = rhs.size1_in(1)
+    if rhs.size_out(0) != (nx, 1):
+        raise ValueError(f"rhs output has shape {rhs.size_out(0)}, expected ({nx}, 1)")
+    if outputs is None:
+        inputs = wrapped_rhs.sx_in() if wrapped_rhs.is_a("SXFunction") else wrapped_rhs.mx_in()
+        zero = casadi.SX.zeros(0, 1) if wrapped_rhs.is_a("SXFunction") else casadi.MX.zeros(0, 1)
+        wrapped_out = casadi.Function(OUT_NAME, inputs, [zero], ["t", "x", "u", "p"], ["y"])
+        layout = []
+    else:
+        wrapped_out = _wrap(outputs, OUT_NAME, stack=True)
+        layout = [(outputs.name_out(i), outputs.size_out(i)) for i in range(outputs.n_out())]
+    return SystemFunctions(rhs=wrapped_rhs, out=wrapped_out, nx=nx, nu=rhs.numel_in(2),
+                           np=rhs.numel_in(3), ny=wrapped_out.numel_out(0), output_layout=layout)
+
+
+def compile_system(rhs: casadi.Function, outputs: casadi.Function | None = None,
+                   structure_key: str = "", *, flags=None, jacobian: bool = True):
+    """Compile ``rhs`` and ``outputs`` with the integration driver into one library.
+
+    Returns ``(SystemFunctions, CompiledLibrary)``; ``CompiledLibrary.driver`` is the ctypes
+    handle exposing ``onboard_integrate`` (see ``c_templates/driver.c``), or the library is
+    uncompiled (``compiled=False``) when no compiler is available.
+    """
+    system = system_functions(rhs, outputs)
+    library = compile_functions(
+        {RHS_NAME: system.rhs, OUT_NAME: system.out}, structure_key,
+        extra_sources=[DRIVER_SOURCE], defines={"ONBOARD_RHS": RHS_NAME, "ONBOARD_OUT": OUT_NAME},
+        flags=flags, generate_jacobians=[RHS_NAME] if jacobian else [], load_driver=True)
+    return system, library

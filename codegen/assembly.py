@@ -1,0 +1,390 @@
+"""Finite-element assembly of an on-board rotor (seed eq. 2.4, Appendix A).
+
+From the model's shaft sections, rigid discs, added masses and unbalances this module builds
+the global matrices and force-vector families of eq. 2.4 with the element matrices of
+:mod:`derivation.elements` (derived, not typed in), the node coordinates, and the Hermite
+interpolation row of the displacement at any axial station.
+
+Mesh
+----
+Each shaft section is first cut into its ``elements`` equal elements (the model's own mesh).
+Then a node is *inserted* at every position listed in ``extra_positions`` (stations of
+sensors, AMBs, bearings, TDB planes) and at the disc, added-mass end and unbalance
+positions, unless an existing node is closer than ``snap_fraction`` (default 0.25) of the
+local element length: that keeps the element lengths within a factor 4 of the model's mesh.
+Points that do not get their own node are still placed exactly: discs, point masses and
+unbalances are attached, and stations are read, through the Hermite interpolation matrix
+T(y) of :mod:`codegen.stations` (a Ritz projection: M += T^T M_disc T, F += T^T F_point),
+which is exact when y is a node.
+
+Added masses (lamination stacks) spread over [start, end] are split into one rigid piece
+per mesh element they cover (at least two), each with its share of the mass at the centre of
+its sub-interval, and the rest of the given diametral inertia (total about the stack centre
+minus the point pieces' m d^2) shared equally; so mass, first moment and both inertias of the
+stack are exact.
+
+Families
+--------
+``matrices[name]`` is the global matrix that multiplies the scalar
+``derivation.elements.MATRIX_COEFFICIENTS[name]`` in eq. 2.4; ``vectors[name]`` are the
+force-vector families (shaft + discs, including gravity) and ``unbalance_vectors`` are the
+unbalance families per unbalance, evaluated for unit mass x radius at phase 0 and at phase
+pi/2 (every unbalance vector of eq. A.2 - A.10 is m r (a cos eta + b sin eta), so
+v(m r, eta) = m r (cos eta v0 + sin eta v90), which puts m r and eta in the parameter vector;
+this linearity is checked at assembly time).
+
+Geometric stiffening (eq. A.51)
+-------------------------------
+Base rotations omega_x, omega_z load the shaft axially: a section at y carries the
+centrifugal line load q(y) = rho A (omega_x^2 + omega_z^2) y (N/m, along +y, from the
+origin O of R), discs and added masses the point loads m (omega_x^2 + omega_z^2) y. With the
+axial reaction at ``thrust_position`` (default: the rotor's centre of mass, where the net
+axial load of a rotor spun about a transverse axis through it vanishes) the tension is
+N(y) = -integral_{start}^{y} q on the free side left of the thrust bearing and
+N(y) = integral_{y}^{end} q right of it. Each element gets its mean tension (exact for the
+piecewise quadratic N by Simpson's rule) times the derivation's per-unit-axial-force matrix.
+Eq. A.51 writes the same term as rho S (l^2 - y^2)/2 M15, i.e. the tension of a uniform rod
+spun about its mid-point; it is replaced here by the distribution of the actual rotor
+(stepped sections, discs) because A.51 is correct only for a uniform shaft centred on O.
+The result is the matrix ``geometric_stiffness`` per unit (omega_x^2 + omega_z^2) (N/m per
+(rad/s)^2), added by :mod:`codegen.rhs` to both the omega_x^2 and omega_z^2 terms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from codegen.errors import InputError
+from codegen.stations import DOFS_PER_NODE, interpolation_matrix
+
+SNAP_FRACTION = 0.25
+
+
+@dataclass(frozen=True)
+class ElementSpec:
+    """One shaft element: node indices, start position and length (m), section data."""
+
+    first_node: int
+    position: float
+    length: float
+    outer_diameter: float
+    inner_diameter: float
+    density: float
+    young_modulus: float
+    shear_modulus: float
+    shear_coefficient: float
+
+    @property
+    def area(self) -> float:
+        return math.pi / 4.0 * (self.outer_diameter**2 - self.inner_diameter**2)
+
+    @property
+    def mass(self) -> float:
+        return self.density * self.area * self.length
+
+
+@dataclass(frozen=True)
+class PointInertia:
+    """A rigid symmetric body attached at one axial position (disc or added-mass piece)."""
+
+    name: str
+    position: float
+    mass: float
+    diametral_inertia: float
+    polar_inertia: float
+
+
+@dataclass
+class AssembledRotor:
+    """Global FE description of the rotor (DOF order (u, w, theta, phi) per node)."""
+
+    node_positions: np.ndarray
+    elements: list
+    points: list
+    matrices: dict
+    vectors: dict
+    unbalance_vectors: dict = field(default_factory=dict)  # name -> (phase0, phase90) dicts
+    geometric_stiffness: np.ndarray | None = None
+    total_mass: float = 0.0
+    mass_center: float = 0.0
+
+    @property
+    def n_dof(self) -> int:
+        return DOFS_PER_NODE * len(self.node_positions)
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        return self.matrices["M"]
+
+    @property
+    def stiffness_matrix(self) -> np.ndarray:
+        return self.matrices["K_e"]
+
+    def interpolation(self, position: float, field: str = "position") -> np.ndarray:
+        """(4, n_dof) rows giving (u, w, theta, phi) at axial ``position`` (m)."""
+        return interpolation_matrix(self.node_positions, position, field=field)
+
+    def nodal_dofs(self, node: int) -> np.ndarray:
+        return np.arange(DOFS_PER_NODE * node, DOFS_PER_NODE * node + DOFS_PER_NODE)
+
+
+def build_mesh(sections, start: float, extra_positions=(), snap_fraction=SNAP_FRACTION):
+    """Node positions and element specs from shaft sections.
+
+    ``sections``: iterable of dicts or objects with outer_diameter, inner_diameter, length,
+    elements, density, young_modulus, shear_modulus, shear_coefficient (SI).
+    Returns (node_positions, [ElementSpec]).
+    """
+    sections = list(sections)
+    if not sections:
+        raise InputError(None, "shaft.sections", [], "at least one shaft section")
+    # model mesh: boundaries of every element with its section index
+    cuts = [float(start)]
+    owner = []
+    for index, section in enumerate(sections):
+        n = int(_get(section, "elements"))
+        length = float(_get(section, "length"))
+        if n < 1:
+            raise InputError(None, f"shaft.sections.{index}.elements", n, "an integer >= 1")
+        if not length > 0.0:
+            raise InputError(None, f"shaft.sections.{index}.length", length,
+                             "a positive length in m")
+        base = cuts[-1]
+        for k in range(1, n + 1):
+            cuts.append(base + length * k / n)
+            owner.append(index)
+    cuts = np.array(cuts)
+    nodes = list(cuts)
+    # insert nodes at requested positions
+    for y in sorted(set(float(v) for v in extra_positions)):
+        if y <= nodes[0] or y >= nodes[-1]:
+            continue
+        j = int(np.searchsorted(nodes, y) - 1)
+        local = nodes[j + 1] - nodes[j]
+        if min(y - nodes[j], nodes[j + 1] - y) < snap_fraction * local:
+            continue
+        nodes.insert(j + 1, y)
+    nodes = np.array(nodes)
+    elements = []
+    for i in range(nodes.size - 1):
+        middle = 0.5 * (nodes[i] + nodes[i + 1])
+        k = int(np.clip(np.searchsorted(cuts, middle) - 1, 0, len(owner) - 1))
+        section = sections[owner[k]]
+        elements.append(ElementSpec(
+            first_node=i, position=float(nodes[i]), length=float(nodes[i + 1] - nodes[i]),
+            outer_diameter=float(_get(section, "outer_diameter")),
+            inner_diameter=float(_get(section, "inner_diameter")),
+            density=float(_get(section, "density")),
+            young_modulus=float(_get(section, "young_modulus")),
+            shear_modulus=float(_get(section, "shear_modulus")),
+            shear_coefficient=float(_get(section, "shear_coefficient"))))
+    return nodes, elements
+
+
+def _get(obj, name):
+    if isinstance(obj, dict):
+        return obj[name]
+    return getattr(obj, name)
+
+
+def split_added_mass(name, start, end, mass, diametral_inertia, polar_inertia,
+                     node_positions):
+    """Rigid pieces representing an added mass spread over [start, end] (m)."""
+    start, end = float(start), float(end)
+    if end < start:
+        raise InputError(None, f"added_masses.{name}.end", end, f"a position >= start {start}")
+    if end == start:
+        return [PointInertia(name, start, mass, diametral_inertia, polar_inertia)]
+    nodes = np.asarray(node_positions)
+    covered = np.count_nonzero((nodes > start) & (nodes < end)) + 1
+    n = max(2, int(covered))
+    edges = np.linspace(start, end, n + 1)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    centre = 0.5 * (start + end)
+    piece_mass = mass / n
+    own = diametral_inertia - piece_mass * np.sum((centres - centre) ** 2)
+    if own < -1e-12 * max(diametral_inertia, 1e-30):
+        raise InputError(None, f"added_masses.{name}.diametral_inertia", diametral_inertia,
+                         f"at least m L^2/12 (1 - 1/{n}^2) = "
+                         f"{diametral_inertia - own:.4g} kg m^2 for a stack of this length")
+    own = max(own, 0.0)
+    return [PointInertia(f"{name}.{i}", float(c), piece_mass, own / n, polar_inertia / n)
+            for i, c in enumerate(centres)]
+
+
+def _elements_module():
+    from derivation import elements  # noqa: WPS433 (run-time API of issue 2)
+    return elements
+
+
+def _scatter(target: dict, name: str, local, rows, n_dof):
+    """target[name] += rows^T local rows (matrix) or rows^T local (vector)."""
+    local = np.asarray(local, dtype=float)
+    if local.ndim == 2:
+        if name not in target:
+            target[name] = np.zeros((n_dof, n_dof))
+        target[name] += rows.T @ local @ rows
+    elif local.ndim == 1:
+        if name not in target:
+            target[name] = np.zeros(n_dof)
+        target[name] += rows.T @ local
+
+
+def element_gather(first_node: int, n_dof: int) -> np.ndarray:
+    """(8, n_dof) Boolean-like gather matrix of a two-node element."""
+    G = np.zeros((8, n_dof))
+    G[np.arange(8), DOFS_PER_NODE * first_node + np.arange(8)] = 1.0
+    return G
+
+
+def point_rows(node_positions, position, n_dof, field="position"):
+    return interpolation_matrix(node_positions, position, field=field)
+
+
+#: key of the derivation's per-unit-axial-force geometric stiffness matrix, tried in order
+GEOMETRIC_KEYS = ("K_axial_force", "K_geometric", "K_geo", "K_gse_unit")
+
+
+def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
+             extra_positions=(), snap_fraction=SNAP_FRACTION, thrust_position=None,
+             insert_nodes=True) -> AssembledRotor:
+    """Assemble the rotor. See the module docstring.
+
+    ``discs``: objects/dicts with name, position, mass, diametral_inertia, polar_inertia;
+    ``added_masses``: name, start, end, mass, diametral_inertia, polar_inertia;
+    ``unbalances``: name, position (mass_radius and phase enter as parameters).
+    """
+    elements_api = _elements_module()
+    discs, added_masses, unbalances = list(discs), list(added_masses), list(unbalances)
+    insert = list(extra_positions)
+    insert += [float(_get(d, "position")) for d in discs]
+    insert += [float(_get(a, "start")) for a in added_masses]
+    insert += [float(_get(a, "end")) for a in added_masses]
+    insert += [float(_get(u, "position")) for u in unbalances]
+    nodes, specs = build_mesh(sections, start, insert if insert_nodes else (), snap_fraction)
+    n_dof = DOFS_PER_NODE * nodes.size
+    matrices: dict = {}
+    vectors: dict = {}
+    geometric_unit = []
+    for spec in specs:
+        local = elements_api.shaft(
+            length=spec.length, outer_diameter=spec.outer_diameter,
+            inner_diameter=spec.inner_diameter, density=spec.density,
+            young_modulus=spec.young_modulus, shear_modulus=spec.shear_modulus,
+            shear_coefficient=spec.shear_coefficient, position=spec.position)
+        G = element_gather(spec.first_node, n_dof)
+        key = next((k for k in GEOMETRIC_KEYS if k in local), None)
+        for name, value in local.items():
+            if name == key:
+                geometric_unit.append(np.asarray(value, dtype=float))
+                continue
+            _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, G, n_dof)
+    points = [PointInertia(str(_get(d, "name")), float(_get(d, "position")),
+                           float(_get(d, "mass")), float(_get(d, "diametral_inertia")),
+                           float(_get(d, "polar_inertia"))) for d in discs]
+    for a in added_masses:
+        points += split_added_mass(str(_get(a, "name")), _get(a, "start"), _get(a, "end"),
+                                   float(_get(a, "mass")), float(_get(a, "diametral_inertia")),
+                                   float(_get(a, "polar_inertia")), nodes)
+    for point in points:
+        if point.mass < 0 or point.diametral_inertia < 0 or point.polar_inertia < 0:
+            raise InputError(None, f"discs.{point.name}", point.mass,
+                             "a non-negative mass and inertias")
+        local = elements_api.disc(mass=point.mass, diametral_inertia=point.diametral_inertia,
+                                  polar_inertia=point.polar_inertia, position=point.position)
+        rows = interpolation_matrix(nodes, point.position, field=f"discs.{point.name}.position")
+        for name, value in local.items():
+            _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, rows, n_dof)
+    unbalance_vectors = {}
+    for u in unbalances:
+        name = str(_get(u, "name"))
+        y = float(_get(u, "position"))
+        rows = interpolation_matrix(nodes, y, field=f"unbalances.{name}.position")
+        families = []
+        for phase in (0.0, 0.5 * math.pi, 1.0):
+            local = elements_api.unbalance(mass_radius=1.0, phase=phase, position=y)
+            family: dict = {}
+            for key, value in local.items():
+                _scatter(family, key, value, rows, n_dof)
+            families.append(family)
+        v0, v90, v1 = families
+        for key in v1:  # linearity in (cos eta, sin eta), see the module docstring
+            expected = math.cos(1.0) * v0[key] + math.sin(1.0) * v90[key]
+            if not np.allclose(v1[key], expected, rtol=1e-12, atol=1e-14):
+                raise RuntimeError(f"unbalance vector {key} is not of the form "
+                                   "a cos(phase) + b sin(phase)")
+        unbalance_vectors[name] = (v0, v90)
+    total_mass = sum(s.mass for s in specs) + sum(p.mass for p in points)
+    first_moment = sum(s.mass * (s.position + 0.5 * s.length) for s in specs)
+    first_moment += sum(p.mass * p.position for p in points)
+    mass_center = first_moment / total_mass if total_mass > 0 else 0.0
+    geometric = None
+    if geometric_unit:
+        tension = mean_axial_tension(specs, points, mass_center if thrust_position is None
+                                     else float(thrust_position))
+        geometric = np.zeros((n_dof, n_dof))
+        for spec, unit, n_mean in zip(specs, geometric_unit, tension):
+            G = element_gather(spec.first_node, n_dof)
+            geometric += n_mean * (G.T @ unit @ G)
+    return AssembledRotor(node_positions=nodes, elements=specs, points=points,
+                          matrices=matrices, vectors=vectors,
+                          unbalance_vectors=unbalance_vectors, geometric_stiffness=geometric,
+                          total_mass=total_mass, mass_center=mass_center)
+
+
+def mean_axial_tension(specs, points, thrust_position):
+    """Mean tension (N per (rad/s)^2 of omega_x^2 + omega_z^2) in each element.
+
+    Line load q(y) = rho A y, point loads m_k y_k (both along +y); the axial reaction is at
+    ``thrust_position``. See the module docstring.
+    """
+    def load_left_of(y):
+        """integral of the axial load from the rotor start up to y (N per (rad/s)^2)."""
+        total = 0.0
+        for s in specs:
+            a, b = s.position, min(s.position + s.length, y)
+            if b > a:
+                total += s.density * s.area * 0.5 * (b * b - a * a)
+        for p in points:
+            if p.position < y:
+                total += p.mass * p.position
+        return total
+
+    end = specs[-1].position + specs[-1].length
+    total_load = load_left_of(end + 1.0)
+
+    def tension(y):
+        left = load_left_of(y)
+        if y <= thrust_position:
+            return -left
+        return total_load - left
+
+    out = []
+    for s in specs:
+        a, b = s.position, s.position + s.length
+        eps = 1e-12 * s.length
+        ta, tm, tb = tension(a + eps), tension(0.5 * (a + b)), tension(b - eps)
+        out.append((ta + 4.0 * tm + tb) / 6.0)
+    return out
+
+
+def assemble_model(model, extra_positions=(), **options) -> AssembledRotor:
+    """Assemble from a :class:`codegen.model.schema.Model`."""
+    sections = []
+    for index, section in enumerate(model.shaft.sections):
+        try:
+            material = model.material(section.material)
+        except KeyError:
+            raise InputError(model.file, f"shaft.sections.{index}.material", section.material,
+                             f"one of the materials {sorted(model.materials)}") from None
+        sections.append(dict(
+            outer_diameter=section.outer_diameter, inner_diameter=section.inner_diameter,
+            length=section.length, elements=section.elements, density=material.density,
+            young_modulus=material.young_modulus, shear_modulus=material.shear_modulus,
+            shear_coefficient=section.shear_coefficient))
+    return assemble(sections, start=model.shaft.start, discs=model.discs,
+                    added_masses=model.added_masses, unbalances=model.unbalances,
+                    extra_positions=extra_positions, **options)

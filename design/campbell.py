@@ -1,0 +1,318 @@
+"""Campbell diagram: modes of A(Omega) tracked across spin speed, nX lines, critical speeds.
+
+Mode tracking follows eigenvector continuity (modal assurance criterion between consecutive
+speeds) plus eigenvalue continuity (distance to a linear extrapolation of the previous two
+speeds), solved as an assignment problem (Hungarian algorithm), never by sorting on frequency:
+a forward and a backward mode that cross keep their identity.
+
+Speeds are in rad/s inside; ``speed_rpm`` is carried as a coordinate for plots and JSON.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Callable, Sequence
+
+import numpy as np
+import xarray as xr
+from scipy.optimize import linear_sum_assignment
+
+from codegen.errors import InputError
+
+from .modal import BACKWARD, FORWARD, NONE, PLANAR, STABILITY_TOLERANCE, Modes, modal_analysis
+
+RPM = 2 * np.pi / 60.0  # rad/s per rpm
+
+
+def _matrices(state_matrix, speeds):
+    if callable(state_matrix):
+        for speed in speeds:
+            yield np.asarray(state_matrix(float(speed)), dtype=float)
+    else:
+        matrices = list(state_matrix)
+        if len(matrices) != len(speeds):
+            raise InputError(None, "state_matrix", f"{len(matrices)} matrices",
+                             f"one state matrix per speed ({len(speeds)})")
+        for a in matrices:
+            yield np.asarray(a, dtype=float)
+
+
+def _rows(rows, speed):
+    return rows(float(speed)) if callable(rows) else rows
+
+
+def track_modes(mode_sets: Sequence[Modes], eigenvalue_weight: float = 1.0) -> np.ndarray:
+    """Assign the oscillatory modes of consecutive speeds to tracks.
+
+    Parameters
+    ----------
+    mode_sets : sequence of Modes
+        One per speed, in speed order.
+    eigenvalue_weight : float
+        Weight of the relative eigenvalue distance against (1 - MAC) in the assignment cost.
+
+    Returns
+    -------
+    int ndarray (n_speeds, n_tracks)
+        Index into ``mode_sets[i]`` of the mode on each track, -1 where a track has no mode
+        at that speed (a mode that appears later opens a new track).
+    """
+    tracks: list[list[int]] = []
+    previous_vectors = None
+    history: list[list[complex]] = []
+    for i, modes in enumerate(mode_sets):
+        indices = np.flatnonzero(modes.oscillatory)
+        if previous_vectors is None:
+            for k in indices:
+                tracks.append([-1] * i + [int(k)])
+                history.append([modes.eigenvalues[k]])
+        else:
+            alive = [t for t in range(len(tracks)) if tracks[t][i - 1] >= 0]
+            if alive and len(indices):
+                vec_prev = np.stack([previous_vectors[:, tracks[t][i - 1]] for t in alive], 1)
+                vec_new = modes.vectors[:, indices]
+                cross = np.abs(vec_prev.conj().T @ vec_new) ** 2  # unit-norm vectors
+                predicted = []
+                for t in alive:
+                    h = history[t]
+                    predicted.append(2 * h[-1] - h[-2] if len(h) >= 2 else h[-1])
+                predicted = np.asarray(predicted)[:, None]
+                new = modes.eigenvalues[indices][None, :]
+                distance = np.abs(predicted - new) / np.maximum(np.abs(predicted), 1e-12)
+                cost = (1.0 - cross) + eigenvalue_weight * distance
+                rows, cols = linear_sum_assignment(cost)
+            else:
+                rows = cols = np.zeros(0, int)
+            assigned = set()
+            for t in tracks:
+                t.append(-1)
+            for r, c in zip(rows, cols):
+                t = alive[r]
+                tracks[t][i] = int(indices[c])
+                history[t].append(modes.eigenvalues[indices[c]])
+                assigned.add(int(c))
+            for c, k in enumerate(indices):
+                if c not in assigned:
+                    tracks.append([-1] * i + [int(k)])
+                    history.append([modes.eigenvalues[k]])
+        previous_vectors = modes.vectors
+    if not tracks:
+        return np.zeros((len(mode_sets), 0), int)
+    return np.array(tracks, dtype=int).T
+
+
+def _majority_whirl(labels) -> str:
+    counted = Counter(l for l in labels if l in (FORWARD, BACKWARD))
+    if not counted:
+        return PLANAR if any(l == PLANAR for l in labels) else NONE
+    return counted.most_common(1)[0][0]
+
+
+def critical_speeds(speeds, frequencies, harmonics=(1,)) -> list[dict]:
+    """Crossings of tracked mode frequencies with the nX lines n Omega / (2 pi).
+
+    Parameters
+    ----------
+    speeds : (n_speeds,) rad/s, increasing.
+    frequencies : (n_speeds, n_tracks) Hz, NaN where a track is absent.
+    harmonics : iterable of n.
+
+    Returns
+    -------
+    list of dict(mode, harmonic, speed [rad/s], speed_rpm, frequency_hz), linear interpolation
+    between the two bracketing speeds, sorted by speed.
+    """
+    speeds = np.asarray(speeds, dtype=float)
+    found = []
+    for n in harmonics:
+        line = n * speeds / (2 * np.pi)
+        for m in range(frequencies.shape[1]):
+            g = frequencies[:, m] - line
+            for i in range(len(speeds) - 1):
+                g0, g1 = g[i], g[i + 1]
+                if not (np.isfinite(g0) and np.isfinite(g1)):
+                    continue
+                if g0 == 0.0 or g0 * g1 < 0.0:
+                    s = 0.0 if g0 == 0.0 else g0 / (g0 - g1)
+                    speed = speeds[i] + s * (speeds[i + 1] - speeds[i])
+                    if speed <= 0.0:
+                        continue
+                    found.append({"mode": int(m), "harmonic": float(n), "speed": float(speed),
+                                  "speed_rpm": float(speed / RPM),
+                                  "frequency_hz": float(n * speed / (2 * np.pi))})
+    return sorted(found, key=lambda c: (c["speed"], c["mode"]))
+
+
+def campbell(state_matrix, speeds, x_rows=None, z_rows=None, *, harmonics=(1,),
+             max_frequency: float | None = None, n_modes: int | None = None,
+             planar_tolerance: float = 0.05, eigenvalue_weight: float = 1.0) -> xr.Dataset:
+    """Campbell diagram of A(Omega).
+
+    Parameters
+    ----------
+    state_matrix : callable(speed [rad/s]) -> (n, n) array, or a sequence of matrices
+        The (closed-loop) state matrix at each spin speed.
+    speeds : (n_speeds,) array
+        Spin speeds in rad/s, increasing (negative speeds swap forward and backward).
+    x_rows, z_rows : (n_stations, n) arrays or callables of speed, optional
+        Output rows of the lateral displacements at the stations, for the whirl direction.
+    harmonics : iterable of float
+        n of the nX excitation lines (1 = synchronous unbalance).
+    max_frequency : float, optional
+        Keep tracks whose lowest frequency over the speeds is below this (Hz).
+    n_modes : int, optional
+        Keep at most this many tracks, the lowest in frequency at the first speed.
+
+    Returns
+    -------
+    xarray.Dataset with dims (speed, mode) and variables frequency [Hz], damping_ratio,
+    log_decrement, real_part [1/s], whirl_ratio, whirl (str), unstable (bool), mode_whirl,
+    spectral_abscissa (speed) [1/s] (all eigenvalues, oscillatory or not), harmonic_line
+    (harmonic, speed) [Hz], and the critical speeds on dim ``critical``.
+    """
+    speeds = np.asarray(speeds, dtype=float).ravel()
+    if speeds.size == 0 or not np.all(np.isfinite(speeds)):
+        raise InputError(None, "speeds", speeds, "a non-empty list of finite speeds in rad/s")
+    if speeds.size > 1 and not np.all(np.diff(speeds) > 0):
+        raise InputError(None, "speeds", speeds, "strictly increasing speeds")
+    mode_sets, abscissa = [], []
+    for speed, a in zip(speeds, _matrices(state_matrix, speeds)):
+        modes = modal_analysis(a, _rows(x_rows, speed), _rows(z_rows, speed),
+                               spin_direction=1.0 if speed >= 0 else -1.0,
+                               planar_tolerance=planar_tolerance)
+        mode_sets.append(modes)
+        abscissa.append(float(np.max(modes.eigenvalues.real)))
+    tracks = track_modes(mode_sets, eigenvalue_weight)
+
+    n_speeds, n_tracks = tracks.shape
+    fields = {name: np.full((n_speeds, n_tracks), np.nan) for name in
+              ("frequency", "damping_ratio", "log_decrement", "real_part", "whirl_ratio")}
+    whirl = np.full((n_speeds, n_tracks), NONE, dtype=object)
+    for i, modes in enumerate(mode_sets):
+        for t in range(n_tracks):
+            k = tracks[i, t]
+            if k < 0:
+                continue
+            fields["frequency"][i, t] = modes.frequencies[k]
+            fields["damping_ratio"][i, t] = modes.damping_ratios[k]
+            fields["log_decrement"][i, t] = modes.log_decrements[k]
+            fields["real_part"][i, t] = modes.eigenvalues[k].real
+            fields["whirl_ratio"][i, t] = modes.whirl_ratios[k]
+            whirl[i, t] = modes.whirl[k]
+
+    # choose and order the tracks: by frequency at their first appearance
+    first = np.array([fields["frequency"][np.flatnonzero(tracks[:, t] >= 0)[0], t]
+                      for t in range(n_tracks)]) if n_tracks else np.zeros(0)
+    order = np.argsort(first, kind="stable")
+    if max_frequency is not None:
+        lowest = np.nanmin(fields["frequency"], axis=0) if n_tracks else np.zeros(0)
+        order = [t for t in order if lowest[t] <= max_frequency]
+    order = list(order)[: n_modes if n_modes is not None else None]
+    for name in fields:
+        fields[name] = fields[name][:, order]
+    whirl = whirl[:, order]
+
+    harmonics = [float(n) for n in harmonics]
+    lines = np.array([n * speeds / (2 * np.pi) for n in harmonics]).reshape(len(harmonics),
+                                                                             n_speeds)
+    critical = critical_speeds(speeds, fields["frequency"], harmonics)
+    mode_whirl = [_majority_whirl(whirl[:, m]) for m in range(len(order))]
+    for c in critical:
+        i = int(np.searchsorted(speeds, c["speed"]))
+        i = min(max(i, 0), n_speeds - 1)
+        c["whirl"] = whirl[i, c["mode"]] if whirl[i, c["mode"]] != NONE else mode_whirl[c["mode"]]
+
+    modulus = 2 * np.pi * np.hypot(fields["frequency"], fields["real_part"] / (2 * np.pi))
+    unstable = np.where(np.isfinite(fields["real_part"]),
+                        fields["real_part"] > STABILITY_TOLERANCE * modulus, False)
+    data = xr.Dataset(
+        {
+            "frequency": (("speed", "mode"), fields["frequency"], {"units": "Hz"}),
+            "damping_ratio": (("speed", "mode"), fields["damping_ratio"], {"units": "1"}),
+            "log_decrement": (("speed", "mode"), fields["log_decrement"], {"units": "1"}),
+            "real_part": (("speed", "mode"), fields["real_part"], {"units": "1/s"}),
+            "whirl_ratio": (("speed", "mode"), fields["whirl_ratio"], {"units": "1"}),
+            "whirl": (("speed", "mode"), whirl.astype(str)),
+            "unstable": (("speed", "mode"), unstable),
+            "mode_whirl": (("mode",), np.array(mode_whirl, dtype=str)),
+            "spectral_abscissa": (("speed",), np.array(abscissa), {"units": "1/s"}),
+            "harmonic_line": (("harmonic", "speed"), lines, {"units": "Hz"}),
+            "critical_speed": (("critical",), np.array([c["speed"] for c in critical]),
+                               {"units": "rad/s"}),
+            "critical_speed_rpm": (("critical",),
+                                   np.array([c["speed_rpm"] for c in critical]), {"units": "rpm"}),
+            "critical_mode": (("critical",), np.array([c["mode"] for c in critical], dtype=int)),
+            "critical_harmonic": (("critical",),
+                                  np.array([c["harmonic"] for c in critical], dtype=float)),
+            "critical_whirl": (("critical",), np.array([c["whirl"] for c in critical], dtype=str)),
+        },
+        coords={"speed": ("speed", speeds, {"units": "rad/s"}),
+                "speed_rpm": ("speed", speeds / RPM, {"units": "rpm"}),
+                "mode": np.arange(len(order)), "harmonic": harmonics,
+                "critical": np.arange(len(critical))},
+        attrs={"title": "Campbell diagram", "whirl_convention":
+               "forward = orbit turning with the spin about +y (z dx/dt - x dz/dt > 0)"},
+    )
+    return data
+
+
+def to_json(data: xr.Dataset) -> dict:
+    """Per speed: frequencies in Hz, damping ratios, whirl directions; plus critical speeds."""
+    out = {"speeds_rpm": [float(s) for s in data["speed_rpm"].values], "speeds": []}
+    for i in range(data.sizes["speed"]):
+        f = data["frequency"].values[i]
+        present = np.isfinite(f)
+        out["speeds"].append({
+            "speed_rpm": float(data["speed_rpm"].values[i]),
+            "speed_rad_s": float(data["speed"].values[i]),
+            "modes": [int(m) for m in np.flatnonzero(present)],
+            "frequencies_hz": [float(v) for v in f[present]],
+            "damping_ratios": [float(v) for v in data["damping_ratio"].values[i][present]],
+            "whirl": [str(v) for v in data["whirl"].values[i][present]],
+            "unstable": [bool(v) for v in data["unstable"].values[i][present]],
+            "spectral_abscissa": float(data["spectral_abscissa"].values[i]),
+        })
+    out["critical_speeds"] = [
+        {"mode": int(data["critical_mode"].values[c]),
+         "harmonic": float(data["critical_harmonic"].values[c]),
+         "speed_rpm": float(data["critical_speed_rpm"].values[c]),
+         "whirl": str(data["critical_whirl"].values[c])}
+        for c in range(data.sizes["critical"])]
+    return out
+
+
+def plot(data: xr.Dataset, path=None, *, title: str = "Campbell diagram"):
+    """Campbell plot: forward solid, backward dashed, unstable points as red crosses,
+    nX lines dotted, critical speeds as circles. Saved to ``path`` if given (Agg backend)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rpm = data["speed_rpm"].values
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for m in range(data.sizes["mode"]):
+        style = {"forward": "-", "backward": "--"}.get(str(data["mode_whirl"].values[m]), ":")
+        ax.plot(rpm, data["frequency"].values[:, m], style, lw=1.4,
+                label=f"mode {m} ({data['mode_whirl'].values[m]})")
+        bad = data["unstable"].values[:, m]
+        if np.any(bad):
+            ax.plot(rpm[bad], data["frequency"].values[bad, m], "rx", ms=6)
+    for h in range(data.sizes["harmonic"]):
+        ax.plot(rpm, data["harmonic_line"].values[h], "k:", lw=1.0)
+        ax.annotate(f"{data['harmonic'].values[h]:g}X", (rpm[-1], data["harmonic_line"].values[h][-1]))
+    if data.sizes["critical"]:
+        freqs = data["critical_harmonic"].values * data["critical_speed"].values / (2 * np.pi)
+        ax.plot(data["critical_speed_rpm"].values, freqs, "ko", mfc="none", label="critical speeds")
+    finite = data["frequency"].values[np.isfinite(data["frequency"].values)]
+    if finite.size:
+        ax.set_ylim(0, 1.1 * float(np.max(finite)))
+    ax.set_xlabel("spin speed (rpm)")
+    ax.set_ylabel("frequency (Hz)")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+    return fig

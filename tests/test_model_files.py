@@ -1,0 +1,221 @@
+"""Model files: the examples load into SI dataclasses; wrong files give ONE line naming the
+file, the field and the value.
+
+Oracles: unit definitions, closed-form masses and inertias of tubes (hand formulas in the
+tests, independent of the loader), Cowper's shear coefficient for a solid circular section
+(6 (1 + nu) / (7 + 6 nu) = 0.88636 for nu = 0.3, Cowper 1966 Table 1) and sha256 of the
+file bytes.
+"""
+
+import hashlib
+import math
+from pathlib import Path
+
+import pytest
+
+from codegen.errors import InputError
+from codegen.model import load_model
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "models"
+
+BASE = '''
+name = "t"
+[materials.steel]
+density = "7850 kg/m^3"
+young_modulus = "210 GPa"
+poisson_ratio = 0.3
+[shaft]
+[[shaft.sections]]
+outer_diameter = "30 mm"
+length = "500 mm"
+elements = 10
+material = "steel"
+[discs.d]
+position = "250 mm"
+mass = "2 kg"
+diametral_inertia = "0.01 kg m^2"
+polar_inertia = "0.02 kg m^2"
+[unbalances.u]
+position = "250 mm"
+mass_radius = "17 g mm"
+phase = "0 deg"
+[sensors.S1]
+position = "60 mm"
+[ambs.A]
+position = "50 mm"
+sensor = "S1"
+bias_current = "1 A"
+current_limits = ["0 A", "3 A"]
+amplifier_bandwidth = "2 kHz"
+force_law = "nonlinear"
+[ambs.A.electromagnet]
+pole_angle = "22.5 deg"
+pole_area = "233e-6 m^2"
+turns = 138
+air_gap = "0.432 mm"
+relative_permeability = 5000
+iron_path_length = "114 mm"
+[[ambs.A.action_lines]]
+name = "A_45"
+angle = "45 deg"
+controller = "pid"
+[controllers.pid]
+proportional_gain = "6850 A/m"
+integral_gain = "1e5 A/(m s)"
+derivative_gain = "5 A s/m"
+derivative_filter_frequency = "1.5 kHz"
+[[controllers.pid.filters]]
+kind = "low_pass"
+order = 2
+frequency = "3 kHz"
+damping_ratio = 0.7
+[linear_bearings.B]
+position = "450 mm"
+stiffness = "1e6 N/m"
+[reduction]
+modes = 6
+damping_ratio = 0.01
+'''
+
+
+def write(tmp_path, text, name="model.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_base_file_loads_in_si(tmp_path):
+    model = load_model(write(tmp_path, BASE))
+    assert model.shaft.length == pytest.approx(0.5, rel=1e-12)
+    amb = model.ambs[0]
+    assert amb.electromagnet.air_gap == pytest.approx(0.432e-3, rel=1e-12)
+    assert amb.electromagnet.pole_angle == pytest.approx(math.pi / 8, rel=1e-12)
+    assert amb.action_lines[0].angle == pytest.approx(math.pi / 4, rel=1e-12)
+    assert amb.amplifier_bandwidth == 2000.0
+    assert (amb.current_min, amb.current_max) == (0.0, 3.0)
+    assert model.unbalances[0].mass_radius == pytest.approx(17e-6, rel=1e-12)
+    assert model.controllers["pid"].integral_gain == 1e5
+    assert model.materials["steel"].shear_modulus == pytest.approx(210e9 / 2.6, rel=1e-12)
+    # Cowper (1966), solid circle, nu = 0.3
+    assert model.shaft.sections[0].shear_coefficient == pytest.approx(7.8 / 8.8, rel=1e-12)
+    assert model.reduction.modes == 6
+    assert model.linear_bearings[0].stiffness_z == 1e6
+
+
+def test_examples_load_and_hash(tmp_path):
+    files = sorted(EXAMPLES.glob("*.toml"))
+    assert len(files) >= 4
+    for path in files:
+        model = load_model(path)
+        assert model.file_hash == hashlib.sha256(path.read_bytes()).hexdigest()
+        assert len(model.structure_hash()) == 64
+
+
+def test_benchmark_rotor_contents():
+    model = load_model(EXAMPLES / "benchmark_amb_rotor.toml")
+    assert model.shaft.element_count == 40
+    assert model.reduction.modes == 10
+    assert len(model.action_lines) == 4
+    assert {round(math.degrees(line.angle)) for _, line in model.action_lines} == {45, 135}
+    for amb in model.ambs:      # non-collocated sensors
+        assert abs(model.sensor(amb.sensor).position - amb.position) > 0.01
+    kinds = [f.kind for f in model.controllers["augmented_pid"].filters]
+    assert kinds == ["lead_lag", "low_pass"]
+    # disc from geometry: hand formula of a tube 120 x 25 mm bore, 25 mm thick
+    disc = model.discs[0]
+    mass = 7850 * math.pi / 4 * (0.120**2 - 0.025**2) * 0.025
+    assert disc.mass == pytest.approx(mass, rel=1e-12)
+    assert disc.polar_inertia == pytest.approx(mass * (0.120**2 + 0.025**2) / 8, rel=1e-12)
+    assert disc.diametral_inertia == pytest.approx(
+        mass * (3 * (0.060**2 + 0.0125**2) + 0.025**2) / 12, rel=1e-12)
+    # total mass close to the seed's 6.5 kg (4.1.1); 2 % is the reconstruction's looseness
+    shaft_mass = sum(7850 * math.pi / 4 * (s.outer_diameter**2 - s.inner_diameter**2) * s.length
+                     for s in model.shaft.sections)
+    total = shaft_mass + disc.mass + sum(a.mass for a in model.added_masses)
+    assert total == pytest.approx(6.5, rel=0.02)
+
+
+def test_structure_hash_ignores_parameters_but_not_structure(tmp_path):
+    base = load_model(write(tmp_path, BASE))
+    gains = load_model(write(tmp_path, BASE.replace('"6850 A/m"', '"7000 A/m"')
+                             .replace('"17 g mm"', '"32 g mm"'), "b.toml"))
+    mesh = load_model(write(tmp_path, BASE.replace("elements = 10", "elements = 12"), "c.toml"))
+    law = load_model(write(tmp_path, BASE.replace('"nonlinear"', '"linear"'), "d.toml"))
+    assert base.structure_hash() == gains.structure_hash()
+    assert base.file_hash != gains.file_hash
+    assert base.structure_hash() != mesh.structure_hash()
+    assert base.structure_hash() != law.structure_hash()
+    changed = base.with_parameters({"controllers.pid.proportional_gain": 7000.0,
+                                    "controllers.pid.filters.0.frequency": 2500.0})
+    assert changed.controllers["pid"].proportional_gain == 7000.0
+    assert changed.controllers["pid"].filters[0].frequency == 2500.0
+    assert changed.structure_hash() == base.structure_hash()
+    assert base.controllers["pid"].proportional_gain == 6850.0      # frozen original intact
+
+
+# (description, text to replace, replacement, field expected in the message, value expected)
+WRONG = [
+    ("missing name", 'name = "t"\n', "", "name", "<missing>"),
+    ("missing shaft length", 'length = "500 mm"\n', "", "shaft.sections[0].length", "<missing>"),
+    ("wrong type of elements", "elements = 10", 'elements = "ten"', "shaft.sections[0].elements", "ten"),
+    ("zero elements", "elements = 10", "elements = 0", "shaft.sections[0].elements", "0"),
+    ("wrong unit of a length", 'length = "500 mm"', 'length = "500 kg"', "shaft.sections[0].length", "500 kg"),
+    ("negative length", 'length = "500 mm"', 'length = "-500 mm"', "shaft.sections[0].length", "-500 mm"),
+    ("zero length", 'length = "500 mm"', 'length = 0', "shaft.sections[0].length", "0"),
+    ("inner >= outer", 'outer_diameter = "30 mm"', 'outer_diameter = "30 mm"\ninner_diameter = "31 mm"',
+     "shaft.sections[0].inner_diameter", "31 mm"),
+    ("negative mass", 'mass = "2 kg"', 'mass = "-2 kg"', "discs.d.mass", "-2 kg"),
+    ("zero mass", 'mass = "2 kg"', 'mass = 0.0', "discs.d.mass", "0.0"),
+    ("zero air gap", 'air_gap = "0.432 mm"', 'air_gap = "0 mm"', "ambs.A.electromagnet.air_gap", "0 mm"),
+    ("negative air gap", 'air_gap = "0.432 mm"', 'air_gap = "-0.4 mm"', "ambs.A.electromagnet.air_gap", "-0.4 mm"),
+    ("sensor outside the shaft", 'position = "60 mm"', 'position = "600 mm"', "sensors.S1.position", "600 mm"),
+    ("sensor before the shaft", 'position = "60 mm"', 'position = "-1 mm"', "sensors.S1.position", "-1 mm"),
+    ("NaN", 'mass = "2 kg"', "mass = nan", "discs.d.mass", "nan"),
+    ("inf", 'density = "7850 kg/m^3"', "density = inf", "materials.steel.density", "inf"),
+    ("unknown key", 'turns = 138', 'turns = 138\nturn_count = 3', "ambs.A.electromagnet.turn_count", "3"),
+    ("unknown top-level key", 'name = "t"', 'name = "t"\ngravitty = false', "gravitty", "False"),
+    ("unknown force law", '"nonlinear"', '"quadratic"', "ambs.A.force_law", "quadratic"),
+    ("unknown sensor", 'sensor = "S1"', 'sensor = "S9"', "ambs.A.sensor", "S9"),
+    ("unknown controller", 'controller = "pid"', 'controller = "pd"', "ambs.A.action_lines[0].controller", "pd"),
+    ("unknown material", 'material = "steel"', 'material = "brass"', "shaft.sections[0].material", "brass"),
+    ("bias outside limits", 'bias_current = "1 A"', 'bias_current = "4 A"', "ambs.A.current_limits", "3 A"),
+    ("limits not a pair", '["0 A", "3 A"]', '["3 A"]', "ambs.A.current_limits", "3 A"),
+    ("bad gain unit", '"6850 A/m"', '"6850 N/m"', "controllers.pid.proportional_gain", "6850 N/m"),
+    ("unknown filter kind", 'kind = "low_pass"', 'kind = "high_pass"', "controllers.pid.filters[0].kind", "high_pass"),
+    ("filter key of another kind", 'order = 2', 'order = 2\nzero_damping = 0.3',
+     "controllers.pid.filters[0].zero_damping", "0.3"),
+    ("too many modes", "modes = 6", "modes = 1000", "reduction.modes", "1000"),
+    ("boolean as number", 'turns = 138', 'turns = true', "ambs.A.electromagnet.turns", "True"),
+    ("gravity not a boolean", 'name = "t"', 'name = "t"\ngravity = "yes"', "gravity", "yes"),
+    ("wrong poisson ratio", "poisson_ratio = 0.3", "poisson_ratio = 0.7", "materials.steel.poisson_ratio", "0.7"),
+    ("angle with a length unit", 'angle = "45 deg"', 'angle = "45 mm"', "ambs.A.action_lines[0].angle", "45 mm"),
+    ("negative stiffness", 'stiffness = "1e6 N/m"', 'stiffness = "-1e6 N/m"', "linear_bearings.B.stiffness", "-1e6 N/m"),
+]
+
+
+@pytest.mark.parametrize("description, old, new, field, value", WRONG, ids=[w[0] for w in WRONG])
+def test_wrong_model_file_gives_one_line(tmp_path, description, old, new, field, value):
+    assert old in BASE, description
+    path = write(tmp_path, BASE.replace(old, new, 1), "wrong_model.toml")
+    with pytest.raises(InputError) as info:
+        load_model(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert str(path) in message
+    assert f": {field} = " in message, message
+    assert value in message, message
+    assert info.value.field == field
+
+
+def test_unknown_key_lists_the_allowed_ones(tmp_path):
+    path = write(tmp_path, BASE.replace("turns = 138", "turns = 138\nturn_count = 3"))
+    with pytest.raises(InputError, match="one of: pole_angle, pole_area, turns"):
+        load_model(path)
+
+
+def test_unreadable_and_invalid_toml(tmp_path):
+    with pytest.raises(InputError, match="readable"):
+        load_model(tmp_path / "absent.toml")
+    with pytest.raises(InputError, match="valid TOML") as info:
+        load_model(write(tmp_path, "name = \n[[["))
+    assert "\n" not in str(info.value)

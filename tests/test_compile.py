@@ -1,0 +1,152 @@
+"""codegen.compile / codegen.cache: compiled == uncompiled, cache safety, fallback."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import warnings
+
+import casadi
+import numpy as np
+import pytest
+
+from codegen import cache, compile as cg
+
+
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("ONBOARD_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("ONBOARD_NO_COMPILER", raising=False)
+    yield
+
+
+def nonlinear_system(n=6):
+    """A nonlinear rhs with transcendental functions, conditionals and a sparse output."""
+    t = casadi.SX.sym("t")
+    x = casadi.SX.sym("x", n)
+    u = casadi.SX.sym("u", 2)
+    p = casadi.SX.sym("p", 3)
+    xdot = casadi.vertcat(
+        x[1], -p[0] * x[0] - p[1] * x[1] * casadi.sqrt(1 + x[0] ** 2) + u[0] * casadi.sin(3 * t),
+        casadi.atan(x[3]) * casadi.cos(p[2] * t), casadi.if_else(x[2] > 0, x[2] ** 3, -x[4]),
+        casadi.fmax(x[5], 0.1) * casadi.exp(-x[4] ** 2) + u[1], 0)  # structural zero last
+    rhs = casadi.Function("rhs", [t, x, u, p], [xdot], ["t", "x", "u", "p"], ["xdot"])
+    outputs = casadi.Function("outputs", [t, x, u, p],
+                              [casadi.vertcat(x[0], x[2]), casadi.horzcat(x[1] * p[0], u[0])],
+                              ["t", "x", "u", "p"], ["a", "b"])
+    return rhs, outputs
+
+
+def test_compiled_equals_uncompiled_random_inputs():
+    """Same expression graph, C double arithmetic vs CasADi VM: 1e-12 relative (the tolerance
+    asked for; both evaluate the same operations, differences are round-off only)."""
+    rhs, outputs = nonlinear_system()
+    system, library = cg.compile_system(rhs, outputs, "test-random")
+    assert library.compiled and library.compile_time > 0
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        t = rng.uniform(0, 10)
+        x = rng.normal(size=6)
+        u = rng.normal(size=2)
+        p = rng.uniform(0.1, 5, size=3)
+        ref = np.asarray(rhs(t, x, u, p)).ravel()
+        got = np.asarray(library.functions["onboard_rhs"](t, x, u, p)).ravel()
+        np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-300)
+        y_ref = np.concatenate([np.asarray(v).ravel(order="F") for v in outputs(t, x, u, p)])
+        y_got = np.asarray(library.functions["onboard_out"](t, x, u, p)).ravel()
+        np.testing.assert_allclose(y_got, y_ref, rtol=1e-12, atol=1e-300)
+    assert system.output_layout == [("a", (2, 1)), ("b", (1, 2))]
+    # the compiled Jacobian (used by CVODES) equals CasADi's symbolic Jacobian
+    jac = library.functions["onboard_rhs"].jacobian()
+    assert jac.class_name() == "External"
+    x = rng.normal(size=6)
+    ref = np.asarray(casadi.Function("j", rhs.sx_in(), [casadi.jacobian(rhs.call(rhs.sx_in())[0],
+                                                                       rhs.sx_in()[1])])(
+        0.3, x, [1, 2], [1, 2, 3]))
+    got = np.asarray(jac(0.3, x, [1, 2], [1, 2, 3], np.zeros(6))[1])
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-300)
+
+
+def test_cache_hit_and_key_depends_on_structure_and_flags():
+    rhs, outputs = nonlinear_system()
+    _, first = cg.compile_system(rhs, outputs, "k")
+    _, second = cg.compile_system(rhs, outputs, "k")
+    assert not first.cache_hit and second.cache_hit and second.compile_time == 0.0
+    assert second.library == first.library
+    _, other_flags = cg.compile_system(rhs, outputs, "k", flags=("-O1", "-fPIC", "-shared"))
+    assert other_flags.key != first.key
+    _, other_key = cg.compile_system(rhs, outputs, "k2")
+    assert other_key.key != first.key
+    manifest = second.manifest
+    assert manifest["flags"] == ["-O2", "-fPIC", "-shared"]
+    assert manifest["casadi_version"] == casadi.__version__
+
+
+def test_truncated_library_is_detected_and_rebuilt(tmp_path):
+    """An entry truncated on disk (e.g. a build killed mid-copy, a full disk) fails its
+    checksum and is rebuilt. The first build happens in another process so that this
+    process never maps the file that gets truncated (truncating a mapped library in place
+    is a SIGBUS for whoever has it loaded, not a cache question)."""
+    cache_dir = os.environ["ONBOARD_CACHE_DIR"]
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    child = context.Process(target=_build_in_child, args=(cache_dir, queue))
+    child.start()
+    status, path, value = queue.get(timeout=120)
+    child.join(timeout=60)
+    assert status == "ok", path
+    library = cache.Path(path)
+    data = library.read_bytes()
+    library.write_bytes(data[: len(data) // 3])
+    assert cache.read_valid_manifest(library.parent) is None
+    rhs, outputs = nonlinear_system()
+    _, again = cg.compile_system(rhs, outputs, "race")
+    assert not again.cache_hit
+    assert again.library == library
+    assert cache.read_valid_manifest(library.parent) is not None
+    rebuilt = np.asarray(again.functions["onboard_rhs"](0.5, np.ones(6), [1, 1], [1, 2, 3]))
+    assert float(rebuilt.sum()) == value
+    assert not [p for p in os.listdir(cache_dir) if p.startswith((".build", ".trash"))]
+
+
+def _build_in_child(cache_dir, queue):
+    os.environ["ONBOARD_CACHE_DIR"] = cache_dir
+    try:
+        rhs, outputs = nonlinear_system()
+        system, library = cg.compile_system(rhs, outputs, "race")
+        value = np.asarray(library.functions["onboard_rhs"](0.5, np.ones(6), [1, 1], [1, 2, 3]))
+        queue.put(("ok", str(library.library), float(value.sum())))
+    except Exception as error:  # pragma: no cover - reported to the parent
+        queue.put(("error", repr(error), 0.0))
+
+
+def test_two_processes_build_the_same_function_at_once(tmp_path):
+    cache_dir = str(tmp_path / "race-cache")
+    context = multiprocessing.get_context("spawn")
+    queue = context.Queue()
+    children = [context.Process(target=_build_in_child, args=(cache_dir, queue)) for _ in range(2)]
+    for child in children:
+        child.start()
+    results = [queue.get(timeout=120) for _ in children]
+    for child in children:
+        child.join(timeout=60)
+    assert all(r[0] == "ok" for r in results), results
+    assert results[0][1] == results[1][1]
+    assert results[0][2] == results[1][2]
+    entries = [p for p in os.listdir(cache_dir) if not p.startswith(".")]
+    assert len(entries) == 1
+    assert not [p for p in os.listdir(cache_dir) if p.startswith(".build")]
+
+
+def test_fallback_without_compiler_warns_once(monkeypatch):
+    monkeypatch.setenv("ONBOARD_NO_COMPILER", "1")
+    monkeypatch.setattr(cg, "_warned_fallback", False)
+    rhs, outputs = nonlinear_system()
+    with pytest.warns(RuntimeWarning, match="falling back"):
+        system, library = cg.compile_system(rhs, outputs, "fallback")
+    assert not library.compiled and library.driver is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cg.compile_system(rhs, outputs, "fallback")  # no second warning
+    value = np.asarray(library.functions["onboard_rhs"](0.0, np.ones(6), [0, 0], [1, 1, 1]))
+    assert value.shape == (6, 1)

@@ -5,9 +5,12 @@ unbalance and base motion. Everything that pushes on the rotor at a point, the t
 and F_c of eq. 2.4, is a *force element*. An element is a Python object (subclass
 :class:`ForceElement`) that declares, once, at build time:
 
-``name``
-    unique in the model (e.g. ``"DE"``, ``"tdb.NDE"``). Its parameters, states and output
-    labels are prefixed with it (``"DE.k_xx"``).
+``name``, ``prefix``
+    ``name`` is unique in the model (e.g. ``"DE"``, ``"tdb.NDE"``); its states are named
+    ``name.state``. Its parameters appear in p as ``prefix.parameter`` (``prefix`` defaults
+    to ``name``; ``prefix=""`` makes the declared names absolute, so that several elements
+    can share one parameter, e.g. the gains of a controller used on two action lines: a
+    shared name must then have the same default and unit everywhere).
 ``stations()``
     list of :class:`codegen.stations.Station`: the axial positions (m, base frame) where it
     reads the rotor motion and applies its forces. An AMB has two (``sensor``, ``actuator``);
@@ -25,6 +28,9 @@ and F_c of eq. 2.4, is a *force element*. An element is a Python object (subclas
     e.g. ``amb_force`` with dims ``("action_line",)`` and coords ``{"action_line":
     ("DE.v", "DE.w")}``. Several elements may give the same output name and dims: the results
     layer concatenates them along the (single) dimension.
+``static_stiffness()`` (optional)
+    ``(k_x, k_z)`` in N/m at its (first) station for the reduction basis of
+    :mod:`codegen.reduction`, or None (the default: no contribution).
 ``evaluate(context) -> ElementResult``
     called once with CasADi symbols (SX) while the right-hand side is built. ``context`` is a
     :class:`Context`: the displacement and velocity of the rotor at each of the element's
@@ -113,8 +119,8 @@ class State:
 
 @dataclass(frozen=True)
 class Output:
-    """A named output signal: ``dims`` (tuple of dimension names, at most one), ``coords``
-    (dimension name -> labels), ``unit``."""
+    """A named output signal: ``dims`` (tuple of dimension names), ``coords`` (dimension
+    name -> labels), ``unit``. Values are given flattened in C order."""
 
     name: str
     dims: tuple = ()
@@ -123,9 +129,6 @@ class Output:
 
     def __post_init__(self):
         _check_name("output", self.name)
-        if len(self.dims) > 1:
-            raise InputError(None, f"output.{self.name}.dims", self.dims,
-                             "at most one dimension")
         for d in self.dims:
             if d not in self.coords:
                 raise InputError(None, f"output.{self.name}.coords", dict(self.coords),
@@ -205,9 +208,15 @@ class ElementResult:
 class ForceElement:
     """Base class of the force elements; see the module docstring for the protocol."""
 
-    def __init__(self, name: str):
+    def __init__(self, name: str, prefix: str | None = None):
         _check_name("element", name)
         self.name = name
+        #: parameters appear in p as ``prefix.local_name`` ("" for absolute names, which
+        #: lets several elements share one parameter, e.g. a controller's gains)
+        self.prefix = name if prefix is None else prefix
+
+    def full_parameter_name(self, local: str) -> str:
+        return f"{self.prefix}.{local}" if self.prefix else local
 
     def stations(self) -> list[Station]:
         raise NotImplementedError(f"{type(self).__name__} must declare its stations")
@@ -224,12 +233,16 @@ class ForceElement:
     def evaluate(self, context: Context) -> ElementResult:
         raise NotImplementedError(f"{type(self).__name__} must implement evaluate")
 
+    def static_stiffness(self):
+        """(k_x, k_z) N/m for the modal-reduction basis, or None."""
+        return None
+
     def structure_key(self) -> str:
         """Everything that changes the generated code's structure (no parameter values)."""
         parts = [type(self).__module__ + "." + type(self).__qualname__, self.name]
         parts += [f"station:{s.name}@{s.position!r}" for s in self.stations()]
         parts += [f"state:{s.name}" for s in self.states()]
-        parts += [f"param:{p.name}" for p in self.parameters()]
+        parts += [f"param:{self.full_parameter_name(p.name)}" for p in self.parameters()]
         parts += [f"output:{o.name}{o.dims}{[tuple(o.coords[d]) for d in o.dims]}"
                   for o in self.outputs()]
         parts += [f"{k}={v!r}" for k, v in sorted(self.structure_options().items())]

@@ -1,0 +1,538 @@
+"""The right-hand side of the reduced on-board rotor: one CasADi Function (eq. 2.5 - 2.10).
+
+``build_system(model, ...) -> System`` assembles the FE rotor (:mod:`codegen.assembly`),
+reduces it (:mod:`codegen.reduction`), turns the model's bearings into force elements
+(:mod:`codegen.forces`) and writes
+
+    rhs(t, x, u, p) -> xdot,   jacobian(t, x, u, p) -> d xdot / dx,
+    outputs(t, x, u, p) -> (displacement, speed, base_acceleration, <element outputs>...)
+
+as SX Functions (fast to evaluate and to generate C from).
+
+State layout ``x``
+    ``q`` (n modal coordinates), ``q_dot`` (n), every force element's states in element
+    order (``NAME.state``), and the spin angle (rad) last.
+Parameter layout ``p``
+    the model's parameter fields (``Model.parameters()`` names such as
+    ``"unbalances.disc.mass_radius"``, ``"reduction.damping_ratio"``), the force elements'
+    parameters, the base-motion parameters, and the engine's own:
+    ``speed`` (rad/s, spin speed at t = 0), ``speed_final`` (rad/s), ``speed_ramp_rate``
+    (rad/s^2): Omega(t) = clip(speed + speed_ramp_rate t, between speed and speed_final),
+    constant when the rate is 0; ``gravity`` (m/s^2, along -z of the base; the model's
+    gravity_acceleration, or 0 when its gravity is off).
+Inputs ``u``
+    an empty vector (every excitation is a function of t and p); kept in the signature for
+    part B's driver.
+
+Equation (eq. 2.5, modes mass-normalised so M_psi = I but kept general):
+
+    M_psi q'' = - alpha C_unit q' - K_psi q
+                - sum_c coef_c(t) X_psi,c (q' for C-matrices, q for K-matrices)
+                + psi^T (sum_v coef_v(t) F_v + F_unbalance + F_gravity)
+                + sum_stations Phi_s^T (fx, fz, mx, mz)
+
+with the named matrices and force vectors and their scalar coefficients taken from
+:mod:`derivation.elements` (``MATRIX_COEFFICIENTS``, ``force_coefficients``) evaluated on the
+base kinematics, spin speed and spin angle; Phi_s = T(y_s) psi is the modal interpolation row
+at station s.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import casadi
+import numpy as np
+
+from codegen.assembly import assemble, assemble_model
+from codegen.errors import InputError
+from codegen.forces import (BaseKinematics, Context, ForceElement, Output, Parameter,
+                            StationMotion, check_element_result)
+from codegen.reduction import modal_basis, project, reduction_stiffness
+from codegen.stations import Station
+
+#: names of the scalar base-kinematics symbols handed to the derivation's coefficients
+KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y0_ddot",
+                   "z0_ddot", "omega_x", "omega_y", "omega_z", "omega_x_dot", "omega_y_dot",
+                   "omega_z_dot", "Omega", "Omega_dot", "cos_psi", "sin_psi",
+                   "g_x", "g_y", "g_z")
+
+ENGINE_PARAMETERS = (
+    Parameter("speed", 0.0, "rad/s", "spin speed at t = 0"),
+    Parameter("speed_final", 0.0, "rad/s", "end of the speed ramp"),
+    Parameter("speed_ramp_rate", 0.0, "rad/s^2", "speed ramp rate (0: constant speed)"),
+    Parameter("gravity", 0.0, "m/s^2", "gravity along -z of the base"),
+)
+
+
+# ------------------------------------------------------------------------------------------
+# base motion
+class NoBaseMotion:
+    """A base at rest (all kinematics zero)."""
+
+    def parameters(self):
+        return []
+
+    def kinematics(self, t, parameters) -> BaseKinematics:
+        return BaseKinematics()
+
+    def structure_key(self) -> str:
+        return "no_base_motion"
+
+
+def speed_profile(t, speed, speed_final, rate):
+    """(Omega, dOmega/dt) of the clipped ramp (see the module docstring), CasADi ops."""
+    raw = speed + rate * t
+    low = casadi.fmin(speed, speed_final)
+    high = casadi.fmax(speed, speed_final)
+    omega = casadi.fmin(casadi.fmax(raw, low), high)
+    inside = casadi.logic_and(raw > low, raw < high)
+    omega_dot = casadi.if_else(inside, rate, 0.0)
+    return omega, omega_dot
+
+
+# ------------------------------------------------------------------------------------------
+# the derivation's coefficients
+def _evaluate_coefficient(spec, symbols: dict):
+    """A coefficient given as a number, a callable, a string or a SymPy expression."""
+    if isinstance(spec, (int, float)):
+        return float(spec)
+    if callable(spec):
+        return spec(**symbols)
+    text = str(spec).replace("^", "**")
+    namespace = dict(symbols)
+    namespace.update({"sin": casadi.sin, "cos": casadi.cos, "sqrt": casadi.sqrt})
+    return eval(text, {"__builtins__": {}}, namespace)  # noqa: S307 (trusted, generated)
+
+
+def _matrix_kind(name: str) -> str:
+    """'M' (mass), 'C' (multiplies q_dot) or 'K' (multiplies q) from the eq. 2.4 name."""
+    head = name[0].upper()
+    if head not in "MCK":
+        raise ValueError(f"cannot tell which derivative matrix {name!r} multiplies")
+    return head
+
+
+def derivation_terms(elements_api, symbols: dict):
+    """{matrix name: (kind, coefficient)} and {vector name: coefficient} from the API."""
+    matrix = {}
+    for name, spec in elements_api.MATRIX_COEFFICIENTS.items():
+        matrix[name] = (_matrix_kind(name), _evaluate_coefficient(spec, symbols))
+    vector = dict(elements_api.force_coefficients(**_force_arguments(elements_api, symbols)))
+    return matrix, vector
+
+
+def _force_arguments(elements_api, symbols):
+    import inspect
+    signature = inspect.signature(elements_api.force_coefficients)
+    if any(p.kind == p.VAR_KEYWORD for p in signature.parameters.values()):
+        return dict(symbols)
+    return {k: v for k, v in symbols.items() if k in signature.parameters}
+
+
+def _is_zero(value) -> bool:
+    if isinstance(value, (int, float)):
+        return value == 0.0
+    if isinstance(value, (casadi.SX, casadi.DM)):
+        return value.is_zero()
+    return False
+
+
+def _dm(matrix: np.ndarray) -> casadi.DM:
+    """Dense numpy -> DM with structural zeros where the entries are exactly zero."""
+    matrix = np.asarray(matrix, dtype=float)
+    matrix = matrix.reshape(-1, 1) if matrix.ndim == 1 else matrix
+    rows, cols = np.nonzero(matrix)
+    return casadi.DM.triplet(rows.tolist(), cols.tolist(), matrix[rows, cols].tolist(),
+                             matrix.shape[0], matrix.shape[1])
+
+
+# ------------------------------------------------------------------------------------------
+@dataclass
+class OutputSpec:
+    name: str
+    dims: tuple
+    coords: dict
+    unit: str
+
+    @property
+    def size(self):
+        n = 1
+        for d in self.dims:
+            n *= len(self.coords[d])
+        return n
+
+
+@dataclass
+class System:
+    """A built model: CasADi Functions and the layouts of x, p and the outputs."""
+
+    rhs: casadi.Function
+    jacobian: casadi.Function
+    outputs: casadi.Function
+    state_names: list
+    state_units: list
+    state_initial: np.ndarray
+    parameter_names: list
+    parameter_defaults: np.ndarray
+    parameter_units: list
+    output_layout: list
+    structure_key: str
+    n_modes: int
+    assembled: Any = None
+    basis: Any = None
+    stations: dict = field(default_factory=dict)      # name -> position (m)
+    station_rows: dict = field(default_factory=dict)  # name -> (4, n) modal rows
+    elements: list = field(default_factory=list)
+
+    @property
+    def nx(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def np(self) -> int:
+        return len(self.parameter_names)
+
+    @property
+    def nu(self) -> int:
+        return self.rhs.numel_in(2)
+
+    def parameter_index(self, name: str) -> int:
+        try:
+            return self.parameter_names.index(name)
+        except ValueError:
+            raise InputError(None, "parameters", name,
+                             f"one of the parameter names {self.parameter_names}") from None
+
+    def state_index(self, name: str) -> int:
+        try:
+            return self.state_names.index(name)
+        except ValueError:
+            raise InputError(None, "state", name, "one of the state names") from None
+
+    def parameter_vector(self, overrides: dict | None = None) -> np.ndarray:
+        """Defaults with ``overrides`` {name: value (SI)} applied. Setting ``speed`` without
+        ``speed_final`` sets both (constant speed)."""
+        p = self.parameter_defaults.copy()
+        overrides = dict(overrides or {})
+        if "speed" in overrides and "speed_final" not in overrides:
+            overrides["speed_final"] = overrides["speed"]
+        for name, value in overrides.items():
+            value = float(value)
+            if not math.isfinite(value):
+                raise InputError(None, f"parameters.{name}", value, "a finite number")
+            p[self.parameter_index(name)] = value
+        return p
+
+    def initial_state(self, q=None, q_dot=None, element_states: dict | None = None,
+                      spin_angle: float = 0.0, displacement: dict | None = None) -> np.ndarray:
+        """Initial x: modal ``q``, ``q_dot`` (arrays of n), element states by full name, or
+        ``displacement`` {station: (x, z)} (m), fitted in least squares on the modes."""
+        x = self.state_initial.copy()
+        n = self.n_modes
+        if q is not None:
+            x[:n] = np.asarray(q, dtype=float)
+        if displacement:
+            rows, values = [], []
+            for station, (dx, dz) in displacement.items():
+                if station not in self.station_rows:
+                    raise InputError(None, "initial.displacement", station,
+                                     f"one of the stations {sorted(self.station_rows)}")
+                rows += [self.station_rows[station][0], self.station_rows[station][1]]
+                values += [float(dx), float(dz)]
+            x[:n] = np.linalg.lstsq(np.array(rows), np.array(values), rcond=None)[0]
+        if q_dot is not None:
+            x[n:2 * n] = np.asarray(q_dot, dtype=float)
+        for name, value in (element_states or {}).items():
+            x[self.state_index(name)] = float(value)
+        x[-1] = float(spin_angle)
+        return x
+
+    def physical_displacement(self, x) -> np.ndarray:
+        """Full FE DOF vector psi q (n_dof,)."""
+        return self.basis.modes @ np.asarray(x, dtype=float)[: self.n_modes]
+
+    def output_slices(self) -> dict:
+        """{output name: (index of the output of ``outputs``)} in layout order."""
+        return {spec.name: i for i, spec in enumerate(self.output_layout)}
+
+
+def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
+          extra_stations=(), reduction_supports=None, model_parameters=None,
+          damping_ratio: float = 0.0, gravity: float = 0.0, structure_extra: str = "",
+          elements_api=None) -> System:
+    """Build a :class:`System` from an :class:`codegen.assembly.AssembledRotor`.
+
+    ``elements``: force elements; ``n_modes``: modes kept (default: all); ``base_motion``:
+    object with ``parameters()`` and ``kinematics(t, params) -> BaseKinematics`` (default: at
+    rest); ``unbalances``: objects with name, mass_radius, phase (their families must be in
+    ``assembled.unbalance_vectors``); ``extra_stations``: Stations whose displacement is
+    output; ``reduction_supports``: (position, k_x, k_z) list for the basis (default: the
+    elements' ``static_stiffness()``); ``model_parameters``: {name: default} of the model
+    (parameter prefixes of unbalances and modal damping follow the model's names).
+    """
+    if elements_api is None:
+        from derivation import elements as elements_api  # noqa: WPS433
+    elements = list(elements)
+    base_motion = base_motion or NoBaseMotion()
+    names = [e.name for e in elements]
+    if len(set(names)) != len(names):
+        raise InputError(None, "elements", names, "unique force-element names")
+
+    # stations ------------------------------------------------------------------------
+    stations: dict[str, float] = {}
+    for station in list(extra_stations) + [s for e in elements for s in e.stations()]:
+        if station.name in stations and abs(stations[station.name] - station.position) > 1e-12:
+            raise InputError(None, f"stations.{station.name}", station.position,
+                             f"the same position as before ({stations[station.name]} m)")
+        stations[station.name] = float(station.position)
+
+    # reduction -----------------------------------------------------------------------
+    if reduction_supports is None:
+        reduction_supports = []
+        for e in elements:
+            k = e.static_stiffness()
+            if k is not None:
+                reduction_supports.append((e.stations()[0].position, k[0], k[1]))
+    K_r = reduction_stiffness(assembled, reduction_supports) if reduction_supports else None
+    n_modes = assembled.n_dof if n_modes is None else n_modes
+    basis = modal_basis(assembled.matrices["M"], assembled.matrices["K_e"], n_modes, K_r)
+    matrices = {k: v for k, v in assembled.matrices.items() if k not in ("M", "K_e")}
+    if assembled.geometric_stiffness is not None:
+        matrices["__geometric__"] = assembled.geometric_stiffness
+    project(basis, matrices, assembled.vectors)
+    n = basis.n_modes
+    rows = {name: basis.project_rows(assembled.interpolation(y, field=f"stations.{name}"))
+            for name, y in stations.items()}
+
+    # parameters ----------------------------------------------------------------------
+    parameters: list[Parameter] = []
+    index: dict[str, int] = {}
+
+    def add_parameter(full_name, default, unit, owner):
+        if full_name in index:
+            old = parameters[index[full_name]]
+            if old.unit != unit or abs(old.default - default) > 1e-12 * max(1.0, abs(default)):
+                raise InputError(None, f"parameters.{full_name}", default,
+                                 f"the same default and unit as {owner}'s first declaration "
+                                 f"({old.default} {old.unit})")
+            return
+        index[full_name] = len(parameters)
+        parameters.append(Parameter(full_name, float(default), unit))
+
+    for prm in ENGINE_PARAMETERS:
+        add_parameter(prm.name, gravity if prm.name == "gravity" else prm.default, prm.unit,
+                      "engine")
+    add_parameter("reduction.damping_ratio", damping_ratio, "1", "reduction")
+    for ub in unbalances:
+        add_parameter(f"unbalances.{ub.name}.mass_radius", float(ub.mass_radius), "kg*m",
+                      "unbalance")
+        add_parameter(f"unbalances.{ub.name}.phase", float(ub.phase), "rad", "unbalance")
+    for prm in base_motion.parameters():
+        add_parameter(prm.name, prm.default, prm.unit, "base motion")
+    for e in elements:
+        for prm in e.parameters():
+            add_parameter(e.full_parameter_name(prm.name), prm.default, prm.unit, e.name)
+    for name, default in (model_parameters or {}).items():
+        add_parameter(name, default, "", "model") if name not in index else None
+
+    # symbols -------------------------------------------------------------------------
+    element_states = [(e, s) for e in elements for s in e.states()]
+    n_element_states = len(element_states)
+    nx = 2 * n + n_element_states + 1
+    t = casadi.SX.sym("t")
+    x = casadi.SX.sym("x", nx)
+    u = casadi.SX.sym("u", 0)
+    p = casadi.SX.sym("p", len(parameters))
+    P = {prm.name: p[i] for i, prm in enumerate(parameters)}
+    q = x[0:n]
+    q_dot = x[n:2 * n]
+    spin = x[nx - 1]
+    omega, omega_dot = speed_profile(t, P["speed"], P["speed_final"], P["speed_ramp_rate"])
+    base = base_motion.kinematics(t, P)
+    symbols = dict(zip(KINEMATIC_NAMES, (
+        *base.translation, *base.velocity, *base.acceleration, *base.angular_velocity,
+        *base.angular_acceleration, omega, omega_dot, casadi.cos(spin), casadi.sin(spin),
+        0.0, 0.0, -P["gravity"])))
+    matrix_terms, vector_terms = derivation_terms(elements_api, symbols)
+
+    # modal forces ----------------------------------------------------------------------
+    force = -P["reduction.damping_ratio"] * casadi.mtimes(_dm(basis.damping_per_ratio), q_dot)
+    force -= casadi.mtimes(_dm(basis.stiffness), q)
+    for name, X in basis.matrices.items():
+        if name == "__geometric__":
+            coefficient = symbols["omega_x"] ** 2 + symbols["omega_z"] ** 2
+            kind = "K"
+        else:
+            if name not in matrix_terms:
+                raise KeyError(f"matrix {name!r} has no coefficient in MATRIX_COEFFICIENTS")
+            kind, coefficient = matrix_terms[name]
+        if kind == "M":
+            raise ValueError(f"time-dependent mass matrix {name!r} is not supported")
+        if _is_zero(coefficient) or not np.any(X):
+            continue
+        force -= coefficient * casadi.mtimes(_dm(X), q_dot if kind == "C" else q)
+    for name, F in basis.vectors.items():
+        coefficient = vector_terms.get(name, None)
+        if coefficient is None:
+            raise KeyError(f"force vector {name!r} has no coefficient in force_coefficients")
+        if _is_zero(coefficient) or not np.any(F):
+            continue
+        force += coefficient * _dm(F)
+    for ub in unbalances:
+        v0, v90 = assembled.unbalance_vectors[ub.name]
+        mass_radius = P[f"unbalances.{ub.name}.mass_radius"]
+        phase = P[f"unbalances.{ub.name}.phase"]
+        for name in v0:
+            coefficient = vector_terms.get(name)
+            if coefficient is None:
+                raise KeyError(f"unbalance vector {name!r} has no coefficient")
+            if _is_zero(coefficient):
+                continue
+            F0 = basis.modes.T @ v0[name]
+            F90 = basis.modes.T @ v90[name]
+            force += coefficient * mass_radius * (casadi.cos(phase) * _dm(F0)
+                                                  + casadi.sin(phase) * _dm(F90))
+
+    # force elements --------------------------------------------------------------------
+    motions = {}
+    for name, R in rows.items():
+        d = casadi.mtimes(_dm(R), q)
+        v = casadi.mtimes(_dm(R), q_dot)
+        motions[name] = StationMotion(d[0], d[1], d[2], d[3], v[0], v[1], v[2], v[3])
+    state_derivatives = []
+    element_outputs: dict[str, list] = {}
+    output_specs: dict[str, OutputSpec] = {}
+    offset = 2 * n
+    for e in elements:
+        ns = len(e.states())
+        own = x[offset:offset + ns]
+        offset += ns
+        local = {prm.name: P[e.full_parameter_name(prm.name)] for prm in e.parameters()}
+        ctx = Context(t=t, speed=omega, speed_rate=omega_dot, spin_angle=spin, base=base,
+                      stations={s.name: motions[s.name] for s in e.stations()},
+                      states=own, parameters=local)
+        result = e.evaluate(ctx)
+        check_element_result(e, result)
+        for station, f in result.forces.items():
+            generalised = casadi.vertcat(f.fx, f.fz, f.mx, f.mz)
+            force += casadi.mtimes(_dm(rows[station].T), generalised)
+        state_derivatives += list(result.state_derivatives)
+        for out in e.outputs():
+            values = list(result.outputs[out.name])
+            spec = output_specs.get(out.name)
+            if spec is None:
+                output_specs[out.name] = OutputSpec(out.name, tuple(out.dims),
+                                                    {d: list(out.coords[d]) for d in out.dims},
+                                                    out.unit)
+                element_outputs[out.name] = values
+            else:
+                if spec.dims != tuple(out.dims) or spec.unit != out.unit or len(spec.dims) > 1:
+                    raise InputError(None, f"{e.name}.outputs.{out.name}", out.dims,
+                                     f"the dims and unit of the first ({spec.dims}, "
+                                     f"{spec.unit}), one dimension")
+                if spec.dims:
+                    spec.coords[spec.dims[0]] += list(out.coords[spec.dims[0]])
+                element_outputs[out.name] += values
+
+    mass_inverse = np.linalg.inv(basis.mass)
+    q_ddot = casadi.mtimes(_dm(mass_inverse), force)
+    x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives], omega)
+    rhs = casadi.Function("rhs", [t, x, u, p], [x_dot], ["t", "x", "u", "p"], ["xdot"])
+    jac = casadi.Function("jac_rhs", [t, x, u, p], [casadi.jacobian(x_dot, x)],
+                          ["t", "x", "u", "p"], ["jac_xdot_x"])
+
+    # outputs ---------------------------------------------------------------------------
+    station_names = list(stations)
+    displacement = [motions[s].x for s in station_names]
+    displacement = casadi.vertcat(*[c for s in station_names for c in
+                                    (motions[s].x, motions[s].z)]) if station_names \
+        else casadi.SX(0, 1)
+    layout = [OutputSpec("displacement", ("station", "axis"),
+                         {"station": station_names, "axis": ["x", "z"]}, "m"),
+              OutputSpec("speed", (), {}, "rad/s"),
+              OutputSpec("spin_angle", (), {}, "rad"),
+              OutputSpec("base_acceleration", ("axis",), {"axis": ["x", "y", "z"]}, "m/s^2")]
+    values = [displacement, omega, spin, casadi.vertcat(*[casadi.SX(a) for a in
+                                                          base.acceleration])]
+    for name, spec in output_specs.items():
+        layout.append(spec)
+        values.append(casadi.vertcat(*[casadi.SX(v) for v in element_outputs[name]]))
+    outputs = casadi.Function("outputs", [t, x, u, p], values, ["t", "x", "u", "p"],
+                              [spec.name for spec in layout])
+
+    # layouts ---------------------------------------------------------------------------
+    state_names = [f"q.{i}" for i in range(n)] + [f"q_dot.{i}" for i in range(n)]
+    state_units = ["m*kg^0.5"] * (2 * n)
+    initial = [0.0] * (2 * n)
+    for e, s in element_states:
+        state_names.append(f"{e.name}.{s.name}")
+        state_units.append(s.unit)
+        initial.append(s.initial)
+    state_names.append("spin_angle")
+    state_units.append("rad")
+    initial.append(0.0)
+    key_parts = [structure_extra, f"n_modes={n}", f"n_dof={assembled.n_dof}",
+                 base_motion.structure_key() if hasattr(base_motion, "structure_key")
+                 else type(base_motion).__name__,
+                 *[e.structure_key() for e in elements],
+                 *[f"station:{k}@{v!r}" for k, v in stations.items()],
+                 *[f"unbalance:{ub.name}" for ub in unbalances],
+                 *[prm.name for prm in parameters],
+                 hashlib.sha256(np.ascontiguousarray(basis.modes).tobytes()).hexdigest()]
+    structure_key = hashlib.sha256("|".join(key_parts).encode()).hexdigest()
+    return System(rhs=rhs, jacobian=jac, outputs=outputs, state_names=state_names,
+                  state_units=state_units, state_initial=np.array(initial, dtype=float),
+                  parameter_names=[prm.name for prm in parameters],
+                  parameter_defaults=np.array([prm.default for prm in parameters]),
+                  parameter_units=[prm.unit for prm in parameters], output_layout=layout,
+                  structure_key=structure_key, n_modes=n, assembled=assembled, basis=basis,
+                  stations=stations, station_rows=rows, elements=elements)
+
+
+def model_elements(model) -> list[ForceElement]:
+    """Force elements of a :class:`codegen.model.schema.Model`: linear bearings and AMBs."""
+    from codegen.linear_bearing import LinearBearing
+    elements: list[ForceElement] = []
+    for b in model.linear_bearings:
+        elements.append(LinearBearing(b.name, b.position, b.stiffness_x, b.stiffness_z,
+                                      b.damping_x, b.damping_z,
+                                      prefix=f"linear_bearings.{b.name}"))
+    if model.ambs:
+        from codegen.amb_element import amb_elements
+        elements += amb_elements(model)
+    return elements
+
+
+def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
+                 extra_stations=(), reduction_supports=None, **assembly_options) -> System:
+    """Build the :class:`System` of a model (see the module docstring).
+
+    ``extra_elements``: more force elements (e.g. TDBs); ``base_motion``: base-motion terms
+    (default: at rest); ``n_modes``: overrides ``model.reduction.modes`` (default: all DOFs
+    when the model has no reduction); ``extra_stations``: Stations (e.g. TDB planes) whose
+    displacement is output.
+    """
+    elements = model_elements(model) + list(extra_elements)
+    stations = [Station(s.name, s.position) for s in model.sensors] + list(extra_stations)
+    positions = [s.position for s in stations] + [s.position for e in elements
+                                                 for s in e.stations()]
+    assembled = assemble_model(model, extra_positions=positions, **assembly_options)
+    if n_modes is None and model.reduction is not None:
+        n_modes = model.reduction.modes
+    damping = model.reduction.damping_ratio if model.reduction is not None else 0.0
+    gravity = model.gravity_acceleration if model.gravity else 0.0
+    model_parameters = {k: v for k, v in model.parameters().items()}
+    try:
+        return build(assembled, elements, n_modes=n_modes, base_motion=base_motion,
+                     unbalances=model.unbalances, extra_stations=stations,
+                     reduction_supports=reduction_supports,
+                     model_parameters=model_parameters, damping_ratio=damping,
+                     gravity=gravity, structure_extra=model.structure_hash())
+    except InputError as error:
+        if error.file is None and model.file:
+            raise InputError(model.file, error.field, error.value, error.expected) from None
+        raise

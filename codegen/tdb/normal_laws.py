@@ -99,21 +99,44 @@ def hunt_crossley(delta, delta_dot, stiffness, damping_factor, exponent=1.5):
 
 
 #: models relating chi of eq. 2.89 to the restitution e and the impact velocity v0
-RESTITUTION_MODELS = ("hunt_crossley", "lankarani_nikravesh", "flores")
+RESTITUTION_MODELS = ("exact", "hunt_crossley", "lankarani_nikravesh", "flores")
 
 
-def restitution_damping_factor(restitution, impact_velocity, model="lankarani_nikravesh"):
+def _exact_damping_factor(restitution, impact_velocity):
+    """chi of the exact phase-plane solution of m v dv/d delta = -k delta^n (1 + chi v):
+    v/(1 + chi v) dv = -(k/m) delta^n d delta, integrated over the whole impact (delta from 0
+    back to 0) gives, with x = chi v0,
+
+        x (1 + e) = ln((1 + x) / (1 - e x)),
+
+    independent of k, n and the mass. Solved by bisection (floats only: design time)."""
+    from scipy.optimize import brentq
+
+    e = float(restitution)
+    if not (0.0 < e < 1.0):
+        raise ValueError(f"coefficient of restitution must be in (0, 1), got {e}")
+    g = lambda x: x * (1.0 + e) - math.log1p(x) + math.log1p(-e * x)
+    # g ~ x^2 (1 - e^2)/2 > 0 for small x, -> -inf as x -> 1/e
+    x = brentq(g, 1e-3 * (1.0 - e * e), (1.0 - 1e-12) / e, xtol=1e-15, rtol=1e-14)
+    return x / float(impact_velocity)
+
+
+def restitution_damping_factor(restitution, impact_velocity, model="exact"):
     """chi (s/m) of f = k delta^n (1 + chi delta_dot) from e and v0 (m/s, > 0).
 
     - ``"hunt_crossley"`` (eq. 2.90 as reconstructed in seed_notes.md): e = 1 - alpha v0,
       chi = (3/2) alpha = 3 (1 - e) / (2 v0);
     - ``"lankarani_nikravesh"``: chi = 3 (1 - e^2) / (4 v0), from the energy balance over
       the elastic (Hertz) trajectory; correct to first order in (1 - e);
-    - ``"flores"`` (Flores et al. 2011): chi = 8 (1 - e) / (5 e v0), for any e.
+    - ``"flores"`` (Flores et al. 2011): chi = 8 (1 - e) / (5 e v0), for any e;
+    - ``"exact"`` (default): the exact solution of the impact of a mass on this law,
+      :func:`_exact_damping_factor` (floats only).
 
     tests/test_tdb_impact.py shows which one reproduces e within 2 % over which range.
     """
     e, v0 = restitution, impact_velocity
+    if model == "exact":
+        return _exact_damping_factor(e, v0)
     if model == "hunt_crossley":
         return 1.5 * (1.0 - e) / v0
     if model == "lankarani_nikravesh":

@@ -1,0 +1,298 @@
+"""Validation of the model file's ``[tdb.NAME]`` tables -> :class:`TdbConfig` (SI units).
+
+The model loader keeps each raw table in ``Model.tdb_tables[NAME]``; :func:`parse_tdb`
+checks it field by field and raises :class:`codegen.errors.InputError` (one line) on an
+unknown field, a missing one, a wrong unit or an out-of-range value. Quantities are plain
+numbers (SI) or strings with a unit (``"100 um"``, ``"3e6 N/m"``), see :mod:`codegen.units`;
+the few kinds pint cannot check here (N/m^1.5, N m s/rad, 1/m) take plain SI numbers.
+
+Example (academic rig, DE, seed Tables 4.4 - 4.6)::
+
+    [tdb.DE]
+    position = "40 mm"
+    law = "contact_law"             # contact_law | hunt_crossley | kelvin_voigt | four_dof
+    clearance = "108 um"
+    misalignment_x = "8 um"
+    misalignment_z = "20 um"
+    rotor_radius = "12.5 mm"
+    ribbon_stiffness = "3e6 N/m"
+    ribbon_damping = "1e3 N s/m"
+    ribbon_crushing = "20 um"
+    bearing_stiffness = "6.1e7 N/m"  # or a [tdb.DE.ball_bearing] table, see below
+    friction_law = "stribeck"
+    friction_dry = 0.3
+    friction_dynamic = 0.2
+    inertia = "1.4e-5 kg m^2"
+    static_capacity = "8200 N"
+    pitch_diameter = "45.5 mm"
+
+    [tdb.DE.ball_bearing]            # optional: k_brg, c_brg from the geometry (eq. 2.22-2.52)
+    ball_diameter = "4.7 mm"
+    pitch_diameter = "45.5 mm"
+    balls = 23
+    race_modulus = "210 GPa"
+    race_poisson = 0.3
+    ball_modulus = "310 GPa"
+    ball_poisson = 0.27
+    operating_load = "31.9 N"
+    damping_ratio = 1e-5             # c/k in s, eq. 2.52
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from codegen.errors import InputError
+from codegen.units import to_si
+from codegen.tdb import ball_bearing as bb
+from codegen.tdb.normal_laws import RESTITUTION_MODELS, restitution_damping_factor
+
+LAWS = ("contact_law", "hunt_crossley", "kelvin_voigt", "four_dof")
+FRICTION_LAWS = ("coulomb", "stribeck")
+RIBBON_MODELS = ("kelvin_voigt", "dahl")
+BEARING_MODELS = ("linear", "hertz")
+
+# kinds unknown to codegen.units: plain SI numbers only
+_PLAIN = {"hertz_stiffness": "N/m^1.5", "rotational_damping": "N m s/rad",
+          "inverse_length": "1/m", "velocity_factor": "s/m", "count": "balls"}
+
+# field -> (kind, default or None if required, condition)
+_COMMON = {
+    "position": ("length", None, "any"),
+    "law": ("choice", "contact_law", LAWS),
+    "clearance": ("length", None, "positive"),
+    "misalignment_x": ("length", 0.0, "any"),
+    "misalignment_z": ("length", 0.0, "any"),
+    "rotor_radius": ("length", None, "positive"),
+    "inner_race_radius": ("length", math.nan, "positive"),   # default rotor_radius + clearance
+    "friction_law": ("choice", "coulomb", FRICTION_LAWS),
+    "friction_coefficient": ("dimensionless", 0.2, "nonnegative"),
+    "friction_dry": ("dimensionless", 0.3, "nonnegative"),
+    "friction_dynamic": ("dimensionless", 0.2, "positive"),
+    "friction_reference_velocity": ("velocity", 0.01, "positive"),
+    "tangential_damping": ("damping", 0.0, "nonnegative"),
+    "inertia": ("inertia", None, "positive"),
+    "rotational_damping": ("rotational_damping", 1e-5, "nonnegative"),
+    "resistance_z": ("dimensionless", 0.0005, "nonnegative"),
+    "resistance_y": ("dimensionless", 0.55, "nonnegative"),
+    "static_capacity": ("force", math.inf, "positive"),
+    "pitch_diameter": ("length", 0.0, "nonnegative"),
+    "spin_reference_speed": ("angular_speed", 1.0, "positive"),
+    "initial_speed": ("angular_speed", 0.0, "any"),
+    "entry_smoothing": ("length", 1e-7, "positive"),
+}
+_LAW_FIELDS = {
+    "contact_law": {
+        "ribbon_stiffness": ("stiffness", None, "positive"),
+        "ribbon_damping": ("damping", None, "nonnegative"),
+        "ribbon_crushing": ("length", None, "positive"),
+        "bearing_stiffness": ("stiffness", math.nan, "positive"),
+        "bearing_damping": ("damping", math.nan, "nonnegative"),
+        "crush_smoothing": ("length", math.nan, "positive"),      # default crushing / 1000
+    },
+    "hunt_crossley": {
+        "contact_stiffness": ("hertz_stiffness", None, "positive"),
+        "contact_exponent": ("dimensionless", 1.5, "positive"),
+        "restitution": ("dimensionless", None, "restitution"),
+        "impact_velocity": ("velocity", None, "positive"),
+        "restitution_model": ("choice", "exact", RESTITUTION_MODELS),
+    },
+    "kelvin_voigt": {
+        "contact_stiffness": ("stiffness", None, "positive"),
+        "contact_damping": ("damping", None, "nonnegative"),
+    },
+    "four_dof": {
+        "contact_stiffness": ("hertz_stiffness", None, "positive"),
+        "contact_exponent": ("dimensionless", 1.5, "positive"),
+        "restitution": ("dimensionless", None, "restitution"),
+        "impact_velocity": ("velocity", None, "positive"),
+        "restitution_model": ("choice", "exact", RESTITUTION_MODELS),
+        "housing_stiffness": ("hertz_stiffness", math.nan, "positive"),  # default contact_stiffness
+        "housing_exponent": ("dimensionless", 1.5, "positive"),
+        "inner_race_mass": ("mass", None, "positive"),
+        "outer_race_mass": ("mass", None, "positive"),
+        "bearing_model": ("choice", "linear", BEARING_MODELS),
+        "bearing_stiffness": ("stiffness", math.nan, "positive"),
+        "bearing_damping": ("damping", math.nan, "nonnegative"),
+        "bearing_constant": ("hertz_stiffness", math.nan, "positive"),
+        "ribbon_model": ("choice", "kelvin_voigt", RIBBON_MODELS),
+        "ribbon_stiffness": ("stiffness", None, "positive"),
+        "ribbon_damping": ("damping", 0.0, "nonnegative"),
+        "ribbon_crushing": ("length", None, "positive"),
+        "dahl_beta": ("inverse_length", 1e6, "positive"),
+        "dahl_slip_threshold": ("force", 0.0, "nonnegative"),
+        "dahl_slip_stiffness": ("stiffness", math.nan, "nonnegative"),  # default ribbon_stiffness
+        "dahl_a": ("force", 0.0, "any"),
+        "dahl_b": ("inverse_length", 0.0, "any"),
+        "dahl_c": ("force", 0.0, "any"),
+        "dahl_d": ("inverse_length", 0.0, "any"),
+        "dahl_reference_velocity": ("velocity", 1e-4, "positive"),
+    },
+}
+_BALL_BEARING = {
+    "ball_diameter": ("length", None, "positive"),
+    "pitch_diameter": ("length", None, "positive"),
+    "balls": ("count", None, "positive"),
+    "race_modulus": ("modulus", None, "positive"),
+    "race_poisson": ("dimensionless", None, "poisson"),
+    "ball_modulus": ("modulus", None, "positive"),
+    "ball_poisson": ("dimensionless", None, "poisson"),
+    "inner_conformity": ("dimensionless", 0.52, "conformity"),
+    "outer_conformity": ("dimensionless", 0.52, "conformity"),
+    "operating_load": ("force", None, "positive"),
+    "damping_ratio": ("time", 1e-5, "kramer"),
+    "method": ("choice", "guay", ("guay", "exact", "palmgren")),
+}
+_CONDITIONS = {
+    "positive": (lambda v: v > 0, "a positive value"),
+    "nonnegative": (lambda v: v >= 0, "a value >= 0"),
+    "any": (lambda v: True, "a number"),
+    "restitution": (lambda v: 0 < v < 1, "a coefficient of restitution in (0, 1)"),
+    "poisson": (lambda v: 0 <= v < 0.5, "a Poisson ratio in [0, 0.5)"),
+    "conformity": (lambda v: 0.5 < v < 1, "a groove conformity in (0.5, 1), e.g. 0.52"),
+    "kramer": (lambda v: bb.DAMPING_RATIO_RANGE[0] <= v <= bb.DAMPING_RATIO_RANGE[1],
+               "c/k in [0.25e-5, 2.5e-5] s (eq. 2.52)"),
+}
+
+
+@dataclass(frozen=True)
+class TdbConfig:
+    """A validated TDB: structure switches (strings) and numeric values (SI floats)."""
+
+    name: str
+    law: str
+    friction_law: str
+    values: Mapping[str, float]
+    ribbon_model: str = "kelvin_voigt"
+    bearing_model: str = "linear"
+    restitution_model: str = "exact"
+    file: str | None = None
+
+    def __getitem__(self, key: str) -> float:
+        return self.values[key]
+
+    @property
+    def position(self) -> float:
+        return self.values["position"]
+
+
+def _value(raw, key, spec, file, where):
+    kind, default, condition = spec
+    field_name = f"{where}.{key}"
+    if raw is None:
+        if default is None:
+            raise InputError(file, field_name, "<missing>", _expected(kind, condition))
+        return default
+    if kind == "choice":
+        if raw not in condition:
+            raise InputError(file, field_name, raw, "one of " + ", ".join(condition))
+        return raw
+    if kind in _PLAIN:
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)) or not math.isfinite(raw):
+            raise InputError(file, field_name, raw, f"a plain number in {_PLAIN[kind]}")
+        value = float(raw)
+        if kind == "count" and value != int(value):
+            raise InputError(file, field_name, raw, "a whole number")
+    else:
+        value = to_si(raw, kind, file=file, field=field_name)
+    test, words = _CONDITIONS[condition]
+    if not test(value):
+        raise InputError(file, field_name, raw, words)
+    return value
+
+
+def _expected(kind, condition):
+    if kind == "choice":
+        return "one of " + ", ".join(condition)
+    return _CONDITIONS[condition][1]
+
+
+def _read(table, specs, file, where, skip=()):
+    for key in table:
+        if key not in specs and key not in skip:
+            raise InputError(file, f"{where}.{key}", table[key],
+                             "a known field: " + ", ".join(sorted(specs)))
+    return {key: _value(table.get(key), key, spec, file, where) for key, spec in specs.items()}
+
+
+def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
+    """Validate one raw ``[tdb.NAME]`` table (SI floats out; one-line InputError on error)."""
+    where = f"tdb.{name}"
+    if not isinstance(table, Mapping):
+        raise InputError(file, where, table, "a table of TDB fields")
+    law = table.get("law", "contact_law")
+    if law not in LAWS:
+        raise InputError(file, f"{where}.law", law, "one of " + ", ".join(LAWS))
+    specs = dict(_COMMON)
+    specs.update(_LAW_FIELDS[law])
+    values = _read(table, specs, file, where, skip=("ball_bearing",))
+    if math.isnan(values["inner_race_radius"]):
+        values["inner_race_radius"] = values["rotor_radius"] + values["clearance"]
+    if values["friction_dynamic"] > values["friction_dry"] and values["friction_law"] == "stribeck":
+        raise InputError(file, f"{where}.friction_dynamic", table.get("friction_dynamic"),
+                         f"at most friction_dry = {values['friction_dry']} (Stribeck)")
+    if "ball_bearing" in table:
+        _bearing_from_geometry(table["ball_bearing"], values, file, f"{where}.ball_bearing")
+    strings = {k: values.pop(k) for k in [k for k, v in values.items() if isinstance(v, str)]}
+    if law in ("contact_law", "four_dof"):
+        for key in ("bearing_stiffness", "bearing_damping"):
+            needed = not (law == "four_dof" and strings.get("bearing_model") == "hertz"
+                          and key == "bearing_stiffness")
+            if needed and math.isnan(values[key]):
+                if key == "bearing_damping" and not math.isnan(values["bearing_stiffness"]):
+                    values[key] = 1e-5 * values["bearing_stiffness"]  # eq. 2.52, mid-range
+                else:
+                    raise InputError(file, f"{where}.{key}", "<missing>",
+                                     "a value or a [" + where + ".ball_bearing] table")
+    if math.isinf(values["static_capacity"]) or values["pitch_diameter"] == 0.0:
+        # no C_s or d_m: no resistance torque M_1 (eq. 2.63); keep p finite
+        values["resistance_z"] = 0.0
+        values["static_capacity"] = 1.0
+    if law == "contact_law" and math.isnan(values["crush_smoothing"]):
+        values["crush_smoothing"] = values["ribbon_crushing"] / 1000.0
+    if law in ("hunt_crossley", "four_dof"):
+        values["contact_damping_factor"] = restitution_damping_factor(
+            values["restitution"], values["impact_velocity"], strings["restitution_model"])
+    if law == "four_dof":
+        if math.isnan(values["housing_stiffness"]):
+            values["housing_stiffness"] = values["contact_stiffness"]
+        if math.isnan(values["dahl_slip_stiffness"]):
+            values["dahl_slip_stiffness"] = values["ribbon_stiffness"]
+        if strings["bearing_model"] == "hertz" and math.isnan(values["bearing_constant"]):
+            raise InputError(file, f"{where}.bearing_constant", "<missing>",
+                             "K_b in N/m^1.5 (or a ball_bearing table) for bearing_model = 'hertz'")
+        if math.isnan(values["bearing_stiffness"]):
+            values["bearing_stiffness"] = 0.0
+    values = {k: v for k, v in values.items() if not (isinstance(v, float) and math.isnan(v))}
+    return TdbConfig(name=name, law=law, friction_law=strings["friction_law"], values=values,
+                     ribbon_model=strings.get("ribbon_model", "kelvin_voigt"),
+                     bearing_model=strings.get("bearing_model", "linear"),
+                     restitution_model=strings.get("restitution_model", "exact"),
+                     file=None if file is None else str(file))
+
+
+def _bearing_from_geometry(table, values, file, where):
+    if not isinstance(table, Mapping):
+        raise InputError(file, where, table, "a table of ball-bearing fields")
+    g = _read(table, _BALL_BEARING, file, where)
+    bearing = bb.BallBearing(
+        ball_diameter=g["ball_diameter"], pitch_diameter=g["pitch_diameter"],
+        balls=int(g["balls"]), race_modulus=g["race_modulus"], race_poisson=g["race_poisson"],
+        ball_modulus=g["ball_modulus"], ball_poisson=g["ball_poisson"],
+        inner_conformity=g["inner_conformity"], outer_conformity=g["outer_conformity"])
+    k_brg = bearing.linearised_stiffness(g["operating_load"], g["method"])
+    if math.isnan(values.get("bearing_stiffness", math.nan)):
+        values["bearing_stiffness"] = k_brg
+    if math.isnan(values.get("bearing_damping", math.nan)):
+        values["bearing_damping"] = bb.bearing_damping(values["bearing_stiffness"], g["damping_ratio"])
+    if "bearing_constant" in values and math.isnan(values["bearing_constant"]):
+        values["bearing_constant"] = bearing.bearing_constant(g["method"])
+    if values.get("pitch_diameter", 0.0) == 0.0:
+        values["pitch_diameter"] = g["pitch_diameter"]
+
+
+def parse_tdbs(tables: Mapping[str, Mapping[str, Any]], file=None) -> list[TdbConfig]:
+    """All ``[tdb.NAME]`` tables of a model, in file order."""
+    return [parse_tdb(name, table, file) for name, table in tables.items()]

@@ -1,0 +1,132 @@
+"""Four-DOF TDB model (seed 3.2.1, Figure 3.10(b), Table 3.2 models 2 and 3).
+
+Lateral DOFs of the inner race (x_ir, z_ir) and of the outer race (x_or, z_or), masses
+m_ir, m_or, in the base frame R (m), measured like the rotor displacements. Forces:
+
+- rotor / inner race: Hunt-Crossley (eq. 2.89) on the penetration of the rotor into the
+  inner race bore (clearance delta_0), friction on the sliding velocity (eq. 2.92/2.93);
+- inner race / outer race: the ball bearing, linear k_brg, c_brg (eq. 2.49 linearised) or
+  the nonlinear zero-clearance law F = K_b |d|^(3/2) (eq. 2.49) along the relative
+  displacement d, plus c_brg d_dot;
+- outer race / housing: the ribbon damper, Kelvin-Voigt (eq. 3.4) or generalised Dahl
+  (eq. 3.1-3.3, two states f_x, f_z: one Dahl element per direction), between the outer race
+  and the housing centre (the TDB misalignment offsets);
+- outer race / housing contact: Hunt-Crossley once the ribbon is crushed, i.e. on
+  |r_or - r_h| - delta_rd (the outer race reaches the housing).
+
+The races feel the inertial force of the base frame, m * (gravity - base acceleration), in
+R (the base rotation terms are neglected for the small race masses). The race spin follows
+:mod:`codegen.tdb.spin_up`, driven by the rotor friction; M_1 uses the contact load.
+
+CasADi operations only.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from codegen.tdb import friction as fr
+from codegen.tdb import normal_laws as nl
+from codegen.tdb import spin_up as su
+from codegen.tdb.kinematics import contact_force_components, contact_kinematics
+
+#: state names, in order (the Dahl forces only for ribbon_model = "dahl")
+STATES = ("inner_x", "inner_z", "inner_x_dot", "inner_z_dot",
+          "outer_x", "outer_z", "outer_x_dot", "outer_z_dot")
+DAHL_STATES = ("ribbon_force_x", "ribbon_force_z")
+
+
+def friction_coefficient(sliding_velocity, p, friction_law):
+    """Signed mu(v_s) of the configured friction law; p maps parameter names to values."""
+    if friction_law == "stribeck":
+        return fr.stribeck(sliding_velocity, p["friction_dry"], p["friction_dynamic"],
+                           p["friction_reference_velocity"])
+    return fr.regularised_coulomb(sliding_velocity, p["friction_coefficient"],
+                                  p["friction_reference_velocity"])
+
+
+def four_dof(rotor_x, rotor_z, rotor_x_dot, rotor_z_dot, speed, race_speed, states, p, *,
+             friction_law="coulomb", ribbon_model="kelvin_voigt", bearing_model="linear",
+             gravity_x=0.0, gravity_z=0.0):
+    """Right-hand side of the four-DOF TDB.
+
+    rotor_*: rotor centre at the TDB plane (m, m/s, R); speed: Omega (rad/s); race_speed:
+    Omega_tdb (rad/s); states: list of the values of :data:`STATES` (+ :data:`DAHL_STATES`);
+    p: parameters (see codegen/tdb/config.py, law "four_dof"); gravity_x, gravity_z: the
+    apparent acceleration of the base frame acting on the races (m/s^2; (0, -g) at rest).
+
+    Returns a dict: ``force`` (fx, fz on the rotor, N), ``state_rates`` (same order as
+    states), ``race_acceleration`` (dOmega_tdb/dt), and the signals ``normal_force``,
+    ``tangential_force``, ``penetration``, ``friction_coefficient``, ``housing_force``,
+    ``ribbon_force`` (magnitudes / signed values, SI).
+    """
+    xi, zi, vxi, vzi, xo, zo, vxo, vzo = states[:8]
+    hx, hz = p["misalignment_x"], p["misalignment_z"]
+    # rotor / inner race
+    kin = contact_kinematics(rotor_x, rotor_z, rotor_x_dot, rotor_z_dot,
+                             clearance=p["clearance"], centre_x=xi, centre_z=zi,
+                             centre_x_dot=vxi, centre_z_dot=vzi, speed=speed,
+                             rotor_radius=p["rotor_radius"], race_speed=race_speed,
+                             race_radius=p["inner_race_radius"])
+    f_n = nl.hunt_crossley(kin.penetration, kin.penetration_rate, p["contact_stiffness"],
+                           p["contact_damping_factor"], p["contact_exponent"])
+    mu = friction_coefficient(kin.sliding_velocity, p, friction_law)
+    gate = nl.entry_step(kin.penetration, p["entry_smoothing"])
+    f_t = fr.tangential_force(f_n, mu, kin.whirl_velocity, p["tangential_damping"], gate)
+    fx, fz = contact_force_components(kin, f_n, f_t)
+    # ball bearing between the races (force on the inner race)
+    dx, dz = xi - xo, zi - zo
+    dvx, dvz = vxi - vxo, vzi - vzo
+    if bearing_model == "hertz":
+        dist = ca.sqrt(dx * dx + dz * dz + 1e-18)
+        magnitude = p["bearing_constant"] * dist ** 1.5
+        bx, bz = -magnitude * dx / dist, -magnitude * dz / dist
+    else:
+        bx, bz = -p["bearing_stiffness"] * dx, -p["bearing_stiffness"] * dz
+    bx = bx - p["bearing_damping"] * dvx
+    bz = bz - p["bearing_damping"] * dvz
+    # ribbon between the outer race and the housing (force on the outer race)
+    ux, uz = xo - hx, zo - hz
+    rates = []
+    if ribbon_model == "dahl":
+        frx, frz = states[8], states[9]
+        for f_rd, u, u_dot in ((frx, ux, vxo), (frz, uz, vzo)):
+            upper, lower = _dahl_envelopes(u, p)
+            rates.append(_dahl_rate(f_rd, u_dot, upper, lower, p))
+        rx, rz = -frx, -frz
+    else:
+        rx = -p["ribbon_stiffness"] * ux - p["ribbon_damping"] * vxo
+        rz = -p["ribbon_stiffness"] * uz - p["ribbon_damping"] * vzo
+    # outer race / housing contact once the ribbon is crushed
+    hkin = contact_kinematics(xo, zo, vxo, vzo, clearance=p["ribbon_crushing"],
+                              centre_x=hx, centre_z=hz)
+    f_h = nl.hunt_crossley(hkin.penetration, hkin.penetration_rate, p["housing_stiffness"],
+                           p["contact_damping_factor"], p["housing_exponent"])
+    hfx, hfz = contact_force_components(hkin, f_h, 0.0)
+    m_i, m_o = p["inner_race_mass"], p["outer_race_mass"]
+    axi = (-fx + bx) / m_i + gravity_x
+    azi = (-fz + bz) / m_i + gravity_z
+    axo = (-bx + rx + hfx) / m_o + gravity_x
+    azo = (-bz + rz + hfz) / m_o + gravity_z
+    state_rates = [vxi, vzi, axi, azi, vxo, vzo, axo, azo] + rates
+    resistance = su.resistance_torque(f_n, p["static_capacity"], p["pitch_diameter"],
+                                      p["resistance_z"], p["resistance_y"])
+    race_acc = su.spin_acceleration(race_speed, -f_t * p["inner_race_radius"], resistance,
+                                    p["inertia"], p["rotational_damping"],
+                                    p["spin_reference_speed"])
+    return {"force": (fx, fz), "state_rates": state_rates, "race_acceleration": race_acc,
+            "normal_force": f_n, "tangential_force": f_t, "penetration": kin.penetration,
+            "friction_coefficient": mu, "housing_force": f_h,
+            "ribbon_force": (rx, rz)}
+
+
+def _dahl_envelopes(u, p):
+    from codegen.tdb.dahl import envelopes
+    return envelopes(u, p["dahl_slip_threshold"], p["dahl_slip_stiffness"], p["dahl_a"],
+                     p["dahl_b"], p["dahl_c"], p["dahl_d"])
+
+
+def _dahl_rate(force, u_dot, upper, lower, p):
+    from codegen.tdb.dahl import dahl_force_rate
+    return dahl_force_rate(force, u_dot, upper, lower, p["dahl_beta"],
+                           p["dahl_reference_velocity"])

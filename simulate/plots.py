@@ -1,0 +1,261 @@
+"""Plots of a results Dataset (matplotlib, Agg backend; issue 3, item 9).
+
+``time_traces``      every (or the chosen) output variable against time, one panel each;
+``orbit``            the displacement orbit (x, z) at a station, with the clearance circle;
+``spectrogram``      short-time spectrum of one signal (Hann windows, dB);
+``linearity_map``    seed Figure 2.10: the relative deviation of the linear AMB law (eq. 2.18)
+                     from the nonlinear one (eq. 2.17) over displacement x control current,
+                     the 10 % limit as a contour, and the simulated trajectory on it;
+``save_all``         the standard set for a run, written as PNG files into a directory.
+
+Every function returns the ``matplotlib.figure.Figure`` and writes it when ``path`` is given.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+#: plotted as micrometres (m -> um), the scale rotordynamicists read
+_LENGTH_SCALE = 1e6
+
+
+def _finish(fig, path):
+    fig.tight_layout()
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=110)
+    return fig
+
+
+def _series(variable):
+    """(labels, 2-D array time x series) of a DataArray with dims (time, ...)."""
+    other = [d for d in variable.dims if d != "time"]
+    if not other:
+        return [variable.name], variable.values.reshape(-1, 1)
+    stacked = variable.stack(series=other).transpose("time", "series")
+    labels = [".".join(str(v) for v in (item if isinstance(item, tuple) else (item,)))
+              for item in stacked["series"].values]
+    return labels, stacked.values
+
+
+def time_traces(dataset, names=None, path=None, max_series: int = 12):
+    """One panel per variable (time in s), each series labelled by its coordinates."""
+    names = list(names) if names else [n for n in dataset.data_vars
+                                       if dataset[n].dims[:1] == ("time",) and n != "state"]
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.2 * max(len(names), 1)),
+                             sharex=True, squeeze=False)
+    t = dataset["time"].values
+    for ax, name in zip(axes[:, 0], names):
+        variable = dataset[name]
+        labels, values = _series(variable)
+        unit = variable.attrs.get("units", "")
+        scale = _LENGTH_SCALE if unit == "m" else 1.0
+        shown = "um" if unit == "m" else unit
+        for label, column in list(zip(labels, values.T))[:max_series]:
+            ax.plot(t, column * scale, lw=0.8, label=label)
+        ax.set_ylabel(f"{name} ({shown})")
+        if len(labels) > 1:
+            ax.legend(fontsize=6, ncol=min(len(labels), 4), loc="upper right")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time (s)")
+    status = dataset.attrs.get("status", "")
+    if status and status != "completed":
+        fig.suptitle(f"run {status}: {dataset.attrs.get('message', '')}", fontsize=8)
+    return _finish(fig, path)
+
+
+def orbit(dataset, station: str, clearance: float | None = None, path=None,
+          variable: str = "displacement"):
+    """Orbit z against x at ``station`` (um); ``clearance`` (m) draws the clearance circle."""
+    data = dataset[variable].sel(station=station)
+    x = data.sel(axis="x").values * _LENGTH_SCALE
+    z = data.sel(axis="z").values * _LENGTH_SCALE
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ax.plot(x, z, lw=0.7)
+    if len(x):
+        ax.plot(x[0], z[0], "o", ms=4, label="start")
+        ax.plot(x[-1], z[-1], "s", ms=4, label="end")
+    if clearance is not None:
+        angle = np.linspace(0, 2 * math.pi, 361)
+        r = clearance * _LENGTH_SCALE
+        ax.plot(r * np.cos(angle), r * np.sin(angle), "k--", lw=1, label="clearance")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (um)")
+    ax.set_ylabel("z (um)")
+    ax.set_title(f"orbit at {station}")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def spectrogram(dataset, variable: str, selection: dict | None = None, path=None,
+                window_duration: float | None = None, max_frequency: float | None = None):
+    """Spectrogram (dB) of ``dataset[variable].sel(**selection)`` against time and frequency.
+
+    The computed spectrum is kept as ``fig.spectrum = (frequencies, times, level_dB)``."""
+    from scipy import signal
+
+    data = dataset[variable]
+    if selection:
+        data = data.sel(**selection)
+    values = np.asarray(data.values, dtype=float).reshape(len(dataset["time"]), -1)[:, 0]
+    t = dataset["time"].values
+    fig, ax = plt.subplots(figsize=(8, 4))
+    if len(t) < 16:
+        ax.text(0.5, 0.5, "run too short for a spectrogram", ha="center", transform=ax.transAxes)
+        return _finish(fig, path)
+    dt = float(np.median(np.diff(t)))
+    fs = 1.0 / dt
+    duration = window_duration or max((t[-1] - t[0]) / 16, 32 * dt)
+    nperseg = int(min(len(t), max(16, round(duration * fs))))
+    f, tau, power = signal.spectrogram(values - np.mean(values), fs=fs, window="hann",
+                                       nperseg=nperseg, noverlap=nperseg // 2)
+    level = 10 * np.log10(np.maximum(power, 1e-30 * max(power.max(), 1e-300)))
+    mesh = ax.pcolormesh(tau + t[0], f, level, shading="auto", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="PSD (dB)")
+    fig.spectrum = (f, tau + t[0], level)  # frequencies (Hz), times (s), level (dB)
+    if max_frequency:
+        ax.set_ylim(0, max_frequency)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("frequency (Hz)")
+    where = ", ".join(f"{k}={v}" for k, v in (selection or {}).items())
+    ax.set_title(f"{variable} {where}".strip())
+    return _finish(fig, path)
+
+
+def linearity_map(electromagnet, bias_current: float, displacement=None, control_current=None,
+                  current_range=None, displacement_range=None, weight_current: float = 0.0,
+                  path=None, title: str = ""):
+    """Seed Figure 2.10 with the simulated trajectory (``displacement`` along the action line,
+    m; ``control_current``, A) drawn on it.
+
+    The deviation is :func:`codegen.amb.linearity_deviation`; the grey zone is where
+    |deviation| <= :data:`codegen.amb.LINEARITY_LIMIT` (10 %). The default ranges are the
+    current range [-I0, I0] and +- 90 % of the air gap, widened to hold the trajectory.
+    Returns the figure; the fraction of trajectory samples outside the linear zone is in
+    ``fig.outside_fraction``.
+    """
+    from codegen import amb
+
+    gap = electromagnet.air_gap
+    x_lim = displacement_range or (-0.9 * gap, 0.9 * gap)
+    i_lim = current_range or (-bias_current, bias_current)
+    if displacement is not None and len(displacement):
+        x_lim = (min(x_lim[0], float(np.min(displacement))), max(x_lim[1], float(np.max(displacement))))
+        i_lim = (min(i_lim[0], float(np.min(control_current))),
+                 max(i_lim[1], float(np.max(control_current))))
+    xs = np.linspace(*x_lim, 241)
+    cs = np.linspace(*i_lim, 241)
+    deviation, linear = amb.linearity_map(electromagnet, bias_current, xs, cs, weight_current)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    clipped = np.clip(np.nan_to_num(deviation * 100, nan=0.0, posinf=100, neginf=-100), -100, 100)
+    mesh = axes[0].pcolormesh(xs * _LENGTH_SCALE, cs, clipped, shading="auto", cmap="RdBu_r",
+                              vmin=-50, vmax=50)
+    fig.colorbar(mesh, ax=axes[0], label="relative deviation (f_l - f_nl)/f_nl (%)")
+    limit = amb.LINEARITY_LIMIT * 100
+    axes[0].contour(xs * _LENGTH_SCALE, cs, clipped, levels=[-limit, limit], colors="k",
+                    linewidths=1)
+    axes[0].set_title("(a) relative deviation")
+    axes[1].contourf(xs * _LENGTH_SCALE, cs, linear.astype(float), levels=[-0.5, 0.5, 1.5],
+                     colors=["white", "0.75"])
+    axes[1].contour(xs * _LENGTH_SCALE, cs, linear.astype(float), levels=[0.5], colors="k",
+                    linewidths=1)
+    axes[1].set_title(f"(b) linear zone |deviation| <= {limit:g} % (grey)")
+    fig.outside_fraction = float("nan")
+    if displacement is not None and len(displacement):
+        d = np.asarray(displacement, dtype=float)
+        c = np.asarray(control_current, dtype=float)
+        for ax in axes:
+            ax.plot(d * _LENGTH_SCALE, c, "m-", lw=0.8, label="simulated")
+            ax.plot(d[-1] * _LENGTH_SCALE, c[-1], "ms", ms=3)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dev = np.asarray(amb.linearity_deviation(electromagnet, bias_current, c, d,
+                                                     weight_current), dtype=float)
+        fig.outside_fraction = float(np.mean(np.abs(dev) > amb.LINEARITY_LIMIT))
+        axes[1].legend(fontsize=7, title=f"{100 * fig.outside_fraction:.1f} % outside",
+                       title_fontsize=7)
+    for ax in axes:
+        ax.set_xlabel("displacement along the action line (um)")
+        ax.set_ylabel("control current (A)")
+    if title:
+        fig.suptitle(title)
+    return _finish(fig, path)
+
+
+def action_line_displacement(dataset, station: str, angle: float):
+    """Displacement (m) along the action line at ``angle`` (rad from the vertical, unit vector
+    e = (sin angle, cos angle) in (x, z), the convention of :mod:`codegen.amb`)."""
+    data = dataset["displacement"].sel(station=station)
+    return math.sin(angle) * data.sel(axis="x").values + math.cos(angle) * data.sel(axis="z").values
+
+
+def save_all(dataset, directory, model=None, clearances: dict | None = None) -> list:
+    """Write the standard figures of a run into ``directory``; returns the file paths.
+
+    ``model`` (a :class:`codegen.model.schema.Model`) enables the linearity maps (one per AMB
+    action line whose control current is in the results); ``clearances`` {station: m} adds
+    the clearance circles to the orbits.
+    """
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    written = []
+    fig = time_traces(dataset, path=directory / "time_traces.png")
+    plt.close(fig)
+    written.append(directory / "time_traces.png")
+    if "displacement" in dataset and dataset.sizes.get("time", 0):
+        for station in dataset["station"].values:
+            path = directory / f"orbit_{station}.png"
+            fig = orbit(dataset, str(station), (clearances or {}).get(str(station)), path=path)
+            plt.close(fig)
+            written.append(path)
+        first = str(dataset["station"].values[0])
+        path = directory / f"spectrogram_{first}_z.png"
+        fig = spectrogram(dataset, "displacement", {"station": first, "axis": "z"}, path=path)
+        plt.close(fig)
+        written.append(path)
+    if model is not None and "control_current" in dataset and dataset.sizes.get("time", 0):
+        labels = [str(v) for v in dataset["action_line"].values]
+        for bearing in getattr(model, "ambs", ()):
+            station = _amb_station(dataset, bearing)
+            for line in bearing.action_lines:
+                label = _match_label(labels, bearing.name, line.name)
+                if label is None or station is None:
+                    continue
+                x = action_line_displacement(dataset, station, line.angle)
+                i_c = dataset["control_current"].sel(action_line=label).values
+                path = directory / f"linearity_{label}.png"
+                fig = linearity_map(bearing.electromagnet, _bias(bearing), x, i_c, path=path,
+                                    title=f"magnetic linearity, action line {label}")
+                plt.close(fig)
+                written.append(path)
+    return written
+
+
+def _bias(bearing) -> float:
+    for name in ("bias_current", "current_bias"):
+        if hasattr(bearing, name):
+            return float(getattr(bearing, name))
+    return float(bearing.electromagnet.bias_current)
+
+
+def _amb_station(dataset, bearing):
+    stations = [str(s) for s in dataset["station"].values]
+    for candidate in (bearing.name, f"{bearing.name}.actuator", f"amb.{bearing.name}",
+                      f"{bearing.name}.amb"):
+        if candidate in stations:
+            return candidate
+    return None
+
+
+def _match_label(labels, bearing_name, line_name):
+    for candidate in (line_name, f"{bearing_name}.{line_name}", f"{bearing_name}_{line_name}"):
+        if candidate in labels:
+            return candidate
+    return None

@@ -90,7 +90,7 @@ _LAW_FIELDS = {
         "ribbon_crushing": ("length", None, "positive"),
         "bearing_stiffness": ("stiffness", math.nan, "positive"),
         "bearing_damping": ("damping", math.nan, "nonnegative"),
-        "crush_smoothing": ("length", math.nan, "positive"),      # default crushing / 1000
+        "crush_smoothing": ("length", math.nan, "positive"),      # default crushing / 1e4
     },
     "hunt_crossley": {
         "contact_stiffness": ("hertz_stiffness", None, "positive"),
@@ -251,7 +251,7 @@ def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
         values["resistance_z"] = 0.0
         values["static_capacity"] = 1.0
     if law == "contact_law" and math.isnan(values["crush_smoothing"]):
-        values["crush_smoothing"] = values["ribbon_crushing"] / 1000.0
+        values["crush_smoothing"] = values["ribbon_crushing"] / 1e4
     if law in ("hunt_crossley", "four_dof"):
         values["contact_damping_factor"] = restitution_damping_factor(
             values["restitution"], values["impact_velocity"], strings["restitution_model"])

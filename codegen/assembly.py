@@ -38,16 +38,19 @@ Geometric stiffening (eq. A.51)
 Base rotations omega_x, omega_z load the shaft axially: a section at y carries the
 centrifugal line load q(y) = rho A (omega_x^2 + omega_z^2) y (N/m, along +y, from the
 origin O of R), discs and added masses the point loads m (omega_x^2 + omega_z^2) y. With the
-axial reaction at ``thrust_position`` (default: the rotor's centre of mass, where the net
-axial load of a rotor spun about a transverse axis through it vanishes) the tension is
+axial reaction at ``thrust_position`` (default: the rotor's centre of mass; the model files
+do not place a thrust bearing) the tension is
 N(y) = -integral_{start}^{y} q on the free side left of the thrust bearing and
-N(y) = integral_{y}^{end} q right of it. Each element gets its mean tension (exact for the
-piecewise quadratic N by Simpson's rule) times the derivation's per-unit-axial-force matrix.
+N(y) = integral_{y}^{end} q right of it. Each element gets the tension
+N(s) = n0 + n1 s/l + n2 (s/l)^2 of its own section (quadratic in s: exact) and the
+derivation's geometric stiffness n0 K_geo_0 + n1 K_geo_1 + n2 K_geo_2.
 Eq. A.51 writes the same term as rho S (l^2 - y^2)/2 M15, i.e. the tension of a uniform rod
 spun about its mid-point; it is replaced here by the distribution of the actual rotor
 (stepped sections, discs) because A.51 is correct only for a uniform shaft centred on O.
-The result is the matrix ``geometric_stiffness`` per unit (omega_x^2 + omega_z^2) (N/m per
-(rad/s)^2), added by :mod:`codegen.rhs` to both the omega_x^2 and omega_z^2 terms.
+The result is ``geometric_stiffness["rotation"]`` per unit (omega_x^2 + omega_z^2) (N/m per
+(rad/s)^2); ``geometric_stiffness["axial_acceleration"]`` is the same for the axial
+inertial load -rho A y0_ddot of an axially accelerated base (per unit y0_ddot).
+:mod:`codegen.rhs` multiplies them by their scalars.
 """
 
 from __future__ import annotations
@@ -107,7 +110,7 @@ class AssembledRotor:
     matrices: dict
     vectors: dict
     unbalance_vectors: dict = field(default_factory=dict)  # name -> (phase0, phase90) dicts
-    geometric_stiffness: np.ndarray | None = None
+    geometric_stiffness: dict | None = None  # family -> matrix, see TENSION_FAMILIES
     total_mass: float = 0.0
     mass_center: float = 0.0
 
@@ -244,8 +247,8 @@ def point_rows(node_positions, position, n_dof, field="position"):
     return interpolation_matrix(node_positions, position, field=field)
 
 
-#: key of the derivation's per-unit-axial-force geometric stiffness matrix, tried in order
-GEOMETRIC_KEYS = ("K_axial_force", "K_geometric", "K_geo", "K_gse_unit")
+#: keys of the derivation's geometric stiffness per unit tension n0 + n1 s/l + n2 (s/l)^2
+GEOMETRIC_KEYS = ("K_geo_0", "K_geo_1", "K_geo_2")
 
 
 def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
@@ -276,10 +279,10 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
             young_modulus=spec.young_modulus, shear_modulus=spec.shear_modulus,
             shear_coefficient=spec.shear_coefficient, position=spec.position)
         G = element_gather(spec.first_node, n_dof)
-        key = next((k for k in GEOMETRIC_KEYS if k in local), None)
+        geometric_unit.append([np.asarray(local[k], dtype=float) for k in GEOMETRIC_KEYS
+                               if k in local])
         for name, value in local.items():
-            if name == key:
-                geometric_unit.append(np.asarray(value, dtype=float))
+            if name in GEOMETRIC_KEYS:
                 continue
             _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, G, n_dof)
     points = [PointInertia(str(_get(d, "name")), float(_get(d, "position")),
@@ -322,35 +325,51 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
     first_moment += sum(p.mass * p.position for p in points)
     mass_center = first_moment / total_mass if total_mass > 0 else 0.0
     geometric = None
-    if geometric_unit:
-        tension = mean_axial_tension(specs, points, mass_center if thrust_position is None
-                                     else float(thrust_position))
-        geometric = np.zeros((n_dof, n_dof))
-        for spec, unit, n_mean in zip(specs, geometric_unit, tension):
-            G = element_gather(spec.first_node, n_dof)
-            geometric += n_mean * (G.T @ unit @ G)
+    if geometric_unit and all(len(g) == 3 for g in geometric_unit):
+        thrust = mass_center if thrust_position is None else float(thrust_position)
+        geometric = {}
+        for family in TENSION_FAMILIES:
+            K = np.zeros((n_dof, n_dof))
+            for spec, unit, n in zip(specs, geometric_unit,
+                                     tension_coefficients(specs, points, thrust, family)):
+                G = element_gather(spec.first_node, n_dof)
+                K += G.T @ (n[0] * unit[0] + n[1] * unit[1] + n[2] * unit[2]) @ G
+            geometric[family] = K
     return AssembledRotor(node_positions=nodes, elements=specs, points=points,
                           matrices=matrices, vectors=vectors,
                           unbalance_vectors=unbalance_vectors, geometric_stiffness=geometric,
                           total_mass=total_mass, mass_center=mass_center)
 
 
-def mean_axial_tension(specs, points, thrust_position):
-    """Mean tension (N per (rad/s)^2 of omega_x^2 + omega_z^2) in each element.
+#: axial load families: name -> (line load integral over [a, b] per rho A, point load per m)
+#: "rotation": centrifugal load of omega_x^2 + omega_z^2, q = rho A y (N/m per (rad/s)^2);
+#: "axial_acceleration": inertial load of the base acceleration y0_ddot, q = -rho A
+TENSION_FAMILIES = {
+    "rotation": (lambda a, b: 0.5 * (b * b - a * a), lambda y: y),
+    "axial_acceleration": (lambda a, b: -(b - a), lambda y: -1.0),
+}
 
-    Line load q(y) = rho A y, point loads m_k y_k (both along +y); the axial reaction is at
-    ``thrust_position``. See the module docstring.
+
+def tension_coefficients(specs, points, thrust_position, family="rotation"):
+    """(n0, n1, n2) per element: tension N(s) = n0 + n1 s/l + n2 (s/l)^2 (N per unit of the
+    family's scalar) with the axial reaction at ``thrust_position`` (m).
+
+    The axial load left of y is Q(y) (line loads of the elements and point loads of the
+    discs/added masses); N(y) = -Q(y) left of the thrust bearing and Q(end) - Q(y) right of
+    it. N is quadratic inside an element without interior point loads; the coefficients are
+    fitted through N at s = 0+, l/2 and l- (exact in that case).
     """
+    line, point = TENSION_FAMILIES[family]
+
     def load_left_of(y):
-        """integral of the axial load from the rotor start up to y (N per (rad/s)^2)."""
         total = 0.0
         for s in specs:
             a, b = s.position, min(s.position + s.length, y)
             if b > a:
-                total += s.density * s.area * 0.5 * (b * b - a * a)
+                total += s.density * s.area * line(a, b)
         for p in points:
             if p.position < y:
-                total += p.mass * p.position
+                total += p.mass * point(p.position)
         return total
 
     end = specs[-1].position + specs[-1].length
@@ -358,16 +377,18 @@ def mean_axial_tension(specs, points, thrust_position):
 
     def tension(y):
         left = load_left_of(y)
-        if y <= thrust_position:
-            return -left
-        return total_load - left
+        return -left if y <= thrust_position else total_load - left
 
     out = []
     for s in specs:
-        a, b = s.position, s.position + s.length
-        eps = 1e-12 * s.length
-        ta, tm, tb = tension(a + eps), tension(0.5 * (a + b)), tension(b - eps)
-        out.append((ta + 4.0 * tm + tb) / 6.0)
+        a, l = s.position, s.length
+        eps = 1e-9 * l
+        n_a, n_m, n_b = tension(a + eps), tension(a + 0.5 * l), tension(a + l - eps)
+        # N(xi) = n0 + n1 xi + n2 xi^2 through xi = 0, 1/2, 1
+        n0 = n_a
+        n2 = 2.0 * (n_a + n_b - 2.0 * n_m)
+        n1 = n_b - n_a - n2
+        out.append((n0, n1, n2))
     return out
 
 

@@ -54,11 +54,20 @@ from codegen.forces import (BaseKinematics, Context, ForceElement, Output, Param
 from codegen.reduction import modal_basis, project, reduction_stiffness
 from codegen.stations import Station
 
-#: names of the scalar base-kinematics symbols handed to the derivation's coefficients
+#: keyword names of ``derivation.elements.force_coefficients`` / ``matrix_coefficients``
 KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y0_ddot",
                    "z0_ddot", "omega_x", "omega_y", "omega_z", "omega_x_dot", "omega_y_dot",
-                   "omega_z_dot", "Omega", "Omega_dot", "cos_psi", "sin_psi",
-                   "g_x", "g_y", "g_z")
+                   "omega_z_dot", "Omega", "Omega_dot", "spin_angle",
+                   "gravity_x", "gravity_y", "gravity_z")
+
+#: matrices that are on the left-hand side of eq. 2.5 (or parts of them), not terms
+CONSTANT_MATRICES = ("M", "M_tr", "M_ro", "K_e")
+
+#: scalar multiplying each geometric-stiffness family of :mod:`codegen.assembly`
+GEOMETRIC_COEFFICIENTS = {
+    "rotation": lambda k: k["omega_x"] ** 2 + k["omega_z"] ** 2,
+    "axial_acceleration": lambda k: k["y0_ddot"],
+}
 
 ENGINE_PARAMETERS = (
     Parameter("speed", 0.0, "rad/s", "spin speed at t = 0"),
@@ -97,15 +106,16 @@ def speed_profile(t, speed, speed_final, rate):
 # ------------------------------------------------------------------------------------------
 # the derivation's coefficients
 def _evaluate_coefficient(spec, symbols: dict):
-    """A coefficient given as a number, a callable, a string or a SymPy expression."""
+    """A coefficient given as a number, a callable or a Python expression string."""
     if isinstance(spec, (int, float)):
         return float(spec)
     if callable(spec):
         return spec(**symbols)
-    text = str(spec).replace("^", "**")
     namespace = dict(symbols)
-    namespace.update({"sin": casadi.sin, "cos": casadi.cos, "sqrt": casadi.sqrt})
-    return eval(text, {"__builtins__": {}}, namespace)  # noqa: S307 (trusted, generated)
+    namespace.update({"sin": casadi.sin, "cos": casadi.cos, "sqrt": casadi.sqrt,
+                      "cos_psi": casadi.cos(symbols["spin_angle"]),
+                      "sin_psi": casadi.sin(symbols["spin_angle"])})
+    return eval(str(spec).replace("^", "**"), {"__builtins__": {}}, namespace)  # noqa: S307
 
 
 def _matrix_kind(name: str) -> str:
@@ -117,20 +127,17 @@ def _matrix_kind(name: str) -> str:
 
 
 def derivation_terms(elements_api, symbols: dict):
-    """{matrix name: (kind, coefficient)} and {vector name: coefficient} from the API."""
-    matrix = {}
-    for name, spec in elements_api.MATRIX_COEFFICIENTS.items():
-        matrix[name] = (_matrix_kind(name), _evaluate_coefficient(spec, symbols))
-    vector = dict(elements_api.force_coefficients(**_force_arguments(elements_api, symbols)))
+    """({matrix name: (kind, coefficient)}, {vector name: coefficient}) from the derivation's
+    ``matrix_coefficients`` and ``force_coefficients`` evaluated on the CasADi symbols."""
+    if hasattr(elements_api, "matrix_coefficients"):
+        values = elements_api.matrix_coefficients(**symbols)
+    else:
+        values = {name: _evaluate_coefficient(spec, symbols)
+                  for name, spec in elements_api.MATRIX_COEFFICIENTS.items()}
+    matrix = {name: (_matrix_kind(name), value) for name, value in values.items()
+              if name not in CONSTANT_MATRICES}
+    vector = dict(elements_api.force_coefficients(**symbols))
     return matrix, vector
-
-
-def _force_arguments(elements_api, symbols):
-    import inspect
-    signature = inspect.signature(elements_api.force_coefficients)
-    if any(p.kind == p.VAR_KEYWORD for p in signature.parameters.values()):
-        return dict(symbols)
-    return {k: v for k, v in symbols.items() if k in signature.parameters}
 
 
 def _is_zero(value) -> bool:
@@ -300,9 +307,9 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     K_r = reduction_stiffness(assembled, reduction_supports) if reduction_supports else None
     n_modes = assembled.n_dof if n_modes is None else n_modes
     basis = modal_basis(assembled.matrices["M"], assembled.matrices["K_e"], n_modes, K_r)
-    matrices = {k: v for k, v in assembled.matrices.items() if k not in ("M", "K_e")}
-    if assembled.geometric_stiffness is not None:
-        matrices["__geometric__"] = assembled.geometric_stiffness
+    matrices = {k: v for k, v in assembled.matrices.items() if k not in CONSTANT_MATRICES}
+    for name, K_geo in (assembled.geometric_stiffness or {}).items():
+        matrices["__geometric__" + name] = K_geo
     project(basis, matrices, assembled.vectors)
     n = basis.n_modes
     rows = {name: basis.project_rows(assembled.interpolation(y, field=f"stations.{name}"))
@@ -355,17 +362,16 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     base = base_motion.kinematics(t, P)
     symbols = dict(zip(KINEMATIC_NAMES, (
         *base.translation, *base.velocity, *base.acceleration, *base.angular_velocity,
-        *base.angular_acceleration, omega, omega_dot, casadi.cos(spin), casadi.sin(spin),
-        0.0, 0.0, -P["gravity"])))
+        *base.angular_acceleration, omega, omega_dot, spin, 0.0, 0.0, -P["gravity"])))
     matrix_terms, vector_terms = derivation_terms(elements_api, symbols)
 
     # modal forces ----------------------------------------------------------------------
     force = -P["reduction.damping_ratio"] * casadi.mtimes(_dm(basis.damping_per_ratio), q_dot)
     force -= casadi.mtimes(_dm(basis.stiffness), q)
     for name, X in basis.matrices.items():
-        if name == "__geometric__":
-            coefficient = symbols["omega_x"] ** 2 + symbols["omega_z"] ** 2
+        if name.startswith("__geometric__"):
             kind = "K"
+            coefficient = GEOMETRIC_COEFFICIENTS[name[len("__geometric__"):]](symbols)
         else:
             if name not in matrix_terms:
                 raise KeyError(f"matrix {name!r} has no coefficient in MATRIX_COEFFICIENTS")
@@ -430,10 +436,12 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                                                     out.unit)
                 element_outputs[out.name] = values
             else:
-                if spec.dims != tuple(out.dims) or spec.unit != out.unit or len(spec.dims) > 1:
+                same_inner = all(list(out.coords[d]) == spec.coords[d] for d in spec.dims[1:])
+                if spec.dims != tuple(out.dims) or spec.unit != out.unit or not spec.dims \
+                        or not same_inner:
                     raise InputError(None, f"{e.name}.outputs.{out.name}", out.dims,
                                      f"the dims and unit of the first ({spec.dims}, "
-                                     f"{spec.unit}), one dimension")
+                                     f"{spec.unit}) and the same labels after the first dim")
                 if spec.dims:
                     spec.coords[spec.dims[0]] += list(out.coords[spec.dims[0]])
                 element_outputs[out.name] += values
@@ -455,7 +463,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                          {"station": station_names, "axis": ["x", "z"]}, "m"),
               OutputSpec("speed", (), {}, "rad/s"),
               OutputSpec("spin_angle", (), {}, "rad"),
-              OutputSpec("base_acceleration", ("axis",), {"axis": ["x", "y", "z"]}, "m/s^2")]
+              OutputSpec("base_acceleration", ("base_axis",), {"base_axis": ["x", "y", "z"]},
+                         "m/s^2")]
     values = [displacement, omega, spin, casadi.vertcat(*[casadi.SX(a) for a in
                                                           base.acceleration])]
     for name, spec in output_specs.items():
@@ -517,7 +526,8 @@ def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
     displacement is output.
     """
     elements = model_elements(model) + list(extra_elements)
-    stations = [Station(s.name, s.position) for s in model.sensors] + list(extra_stations)
+    stations = [Station(f"sensor.{s.name}", s.position) for s in model.sensors]
+    stations += list(extra_stations)
     positions = [s.position for s in stations] + [s.position for e in elements
                                                  for s in e.stations()]
     assembled = assemble_model(model, extra_positions=positions, **assembly_options)

@@ -1,0 +1,240 @@
+"""AMB force element: the complete action lines of one radial AMB (seed 2.2, Table 2.1).
+
+Per action line (angle beta from the vertical, unit vector e = (sin beta, cos beta) in
+(x, z), see :mod:`codegen.model.schema`):
+
+1. sensor signal  s = u_s sin beta + w_s cos beta  at the *sensor* station (m), the rotor
+   displacement relative to the base (the sensors are fixed to the base);
+2. controller: the SISO augmented PID of :mod:`codegen.controller` as a state space whose
+   matrices are CasADi expressions of the controller parameters (one build per structure),
+   optionally in series with a [n/n] Pade approximant of the sampling delay (eq. of
+   :func:`codegen.amb.pade_coefficients`; model ``delay_pade_order`` > 0), output the
+   requested control current i_req (A);
+3. amplifier: first-order low-pass, di_c/dt = 2 pi f_b (i_req - i_c) (Table 2.1);
+4. coil currents I0 - i_c and I0 + i_c, each clipped to [current_min, current_max]
+   (:func:`codegen.amb.coil_currents`), all currents (bias included) multiplied by the
+   shutdown factor (:func:`codegen.amb.shutdown_factor`: 1 before ``shutdown_time``, then 0 or
+   an exponential decay of time constant ``shutdown_decay``);
+5. force along +e at the *actuator* station, displacement a = u_a sin beta + w_a cos beta:
+   ``nonlinear``: eq. 2.17 with the two clipped coil currents (:func:`codegen.amb.coil_force`);
+   ``linear``: eq. 2.18, f = k_i i_eff + k_x a with i_eff = (i_lower - i_upper)/2 (equal to
+   i_c inside the current limits), k_i and k_x of eq. 2.19, 2.20 at the (shut-down scaled)
+   bias current;
+6. projected back: (fx, fz) = f (sin beta, cos beta) at the actuator station.
+
+Sign: the force law gives f = +k_x a (destabilising) and k_i < 0, so positive controller
+gains restore (:mod:`codegen.amb`).
+
+States per line: the controller's (2 for the filtered PID plus the filters' and the Pade
+orders), then the amplifier output i_c. Parameters: the model's ``ambs.NAME.*`` fields
+(bias_current, current_min, current_max, amplifier_bandwidth, sampling_delay,
+weight_current), ``ambs.NAME.shutdown_time`` (s, default 1e9: never) and
+``ambs.NAME.shutdown_decay`` (s, default 0: currents cut), and the controllers'
+``controllers.C.*`` fields (shared by every line that uses controller C). Outputs:
+``control_current`` (action_line, A: the amplifier output i_c), ``requested_current``
+(action_line, A), ``coil_current`` (action_line x coil (upper, lower), A), ``amb_force``
+(action_line, N, along +e), ``amb_displacement`` (action_line, m, at the actuator along e).
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi
+
+from codegen import amb as amb_physics
+from codegen import controller as controller_module
+from codegen.errors import InputError
+from codegen.forces import ElementResult, ForceElement, Output, Parameter, State, StationForce
+from codegen.model.schema import LINEAR, NONLINEAR
+from codegen.stations import Station
+
+NEVER = 1e9  # s: default shutdown time
+
+
+class AMBElement(ForceElement):
+    """All action lines of one :class:`codegen.model.schema.AMB`."""
+
+    def __init__(self, amb, sensor, controllers: dict, reduction_stiffness=None,
+                 current_smoothing: float = 0.0):
+        super().__init__(amb.name, prefix="")
+        if amb.force_law not in (LINEAR, NONLINEAR):
+            raise InputError(None, f"ambs.{amb.name}.force_law", amb.force_law,
+                             f"one of {LINEAR!r}, {NONLINEAR!r}")
+        self.amb = amb
+        self.sensor = sensor
+        self.controllers = {}
+        for line in amb.action_lines:
+            if line.controller not in controllers:
+                raise InputError(None, f"ambs.{amb.name}.action_lines.{line.name}.controller",
+                                 line.controller, f"one of {sorted(controllers)}")
+            self.controllers[line.name] = controllers[line.controller]
+        self.reduction_stiffness_value = reduction_stiffness
+        self.current_smoothing = float(current_smoothing)
+        self._orders = {}
+        for line in amb.action_lines:
+            realisation = controller_module.symbolic_state_space(
+                self.controllers[line.name], extra_sections=self._delay_sections(None))
+            self._orders[line.name] = realisation.order
+
+    # ---- declarations -------------------------------------------------------------------
+    @property
+    def sensor_station(self) -> str:
+        return f"sensor.{self.sensor.name}"
+
+    @property
+    def actuator_station(self) -> str:
+        return f"amb.{self.amb.name}"
+
+    def stations(self):
+        return [Station(self.actuator_station, self.amb.position),
+                Station(self.sensor_station, self.sensor.position)]
+
+    def _p(self, field):
+        return f"ambs.{self.amb.name}.{field}"
+
+    def parameters(self):
+        a = self.amb
+        out = [Parameter(self._p("bias_current"), a.bias_current, "A"),
+               Parameter(self._p("current_min"), a.current_min, "A"),
+               Parameter(self._p("current_max"), a.current_max, "A"),
+               Parameter(self._p("amplifier_bandwidth"), a.amplifier_bandwidth, "Hz"),
+               Parameter(self._p("sampling_delay"), a.sampling_delay, "s"),
+               Parameter(self._p("weight_current"), a.weight_current, "A"),
+               Parameter(self._p("shutdown_time"), NEVER, "s"),
+               Parameter(self._p("shutdown_decay"), 0.0, "s")]
+        seen = set()
+        for line in a.action_lines:
+            name = line.controller
+            if name in seen:
+                continue
+            seen.add(name)
+            for local, default, unit in controller_module.controller_parameters(
+                    self.controllers[line.name]):
+                out.append(Parameter(f"controllers.{name}.{local}", default, unit))
+        return out
+
+    def states(self):
+        out = []
+        for line in self.amb.action_lines:
+            out += [State(f"{line.name}.controller.{k}", 0.0, "m")
+                    for k in range(self._orders[line.name])]
+            out.append(State(f"{line.name}.control_current", 0.0, "A"))
+        return out
+
+    def outputs(self):
+        lines = tuple(line.name for line in self.amb.action_lines)
+        coords = {"action_line": lines}
+        return [Output("control_current", ("action_line",), coords, "A"),
+                Output("requested_current", ("action_line",), coords, "A"),
+                Output("coil_current", ("action_line", "coil"),
+                       {"action_line": lines, "coil": ("upper", "lower")}, "A"),
+                Output("amb_force", ("action_line",), coords, "N"),
+                Output("amb_displacement", ("action_line",), coords, "m")]
+
+    def structure_options(self):
+        return {"force_law": self.amb.force_law, "pade_order": self.amb.delay_pade_order,
+                "smoothing": self.current_smoothing,
+                "angles": tuple(line.angle for line in self.amb.action_lines),
+                "controllers": tuple((line.controller, len(self.controllers[line.name].filters),
+                                      tuple((f.kind, f.order) for f in
+                                            self.controllers[line.name].filters))
+                                     for line in self.amb.action_lines)}
+
+    def static_stiffness(self):
+        """Reduction stiffness (N/m, both directions): the given value, else the static
+        closed-loop stiffness of the lines, sum over lines of (-k_i K_P - k_x) e e^T."""
+        if self.reduction_stiffness_value is not None:
+            k = float(self.reduction_stiffness_value)
+            return k, k
+        k_i = amb_physics.current_stiffness(self.amb.electromagnet, self.amb.bias_current)
+        k_x = amb_physics.negative_stiffness(self.amb.electromagnet, self.amb.bias_current,
+                                             self.amb.weight_current)
+        kx_total = kz_total = 0.0
+        for line in self.amb.action_lines:
+            k = max(-k_i * self.controllers[line.name].proportional_gain - k_x, 0.0)
+            kx_total += k * math.sin(line.angle) ** 2
+            kz_total += k * math.cos(line.angle) ** 2
+        return kx_total, kz_total
+
+    # ---- physics ----------------------------------------------------------------------
+    def _delay_sections(self, delay):
+        order = int(self.amb.delay_pade_order)
+        if order <= 0:
+            return []
+        value = self.amb.sampling_delay if delay is None else delay
+        if not isinstance(value, (casadi.SX, casadi.MX)) and not value > 0:
+            raise InputError(None, self._p("sampling_delay"), value,
+                             "a positive delay in s when delay_pade_order > 0")
+        return [amb_physics.pade_coefficients(value, order)]
+
+    def evaluate(self, ctx):
+        a = self.amb
+        P = ctx.parameters
+        sensor = ctx.stations[self.sensor_station]
+        actuator = ctx.stations[self.actuator_station]
+        off = amb_physics.shutdown_factor(ctx.t, P[self._p("shutdown_time")],
+                                          casadi.fmax(P[self._p("shutdown_decay")], 1e-12))
+        bias = off * P[self._p("bias_current")]
+        weight = off * P[self._p("weight_current")]
+        fx = fz = 0.0
+        derivatives = []
+        outputs = {name: [] for name in ("control_current", "requested_current",
+                                          "coil_current", "amb_force", "amb_displacement")}
+        offset = 0
+        for line in a.action_lines:
+            s, c = math.sin(line.angle), math.cos(line.angle)
+            signal = s * sensor.x + c * sensor.z
+            gap_displacement = s * actuator.x + c * actuator.z
+            order = self._orders[line.name]
+            xc = ctx.states[offset:offset + order]
+            current = ctx.states[offset + order]
+            offset += order + 1
+            values = {local: P[f"controllers.{line.controller}.{local}"] for local, _, _ in
+                      controller_module.controller_parameters(self.controllers[line.name])}
+            ss = controller_module.symbolic_state_space(
+                self.controllers[line.name], values,
+                extra_sections=self._delay_sections(P[self._p("sampling_delay")]))
+            if order:
+                derivatives += list(casadi.vertsplit(casadi.mtimes(ss.A, xc) + ss.B * signal))
+                requested = (casadi.mtimes(ss.C, xc) + ss.D * signal)[0]
+            else:
+                requested = (ss.D * signal)[0]
+            derivatives.append(amb_physics.amplifier_rate(
+                current, requested, P[self._p("amplifier_bandwidth")]))
+            control = off * current
+            upper, lower = amb_physics.coil_currents(
+                bias, control, P[self._p("current_min")], P[self._p("current_max")],
+                self.current_smoothing)
+            if a.force_law == NONLINEAR:
+                force = amb_physics.coil_force(a.electromagnet, upper, lower, gap_displacement)
+            else:
+                k_i = amb_physics.current_stiffness(a.electromagnet, bias)
+                k_x = amb_physics.negative_stiffness(a.electromagnet, bias, weight)
+                force = amb_physics.linear_force(k_i, k_x, 0.5 * (lower - upper),
+                                                 gap_displacement)
+            fx = fx + force * s
+            fz = fz + force * c
+            outputs["control_current"].append(current)
+            outputs["requested_current"].append(requested)
+            outputs["coil_current"] += [upper, lower]
+            outputs["amb_force"].append(force)
+            outputs["amb_displacement"].append(gap_displacement)
+        return ElementResult(forces={self.actuator_station: StationForce(fx, fz)},
+                             state_derivatives=derivatives, outputs=outputs)
+
+
+def amb_elements(model, reduction_stiffness: dict | None = None,
+                 current_smoothing: float = 0.0) -> list[AMBElement]:
+    """One :class:`AMBElement` per AMB of ``model``; ``reduction_stiffness`` {AMB name: N/m}
+    overrides the basis stiffness (default: the static closed-loop stiffness)."""
+    out = []
+    for amb in model.ambs:
+        try:
+            sensor = model.sensor(amb.sensor)
+        except KeyError:
+            raise InputError(model.file, f"ambs.{amb.name}.sensor", amb.sensor,
+                             f"one of the sensors {[s.name for s in model.sensors]}") from None
+        out.append(AMBElement(amb, sensor, dict(model.controllers),
+                              (reduction_stiffness or {}).get(amb.name), current_smoothing))
+    return out

@@ -254,17 +254,42 @@ def system_functions(rhs: casadi.Function, outputs: casadi.Function | None) -> S
                            np=rhs.numel_in(3), ny=wrapped_out.numel_out(0), output_layout=layout)
 
 
+def state_jacobian_function(rhs: casadi.Function) -> casadi.Function:
+    """``jac_onboard_rhs`` in CasADi's full-Jacobian signature, with d xdot / dx only.
+
+    The blocks with respect to t, u and p are declared structurally zero: the function serves
+    the Newton iterations of CVODES, which need d xdot / dx alone, and the full Jacobian of a
+    rotor model with respect to its design parameters is ~2x larger in code and compile time
+    for nothing. It must not be used for parameter sensitivities.
+    """
+    symbolic = casadi.SX if rhs.is_a("SXFunction") else casadi.MX
+    inputs = rhs.sx_in() if rhs.is_a("SXFunction") else rhs.mx_in()
+    xdot = rhs.call(inputs)[0]
+    nx = rhs.size1_in(1)
+    jac_x = casadi.jacobian(xdot, inputs[1])
+    out_xdot = symbolic(casadi.Sparsity(nx, 1))
+    zeros = [symbolic(casadi.Sparsity(nx, rhs.numel_in(i))) for i in (0, 2, 3)]
+    return casadi.Function(
+        "jac_" + rhs.name(), [*inputs, out_xdot], [zeros[0], jac_x, zeros[1], zeros[2]],
+        ["t", "x", "u", "p", "out_xdot"], ["jac_xdot_t", "jac_xdot_x", "jac_xdot_u", "jac_xdot_p"])
+
+
 def compile_system(rhs: casadi.Function, outputs: casadi.Function | None = None,
-                   structure_key: str = "", *, flags=None, jacobian: bool = True):
+                   structure_key: str = "", *, flags=None, jacobian: bool = False):
     """Compile ``rhs`` and ``outputs`` with the integration driver into one library.
 
+    ``jacobian=True`` adds ``jac_onboard_rhs`` (:func:`state_jacobian_function`), which
+    ``casadi.external`` picks up as the derivative of ``onboard_rhs`` (CVODES needs it).
     Returns ``(SystemFunctions, CompiledLibrary)``; ``CompiledLibrary.driver`` is the ctypes
     handle exposing ``onboard_integrate`` (see ``c_templates/driver.c``), or the library is
     uncompiled (``compiled=False``) when no compiler is available.
     """
     system = system_functions(rhs, outputs)
+    functions = {RHS_NAME: system.rhs, OUT_NAME: system.out}
+    if jacobian:
+        functions["jac_" + RHS_NAME] = state_jacobian_function(system.rhs)
     library = compile_functions(
-        {RHS_NAME: system.rhs, OUT_NAME: system.out}, structure_key,
+        functions, structure_key,
         extra_sources=[DRIVER_SOURCE], defines={"ONBOARD_RHS": RHS_NAME, "ONBOARD_OUT": OUT_NAME},
-        flags=flags, generate_jacobians=[RHS_NAME] if jacobian else [], load_driver=True)
+        flags=flags, load_driver=True)
     return system, library

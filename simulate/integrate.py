@@ -373,7 +373,12 @@ class _CvodesDriver:
 
     def __init__(self, library, system, settings: SolverSettings, t0, x0, p, table: _InputTable):
         self.system, self.s, self.table = system, settings, table
-        rhs = library.functions.get("onboard_rhs", system.rhs) if library is not None else system.rhs
+        # the compiled rhs when its library carries the state Jacobian (compile_system(...,
+        # jacobian=True)); else CasADi's own evaluation, which CasADi differentiates itself
+        if library is not None and "jac_onboard_rhs" in library.functions:
+            rhs = library.functions["onboard_rhs"]
+        else:
+            rhs = system.rhs
         self.rhs = rhs
         self.p = np.asarray(p, dtype=float)
         self.t = float(t0)

@@ -41,7 +41,7 @@ def test_compiled_equals_uncompiled_random_inputs():
     """Same expression graph, C double arithmetic vs CasADi VM: 1e-12 relative (the tolerance
     asked for; both evaluate the same operations, differences are round-off only)."""
     rhs, outputs = nonlinear_system()
-    system, library = cg.compile_system(rhs, outputs, "test-random")
+    system, library = cg.compile_system(rhs, outputs, "test-random", jacobian=True)
     assert library.compiled and library.compile_time > 0
     rng = np.random.default_rng(1)
     for _ in range(50):

@@ -66,7 +66,8 @@ def test_linear_two_dof_against_matrix_exponential():
     damping = np.array([[c1 + c2, -c2], [-c2, c2]])
     a = np.block([[np.zeros((2, 2)), np.eye(2)],
                   [-np.linalg.solve(mass, stiffness), -np.linalg.solve(mass, damping)]])
-    system, library = cg.compile_system(linear_system(a, "two_dof"), None, "test-2dof")
+    system, library = cg.compile_system(linear_system(a, "two_dof"), None, "test-2dof",
+                                       jacobian=True)
     x0 = np.array([1e-4, -5e-5, 0.0, 0.0])
     t = np.linspace(0, 0.1, 501)
     for method, settings, tol in [
@@ -166,7 +167,8 @@ def test_stiff_linear_system_cvodes_and_dopri5():
     """Eigenvalues -1 and -1e5 (stiffness ratio 1e5): CVODES needs far fewer steps than
     the explicit method and both match expm within 1e-6 of the amplitude."""
     a = np.array([[-1.0, 0.0], [1e5 - 1.0, -1e5]])
-    system, library = cg.compile_system(linear_system(a, "stiff"), None, "test-stiff")
+    system, library = cg.compile_system(linear_system(a, "stiff"), None, "test-stiff",
+                                       jacobian=True)
     times = np.linspace(0, 2.0, 21)
     x0 = np.array([1.0, 0.0])
     exact = np.array([scipy.linalg.expm(a * ti) @ x0 for ti in times])

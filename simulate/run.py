@@ -1,0 +1,162 @@
+"""Runner: system -> compiled library -> parameters -> chunked integration -> Dataset.
+
+:func:`run_system` runs a built :class:`codegen.rhs.System` (part C's builder) with given
+parameter overrides, initial state, output times and solver settings; :func:`run_scenario`
+does the whole chain from a scenario file (:mod:`simulate.scenario`).
+
+The integration goes in chunks of output times; the chunk length adapts so that one chunk
+takes about ``chunk_wall_time`` seconds of wall time (0.25 s), which bounds the delay of a
+progress update and of Ctrl-C: a KeyboardInterrupt or SIGTERM between or during chunks ends
+the run, and what was computed so far is returned (and written) with status ``partial``. A
+diverging run (non-finite state, a state beyond its limit, a collapsing step) stops at the
+time and state component that blew up: status ``diverged`` with a one-line message.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from codegen.compile import compile_system
+from codegen.errors import InputError
+
+from .integrate import Integrator, SolverSettings, divergence_message
+from .progress import Progress
+from .results import build_dataset, write_netcdf
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by the SIGTERM handler so that the run ends like a Ctrl-C (partial results)."""
+
+
+@dataclass
+class RunResult:
+    dataset: object
+    status: str
+    message: str
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    compile_time: float
+    cache_hit: bool
+    compiled: bool
+    wall_time: float
+    n_steps: int
+    n_rejected: int
+    n_rhs: int
+    path: Path | None = None
+    stats: dict = field(default_factory=dict)
+
+
+def file_hash(path) -> str:
+    """SHA-256 of a file's bytes ("" when there is no file)."""
+    if not path:
+        return ""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+class _SigtermAsInterrupt:
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            def handler(signum, frame):
+                raise Terminated()
+            self.previous = signal.signal(signal.SIGTERM, handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False
+
+
+def compile_model_system(system, flags=None):
+    """Compile part C's System (rhs + outputs) with the driver; returns (functions, library)."""
+    return compile_system(system.rhs, system.outputs, system.structure_key, flags=flags)
+
+
+def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
+               settings: SolverSettings | None = None, u_table=None, progress=None,
+               compiled=None, attributes: dict | None = None, out=None,
+               chunk_wall_time: float = 0.25, first_chunk_duration: float = 1e-3,
+               include_states: bool = True) -> RunResult:
+    """Integrate a built system through the output times ``t_out`` (s) and make the Dataset.
+
+    ``parameters``: overrides {name: SI value} of the system's parameter defaults;
+    ``x0``: initial state (default: the system's); ``compiled``: (functions, library) from
+    :func:`compile_model_system` to reuse one build; ``out``: netCDF path written at the end
+    (also after an interruption or a divergence).
+    """
+    settings = settings or SolverSettings()
+    t_out = np.asarray(t_out, dtype=float).ravel()
+    if t_out.size < 1 or np.any(np.diff(t_out) <= 0):
+        raise InputError(None, "output_times", f"{t_out.size} times", "increasing output times")
+    functions, library = compiled or compile_model_system(system)
+    p = system.parameter_vector(parameters or {})
+    x0 = system.state_initial.copy() if x0 is None else np.asarray(x0, dtype=float)
+    integrator = Integrator(functions, library, settings, t_out[0], x0, p, u_table)
+    ts, xs, ys = [], [], []
+    totals = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "wall_time": 0.0, "chunks": 0}
+    status, message = "completed", ""
+    dt_out = float(np.median(np.diff(t_out))) if t_out.size > 1 else 1.0
+    per_chunk = max(1, int(round(first_chunk_duration / dt_out)))
+    start = time.perf_counter()
+    index = 0
+    duration = float(t_out[-1] - t_out[0])
+    with Progress(duration, progress) as bar, _SigtermAsInterrupt():
+        try:
+            while index < t_out.size:
+                chunk = integrator.advance(t_out[index:index + per_chunk])
+                index += per_chunk
+                ts.append(chunk.t); xs.append(chunk.x); ys.append(chunk.y)
+                for key in ("n_steps", "n_rejected", "n_rhs"):
+                    totals[key] += getattr(chunk, key)
+                totals["wall_time"] += chunk.wall_time
+                totals["chunks"] += 1
+                if chunk.t.size:
+                    bar.update_to(float(chunk.t[-1] - t_out[0]))
+                if chunk.status != 0:
+                    status = "diverged"
+                    message = divergence_message(chunk, system.state_names)
+                    break
+                # aim at chunk_wall_time per chunk (bounded growth, at least one output)
+                if chunk.wall_time > 0:
+                    factor = min(4.0, max(0.25, chunk_wall_time / chunk.wall_time))
+                    per_chunk = max(1, int(per_chunk * factor))
+        except KeyboardInterrupt:
+            status, message = "partial", "interrupted (Ctrl-C or SIGTERM)"
+    wall = time.perf_counter() - start
+    t = np.concatenate(ts) if ts else np.zeros(0)
+    x = np.concatenate(xs) if xs else np.zeros((0, system.nx))
+    y = np.concatenate(ys) if ys else np.zeros((0, functions.ny))
+    attrs = {
+        "model_structure_hash": system.structure_key,
+        "solver": settings.attributes(),
+        "parameters": {n: float(v) for n, v in zip(system.parameter_names, p)},
+        "message": message,
+        "compiled": int(bool(library.compiled)),
+        "compile_time_s": float(library.compile_time),
+        "cache_hit": int(bool(library.cache_hit)),
+        "wall_time_s": wall,
+        "integration_wall_time_s": totals["wall_time"],
+        "n_steps": totals["n_steps"], "n_rejected": totals["n_rejected"],
+        "n_rhs": totals["n_rhs"], "n_chunks": totals["chunks"],
+    }
+    attrs.update(attributes or {})
+    dataset = build_dataset(t, y, system.output_layout, x=x if include_states else None,
+                            state_names=system.state_names if include_states else None,
+                            state_units=getattr(system, "state_units", None),
+                            attributes=attrs, status=status)
+    path = write_netcdf(dataset, out) if out else None
+    return RunResult(dataset=dataset, status=status, message=message, t=t, x=x, y=y,
+                     compile_time=library.compile_time, cache_hit=library.cache_hit,
+                     compiled=library.compiled, wall_time=wall, n_steps=totals["n_steps"],
+                     n_rejected=totals["n_rejected"], n_rhs=totals["n_rhs"], path=path,
+                     stats=totals)

@@ -63,9 +63,11 @@ def test_macroslip_loop_dissipates_threshold_work():
     """beta U = 60: the loop area per cycle (work of the ribbon force) is within 10 % below
     4 mu F_N U = 4.8 mJ (deficit: the stick phases after each reversal, of length about
     1/beta in u). With no slip threshold the loop collapses onto the (conservative)
-    backbone and dissipates nothing (< 1e-3 of 4.8 mJ)."""
+    backbone except for the Dahl lag of f behind it, about h'(u)/beta (1 N for
+    k_slip = 2e6 N/m), i.e. about 4 (k_slip/beta) U = 0.12 mJ plus the hardening's share:
+    we measure 0.16 mJ, and require < 5 % of 4.8 mJ."""
     ideal = 4 * SLIP * U
     area = _area(*_loop(2e6)[:3])
     print(f"Dahl loop area {area:.4e} J vs 4 mu F_N U = {ideal:.4e} J")
     assert 0.9 * ideal < area <= ideal * 1.001
-    assert _area(*_loop(2e6, slip=0.0)[:3]) < 1e-3 * ideal
+    assert _area(*_loop(2e6, slip=0.0)[:3]) < 0.05 * ideal

@@ -37,7 +37,13 @@ NONE = "none"       # no lateral motion at the stations (e.g. a controller mode)
 STABILITY_TOLERANCE = 1e-9
 
 #: A real eigenvalue (or |Im| below this fraction of |lambda|) is treated as non-oscillatory.
-OSCILLATORY_TOLERANCE = 1e-9
+OSCILLATORY_TOLERANCE = 1e-7
+
+#: Eigenvalues closer than this fraction of |lambda| form a degenerate cluster (e.g. the
+#: forward/backward pair of an isotropic rotor at standstill): any basis of its eigenspace is
+#: an eigenvector basis, so the basis is rotated into the combinations of extreme whirl ratio
+#: (circular forward and backward orbits), which makes the labels and the tracking defined.
+DEGENERATE_TOLERANCE = 1e-6
 
 
 @dataclass
@@ -210,6 +216,9 @@ def modal_analysis(state_matrix, x_rows=None, z_rows=None, *, spin_direction: fl
                                  -2 * np.pi * values.real / np.where(oscillatory, values.imag, 1.0),
                                  np.inf)
 
+    if cx is not None:
+        vectors = _rotate_degenerate(values, vectors, oscillatory, cx, cz)
+
     ratios = np.full(len(values), np.nan)
     whirl = [NONE] * len(values)
     shapes_x = shapes_z = None
@@ -229,6 +238,35 @@ def modal_analysis(state_matrix, x_rows=None, z_rows=None, *, spin_direction: fl
                  damping_ratios=damping, log_decrements=log_decrement, whirl_ratios=ratios,
                  whirl=whirl, vectors=vectors, shapes_x=shapes_x, shapes_z=shapes_z,
                  oscillatory=oscillatory)
+
+
+def _rotate_degenerate(values, vectors, oscillatory, cx, cz):
+    """Within each cluster of (numerically) equal oscillatory eigenvalues, replace the
+    eigenvectors by the combinations that extremise the whirl ratio: with P = Cx V, Q = Cz V,
+    the ratio of V c is c^H H c / c^H G c with H = -j (P^H Q - Q^H P) (Hermitian) and
+    G = P^H P + Q^H Q, so the extremes are the generalised eigenvectors of (H, G)."""
+    from scipy.linalg import eigh
+
+    vectors = vectors.copy()
+    used = np.zeros(len(values), bool)
+    for k in range(len(values)):
+        if used[k] or not oscillatory[k]:
+            continue
+        close = np.flatnonzero(oscillatory & ~used & (np.abs(values - values[k])
+                                                       <= DEGENERATE_TOLERANCE * abs(values[k])))
+        used[close] = True
+        if len(close) < 2:
+            continue
+        v = vectors[:, close]
+        p, q = cx @ v, cz @ v
+        g = p.conj().T @ p + q.conj().T @ q
+        h = -1j * (p.conj().T @ q - q.conj().T @ p)
+        if np.linalg.cond(g) > 1e10:
+            continue   # some combination has no lateral motion: leave the basis alone
+        _, c = eigh(h, g)
+        rotated = v @ c
+        vectors[:, close] = rotated / np.linalg.norm(rotated, axis=0, keepdims=True)
+    return vectors
 
 
 def spectral_abscissa(state_matrix) -> float:

@@ -236,3 +236,16 @@ def test_unstable_modes_are_marked_and_plot_is_written(tmp_path):
     path = tmp_path / "campbell.png"
     cb.plot(data, path)
     assert path.stat().st_size > 10_000
+
+
+def test_degenerate_pair_at_standstill_is_split_into_forward_and_backward():
+    # at Omega = 0 the isotropic rotor has double eigenvalues; eig returns an arbitrary basis
+    # of each eigenspace. The rotated basis must be one circular forward and one circular
+    # backward orbit (|whirl ratio| = 1 for a single station), at the same frequency.
+    modes = modal_analysis(overhung_rotor_state_matrix(0.0), X_ROWS, Z_ROWS)
+    assert len(modes) == 4
+    assert sorted(modes.whirl) == [BACKWARD, BACKWARD, FORWARD, FORWARD]
+    np.testing.assert_allclose(np.abs(modes.whirl_ratios), 1.0, atol=1e-9)
+    forward, backward = closed_form_whirl(0.0)
+    np.testing.assert_allclose(np.sort(modes.frequencies), np.sort(np.r_[forward, backward]),
+                               rtol=1e-9)

@@ -1,0 +1,218 @@
+"""Linearisation of the compiled closed loop about the levitated equilibrium.
+
+From the same CasADi model as the simulator (``codegen.rhs.System``; no second model):
+
+1. the equilibrium under gravity: ``rhs(0, x, u, p) = 0`` for every state except the spin
+   angle (whose rate is Omega), solved by Newton's method with the engine's Jacobian, the
+   unbalances set to zero (a forcing, not a stiffness) and the speed held constant. The
+   integral action drives the sensor signals to zero; the static control currents are the
+   I_W of eq. 2.20;
+2. the state matrix ``A = d rhs / d x`` there, without the spin-angle row and column (a
+   neutral integrator that no state depends on once the unbalance is removed): rotor modes,
+   controller and amplifier states and the linearised AMB forces (eq. 2.17 about the
+   operating point, so k_x includes I_W);
+3. the rows of the lateral displacements (x, z) of every station (``outputs`` Jacobian),
+   for the whirl direction;
+4. per action line the loop-breaking pair (b_j, c_j) with ``S_j(s) = 1 + c_j (sI - A)^-1 b_j``
+   (:mod:`design.sensitivity`): the controller and amplifier states of line j see the rotor
+   only through the sensor signal y_j = c_j x, so their block of A on the modal coordinates
+   is the rank-one product b_j c_j; its leading singular pair gives b_j c_j (the product is
+   all S needs). The rank-one structure is checked, not assumed.
+
+An optional linear stiffness at extra stations (``contact_stiffness``) adds the coupled
+rotor-TDB modes of seed 4.4.2 (a rotor resting in contact with a TDB of radial stiffness k).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+import casadi
+import numpy as np
+
+from codegen.errors import InputError
+
+LINE_STATE = re.compile(r"^(?P<line>[^.]+\.[^.]+)\.(controller\.\d+|control_current|delay\.\d+)$")
+
+
+@dataclass
+class Linearisation:
+    """The linear closed loop about an equilibrium (module docstring)."""
+
+    state_matrix: np.ndarray          # (n, n), 1/s, spin angle removed
+    state_names: list
+    equilibrium: np.ndarray           # full x (spin angle included)
+    parameters: np.ndarray            # p used
+    stations: list                    # station names
+    x_rows: np.ndarray                # (n_stations, n) m per state unit
+    z_rows: np.ndarray
+    lines: list = field(default_factory=list)       # action-line names "AMB.LINE"
+    disturbance_inputs: np.ndarray | None = None    # (n, n_lines) b_j
+    measured_rows: np.ndarray | None = None         # (n_lines, n) c_j
+    static_currents: dict = field(default_factory=dict)  # line -> control current (A)
+    residual: float = 0.0             # max |rhs| at the equilibrium
+
+    @property
+    def n(self) -> int:
+        return self.state_matrix.shape[0]
+
+
+class Linearizer:
+    """Cached symbolic Jacobians of a ``codegen.rhs.System`` for repeated linearisations."""
+
+    def __init__(self, system):
+        self.system = system
+        nx, np_ = system.nx, system.np
+        x = casadi.SX.sym("x", nx)
+        p = casadi.SX.sym("p", np_)
+        t = casadi.SX.sym("t")
+        u = casadi.SX(system.nu, 1)
+        layout = system.output_slices()
+        if "displacement" not in layout:
+            raise InputError(None, "outputs", list(layout), "a 'displacement' output")
+        out = system.outputs(t, x, u, p)
+        out = out if isinstance(out, (list, tuple)) else [out]
+        displacement = out[layout["displacement"]]
+        self.output_jacobian = casadi.Function(
+            "displacement_jacobian", [t, x, p], [casadi.jacobian(displacement, x)])
+        spec = system.output_layout[layout["displacement"]]
+        self.stations = list(spec.coords["station"])
+        axes = list(spec.coords["axis"])
+        if spec.dims != ("station", "axis") or axes != ["x", "z"]:
+            raise InputError(None, "outputs.displacement", spec.dims,
+                             "dims (station, axis) with axes (x, z)")
+        self.spin_index = system.state_index("spin_angle")
+        self.keep = [k for k in range(nx) if k != self.spin_index]
+        self.q_columns = [k for k, name in enumerate(system.state_names)
+                          if name.startswith("q.")]
+        self.q_dot_columns = [k for k, name in enumerate(system.state_names)
+                              if name.startswith("q_dot.")]
+        lines: dict[str, list[int]] = {}
+        for k, name in enumerate(system.state_names):
+            match = LINE_STATE.match(name)
+            if match:
+                lines.setdefault(match.group("line"), []).append(k)
+        self.line_states = lines
+
+    def parameter_vector(self, parameters=None, speed: float | None = None) -> np.ndarray:
+        system = self.system
+        if parameters is None or isinstance(parameters, dict):
+            overrides = dict(parameters or {})
+            p = system.parameter_vector(overrides)
+        else:
+            p = np.asarray(parameters, dtype=float).copy()
+            if p.size != system.np:
+                raise InputError(None, "parameters", p.size, f"{system.np} parameters")
+        names = system.parameter_names
+        for k, name in enumerate(names):
+            if name.endswith(".mass_radius") and name.startswith("unbalances."):
+                p[k] = 0.0
+        if speed is not None:
+            p[names.index("speed")] = float(speed)
+        p[names.index("speed_final")] = p[names.index("speed")]
+        p[names.index("speed_ramp_rate")] = 0.0
+        return p
+
+    def equilibrium(self, p, x0=None, tolerance: float = 1e-9, max_iterations: int = 40):
+        """Newton on rhs(0, x, u, p) = 0 (spin angle excluded); returns (x, max |rhs|)."""
+        system = self.system
+        x = np.array(system.state_initial if x0 is None else x0, dtype=float)
+        u = np.zeros(system.nu)
+        keep = self.keep
+        scale = None
+        residual = np.inf
+        for _ in range(max_iterations):
+            f = np.array(system.rhs(0.0, x, u, p)).ravel()[keep]
+            residual = float(np.max(np.abs(f)))
+            if scale is None:
+                scale = max(residual, 1.0)
+            if residual <= tolerance * scale:
+                break
+            jac = np.array(system.jacobian(0.0, x, u, p))[np.ix_(keep, keep)]
+            try:
+                step = np.linalg.solve(jac, f)
+            except np.linalg.LinAlgError:
+                step = np.linalg.lstsq(jac, f, rcond=None)[0]
+            x[keep] -= step
+        else:
+            raise InputError(None, "equilibrium", f"max |rhs| = {residual:.3g}",
+                             "a levitated equilibrium (Newton did not converge)")
+        return x, residual
+
+    def linearise(self, parameters=None, speed: float | None = None, x0=None,
+                  contact_stiffness: dict | None = None) -> Linearisation:
+        """Linearisation at ``speed`` (rad/s) with parameter overrides (dict or full p)."""
+        system = self.system
+        p = self.parameter_vector(parameters, speed)
+        x, residual = self.equilibrium(p, x0)
+        u = np.zeros(system.nu)
+        keep = self.keep
+        a = np.array(system.jacobian(0.0, x, u, p))[np.ix_(keep, keep)]
+        rows = np.array(self.output_jacobian(0.0, x, p))[:, keep]
+        x_rows, z_rows = rows[0::2], rows[1::2]
+        names = [system.state_names[k] for k in keep]
+        if contact_stiffness:
+            a = a + self._contact(contact_stiffness, names)
+        lines, b_cols, c_rows, currents = [], [], [], {}
+        position = {k: i for i, k in enumerate(keep)}
+        for line, states in self.line_states.items():
+            block = a[np.ix_([position[k] for k in states], [position[k] for k in self.q_columns])]
+            dot_block = a[np.ix_([position[k] for k in states],
+                                 [position[k] for k in self.q_dot_columns])]
+            u_, sv, vt = np.linalg.svd(block)
+            if sv[0] == 0.0:
+                continue
+            if (len(sv) > 1 and sv[1] > 1e-8 * sv[0]) or \
+                    np.max(np.abs(dot_block)) > 1e-8 * sv[0]:
+                raise InputError(None, f"action_lines.{line}", f"singular values {sv[:2]}",
+                                 "controller states that see the rotor through one "
+                                 "displacement signal (rank-one coupling)")
+            b = np.zeros(len(keep))
+            c = np.zeros(len(keep))
+            b[[position[k] for k in states]] = u_[:, 0] * sv[0]
+            c[[position[k] for k in self.q_columns]] = vt[0]
+            lines.append(line)
+            b_cols.append(b)
+            c_rows.append(c)
+            current = [k for k in states if system.state_names[k].endswith(".control_current")]
+            if current:
+                currents[line] = float(x[current[0]])
+        return Linearisation(
+            state_matrix=a, state_names=names, equilibrium=x, parameters=p,
+            stations=self.stations, x_rows=x_rows, z_rows=z_rows, lines=lines,
+            disturbance_inputs=np.array(b_cols).T if b_cols else None,
+            measured_rows=np.array(c_rows) if c_rows else None,
+            static_currents=currents, residual=residual)
+
+    def _contact(self, contact_stiffness: dict, names) -> np.ndarray:
+        """-M^-1 Phi_s^T k Phi_s on the q_dot rows for each {station: k (N/m)} (isotropic)."""
+        system = self.system
+        n = system.n_modes
+        add = np.zeros((len(names), len(names)))
+        m_modal = getattr(system.basis, "mass", None)
+        m_inv = np.linalg.inv(np.atleast_2d(m_modal)) if m_modal is not None else np.eye(n)
+        q_pos = [names.index(f"q.{k}") for k in range(n)]
+        qd_pos = [names.index(f"q_dot.{k}") for k in range(n)]
+        for station, k in contact_stiffness.items():
+            if station not in system.station_rows:
+                raise InputError(None, "contact_stiffness", station,
+                                 f"one of the stations {sorted(system.station_rows)}")
+            rows = np.asarray(system.station_rows[station])[:2]   # (x, z) rows on q
+            add[np.ix_(qd_pos, q_pos)] -= m_inv @ (rows.T @ (float(k) * rows))
+        return add
+
+    def state_matrix_of_speed(self, parameters=None):
+        """A callable speed (rad/s) -> A, warm-starting each equilibrium from the last."""
+        last = {"x": None}
+
+        def a_of(speed):
+            lin = self.linearise(parameters, speed=speed, x0=last["x"])
+            last["x"] = lin.equilibrium
+            return lin.state_matrix
+        return a_of
+
+
+def linearise(system, parameters=None, speed: float | None = None, **options) -> Linearisation:
+    """One-shot :meth:`Linearizer.linearise`."""
+    return Linearizer(system).linearise(parameters, speed=speed, **options)

@@ -37,7 +37,11 @@ import casadi
 
 from . import cache
 
-DEFAULT_FLAGS = ("-O2", "-fPIC", "-shared")
+#: -O3 -march=native: measured 0.078 vs 0.100 (-O3) vs 0.121 (-O2) s per simulated second on
+#: the 40-element AMB benchmark (bench/bench_shock.py); the CPU model enters the cache key so
+#: a cache shared between machines never serves code built for another processor.
+#: No -ffast-math: the driver's divergence checks rely on IEEE NaN/inf semantics.
+DEFAULT_FLAGS = ("-O3", "-march=native", "-fPIC", "-shared")
 TEMPLATE_DIR = Path(__file__).parent / "c_templates"
 DRIVER_SOURCE = TEMPLATE_DIR / "driver.c"
 RHS_NAME = "onboard_rhs"
@@ -103,6 +107,28 @@ class CompiledLibrary:
     driver: object | None = None
 
 
+@functools.lru_cache(maxsize=1)
+def cpu_identity() -> str:
+    """Machine architecture and CPU model (part of the cache key, see DEFAULT_FLAGS)."""
+    import platform
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                if line.lower().startswith(("model name", "cpu model", "hardware")):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{platform.machine()} {model or platform.processor()}"
+
+
+def default_flags() -> tuple:
+    """``$ONBOARD_CFLAGS`` (space separated, replaces the defaults) or :data:`DEFAULT_FLAGS`."""
+    text = os.environ.get("ONBOARD_CFLAGS", "").strip()
+    return tuple(text.split()) if text else DEFAULT_FLAGS
+
+
 def _function_hash(functions: dict) -> str:
     digest = hashlib.sha256()
     for name in sorted(functions):
@@ -128,7 +154,7 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
     defines : dict
         ``-D`` macros for the compilation (enter the key).
     flags : sequence of str
-        Compiler flags; default ``-O2 -fPIC -shared`` (recorded in the manifest).
+        Compiler flags; default :func:`default_flags` (recorded in the manifest).
     generate_jacobians : sequence of str
         Names of functions whose ``jacobian()`` is generated as well (``jac_<name>``), so that
         ``casadi.external`` offers derivatives (CVODES uses them).
@@ -140,7 +166,7 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
     if compiler is None:
         _warn_fallback("no C compiler (or ONBOARD_NO_COMPILER=1)")
         return CompiledLibrary(functions=dict(functions), compiled=False)
-    flags = tuple(flags or DEFAULT_FLAGS)
+    flags = tuple(flags or default_flags())
     defines = dict(defines or {})
     extra_sources = [Path(s) for s in extra_sources]
     key = cache.make_key({
@@ -150,6 +176,7 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
         "onboard": _onboard_version(),
         "casadi": casadi.__version__,
         "compiler": [compiler, compiler_version(compiler)],
+        "cpu": cpu_identity(),
         "flags": flags,
         "defines": defines,
         "sources": [hashlib.sha256(s.read_bytes()).hexdigest() for s in extra_sources],

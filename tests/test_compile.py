@@ -78,7 +78,7 @@ def test_cache_hit_and_key_depends_on_structure_and_flags():
     _, other_key = cg.compile_system(rhs, outputs, "k2")
     assert other_key.key != first.key
     manifest = second.manifest
-    assert manifest["flags"] == ["-O2", "-fPIC", "-shared"]
+    assert manifest["flags"] == list(cg.default_flags())
     assert manifest["casadi_version"] == casadi.__version__
 
 

@@ -178,7 +178,6 @@ class System:
     """A built model: CasADi Functions and the layouts of x, p and the outputs."""
 
     rhs: casadi.Function
-    jacobian: casadi.Function
     outputs: casadi.Function
     state_names: list
     state_units: list
@@ -194,6 +193,19 @@ class System:
     stations: dict = field(default_factory=dict)      # name -> position (m)
     station_rows: dict = field(default_factory=dict)  # name -> (4, n) modal rows
     elements: list = field(default_factory=list)
+    symbols: tuple = ()   # (t, x, u, p, xdot) SX, for the Jacobian and for part B
+    _jacobian: Any = None
+
+    @property
+    def jacobian(self) -> casadi.Function:
+        """``jac_rhs(t, x, u, p) -> d xdot / d x`` (SX), built on first use (seconds for
+        hundreds of states)."""
+        if self._jacobian is None:
+            t, x, u, p, x_dot = self.symbols
+            self._jacobian = casadi.Function("jac_rhs", [t, x, u, p],
+                                             [casadi.jacobian(x_dot, x)],
+                                             ["t", "x", "u", "p"], ["jac_xdot_x"])
+        return self._jacobian
 
     @property
     def nx(self) -> int:
@@ -450,8 +462,6 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     q_ddot = casadi.mtimes(_dm(mass_inverse), force)
     x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives], omega)
     rhs = casadi.Function("rhs", [t, x, u, p], [x_dot], ["t", "x", "u", "p"], ["xdot"])
-    jac = casadi.Function("jac_rhs", [t, x, u, p], [casadi.jacobian(x_dot, x)],
-                          ["t", "x", "u", "p"], ["jac_xdot_x"])
 
     # outputs ---------------------------------------------------------------------------
     station_names = list(stations)
@@ -493,7 +503,7 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                  *[prm.name for prm in parameters],
                  hashlib.sha256(np.ascontiguousarray(basis.modes).tobytes()).hexdigest()]
     structure_key = hashlib.sha256("|".join(key_parts).encode()).hexdigest()
-    return System(rhs=rhs, jacobian=jac, outputs=outputs, state_names=state_names,
+    return System(rhs=rhs, outputs=outputs, symbols=(t, x, u, p, x_dot), state_names=state_names,
                   state_units=state_units, state_initial=np.array(initial, dtype=float),
                   parameter_names=[prm.name for prm in parameters],
                   parameter_defaults=np.array([prm.default for prm in parameters]),

@@ -124,8 +124,8 @@ def test_geometric_stiffness_energy_matches_tension_integral():
     # N(y). For a rod centred on O, spun about a transverse axis (N = rho A (L^2/4 - y^2)/2
     # per unit omega^2), the quadratic form of the assembled "rotation" matrix on the
     # simply supported shape w = cos(pi y / L) must equal that integral computed by
-    # quadrature of the closed forms. Tolerance 0.5 % (the FE shape is the cubic
-    # interpolant of the cosine, 20 elements).
+    # quadrature of the closed forms. Tolerance 1e-4 (the FE shape is the cubic Hermite
+    # interpolant of the cosine, error O(h^4) ~ 1e-6 with 20 elements; measured 1.7e-6).
     L = 1.0
     rotor = assemble([section(d=0.01, length=L, n=20)], start=-L / 2)
     assert rotor.geometric_stiffness is not None
@@ -139,4 +139,4 @@ def test_geometric_stiffness_energy_matches_tension_integral():
     ys = np.linspace(-L / 2, L / 2, 20001)
     integrand = 7850 * area * (L**2 / 4 - ys**2) / 2 * (k * np.sin(k * ys)) ** 2
     exact = np.trapezoid(integrand, ys)
-    assert energy == pytest.approx(exact, rel=5e-3)
+    assert energy == pytest.approx(exact, rel=1e-4)

@@ -1,0 +1,368 @@
+"""Physics of the engine (codegen.rhs + assembly + reduction + force elements) against closed
+forms: Euler-Bernoulli frequencies, base-excited rigid rotor, rotating-base whirl, constant
+base acceleration vs gravity, AMB negative stiffness and PID dynamic stiffness.
+
+Time responses use CasADi's CVODES on the SX right-hand side (the compiled driver of part B
+is tested in its own files); tolerances are stated in each test.
+"""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import casadi
+import numpy as np
+import pytest
+
+from codegen.forces import BaseKinematics, Parameter
+from codegen.model import load_model
+from codegen.model.load import model_from_dict
+from codegen.rhs import build_system
+
+MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
+
+
+# ---- helpers --------------------------------------------------------------------------------
+class HarmonicBase:
+    """Base translation along one axis with acceleration a sin(w t) (test scaffolding)."""
+
+    def __init__(self, axis="z"):
+        self.axis = "xyz".index(axis)
+
+    def parameters(self):
+        return [Parameter("base.amplitude", 0.0, "m/s^2"),
+                Parameter("base.frequency", 1.0, "rad/s")]
+
+    def kinematics(self, t, P):
+        a, w = P["base.amplitude"], P["base.frequency"]
+        pos, vel, acc = [0.0] * 3, [0.0] * 3, [0.0] * 3
+        pos[self.axis] = -a / w**2 * casadi.sin(w * t)
+        vel[self.axis] = -a / w * casadi.cos(w * t)
+        acc[self.axis] = a * casadi.sin(w * t)
+        return BaseKinematics(translation=tuple(pos), velocity=tuple(vel),
+                              acceleration=tuple(acc))
+
+    def structure_key(self):
+        return f"harmonic{self.axis}"
+
+
+class ConstantBase:
+    """Constant base acceleration (x, z) and angular velocity omega_y (test scaffolding)."""
+
+    def parameters(self):
+        return [Parameter("base.ax", 0.0, "m/s^2"), Parameter("base.az", 0.0, "m/s^2"),
+                Parameter("base.omega_y", 0.0, "rad/s")]
+
+    def kinematics(self, t, P):
+        # x0 = a t^2 / 2 etc.: consistent translations (they enter only through products
+        # with the rotation rates, zero here unless omega_y is set alone)
+        return BaseKinematics(acceleration=(P["base.ax"], 0.0, P["base.az"]),
+                              angular_velocity=(0.0, P["base.omega_y"], 0.0))
+
+    def structure_key(self):
+        return "constant"
+
+
+def simulate(system, p, x0, times):
+    """States at ``times`` (n_x, n_t) by CVODES with tight tolerances."""
+    t = casadi.SX.sym("t")
+    x = casadi.SX.sym("x", system.nx)
+    ps = casadi.SX.sym("p", system.np)
+    ode = system.rhs(t, x, casadi.SX(0, 1), ps)
+    integrator = casadi.integrator("F", "cvodes", {"t": t, "x": x, "p": ps, "ode": ode},
+                                   0.0, list(times),
+                                   {"abstol": 1e-13, "reltol": 1e-10, "max_num_steps": 200000})
+    return np.array(integrator(x0=x0, p=p)["xf"])
+
+
+def outputs_at(system, name, times, states, p):
+    """Output ``name`` at every time, (n_t, size), one vectorised call."""
+    index = [spec.name for spec in system.output_layout].index(name)
+    mapped = system.outputs.map(len(times))
+    values = mapped(np.asarray(times)[None, :], states, casadi.DM(0, len(times)),
+                    np.repeat(np.asarray(p)[:, None], len(times), axis=1))
+    return np.array(values[index]).T
+
+
+def affine_jacobian(system, p):
+    """d xdot / dx of a right-hand side that is affine in x (linear bearings, no AMB
+    nonlinearity): columns rhs(e_i) - rhs(0), exact for such systems and much faster than
+    the symbolic Jacobian of a model with hundreds of states."""
+    n = system.nx
+    mapped = system.rhs.map(n + 1)
+    X = np.hstack([np.zeros((n, 1)), np.eye(n)])
+    values = np.array(mapped(np.zeros((1, n + 1)), X, casadi.DM(0, n + 1),
+                             np.repeat(np.asarray(p)[:, None], n + 1, axis=1)))
+    return values[:, 1:] - values[:, :1]
+
+
+def harmonic_amplitude(times, signal, omega):
+    """Least-squares amplitude of the omega component (with an offset) of ``signal``."""
+    A = np.column_stack([np.cos(omega * times), np.sin(omega * times), np.ones_like(times)])
+    coefficients = np.linalg.lstsq(A, signal, rcond=None)[0]
+    return math.hypot(coefficients[0], coefficients[1])
+
+
+def rotor_mass(d, length, density=7850.0):
+    return density * math.pi / 4 * d**2 * length
+
+
+# ---- tests ----------------------------------------------------------------------------------
+def test_simply_supported_shaft_matches_euler_bernoulli():
+    # oracle: f_n = (n pi / L)^2 sqrt(E I / (rho A)) / (2 pi), n = 1, 2, 3. The model is a
+    # 1 m x 10 mm steel shaft, 20 Timoshenko elements, on 1e10 N/m end springs (see the
+    # model file). Tolerance 0.5 % (issue 3); shear and rotary inertia lower f_3 by ~1e-3.
+    model = load_model(MODELS / "simply_supported_shaft.toml")
+    system = build_system(model)
+    p = system.parameter_vector()
+    eigenvalues = np.linalg.eigvals(affine_jacobian(system, p))
+    frequencies = np.sort(np.abs(eigenvalues.imag[eigenvalues.imag > 1e-3])) / (2 * math.pi)
+    d, L, E, rho = 0.01, 1.0, 210e9, 7850.0
+    I, A = math.pi * d**4 / 64, math.pi * d**2 / 4
+    for n in (1, 2, 3):
+        exact = (n * math.pi / L) ** 2 * math.sqrt(E * I / (rho * A)) / (2 * math.pi)
+        # every frequency appears twice (x and z planes)
+        assert frequencies[2 * (n - 1)] == pytest.approx(exact, rel=5e-3)
+        assert frequencies[2 * (n - 1) + 1] == pytest.approx(exact, rel=5e-3)
+
+
+def test_rigid_rotor_on_springs_under_harmonic_vertical_base_acceleration():
+    # oracle: relative displacement amplitude m a / |2k - m w^2 + i 2c w| (two springs k, c;
+    # rigid rotor: first bending ~5.8 kHz >> 90 Hz). Tolerance 1 % (issue 3); transient
+    # (decay rate 65 1/s) is below 1e-4 after 0.15 s, the fit window starts at 0.16 s.
+    model = load_model(MODELS / "rigid_rotor_on_springs.toml")
+    # 8 modes: the 4 rigid-body modes on the springs and the first bending pair (5.8 kHz);
+    # the truncated modes change the quasi-static response by < (128 Hz / 5.8 kHz)^2
+    system = build_system(model, base_motion=HarmonicBase("z"), n_modes=8)
+    m = rotor_mass(0.05, 0.2)
+    k, c = 1e6, 200.0
+    omega = 2 * math.pi * 90.0
+    a = 2.0
+    p = system.parameter_vector({"base.amplitude": a, "base.frequency": omega})
+    times = np.linspace(0.0, 0.26, 2601)
+    states = simulate(system, p, system.initial_state(), times)
+    z = outputs_at(system, "displacement", times, states, p)
+    stations = system.output_layout[0].coords["station"]
+    middle = 0.5 * (z[:, 2 * stations.index("left") + 1] + z[:, 2 * stations.index("right") + 1])
+    window = times >= 0.16
+    measured = harmonic_amplitude(times[window], middle[window], omega)
+    expected = m * a / abs(2 * k - m * omega**2 + 1j * 2 * c * omega)
+    assert measured == pytest.approx(expected, rel=1e-2)
+    # and no horizontal motion from a vertical excitation (isotropic springs): round-off
+    assert np.max(np.abs(z[:, 0])) < 1e-9 * np.max(np.abs(middle))
+
+
+def _jeffcott(polar_inertia=0.0):
+    model = load_model(MODELS / "jeffcott_rotor.toml")
+    discs = tuple(dataclasses.replace(d, polar_inertia=polar_inertia) for d in model.discs)
+    return dataclasses.replace(model, discs=discs, unbalances=(), gravity=False)
+
+
+def _frequencies(system, p):
+    eigenvalues = np.linalg.eigvals(affine_jacobian(system, p))
+    return np.sort(eigenvalues.imag[eigenvalues.imag > 1e-6])
+
+
+def test_jeffcott_on_base_turning_about_the_spin_axis_whirls_at_omega_n_pm_omega_y():
+    # oracle: seen from a frame turning at omega_y about the rotor axis, an isotropic,
+    # non-gyroscopic rotor's mode at omega_n appears at omega_n - omega_y and
+    # omega_n + omega_y (Coriolis C_bm_wy and centrifugal K_bm_wy2 terms together; without
+    # the centrifugal term one would get sqrt(omega_n^2 + omega_y^2) -+ omega_y). The disc's
+    # polar inertia is set to zero (non-gyroscopic); the spin speed Omega relative to the
+    # base is zero. Tolerance 0.5 % (issue 3); residual shaft rotary inertia ~1e-4.
+    system = build_system(_jeffcott(), base_motion=ConstantBase())
+    at_rest = _frequencies(system, system.parameter_vector())
+    omega_n = at_rest[0]
+    assert at_rest[1] == pytest.approx(omega_n, rel=1e-9)  # isotropic: a double mode
+    omega_y = 0.2 * omega_n
+    turning = _frequencies(system, system.parameter_vector({"base.omega_y": omega_y}))
+    low = turning[np.argmin(np.abs(turning - (omega_n - omega_y)))]
+    high = turning[np.argmin(np.abs(turning - (omega_n + omega_y)))]
+    assert low == pytest.approx(omega_n - omega_y, rel=5e-3)
+    assert high == pytest.approx(omega_n + omega_y, rel=5e-3)
+    # the naive Coriolis-only shift would be off by omega_y^2 / (2 omega_n) ~ 2 % here
+    assert abs(low - (math.sqrt(omega_n**2 + omega_y**2) - omega_y)) > 0.01 * omega_n
+
+
+def _static_displacement(system, p):
+    """Static equilibrium of the (affine) rotor: solve J x = -rhs(0) on (q, q_dot)."""
+    n2 = 2 * system.n_modes
+    x0 = system.initial_state()
+    J = affine_jacobian(system, p)[:n2, :n2]
+    f0 = np.array(system.rhs(0.0, x0, [], p)).ravel()[:n2]
+    x = x0.copy()
+    x[:n2] = np.linalg.solve(J, -f0)
+    index = [spec.name for spec in system.output_layout].index("displacement")
+    return np.array(system.outputs(0.0, x, [], p)[index]).ravel()
+
+
+def test_constant_base_acceleration_deflects_like_gravity():
+    # oracle: m a / (2 k) for the rigid rotor on two springs, the relative displacement
+    # opposite to the base acceleration; gravity g along -z gives -m g / (2 k), the same as
+    # a base accelerating upwards at g (equivalence of inertial and gravitational forces).
+    # Tolerance 0.5 % (issue 3); rotor flexibility adds ~(128 Hz / 5.8 kHz)^2 ~ 5e-4 at
+    # most (measured well below).
+    model = load_model(MODELS / "rigid_rotor_on_springs.toml")
+    system = build_system(model, base_motion=ConstantBase())
+    m, k, a = rotor_mass(0.05, 0.2), 1e6, 3.0
+    up = _static_displacement(system, system.parameter_vector({"base.az": a}))
+    sideways = _static_displacement(system, system.parameter_vector({"base.ax": a}))
+    gravity = _static_displacement(system, system.parameter_vector({"gravity": a}))
+    expected = -m * a / (2 * k)
+    for station in range(2):
+        assert up[2 * station + 1] == pytest.approx(expected, rel=5e-3)
+        assert sideways[2 * station] == pytest.approx(expected, rel=5e-3)
+        assert gravity[2 * station + 1] == pytest.approx(expected, rel=5e-3)
+        assert abs(up[2 * station]) < 1e-12 and abs(sideways[2 * station + 1]) < 1e-12
+    np.testing.assert_allclose(up, gravity, rtol=1e-9, atol=1e-15)
+
+
+# ---- AMBs -----------------------------------------------------------------------------------
+MU0 = 4e-7 * math.pi
+S, N_TURNS, G0, MU_R, L_IRON, ALPHA, I0 = 233e-6, 138, 0.432e-3, 5000.0, 0.114, math.pi / 8, 1.0
+
+
+def seed_negative_stiffness():
+    """Eq. 2.20 written out here (I_W = 0), N/m."""
+    return 32 * math.cos(ALPHA) ** 2 * MU0 * S * N_TURNS**2 / (L_IRON / MU_R + 2 * G0) ** 3 * I0**2
+
+
+def seed_current_stiffness():
+    """Eq. 2.19 written out here, N/A."""
+    return -16 * math.cos(ALPHA) * MU0 * S * N_TURNS**2 / (L_IRON / MU_R + 2 * G0) ** 2 * I0
+
+
+def amb_rotor(force_law="linear", kp=0.0, ki=0.0, kd=0.0, derivative_corner="5 kHz",
+              bandwidth="2 kHz"):
+    """Rigid 50 mm x 200 mm steel rotor on two AMBs at its ends (seed Table 4.2 magnets),
+    sensors 10 mm inboard of the actuators, action lines at 45 and 135 deg."""
+    line = lambda n, ang: {"name": n, "angle": ang, "controller": "pid"}
+    amb = lambda pos, sensor, names: {
+        "position": pos, "sensor": sensor, "electromagnet": "rig", "bias_current": "1 A",
+        "current_limits": ["-100 A", "100 A"], "amplifier_bandwidth": bandwidth,
+        "force_law": force_law, "action_lines": [line(names[0], "45 deg"),
+                                                 line(names[1], "135 deg")]}
+    data = {
+        "name": "rigid_amb_rotor", "gravity": False,
+        "materials": {"steel": {"density": "7850 kg/m^3", "young_modulus": "210 GPa",
+                                "poisson_ratio": 0.3}},
+        "shaft": {"sections": [{"outer_diameter": "50 mm", "length": "200 mm", "elements": 4,
+                                "material": "steel"}]},
+        "sensors": {"A": {"position": "10 mm"}, "B": {"position": "190 mm"}},
+        "electromagnets": {"rig": {"pole_angle": "22.5 deg", "pole_area": "233e-6 m^2",
+                                   "turns": 138, "air_gap": "0.432 mm",
+                                   "relative_permeability": 5000,
+                                   "iron_path_length": "114 mm"}},
+        "ambs": {"A": amb("0 mm", "A", ("A_45", "A_135")),
+                 "B": amb("200 mm", "B", ("B_45", "B_135"))},
+        "controllers": {"pid": {"proportional_gain": f"{kp} A/m",
+                                "integral_gain": f"{ki} A/(m s)",
+                                "derivative_gain": f"{kd} A s/m",
+                                "derivative_filter_frequency": derivative_corner}},
+    }
+    return model_from_dict(data)
+
+
+def _translation_state(system, z):
+    """Initial state: rigid vertical translation z (m) of the whole rotor, at rest."""
+    assembled, basis = system.assembled, system.basis
+    shape = np.zeros(assembled.n_dof)
+    shape[1::4] = z
+    q = basis.modes.T @ assembled.matrices["M"] @ shape  # psi^T M psi = I: exact projection
+    return system.initial_state(q=q)
+
+
+def test_seed_table_4_2_gives_the_issue_stiffnesses():
+    # oracle: issue 3 / seed 4.1.2: -104.8 N/A and 2.18e5 N/m (printed to 4 and 3 digits)
+    assert seed_current_stiffness() == pytest.approx(-104.8, abs=0.05)
+    assert seed_negative_stiffness() == pytest.approx(2.18e5, rel=5e-3)
+
+
+@pytest.mark.parametrize("force_law", ["linear", "nonlinear"])
+def test_amb_with_controller_off_diverges_at_the_negative_stiffness_rate(force_law):
+    # oracle: with zero gains each AMB is the isotropic negative stiffness k_x (two lines at
+    # 45/135 deg: k_x (e1 e1^T + e2 e2^T) = k_x I), so a rigid translation z0 grows as
+    # z0 cosh(lambda t), lambda = sqrt(2 k_x / m), k_x of eq. 2.20 (computed above).
+    # Tolerance 2 % (issue 3); the nonlinear law differs at O((2 x cos a / l)^2) ~ 1e-6 here.
+    system = build_system(amb_rotor(force_law))
+    m = rotor_mass(0.05, 0.2)
+    rate = math.sqrt(2 * seed_negative_stiffness() / m)
+    z0 = 1e-7
+    times = np.linspace(0.0, 0.012, 13)
+    states = simulate(system, system.parameter_vector(), _translation_state(system, z0), times)
+    d = outputs_at(system, "displacement", times, states, system.parameter_vector())
+    stations = system.output_layout[0].coords["station"]
+    z = 0.5 * (d[:, 2 * stations.index("amb.A") + 1] + d[:, 2 * stations.index("amb.B") + 1])
+    # sign in the time domain: an upward offset runs away upwards, monotonically
+    assert np.all(np.diff(z) > 0) and z[-1] > 20 * z0  # cosh(4.5) = 45
+    measured = np.arccosh(z[-1] / z0) / times[-1]
+    assert measured == pytest.approx(rate, rel=2e-2)
+    # the AMB force along each line has the sign of the displacement along it (f = +k_x x)
+    force = outputs_at(system, "amb_force", times, states, system.parameter_vector())
+    along = outputs_at(system, "amb_displacement", times, states, system.parameter_vector())
+    assert np.all(force[1:] * along[1:] > 0)
+
+
+def test_positive_gain_restores():
+    # sign oracle: i_c = K_P x with k_i < 0 gives f = (k_i K_P + k_x) x along each line,
+    # restoring when -k_i K_P > k_x. An upward offset z must be pushed down: along each line
+    # the force has the sign opposite to the line displacement, and the vertical resultant
+    # is -(2 of them) (-k_i K_P - k_x) z (two lines, cos^2 45 + cos^2 135 = 1).
+    kp = 2 * seed_negative_stiffness() / -seed_current_stiffness()  # twice the k_x balance
+    system = build_system(amb_rotor("nonlinear", kp=kp))
+    p = system.parameter_vector()
+    z = 1e-5
+    x0 = _translation_state(system, z)
+    # amplifiers at their steady state i_c = K_P (sensor displacement along the line)
+    for name in system.state_names:
+        if name.endswith("control_current"):
+            angle = math.radians(45.0 if "_45." in name else 135.0)
+            x0[system.state_index(name)] = kp * z * math.cos(angle)
+    names = [s.name for s in system.output_layout]
+    out = system.outputs(0.0, x0, [], p)
+    force = np.array(out[names.index("amb_force")]).ravel()
+    along = np.array(out[names.index("amb_displacement")]).ravel()
+    assert np.all(force * along < 0)
+    lines = system.output_layout[names.index("amb_force")].coords["action_line"]
+    cosines = np.array([math.cos(math.radians(45.0 if l.endswith("_45") else 135.0))
+                        for l in lines])
+    vertical = float(np.sum(force * cosines))
+    expected = 2 * (seed_current_stiffness() * kp + seed_negative_stiffness()) * z
+    # nonlinear law: relative corrections O((2 x cos a / l)^2, (i_c / I0)^2) ~ 1e-3 here
+    assert vertical == pytest.approx(expected, rel=3e-3)
+
+
+def test_linear_amb_pid_time_response_matches_frequency_domain_prediction():
+    # oracle: for a rigid translation under base acceleration a sin(w t), the relative
+    # amplitude is m a / |K(w) - m w^2|, with the dynamic stiffness of the two AMBs
+    # K(w) = 2 [-k_i G(jw) H(jw) - k_x] (two lines at +-45 deg add up to one isotropic
+    # line), G(s) = K_P + K_I/s + K_D s/(1 + s/w_d) written out here, H the first-order
+    # amplifier 1/(1 + s/w_b); Re K is the equivalent stiffness, Im K / w the damping.
+    # Tolerance 1 % (issue 3); transients (slowest closed-loop pole ~ -30 1/s) are below
+    # 1e-4 after 0.4 s, the fit window is [0.45, 0.55] s.
+    kp = (5e5 + seed_negative_stiffness()) / -seed_current_stiffness()
+    kd, ki = 5.0, kp * 2 * math.pi * 5.0
+    fd, fb = 1500.0, 2000.0
+    # 4 modes: the rigid-body modes on the AMBs. With the bending modes (5 kHz and up, no
+    # modal damping) this non-collocated loop is unstable by spillover (growth 43 1/s of
+    # the first bending pair, found while writing this test), which is physics, not the
+    # subject here.
+    system = build_system(amb_rotor("linear", kp=kp, ki=ki, kd=kd,
+                                    derivative_corner=f"{fd} Hz", bandwidth=f"{fb} Hz"),
+                          base_motion=HarmonicBase("z"), n_modes=4)
+    omega, a = 2 * math.pi * 50.0, 1.0
+    p = system.parameter_vector({"base.amplitude": a, "base.frequency": omega})
+    times = np.linspace(0.0, 0.55, 2201)
+    states = simulate(system, p, system.initial_state(), times)
+    d = outputs_at(system, "displacement", times, states, p)
+    stations = system.output_layout[0].coords["station"]
+    z = 0.5 * (d[:, 2 * stations.index("amb.A") + 1] + d[:, 2 * stations.index("amb.B") + 1])
+    window = times >= 0.45
+    measured = harmonic_amplitude(times[window], z[window], omega)
+    s = 1j * omega
+    G = kp + ki / s + kd * s / (1 + s / (2 * math.pi * fd))
+    H = 1 / (1 + s / (2 * math.pi * fb))
+    K = 2 * (-seed_current_stiffness() * G * H - seed_negative_stiffness())
+    m = rotor_mass(0.05, 0.2)
+    expected = m * a / abs(K - m * omega**2)
+    assert measured == pytest.approx(expected, rel=1e-2)

@@ -129,3 +129,23 @@ def parse_unit(text: str, kind: str, *, file=None, field: str = "<unit>") -> flo
     """Factor that converts a number written in unit ``text`` (e.g. ``"G"``, ``"mm/s"``)
     to the SI unit of ``kind``. Used for CSV headers such as ``z0_ddot [G]``."""
     return to_si(f"1 {text}", kind, file=file, field=field)
+
+
+def to_base_si(value, *, file=None, field: str = "<value>") -> float:
+    """Any quantity in pint's base SI units, for values whose kind is not known in advance
+    (scenario parameter overrides): rpm -> rad/s, deg -> rad, "17 g mm" -> kg m, G -> m/s^2,
+    Hz stays 1/s (the model keeps frequencies in Hz). Plain numbers are returned as SI."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise InputError(file, field, value, "a number (SI) or a quantity with a unit")
+    if isinstance(value, str):
+        try:
+            quantity = _parse_text(value.strip())
+            number = (float(quantity.to_base_units().magnitude)
+                      if isinstance(quantity, pint.Quantity) else float(quantity))
+        except Exception:
+            raise InputError(file, field, value, "a number (SI) or a quantity with a unit") from None
+    else:
+        number = float(value)
+    if not math.isfinite(number):
+        raise InputError(file, field, value, "a finite number")
+    return number

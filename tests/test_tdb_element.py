@@ -1,0 +1,113 @@
+"""The TDB force element inside the compiled engine (codegen.rhs + simulate.run).
+
+A steel shaft (25 mm x 300 mm, 1.156 kg, 4 beam elements, gravity on, no other support)
+resting on two TDBs at y = 0 (DE) and y = 200 mm (NDE) with the seed's contact law.
+Oracles: the static reactions of a beam on two supports (lever rule), the series-stiffness
+sag, and the spin-up limit (rotor surface speed).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from codegen.model.load import load_model
+from codegen.rhs import build_system
+from codegen.tdb import normal_laws as nl
+from codegen.tdb.element import tdb_elements
+from simulate.integrate import SolverSettings
+from simulate.run import compile_model_system, run_system
+
+G = 9.80665
+MODEL = """
+name = "shaft_on_tdbs"
+gravity = true
+
+[materials.steel]
+density = "7850 kg/m^3"
+young_modulus = "210 GPa"
+poisson_ratio = 0.3
+
+[shaft]
+[[shaft.sections]]
+outer_diameter = "25 mm"
+length = "300 mm"
+elements = 4
+material = "steel"
+
+[tdb.DE]
+position = "0 mm"
+{common}
+
+[tdb.NDE]
+position = "200 mm"
+{common}
+"""
+COMMON = """
+clearance = "100 um"
+rotor_radius = "12.5 mm"
+ribbon_stiffness = "3e6 N/m"
+ribbon_damping = "1e3 N s/m"
+ribbon_crushing = "20 um"
+bearing_stiffness = "6.1e7 N/m"
+inertia = "1.4e-5 kg m^2"
+friction_law = "stribeck"
+friction_dry = 0.3
+friction_dynamic = 0.2
+static_capacity = "8200 N"
+pitch_diameter = "45.5 mm"
+"""
+
+
+@pytest.fixture(scope="module")
+def system(tmp_path_factory):
+    path = tmp_path_factory.mktemp("tdb") / "shaft_on_tdbs.toml"
+    path.write_text(MODEL.format(common=COMMON))
+    model = load_model(path)
+    # 8 modes: the 4 rigid-body modes and the first bending pairs (the 5.8 kHz+ modes of the
+    # 4-element mesh only shorten the explicit step)
+    system = build_system(model, extra_elements=tdb_elements(model), n_modes=8)
+    return model, system, compile_model_system(system)
+
+
+def _run(system, t_end, n, **parameters):
+    model, sys_, compiled = system
+    return run_system(sys_, np.linspace(0.0, t_end, n), parameters=parameters,
+                      compiled=compiled, settings=SolverSettings(rtol=1e-7, atol=1e-10))
+
+
+def test_drop_at_rest_static_loads_and_sag(system):
+    """After the drop the loads are the lever-rule reactions of the shaft's weight on
+    supports at 0 and 200 mm (centre of mass at 150 mm): DE W/4, NDE 3W/4 (1 %), and each
+    TDB station sits at -(clearance + R/k_eq) (1 %: smoothing and the shaft's bending at
+    the supports are below 0.1 %)."""
+    run = _run(system, 0.5, 1001)
+    assert run.status == "completed"
+    ds = run.dataset
+    weight = 7850 * math.pi / 4 * 0.025**2 * 0.3 * G
+    tail = ds.time > 0.45
+    loads = ds.contact_force_normal.where(tail, drop=True).mean("time")
+    assert float(loads.sel(tdb="DE")) == pytest.approx(weight / 4, rel=0.01)
+    assert float(loads.sel(tdb="NDE")) == pytest.approx(3 * weight / 4, rel=0.01)
+    k_eq = nl.series_stiffness(3e6, 6.1e7)
+    z = ds.displacement.sel(axis="z").where(tail, drop=True).mean("time")
+    for name, share in (("DE", 0.25), ("NDE", 0.75)):
+        assert float(z.sel(station=f"tdb.{name}")) == pytest.approx(
+            -(100e-6 + share * weight / k_eq), rel=0.01)
+    assert float(ds.contact_force_normal.min()) >= 0.0
+    print(f"drop at rest: wall {run.wall_time:.3f} s for 0.5 s simulated, {run.n_steps} steps")
+
+
+def test_drop_at_speed_spins_the_tdbs_up(system):
+    """Rotor at 600 rad/s dropped at t = 0: friction drives both TDBs towards the rotor
+    surface speed Omega R_r / R_ir (no overshoot beyond it: friction reverses), the friction
+    coefficient stays within the Stribeck bounds |mu| <= 0.3 and the normal force >= 0."""
+    run = _run(system, 0.3, 601, speed=600.0, speed_final=600.0)
+    assert run.status == "completed"
+    ds = run.dataset
+    sync_rpm = 600.0 * 12.5 / (12.5 + 0.1) * 30 / math.pi
+    speed = ds.tdb_speed
+    assert float(speed.isel(time=-1).min()) > 0.2 * sync_rpm
+    assert float(speed.max()) < sync_rpm * 1.001
+    assert float(abs(ds.friction_coefficient).max()) <= 0.3 + 1e-9
+    assert float(ds.contact_force_normal.min()) >= 0.0

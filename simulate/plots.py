@@ -226,9 +226,12 @@ def save_all(dataset, directory, model=None, clearances: dict | None = None) -> 
             station = _amb_station(dataset, bearing)
             for line in bearing.action_lines:
                 label = _match_label(labels, bearing.name, line.name)
-                if label is None or station is None:
+                if label is None or (station is None and "amb_displacement" not in dataset):
                     continue
-                x = action_line_displacement(dataset, station, line.angle)
+                if "amb_displacement" in dataset:  # the builder's own projection
+                    x = dataset["amb_displacement"].sel(action_line=label).values
+                else:
+                    x = action_line_displacement(dataset, station, line.angle)
                 i_c = dataset["control_current"].sel(action_line=label).values
                 path = directory / f"linearity_{label}.png"
                 fig = linearity_map(bearing.electromagnet, _bias(bearing), x, i_c, path=path,

@@ -14,6 +14,7 @@ time and state component that blew up: status ``diverged`` with a one-line messa
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import signal
@@ -30,6 +31,10 @@ from codegen.errors import InputError
 from .integrate import Integrator, SolverSettings, divergence_message
 from .progress import Progress
 from .results import build_dataset, write_netcdf
+
+
+#: |x_i| beyond this (SI units) stops a scenario run as diverged
+DEFAULT_STATE_LIMIT = 1e6
 
 
 class Terminated(KeyboardInterrupt):
@@ -53,6 +58,8 @@ class RunResult:
     n_rhs: int
     path: Path | None = None
     stats: dict = field(default_factory=dict)
+    scenario: object = None
+    system: object = None
 
 
 def file_hash(path) -> str:
@@ -160,3 +167,106 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                      compiled=library.compiled, wall_time=wall, n_steps=totals["n_steps"],
                      n_rejected=totals["n_rejected"], n_rhs=totals["n_rhs"], path=path,
                      stats=totals)
+
+
+# ------------------------------------------------------------------------------ scenarios
+class _BaseMotionParameters:
+    """Presents a :class:`codegen.base_motion.BaseMotion` to the rhs builder: its
+    ``parameters()`` (name, default, unit) tuples as :class:`codegen.forces.Parameter`."""
+
+    def __init__(self, motion):
+        self.motion = motion
+
+    def parameters(self):
+        from codegen.forces import Parameter
+        out = []
+        for item in self.motion.parameters():
+            out.append(item if isinstance(item, Parameter) else Parameter(*item))
+        return out
+
+    def kinematics(self, t, parameters):
+        return self.motion.kinematics(t, parameters)
+
+    def structure_key(self) -> str:
+        if hasattr(self.motion, "structure_key"):
+            return self.motion.structure_key()
+        return repr(self.motion)
+
+
+def scenario_parameters(scenario, system) -> dict:
+    """Parameter overrides {name: SI value} of a scenario for a built system: speed profile,
+    AMB shutdown and the scenario's [overrides] (names unknown to the system are skipped only
+    when they belong to a later issue's elements, ``tdb.*``)."""
+    names = set(system.parameter_names)
+    values: dict[str, float] = {}
+    speed = scenario.speed
+    if speed.profile == "constant":
+        values.update(speed=speed.initial, speed_final=speed.initial, speed_ramp_rate=0.0)
+    else:
+        if speed.start_time != 0.0:
+            if "speed_ramp_start" not in names:
+                raise InputError(scenario.file, "speed.start_time", speed.start_time,
+                                 "0 s (the engine ramps from t = 0)")
+            values["speed_ramp_start"] = speed.start_time
+        values.update(speed=speed.initial, speed_final=speed.maximum,
+                      speed_ramp_rate=speed.rate)
+    shutdown = scenario.amb_shutdown
+    if shutdown is not None:
+        ambs = shutdown.ambs or tuple(a.name for a in scenario.model.ambs)
+        for name in ambs:
+            for field_name, value in (("shutdown_time", shutdown.time),
+                                      ("shutdown_decay", shutdown.decay_time)):
+                full = f"ambs.{name}.{field_name}"
+                if full not in names:
+                    raise InputError(scenario.file, "amb_shutdown.ambs", name,
+                                     f"an AMB of the model with parameter {full}")
+                values[full] = value
+    for name, value in scenario.overrides.items():
+        if name in names:
+            values[name] = float(value)
+        elif not name.startswith("tdb."):
+            raise InputError(scenario.file, f"overrides.{name}", value,
+                             "a parameter name of the built model")
+    return values
+
+
+def build_scenario_system(scenario):
+    """The :class:`codegen.rhs.System` of a scenario (model with overrides, base motion,
+    and the force elements/stations a scenario kind adds through ``options``: an options
+    object may define ``force_elements(model)`` and ``extra_stations(model)``, the plug-in
+    point of the touchdown-bearing scenarios)."""
+    from codegen.rhs import build_system
+
+    model = scenario.model_with_overrides()
+    options = scenario.options
+    elements = list(options.force_elements(model)) if hasattr(options, "force_elements") else []
+    stations = list(options.extra_stations(model)) if hasattr(options, "extra_stations") else []
+    base = _BaseMotionParameters(scenario.base_motion)
+    return build_system(model, extra_elements=elements, base_motion=base,
+                        extra_stations=stations)
+
+
+def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | None = None):
+    """Load a scenario file, build, compile, integrate and return the :class:`RunResult`
+    (written to ``out`` if given)."""
+    from .scenario import load_scenario
+
+    scenario = load_scenario(path)
+    system = build_scenario_system(scenario)
+    settings = settings or scenario.solver.settings()
+    if np.all(np.asarray(settings.state_limit) == math.inf):
+        # a state beyond 1e6 (SI: m, rad, A, modal m kg^0.5) has blown up by any measure
+        settings = dataclasses.replace(settings, state_limit=DEFAULT_STATE_LIMIT)
+    parameters = scenario_parameters(scenario, system)
+    compiled = compile_system(system.rhs, system.outputs, system.structure_key,
+                              jacobian=settings.method == "cvodes")
+    text = Path(path).read_text()
+    attributes = dict(scenario.attributes())
+    attributes.update({"scenario": text, "scenario_name": scenario.name,
+                       "model_file_hash": file_hash(scenario.model_file)})
+    result = run_system(system, scenario.output_times, parameters=parameters,
+                        settings=settings, progress=progress, compiled=compiled,
+                        attributes=attributes, out=out)
+    result.scenario = scenario
+    result.system = system
+    return result

@@ -351,6 +351,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                       "unbalance")
         add_parameter(f"unbalances.{ub.name}.phase", float(ub.phase), "rad", "unbalance")
     for prm in base_motion.parameters():
+        if not isinstance(prm, Parameter):  # codegen.base_motion gives (name, default, unit)
+            prm = Parameter(*prm)
         add_parameter(prm.name, prm.default, prm.unit, "base motion")
     for e in elements:
         for prm in e.parameters():
@@ -496,7 +498,7 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     initial.append(0.0)
     key_parts = [structure_extra, f"n_modes={n}", f"n_dof={assembled.n_dof}",
                  base_motion.structure_key() if hasattr(base_motion, "structure_key")
-                 else type(base_motion).__name__,
+                 else repr(base_motion),
                  *[e.structure_key() for e in elements],
                  *[f"station:{k}@{v!r}" for k, v in stations.items()],
                  *[f"unbalance:{ub.name}" for ub in unbalances],

@@ -14,7 +14,7 @@ import casadi
 import numpy as np
 import pytest
 
-from codegen.forces import BaseKinematics, Parameter
+from codegen.base_motion import BaseMotion, Constant, Sine
 from codegen.model import load_model
 from codegen.model.load import model_from_dict
 from codegen.rhs import build_system
@@ -23,44 +23,15 @@ MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 
 
 # ---- helpers --------------------------------------------------------------------------------
-class HarmonicBase:
-    """Base translation along one axis with acceleration a sin(w t) (test scaffolding)."""
-
-    def __init__(self, axis="z"):
-        self.axis = "xyz".index(axis)
-
-    def parameters(self):
-        return [Parameter("base.amplitude", 0.0, "m/s^2"),
-                Parameter("base.frequency", 1.0, "rad/s")]
-
-    def kinematics(self, t, P):
-        a, w = P["base.amplitude"], P["base.frequency"]
-        pos, vel, acc = [0.0] * 3, [0.0] * 3, [0.0] * 3
-        pos[self.axis] = -a / w**2 * casadi.sin(w * t)
-        vel[self.axis] = -a / w * casadi.cos(w * t)
-        acc[self.axis] = a * casadi.sin(w * t)
-        return BaseKinematics(translation=tuple(pos), velocity=tuple(vel),
-                              acceleration=tuple(acc))
-
-    def structure_key(self):
-        return f"harmonic{self.axis}"
+def harmonic_base(axis="z0"):
+    """Part A's base motion: a sine of the base acceleration on one translation."""
+    return BaseMotion((Sine("shake", axis, 0.0, 1.0),))
 
 
-class ConstantBase:
-    """Constant base acceleration (x, z) and angular velocity omega_y (test scaffolding)."""
-
-    def parameters(self):
-        return [Parameter("base.ax", 0.0, "m/s^2"), Parameter("base.az", 0.0, "m/s^2"),
-                Parameter("base.omega_y", 0.0, "rad/s")]
-
-    def kinematics(self, t, P):
-        # x0 = a t^2 / 2 etc.: consistent translations (they enter only through products
-        # with the rotation rates, zero here unless omega_y is set alone)
-        return BaseKinematics(acceleration=(P["base.ax"], 0.0, P["base.az"]),
-                              angular_velocity=(0.0, P["base.omega_y"], 0.0))
-
-    def structure_key(self):
-        return "constant"
+def constant_base():
+    """Part A's constant items: base accelerations along x and z, base rate omega_y."""
+    return BaseMotion((Constant("ax", "x0", 0.0), Constant("az", "z0", 0.0),
+                       Constant("turn", "omega_y", 0.0)))
 
 
 def simulate(system, p, x0, times):
@@ -133,12 +104,12 @@ def test_rigid_rotor_on_springs_under_harmonic_vertical_base_acceleration():
     model = load_model(MODELS / "rigid_rotor_on_springs.toml")
     # 8 modes: the 4 rigid-body modes on the springs and the first bending pair (5.8 kHz);
     # the truncated modes change the quasi-static response by < (128 Hz / 5.8 kHz)^2
-    system = build_system(model, base_motion=HarmonicBase("z"), n_modes=8)
+    system = build_system(model, base_motion=harmonic_base("z0"), n_modes=8)
     m = rotor_mass(0.05, 0.2)
     k, c = 1e6, 200.0
     omega = 2 * math.pi * 90.0
     a = 2.0
-    p = system.parameter_vector({"base.amplitude": a, "base.frequency": omega})
+    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
     times = np.linspace(0.0, 0.26, 2601)
     states = simulate(system, p, system.initial_state(), times)
     z = outputs_at(system, "displacement", times, states, p)
@@ -170,12 +141,12 @@ def test_jeffcott_on_base_turning_about_the_spin_axis_whirls_at_omega_n_pm_omega
     # the centrifugal term one would get sqrt(omega_n^2 + omega_y^2) -+ omega_y). The disc's
     # polar inertia is set to zero (non-gyroscopic); the spin speed Omega relative to the
     # base is zero. Tolerance 0.5 % (issue 3); residual shaft rotary inertia ~1e-4.
-    system = build_system(_jeffcott(), base_motion=ConstantBase())
+    system = build_system(_jeffcott(), base_motion=constant_base())
     at_rest = _frequencies(system, system.parameter_vector())
     omega_n = at_rest[0]
     assert at_rest[1] == pytest.approx(omega_n, rel=1e-9)  # isotropic: a double mode
     omega_y = 0.2 * omega_n
-    turning = _frequencies(system, system.parameter_vector({"base.omega_y": omega_y}))
+    turning = _frequencies(system, system.parameter_vector({"turn.value": omega_y}))
     low = turning[np.argmin(np.abs(turning - (omega_n - omega_y)))]
     high = turning[np.argmin(np.abs(turning - (omega_n + omega_y)))]
     assert low == pytest.approx(omega_n - omega_y, rel=5e-3)
@@ -203,10 +174,10 @@ def test_constant_base_acceleration_deflects_like_gravity():
     # Tolerance 0.5 % (issue 3); rotor flexibility adds ~(128 Hz / 5.8 kHz)^2 ~ 5e-4 at
     # most (measured well below).
     model = load_model(MODELS / "rigid_rotor_on_springs.toml")
-    system = build_system(model, base_motion=ConstantBase())
+    system = build_system(model, base_motion=constant_base())
     m, k, a = rotor_mass(0.05, 0.2), 1e6, 3.0
-    up = _static_displacement(system, system.parameter_vector({"base.az": a}))
-    sideways = _static_displacement(system, system.parameter_vector({"base.ax": a}))
+    up = _static_displacement(system, system.parameter_vector({"az.value": a}))
+    sideways = _static_displacement(system, system.parameter_vector({"ax.value": a}))
     gravity = _static_displacement(system, system.parameter_vector({"gravity": a}))
     expected = -m * a / (2 * k)
     for station in range(2):
@@ -349,9 +320,9 @@ def test_linear_amb_pid_time_response_matches_frequency_domain_prediction():
     # subject here.
     system = build_system(amb_rotor("linear", kp=kp, ki=ki, kd=kd,
                                     derivative_corner=f"{fd} Hz", bandwidth=f"{fb} Hz"),
-                          base_motion=HarmonicBase("z"), n_modes=4)
+                          base_motion=harmonic_base("z0"), n_modes=4)
     omega, a = 2 * math.pi * 50.0, 1.0
-    p = system.parameter_vector({"base.amplitude": a, "base.frequency": omega})
+    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
     times = np.linspace(0.0, 0.55, 2201)
     states = simulate(system, p, system.initial_state(), times)
     d = outputs_at(system, "displacement", times, states, p)

@@ -24,6 +24,7 @@ the defaults; numbers of pulses and the recorded samples are structure.
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -93,6 +94,11 @@ class Motion:
         """{component: (value, rate, second rate)} at time t."""
         raise NotImplementedError
 
+    def structure_key(self) -> str:
+        """What changes the generated code (type, name, components, switches), never the
+        parameter values."""
+        return f"{type(self).__name__}:{self.name}"
+
 
 # ---- sine ---------------------------------------------------------------------------------
 
@@ -130,23 +136,36 @@ class Sine(Motion):
     def __post_init__(self):
         _check_component(self.component)
 
+    @property
+    def ramped(self) -> bool:
+        """Structure: a ramp exists when the file gives ramp_time > 0 (then its length is a
+        parameter, which must stay > 0); without one ramp_time is not a parameter."""
+        return self.ramp_time > 0.0
+
     def parameter_defaults(self):
         unit = {True: ("m", "m/s", "m/s**2"), False: ("rad", "rad/s", "rad/s**2")}[
             self.component in TRANSLATIONS][self.amplitude_order]
-        return {"amplitude": (self.amplitude, unit), "frequency": (self.frequency, "Hz"),
-                "phase": (self.phase, "rad"), "ramp_time": (self.ramp_time, "s"),
-                "start_time": (self.start_time, "s")}
+        out = {"amplitude": (self.amplitude, unit), "frequency": (self.frequency, "Hz"),
+               "phase": (self.phase, "rad"), "start_time": (self.start_time, "s")}
+        if self.ramped:
+            out["ramp_time"] = (self.ramp_time, "s")
+        return out
+
+    def structure_key(self) -> str:
+        return (f"Sine:{self.name}:{self.component}:order={self.amplitude_order}"
+                f":ramped={self.ramped}")
 
     def contributions(self, t, values=None):
         v = self._values(values)
+        v.setdefault("ramp_time", 0.0)
         w = 2.0 * math.pi * v["frequency"]
         amplitude = v["amplitude"] / w**self.amplitude_order
         tau = t - v["start_time"]
         started = tau >= 0.0
         angle = w * tau + v["phase"]
         s, c = _sin(angle), _cos(angle)
-        if not _symbolic(v["ramp_time"]) and v["ramp_time"] == 0.0:
-            r, dr, ddr = _if_else(started, 1.0, 0.0), 0.0, 0.0
+        if not self.ramped:
+            r, dr, ddr = 1.0, 0.0, 0.0
         else:
             r, dr, ddr = ramp_envelope(tau, v["ramp_time"])
         value = amplitude * r * s
@@ -218,6 +237,9 @@ class ShockTrain(Motion):
         return {"peak": (self.peak, unit), "duration": (self.duration, "s"),
                 "period": (self.period, "s"), "start_time": (self.start_time, "s")}
 
+    def structure_key(self) -> str:
+        return f"ShockTrain:{self.name}:{self.component}:{self.shape}:count={self.count}"
+
     def contributions(self, t, values=None):
         v = self._values(values)
         total = [0.0 * t, 0.0 * t, 0.0 * t]
@@ -246,6 +268,9 @@ class Constant(Motion):
     def parameter_defaults(self):
         unit = "m/s**2" if self.component in TRANSLATIONS else "rad/s"
         return {"value": (self.value, unit), "start_time": (self.start_time, "s")}
+
+    def structure_key(self) -> str:
+        return f"Constant:{self.name}:{self.component}"
 
     def contributions(self, t, values=None):
         v = self._values(values)
@@ -333,6 +358,15 @@ class Accelerogram(Motion):
 
     def parameter_defaults(self):
         return {"scale": (self.scale, "1"), "start_time": (self.start_time, "s")}
+
+    def structure_key(self) -> str:
+        """The samples are constants of the generated code: their sha256 is structure."""
+        digest = hashlib.sha256()
+        digest.update(repr((self.step, self.first_time)).encode())
+        for channel in self.channels:
+            digest.update(channel.name.encode())
+            digest.update(np.ascontiguousarray(channel.samples, dtype=float).tobytes())
+        return f"Accelerogram:{self.name}:{digest.hexdigest()}"
 
     @property
     def duration(self) -> float:
@@ -475,6 +509,11 @@ class BaseMotion:
         for item in self.items:
             out += item.parameters()
         return out
+
+    def structure_key(self) -> str:
+        """Structure of the generated code (item types, names, components, pulse counts,
+        ramps, accelerogram sample hashes); parameter values are not part of it."""
+        return "BaseMotion[" + "|".join(item.structure_key() for item in self.items) + "]"
 
     def components(self, t, values=None) -> dict[str, tuple[Any, Any, Any]]:
         """{component: (value, rate, second rate)} for all six components (zeros if unused)."""

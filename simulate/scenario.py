@@ -46,28 +46,35 @@ SOLVER_METHODS = ("dopri5", "rk4", "rk5", "cvodes")
 
 @dataclass(frozen=True)
 class SpeedProfile:
-    """Spin speed Omega(t) (rad/s): constant ``initial``, or from ``start_time`` a ramp at
-    ``rate`` (rad/s^2) from ``initial`` up to ``maximum``, then held (a run-up)."""
+    """Spin speed Omega(t) (rad/s): constant ``initial``, or a ramp from t = 0 at ``rate``
+    (rad/s^2) from ``initial`` to ``maximum``, then held (a run-up; a run-down when the rate
+    is negative). This is the engine's clipped ramp (:func:`codegen.rhs.speed_profile`,
+    parameters ``speed``, ``speed_final``, ``speed_ramp_rate``)."""
 
     profile: str  # "constant" or "ramp"
     initial: float  # rad/s
     rate: float = 0.0  # rad/s^2
     maximum: float = 0.0  # rad/s
-    start_time: float = 0.0  # s
 
     def speed(self, t: float) -> float:
-        """Omega(t) (rad/s), numeric (the compiled form lives in codegen.rhs)."""
+        """Omega(t) (rad/s), numeric."""
         if self.profile == "constant":
             return self.initial
-        ramp = self.initial + self.rate * max(t - self.start_time, 0.0)
+        ramp = self.initial + self.rate * max(t, 0.0)
         return min(ramp, self.maximum) if self.rate >= 0 else max(ramp, self.maximum)
 
     @property
     def ramp_end_time(self) -> float:
-        """Time (s) at which the ramp reaches its maximum (start_time for a constant speed)."""
+        """Time (s) at which the ramp reaches its maximum (0 for a constant speed)."""
         if self.profile == "constant" or self.rate == 0:
-            return self.start_time
-        return self.start_time + (self.maximum - self.initial) / self.rate
+            return 0.0
+        return (self.maximum - self.initial) / self.rate
+
+    def engine_parameters(self) -> dict[str, float]:
+        """{"speed", "speed_final", "speed_ramp_rate"} of the compiled right-hand side."""
+        if self.profile == "constant":
+            return {"speed": self.initial, "speed_final": self.initial, "speed_ramp_rate": 0.0}
+        return {"speed": self.initial, "speed_final": self.maximum, "speed_ramp_rate": self.rate}
 
 
 @dataclass(frozen=True)
@@ -125,6 +132,18 @@ class Scenario:
         """The model with the overrides that name model parameters applied."""
         known = self.model.parameters()
         return self.model.with_parameters({k: v for k, v in self.overrides.items() if k in known})
+
+    def parameter_values(self) -> dict[str, float]:
+        """Every entry of p the scenario sets, by the engine's parameter names: the speed
+        profile (``speed``, ``speed_final``, ``speed_ramp_rate``), the AMB shutdown
+        (``ambs.NAME.shutdown_time``, ``ambs.NAME.shutdown_decay``) and the overrides."""
+        out = dict(self.speed.engine_parameters())
+        if self.amb_shutdown is not None:
+            for name in self.amb_shutdown.ambs:
+                out[f"ambs.{name}.shutdown_time"] = self.amb_shutdown.time
+                out[f"ambs.{name}.shutdown_decay"] = self.amb_shutdown.decay_time
+        out.update(self.overrides)
+        return out
 
     def attributes(self) -> dict:
         """Flat provenance for the results file."""
@@ -335,7 +354,7 @@ def _speed(file, data) -> SpeedProfile:
         _keys(file, t, ("profile", "speed"), "speed")
         return SpeedProfile("constant", _quantity(file, t, "speed", "angular_speed", "speed"))
     if profile == "ramp":
-        _keys(file, t, ("profile", "initial", "rate", "max", "start_time"), "speed")
+        _keys(file, t, ("profile", "initial", "rate", "max"), "speed")
         initial = _quantity(file, t, "initial", "angular_speed", "speed", default=0.0)
         rate = _quantity(file, t, "rate", "angular_acceleration", "speed")
         if rate == 0:
@@ -343,8 +362,7 @@ def _speed(file, data) -> SpeedProfile:
         maximum = _quantity(file, t, "max", "angular_speed", "speed")
         if (maximum - initial) * rate <= 0:
             raise InputError(file, "speed.max", t["max"], "a speed the ramp reaches (beyond the initial speed)")
-        start = _quantity(file, t, "start_time", "time", "speed", default=0.0, nonnegative=True)
-        return SpeedProfile("ramp", initial, rate, maximum, start)
+        return SpeedProfile("ramp", initial, rate, maximum)
     raise InputError(file, "speed.profile", profile, "one of: constant, ramp")
 
 

@@ -206,3 +206,26 @@ def test_motion_from_scenario_tables(tmp_path):
                           file="s.toml")
     with pytest.raises(InputError, match="component = q0"):
         motion_from_table({"type": "constant", "component": "q0", "value": 1.0}, file="s.toml")
+
+
+def test_structure_key_ignores_values_but_not_structure(tmp_path):
+    a = BaseMotion((Sine("s", "z0", G, 20.0), ShockTrain("k", "z0", "half_sine", G, 0.02, 3, 1.0)))
+    b = BaseMotion((Sine("s", "z0", 2 * G, 25.0), ShockTrain("k", "z0", "half_sine", 3 * G, 0.01, 3, 0.5)))
+    c = BaseMotion((Sine("s", "z0", G, 20.0), ShockTrain("k", "z0", "half_sine", G, 0.02, 4, 1.0)))
+    d = BaseMotion((Sine("s", "z0", G, 20.0, ramp_time=1.0), ShockTrain("k", "z0", "half_sine", G, 0.02, 3, 1.0)))
+    assert a.structure_key() == b.structure_key()
+    assert a.structure_key() != c.structure_key() != d.structure_key()
+    first = read_accelerogram(cosine_record(tmp_path, amplitude_g=0.5), name="r")
+    second = read_accelerogram(cosine_record(tmp_path, amplitude_g=0.6), name="r")
+    assert first.structure_key() != second.structure_key()   # samples are compiled constants
+
+
+def test_symbolic_sine_is_finite_at_the_start():
+    t = casadi.SX.sym("t")
+    for sine in (Sine("s", "z0", G, 20.0), Sine("s", "z0", G, 20.0, ramp_time=0.5)):
+        symbols = {n: casadi.SX.sym(n.replace(".", "_")) for n, _, _ in sine.parameters()}
+        parts = sine.contributions(t, symbols)["z0"]
+        f = casadi.Function("f", [t] + list(symbols.values()), list(parts))
+        defaults = [d for _, d, _ in sine.parameters()]
+        for time in (-1.0, 0.0, 1e-9, 0.3):
+            assert all(np.isfinite(float(v)) for v in f(time, *defaults))

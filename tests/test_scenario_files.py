@@ -80,12 +80,15 @@ def test_base_scenario_values(tmp_path):
 def test_run_up_ramp_closed_form(tmp_path):
     text = BASE.replace('kind = "constant_speed"', 'kind = "run_up"').replace(
         'profile = "constant"\nspeed = "9500 rpm"',
-        'profile = "ramp"\ninitial = "100 rpm"\nrate = "50 rpm/s"\nmax = "9500 rpm"\nstart_time = "1 s"')
+        'profile = "ramp"\ninitial = "100 rpm"\nrate = "50 rpm/s"\nmax = "9500 rpm"')
     s = sc.load_scenario(write(tmp_path, text))
     for t in (0.0, 1.0, 50.0, 188.0, 300.0):
-        expected = min(100 + 50 * max(t - 1.0, 0.0), 9500) * RPM
+        expected = min(100 + 50 * t, 9500) * RPM
         assert s.speed.speed(t) == pytest.approx(expected, rel=1e-12)
-    assert s.speed.ramp_end_time == pytest.approx(1.0 + 9400 / 50, rel=1e-12)
+    assert s.speed.ramp_end_time == pytest.approx(9400 / 50, rel=1e-12)
+    values = s.parameter_values()
+    assert values["speed"] == pytest.approx(100 * RPM) and values["speed_final"] == pytest.approx(9500 * RPM)
+    assert values["speed_ramp_rate"] == pytest.approx(50 * RPM, rel=1e-12)
 
 
 def test_amb_shutdown_kind(tmp_path):
@@ -93,6 +96,10 @@ def test_amb_shutdown_kind(tmp_path):
         '[amb_shutdown]\ntime = "1 s"\ndecay_time = "5 ms"\nambs = ["DE"]\n'
     s = sc.load_scenario(write(tmp_path, text))
     assert s.amb_shutdown == sc.AMBShutdown(1.0, 0.005, ("DE",))
+    values = s.parameter_values()
+    assert values["ambs.DE.shutdown_time"] == 1.0 and values["ambs.DE.shutdown_decay"] == 0.005
+    assert "ambs.NDE.shutdown_time" not in values
+    assert values["speed_ramp_rate"] == 0.0 and values["speed"] == pytest.approx(9500 * RPM)
     missing = BASE.replace('kind = "constant_speed"', 'kind = "amb_shutdown"')
     with pytest.raises(InputError, match=r"amb_shutdown = <missing>"):
         sc.load_scenario(write(tmp_path, missing, "b.toml"))

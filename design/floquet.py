@@ -71,14 +71,32 @@ class Monodromy:
         usually heavily damped, mode and much better on the slow ones).
     jit : bool
         Compile the step with CasADi's JIT (needs a C compiler; falls back silently).
+    backend : "casadi" or "numpy"
+        "casadi": the whole period is one CasADi Function (mapaccum of the SX RK4 step);
+        "numpy": A(t) at all stage times from one mapped CasADi call (or a sampler object's
+        ``sample(times, p)``), the same RK4 products in BLAS, faster for dense A of more
+        than ~20 states. Both give the same Phi to round-off.
     """
 
-    def __init__(self, state_matrix: casadi.Function, *, steps: int | None = None,
+    def __init__(self, state_matrix, *, steps: int | None = None,
                  max_rate: float | None = None, courant: float = 1.0, min_steps: int = 64,
-                 jit: bool = False):
+                 jit: bool = False, backend: str = "casadi"):
+        if backend not in ("casadi", "numpy"):
+            raise InputError(None, "backend", backend, "'casadi' or 'numpy'")
         if not isinstance(state_matrix, casadi.Function):
-            raise InputError(None, "state_matrix", type(state_matrix).__name__,
-                             "a casadi.Function (t, p) -> A")
+            if hasattr(state_matrix, "sample") and hasattr(state_matrix, "n"):
+                backend = "numpy"   # a sampler: A at many times in one call
+            else:
+                raise InputError(None, "state_matrix", type(state_matrix).__name__,
+                                 "a casadi.Function (t, p) -> A or a sampler with sample()")
+        self.backend = backend
+        if not isinstance(state_matrix, casadi.Function):
+            self.state_matrix = state_matrix
+            self.n, self.n_p = int(state_matrix.n), int(state_matrix.n_p)
+            self.steps, self.max_rate, self.courant = steps, max_rate, courant
+            self.min_steps, self.jit = min_steps, False
+            self._maps, self._step = {}, None
+            return
         if state_matrix.n_in() != 2 or state_matrix.size1_in(0) * state_matrix.size2_in(0) != 1:
             raise InputError(None, "state_matrix", state_matrix.name(),
                              "a Function of two inputs, t (scalar) and p")
@@ -101,14 +119,45 @@ class Monodromy:
     # pickling for process pools: CasADi Functions serialise; compiled maps are rebuilt
     def __getstate__(self):
         state = self.__dict__.copy()
-        state["state_matrix"] = self.state_matrix.serialize()
+        if isinstance(self.state_matrix, casadi.Function):
+            state["state_matrix"] = ("casadi", self.state_matrix.serialize())
         state["_maps"] = {}
         state["_step"] = None
         return state
 
     def __setstate__(self, state):
-        state["state_matrix"] = casadi.Function.deserialize(state["state_matrix"])
+        matrix = state["state_matrix"]
+        if isinstance(matrix, tuple) and len(matrix) == 2 and matrix[0] == "casadi":
+            state["state_matrix"] = casadi.Function.deserialize(matrix[1])
         self.__dict__.update(state)
+
+    def sample(self, times, p) -> np.ndarray:
+        """A at every time of ``times``: (len(times), n, n)."""
+        times = np.asarray(times, dtype=float).ravel()
+        if not isinstance(self.state_matrix, casadi.Function):
+            return np.asarray(self.state_matrix.sample(times, p), dtype=float)
+        key = ("map", len(times))
+        if key not in self._maps:
+            self._maps[key] = self.state_matrix.map(len(times))
+        big = np.array(self._maps[key](times.reshape(1, -1),
+                                       np.tile(np.asarray(p, float).reshape(-1, 1),
+                                               (1, len(times)))))
+        return big.reshape(self.n, len(times), self.n).transpose(1, 0, 2)
+
+    def _numpy_period(self, period, p, steps) -> np.ndarray:
+        """RK4 of Phi' = A Phi with A sampled once at all stage times (2N + 1 of them);
+        the matrix products run in BLAS."""
+        h = period / steps
+        mats = self.sample(np.arange(2 * steps + 1) * (h / 2), p)
+        phi = np.eye(self.n)
+        for k in range(steps):
+            a1, a2, a4 = mats[2 * k], mats[2 * k + 1], mats[2 * k + 2]
+            k1 = a1 @ phi
+            k2 = a2 @ (phi + (h / 2) * k1)
+            k3 = a2 @ (phi + (h / 2) * k2)
+            k4 = a4 @ (phi + h * k3)
+            phi = phi + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
+        return phi
 
     def _step_function(self):
         if self._step is None:
@@ -130,7 +179,7 @@ class Monodromy:
         if self.steps is not None:
             return int(self.steps)
         if self.max_rate is None:
-            a0 = np.array(self.state_matrix(0.0, np.asarray(p, float)))
+            a0 = self.sample([0.0], p)[0]
             self.max_rate = float(np.max(np.abs(np.linalg.eigvals(a0))))
         n = max(self.min_steps, math.ceil(period * self.max_rate / self.courant))
         return 1 << (n - 1).bit_length()
@@ -157,7 +206,10 @@ class Monodromy:
         p = np.asarray(p, dtype=float).ravel()
         if p.size != self.n_p:
             raise InputError(None, "p", p.size, f"{self.n_p} parameters")
-        return np.array(self.period_map(self.steps_for(period, p))(period, p))
+        steps = self.steps_for(period, p)
+        if self.backend == "numpy":
+            return self._numpy_period(period, p, steps)
+        return np.array(self.period_map(steps)(period, p))
 
     def multipliers(self, period: float, p=()) -> np.ndarray:
         """Floquet multipliers (eigenvalues of Phi(T)), sorted by decreasing modulus."""

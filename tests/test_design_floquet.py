@@ -121,6 +121,14 @@ def test_spectral_abscissa_map_of_an_amb_pd_loop():
     np.testing.assert_array_equal(data["stable"].values, stable)
 
 
+def test_numpy_backend_equals_the_compiled_casadi_period_map():
+    # same RK4 recurrence, two implementations: round-off only (1e-12)
+    a = floquet.Monodromy(mathieu(), steps=300)
+    b = floquet.Monodromy(mathieu(), steps=300, backend="numpy")
+    np.testing.assert_allclose(b(2 * np.pi, [0.27, 0.3]), a(2 * np.pi, [0.27, 0.3]),
+                               rtol=1e-12, atol=1e-12)
+
+
 def test_bad_input():
     with pytest.raises(InputError):
         floquet.Monodromy(np.eye(2))

@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import sympy as sp
@@ -115,12 +116,17 @@ def _coefficients_source():
     return "\n".join(lines)
 
 
-def sources():
-    """{file name: text} of every generated file."""
+@lru_cache(maxsize=None)
+def _sources():
     out = {f"{key}.py": _element_source(key) for key in ELEMENTS}
     out["coefficients.py"] = _coefficients_source()
     out["__init__.py"] = HEADER.format(title="Generated numeric element code (no SymPy at run time).")
-    return out
+    return tuple(out.items())
+
+
+def sources():
+    """{file name: text} of every generated file (derived once per process)."""
+    return dict(_sources())
 
 
 def write(directory=GENERATED_DIR):

@@ -106,6 +106,12 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
     if t_out.size < 1 or np.any(np.diff(t_out) <= 0):
         raise InputError(None, "output_times", f"{t_out.size} times", "increasing output times")
     functions, library = compiled or compile_model_system(system)
+    limit = np.asarray(settings.state_limit, dtype=float)
+    if limit.ndim == 0 and math.isfinite(float(limit)):
+        # the spin angle grows without bound by design (Omega t): never a divergence
+        vector = np.full(system.nx, float(limit))
+        vector[[i for i, n in enumerate(system.state_names) if n == "spin_angle"]] = math.inf
+        settings = dataclasses.replace(settings, state_limit=vector)
     p = system.parameter_vector(parameters or {})
     x0 = system.state_initial.copy() if x0 is None else np.asarray(x0, dtype=float)
     integrator = Integrator(functions, library, settings, t_out[0], x0, p, u_table)
@@ -190,7 +196,11 @@ class _BaseMotionParameters:
     def structure_key(self) -> str:
         if hasattr(self.motion, "structure_key"):
             return self.motion.structure_key()
-        return repr(self.motion)
+        # the items' own keys (numbers of pulses, ramps, records), never parameter values
+        parts = [item.structure_key() if hasattr(item, "structure_key")
+                 else f"{type(item).__name__}:{getattr(item, 'name', '')}"
+                 for item in getattr(self.motion, "items", ())]
+        return "BaseMotion[" + "|".join(parts) + "]"
 
 
 def scenario_parameters(scenario, system) -> dict:

@@ -1,0 +1,106 @@
+"""TDB scenario kinds (codegen/tdb/scenarios.py) with simulate.scenario's registry.
+
+Drop at rest of the benchmark rotor (examples/models/benchmark_amb_rotor.toml, 40 elements,
+two AMBs, 10 modes) on two TDBs with the academic rig's data (seed Tables 4.4 - 4.6), AMBs
+shut down at 0.3 s. Oracle: at rest the two normal loads carry the rotor's weight (the
+translational mass of the assembled FE model, an independent sum), within 2 %.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codegen.assembly import assemble_model
+from codegen.errors import InputError
+from codegen.model.load import load_model
+from codegen.tdb.scenarios import register
+from simulate import scenario as scenario_module
+from simulate.run import run_scenario
+
+G = 9.80665
+ROOT = Path(__file__).resolve().parents[1]
+TDBS = """
+[tdb.DE]
+position = "30 mm"
+clearance = "108 um"
+misalignment_x = "8 um"
+misalignment_z = "20 um"
+{common}
+
+[tdb.NDE]
+position = "615 mm"
+clearance = "98 um"
+misalignment_x = "-11 um"
+misalignment_z = "21 um"
+{common}
+"""
+COMMON = """rotor_radius = "16 mm"
+ribbon_stiffness = "3e6 N/m"
+ribbon_damping = "1e3 N s/m"
+ribbon_crushing = "20 um"
+bearing_stiffness = "6.1e7 N/m"
+inertia = "1.4e-5 kg m^2"
+friction_law = "stribeck"
+friction_dry = 0.3
+friction_dynamic = 0.2
+static_capacity = "8200 N"
+pitch_diameter = "45.5 mm"
+"""
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    register(scenario_module.register_kind, scenario_module.Kind)
+    d = tmp_path_factory.mktemp("tdb_scenarios")
+    text = (ROOT / "examples/models/benchmark_amb_rotor.toml").read_text()
+    (d / "rig.toml").write_text(text + TDBS.format(common=COMMON))
+    return d
+
+
+def _scenario(d, name, body):
+    path = d / f"{name}.toml"
+    path.write_text('model = "rig.toml"\noutput_step = "0.1 ms"\n' + body)
+    return path
+
+
+def test_rotor_drop_at_rest_loads_carry_the_weight(files):
+    path = _scenario(files, "drop", 'kind = "rotor_drop"\nduration = "1 s"\n'
+                                    '[amb_shutdown]\ntime = "0.3 s"\n')
+    run = run_scenario(path)
+    assert run.status == "completed"
+    ds = run.dataset
+    model = load_model(files / "rig.toml")
+    M = assemble_model(model).matrices["M"]
+    e = np.zeros(M.shape[0])
+    e[0::4] = 1.0                       # unit translation along x of every node
+    weight = float(e @ M @ e) * G
+    loads = ds.contact_force_normal.sel(time=slice(0.9, None)).mean("time")
+    assert float(loads.sum()) == pytest.approx(weight, rel=0.02)
+    assert float(ds.contact_force_normal.min()) >= 0.0
+    # the rotor starts centred and sags onto the AMBs' stiffness (it may brush the TDBs
+    # while the integral action recentres it); just before t_off it levitates
+    before = ds.contact_force_normal.sel(time=slice(0.25, 0.3))
+    assert float(before.max()) == 0.0, "the AMBs hold the rotor before t_off"
+    peak = ds.contact_force_normal.max("time")
+    print(f"drop at rest: weight {weight:.1f} N, final loads {loads.values.round(1)} N, "
+          f"peaks {peak.values.round(0)} N, wall {run.wall_time:.2f} s for 1 s")
+
+
+@pytest.mark.parametrize("kind, body, field", [
+    ("rotor_drop", 'duration = "1 s"\n', "amb_shutdown"),
+    ("rotor_drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "2 s"\n', "amb_shutdown.time"),
+    ("rotor_drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n[rotor_drop]\ntdbs = ["XX"]\n',
+     "rotor_drop.tdbs"),
+    ("rotor_drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n[[base_motion]]\n'
+     'type = "sine"\nname = "s"\ncomponent = "z0"\nacceleration = "1 G"\nfrequency = "20 Hz"\n',
+     "base_motion"),
+    ("base_motion_contact", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n', "base_motion"),
+    ("drop_base_motion", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n', "base_motion"),
+])
+def test_scenario_kind_errors(files, kind, body, field):
+    path = _scenario(files, f"bad_{kind}", f'kind = "{kind}"\n' + body)
+    with pytest.raises(InputError) as err:
+        scenario_module.load_scenario(path)
+    assert err.value.field == field
+    assert "\n" not in str(err.value)

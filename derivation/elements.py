@@ -32,8 +32,10 @@ Matrix keys (all elements where they are non-zero)
 - ``K_geo_0``, ``K_geo_1``, ``K_geo_2`` (shaft, 1/m): geometric stiffness per unit axial
   tension, for a tension N(s) = n0 + n1 s/l + n2 (s/l)^2 along the element the stiffness is
   n0 K_geo_0 + n1 K_geo_1 + n2 K_geo_2. They are not in MATRIX_COEFFICIENTS: the tension
-  comes from :func:`derivation.axial_force.tension_coefficients` (base rotation about x and z
-  and axial acceleration of the base; this replaces eq. A.51, see docs/errata.md).
+  comes from :func:`derivation.axial_force.tension_coefficients` (per unit of the load
+  factors of :func:`derivation.axial_force.axial_load_factors`: "rotation" =
+  omega_x^2 + omega_z^2 and "axial" = g_y - a_Oy, the axial acceleration of the base origin
+  with its Coriolis and centripetal parts); this replaces eq. A.51, see docs/errata.md.
 
 Force keys
 ----------

@@ -4,6 +4,10 @@ A point mass m_u at radius r_u in the spinning section at axial position y_u (m)
 phase eta (rad) measured like the spin angle psi from the base z axis towards x (the mass is
 at (r_u sin(psi + eta), y_u, r_u cos(psi + eta)) for a centred rotor, eq. A.3). Only the
 product m_u r_u (kg m) enters (see :mod:`derivation.energies`).
+
+The derived forces replace eq. A.2 (which lacks the tangential Omega_dot force of a variable
+spin speed) and complete A.4 - A.10 (which lack the theta/phi moments of the axial inertial
+load on the eccentric mass); see docs/errata.md.
 """
 
 from __future__ import annotations

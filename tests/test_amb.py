@@ -193,3 +193,20 @@ def test_pade_delay_symbolic():
     numeric = amb.pade_state_space(2e-4, 2)
     for got, want in zip(f(2e-4), (numeric.A, numeric.B, numeric.C, numeric.D)):
         np.testing.assert_allclose(np.asarray(got), np.asarray(want), rtol=1e-12, atol=1e-12)
+
+
+def test_uncontrolled_rotor_diverges_at_the_rate_set_by_k_x():
+    """A mass m on one action line, bias current on, no control: m x'' = f_nl(0, x). In the
+    linear range x = x0 cosh(lambda t), lambda = sqrt(k_x / m). The slope of log x after the
+    decaying exponential has died out (t > 5 / lambda) gives lambda; 2 % is the issue's
+    tolerance, the measured error is set by the nonlinearity at the end amplitude (5 um of a
+    432 um gap: ~(x / g0)^2 ~ 1e-4) and the integration tolerance (1e-10)."""
+    mass = 3.25
+    rate = math.sqrt(amb.negative_stiffness(TABLE_4_2, BIAS) / mass)
+    sol = solve_ivp(lambda t, y: [y[1], amb.nonlinear_force(TABLE_4_2, BIAS, 0.0, y[0]) / mass],
+                    (0.0, 12.0 / rate), [1e-9, 0.0], rtol=1e-10, atol=1e-16, dense_output=True)
+    times = np.linspace(6.0 / rate, 12.0 / rate, 200)
+    slope = np.polyfit(times, np.log(sol.sol(times)[0]), 1)[0]
+    assert slope == pytest.approx(rate, rel=2e-2)
+    assert slope == pytest.approx(rate, rel=1e-3)   # what this model actually achieves
+    assert sol.sol(times[-1])[0] > 0                 # it runs away towards the +e magnet

@@ -153,3 +153,77 @@ def test_benchmark_controller_stabilises_a_rigid_mass_on_one_line():
     assert np.all(poles.real < 0), poles
     open_loop_wrong_sign = control.feedback(plant * amplifier, transfer_function(controller), sign=-1)
     assert np.any(open_loop_wrong_sign.poles().real > 0)     # the sign matters
+
+
+def _closed_loop_line(controller, k_i, k_x, mass, bandwidth):
+    """State matrix of one mass on one linear action line: states (x, x_dot, controller
+    states, amplifier current), m x'' = k_x x + k_i i + f, i' = 2 pi f_b (i_req - i),
+    i_req = C xc + D x (the symbolic realisation evaluated at the model values)."""
+    ss = symbolic_state_space(controller)
+    a, b, c, d = (np.asarray(casadi.DM(m)) for m in (ss.A, ss.B, ss.C, ss.D))
+    n = a.shape[0]
+    w_b = TWO_PI * bandwidth
+    size = 3 + n
+    big = np.zeros((size, size))
+    big[0, 1] = 1.0
+    big[1, 0] = k_x / mass
+    big[1, 2 + n] = k_i / mass
+    big[2:2 + n, 0] = b[:, 0]
+    big[2:2 + n, 2:2 + n] = a
+    big[2 + n, 0] = w_b * d[0, 0]
+    big[2 + n, 2:2 + n] = w_b * c[0, :]
+    big[2 + n, 2 + n] = -w_b
+    force_input = np.zeros(size)
+    force_input[1] = 1.0 / mass
+    return big, force_input
+
+
+@pytest.mark.parametrize("frequency", [20.0, 60.0, 150.0])
+def test_time_response_matches_equivalent_stiffness_and_damping(frequency):
+    """A harmonic force on a mass held by one linear action line with the benchmark's
+    augmented PID and 2 kHz amplifier, solved in the time domain from rest: the line and a
+    sine generator (s' = w c, c' = -w s) form one autonomous linear system whose exact
+    solution is expm(M t) y0 (scipy.linalg.expm). After 40 time constants of the slowest
+    closed-loop pole the amplitude, fitted over the last five periods, equals
+    F / |k(w) - m w^2 + j w c(w)| with k, c from the transfer function. The issue asks for
+    1 %; the tolerance here is 1e-8 because the transient left is exp(-40) = 4e-18 and expm is
+    accurate to ~1e-12 (measured: 1e-13), so any mismatch is a sign or realisation error."""
+    from scipy.linalg import expm
+
+    model = load_model(EXAMPLES / "benchmark_amb_rotor.toml")
+    line_amb = model.ambs[0]
+    k_i = amb.current_stiffness(line_amb.electromagnet, line_amb.bias_current)
+    k_x = amb.negative_stiffness(line_amb.electromagnet, line_amb.bias_current)
+    controller = model.controllers["augmented_pid"]
+    mass, force = 3.25, 10.0
+    big, force_input = _closed_loop_line(controller, k_i, k_x, mass, line_amb.amplifier_bandwidth)
+    eigenvalues = np.linalg.eigvals(big)
+    assert np.all(eigenvalues.real < 0)
+    slowest = np.min(np.abs(eigenvalues.real))
+    w = TWO_PI * frequency
+    n = big.shape[0]
+    augmented = np.zeros((n + 2, n + 2))
+    augmented[:n, :n] = big
+    augmented[:n, n] = force_input * force          # forcing F sin(w t), sin is state n
+    augmented[n, n + 1] = w
+    augmented[n + 1, n] = -w
+    start = np.zeros(n + 2)
+    start[n + 1] = 1.0                               # sin(0) = 0, cos(0) = 1
+    t_end = 40.0 / slowest + 10.0 / frequency
+    times = np.linspace(t_end - 5.0 / frequency, t_end, 401)
+    state = expm(augmented * times[0]) @ start
+    step = expm(augmented * (times[1] - times[0]))
+    x = []
+    for _ in times:
+        x.append(state[0])
+        state = step @ state
+    basis = np.column_stack([np.sin(w * times), np.cos(w * times)])
+    (s_part, c_part), *_ = np.linalg.lstsq(basis, np.array(x), rcond=None)
+    simulated = math.hypot(s_part, c_part)
+    k, c = equivalent_stiffness_damping(controller, k_i, k_x, np.array([w]),
+                                        amplifier_bandwidth=line_amb.amplifier_bandwidth)
+    predicted = force / abs(k[0] - mass * w**2 + 1j * w * c[0])
+    assert simulated == pytest.approx(predicted, rel=1e-8)
+    # the sign matters: with f = -k_x x (the peer's sign error) the prediction is off by > 1 %
+    wrong = force / abs(k[0] + 2 * k_x - mass * w**2 + 1j * w * c[0])
+    assert abs(simulated / wrong - 1) > 1e-2

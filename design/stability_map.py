@@ -1,0 +1,220 @@
+"""Stability-map specifications (TOML) and their evaluation.
+
+A specification names a model (path relative to the specification file), a spin speed and
+one map kind::
+
+    model = "../models/benchmark_amb_rotor.toml"
+    kind = "base_rotation"            # or "controller"
+    speed = "9500 rpm"
+
+    [base_rotation]                    # largest Floquet multiplier over (f, a)
+    axis = "x"                         # omega_x, omega_y or omega_z
+    frequency = { start = "10 Hz", stop = "200 Hz", points = 50 }
+    amplitude = { start = "0 rad/s", stop = "20 rad/s", points = 50 }
+    courant = 2.0                      # optional: RK4 h |lambda|_max (stability < 2.78)
+
+    [controller]                       # spectral abscissa over two parameters
+    x = { parameter = "controllers.augmented_pid.proportional_gain", start = 3000, stop = 12000, points = 40 }
+    y = { parameter = "controllers.augmented_pid.derivative_gain", start = 1, stop = 10, points = 40 }
+
+    [overrides]                        # optional: parameter values (SI numbers)
+    "reduction.damping_ratio" = 0.005
+
+Every value is SI unless written with a unit. Errors are one-line InputErrors.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from codegen.errors import InputError
+from codegen.units import to_si
+
+from . import floquet
+from .base_rotation import HarmonicBaseRotation, QuadraticBaseRotation
+
+KINDS = ("base_rotation", "controller")
+
+
+@dataclass
+class Axis:
+    parameter: str
+    values: np.ndarray
+
+
+@dataclass
+class MapSpec:
+    file: Path
+    model: Path
+    kind: str
+    speed: float                      # rad/s
+    overrides: dict = field(default_factory=dict)
+    axis: str = "x"                   # base rotation
+    frequencies: np.ndarray | None = None   # Hz
+    amplitudes: np.ndarray | None = None    # rad/s
+    courant: float = 2.0
+    x: Axis | None = None             # controller map
+    y: Axis | None = None
+
+
+def _range(table, file, where, kind):
+    if not isinstance(table, dict):
+        raise InputError(file, where, table, "a table {start, stop, points}")
+    unknown = set(table) - {"start", "stop", "points", "parameter"}
+    if unknown:
+        raise InputError(file, f"{where}.{sorted(unknown)[0]}", "<unknown key>",
+                         "only start, stop, points (and parameter)")
+    for key in ("start", "stop", "points"):
+        if key not in table:
+            raise InputError(file, f"{where}.{key}", "<missing>", "a value")
+    points = table["points"]
+    if not isinstance(points, int) or points < 1:
+        raise InputError(file, f"{where}.points", points, "a positive integer")
+    start = to_si(table["start"], kind, file=file, field=f"{where}.start") if kind else \
+        float(table["start"])
+    stop = to_si(table["stop"], kind, file=file, field=f"{where}.stop") if kind else \
+        float(table["stop"])
+    return np.linspace(start, stop, points)
+
+
+def load_spec(path) -> MapSpec:
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(path, "spec", str(path), "an existing stability-map TOML file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise InputError(path, "toml", " ".join(str(error).split()), "valid TOML") from None
+    allowed = {"model", "kind", "speed", "base_rotation", "controller", "overrides"}
+    for key in data:
+        if key not in allowed:
+            raise InputError(path, key, "<unknown key>", f"one of {sorted(allowed)}")
+    if "model" not in data:
+        raise InputError(path, "model", "<missing>", "the path of a model TOML file")
+    model = (path.parent / data["model"]).resolve()
+    if not model.is_file():
+        raise InputError(path, "model", data["model"], "an existing model file (relative to the spec)")
+    kind = data.get("kind", "base_rotation")
+    if kind not in KINDS:
+        raise InputError(path, "kind", kind, f"one of {KINDS}")
+    speed = to_si(data.get("speed", 0.0), "angular_speed", file=path, field="speed")
+    overrides = {}
+    for name, value in (data.get("overrides") or {}).items():
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(path, f"overrides.{name}", value, "a number in SI units")
+        overrides[name] = float(value)
+    spec = MapSpec(file=path, model=model, kind=kind, speed=speed, overrides=overrides)
+    if kind not in data:
+        raise InputError(path, kind, "<missing>", f"a [{kind}] table")
+    table = data[kind]
+    if kind == "base_rotation":
+        for key in table:
+            if key not in ("axis", "frequency", "amplitude", "courant"):
+                raise InputError(path, f"base_rotation.{key}", "<unknown key>",
+                                 "axis, frequency, amplitude or courant")
+        spec.axis = str(table.get("axis", "x"))
+        if spec.axis not in ("x", "y", "z"):
+            raise InputError(path, "base_rotation.axis", spec.axis, "x, y or z")
+        spec.frequencies = _range(table.get("frequency"), path, "base_rotation.frequency",
+                                  "frequency")
+        if np.any(spec.frequencies <= 0):
+            raise InputError(path, "base_rotation.frequency.start", spec.frequencies[0],
+                             "a positive frequency")
+        spec.amplitudes = _range(table.get("amplitude"), path, "base_rotation.amplitude",
+                                 "angular_speed")
+        spec.courant = float(table.get("courant", 2.0))
+        if not (0 < spec.courant < 2.78):
+            raise InputError(path, "base_rotation.courant", spec.courant,
+                             "0 < courant < 2.78 (RK4 stability on the real axis)")
+    else:
+        for key in ("x", "y"):
+            if key not in table or "parameter" not in table[key]:
+                raise InputError(path, f"controller.{key}.parameter", "<missing>",
+                                 "a parameter name, e.g. controllers.pid.proportional_gain")
+        spec.x = Axis(str(table["x"]["parameter"]), _range(table["x"], path, "controller.x", None))
+        spec.y = Axis(str(table["y"]["parameter"]), _range(table["y"], path, "controller.y", None))
+    return spec
+
+
+# ---- workers (module level: picklable; the engine is built once per process) -------------
+_CACHE: dict = {}
+
+
+def _linearizer(model_path: str):
+    if model_path not in _CACHE:
+        from .study import load
+        _CACHE[model_path] = load(model_path)
+    return _CACHE[model_path]
+
+
+def _controller_point(model_path, speed, overrides, x_name, y_name, **point):
+    from .modal import spectral_abscissa
+
+    _, system, linearizer = _linearizer(model_path)
+    values = dict(overrides)
+    values[x_name] = point["x"]
+    values[y_name] = point["y"]
+    lin = linearizer.linearise(values, speed=speed)
+    lam = np.linalg.eigvals(lin.state_matrix)
+    return {"spectral_abscissa": float(np.max(lam.real)),
+            "min_damping_ratio": float(np.min(-lam.real / np.maximum(np.abs(lam), 1e-300)))}
+
+
+def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=None) -> xr.Dataset:
+    """Evaluate a specification (see the module docstring)."""
+    from . import sweep
+    from .study import load
+
+    if spec.kind == "base_rotation":
+        _, system, linearizer = load(spec.model, base_motion=HarmonicBaseRotation(spec.axis))
+        for name in spec.overrides:
+            system.parameter_index(name)
+        lin = linearizer.linearise(spec.overrides, speed=spec.speed)
+        sampler = QuadraticBaseRotation(system, linearizer, lin)
+        rate = float(np.max(np.abs(np.linalg.eigvals(lin.state_matrix))))
+        monodromy = floquet.Monodromy(sampler, max_rate=rate, courant=spec.courant)
+        data = floquet.base_rotation_map(monodromy, spec.frequencies, spec.amplitudes, [0.0, 0.0],
+                                         frequency_index=0, amplitude_index=1,
+                                         scheduler=scheduler, workers=workers,
+                                         progress=progress, output=None)
+        data.attrs.update({"axis": f"omega_{spec.axis}", "max_rate": rate,
+                           "courant": spec.courant, "polynomial_check": sampler.check_error})
+    else:
+        _, system, _ = load(spec.model)
+        for name in list(spec.overrides) + [spec.x.parameter, spec.y.parameter]:
+            system.parameter_index(name)
+        data = sweep.run_sweep(
+            _controller_point, {"x": spec.x.values, "y": spec.y.values},
+            fixed={"model_path": str(spec.model), "speed": spec.speed,
+                   "overrides": spec.overrides, "x_name": spec.x.parameter,
+                   "y_name": spec.y.parameter},
+            scheduler=scheduler, workers=workers, progress=progress,
+            description="spectral abscissa map")
+        data = data.rename({"x": spec.x.parameter.split(".")[-1],
+                            "y": spec.y.parameter.split(".")[-1]})
+        data["stable"] = data["spectral_abscissa"] < 0.0
+        data.attrs.update({"x_parameter": spec.x.parameter, "y_parameter": spec.y.parameter})
+    data.attrs.update({"model": str(spec.model), "spec": str(spec.file), "kind": spec.kind,
+                       "speed_rad_s": spec.speed})
+    if output is not None:
+        out = data.copy()
+        out["done"] = out["done"].astype("int8")
+        for name in ("unstable", "stable"):
+            if name in out:
+                out[name] = out[name].astype("int8")
+        out.to_netcdf(output)
+    return data
+
+
+def plot(data: xr.Dataset, path):
+    if data.attrs.get("kind") == "base_rotation":
+        return floquet.plot_map(data, "largest_multiplier", path, level=1.0,
+                                title=f"largest Floquet multiplier, harmonic {data.attrs['axis']}")
+    return floquet.plot_map(data, "spectral_abscissa", path, level=0.0,
+                            title="closed-loop spectral abscissa (1/s)")

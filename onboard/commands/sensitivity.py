@@ -1,0 +1,57 @@
+"""``onboard sensitivity MODEL --speed RPM [--json] [--plot FILE]``: AMB robustness.
+
+Per action line: the bearing's equivalent stiffness and damping against frequency (seed
+Figure 2.13) and the sensitivity function of the closed loop broken at the line's controller
+input (the other lines closed) with its peak and ISO 14839-3 zone (A < 3 = 9.5 dB, B < 4,
+C < 5, D above); also the MIMO largest singular value over all lines.
+"""
+
+from __future__ import annotations
+
+import json
+
+NAME = "sensitivity"
+HELP = "ISO 14839-3 sensitivity peaks and zones, equivalent stiffness/damping per action line"
+
+
+def add_arguments(parser):
+    parser.add_argument("model", help="model TOML file")
+    parser.add_argument("--speed", type=float, required=True, metavar="RPM")
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--plot", metavar="FILE", help="write |S| and Figure 2.13 curves")
+    parser.add_argument("--frequencies", default="1:5000:600", metavar="FMIN:FMAX:N",
+                        help="log-spaced frequency grid in Hz (default 1:5000:600)")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+
+
+def run(args) -> int:
+    import numpy as np
+
+    from codegen.errors import InputError
+    from design import sensitivity as sn
+    from design import study
+
+    parts = str(args.frequencies).split(":")
+    try:
+        f_min, f_max, n = float(parts[0]), float(parts[1]), int(parts[2])
+        if len(parts) != 3 or not (0 < f_min < f_max) or n < 10:
+            raise ValueError
+    except (ValueError, IndexError):
+        raise InputError(None, "--frequencies", args.frequencies,
+                         "FMIN:FMAX:N with 0 < FMIN < FMAX and N >= 10") from None
+    stiffness, report, summary = study.sensitivity(
+        args.model, args.speed, study.parse_overrides(args.set),
+        frequencies=np.geomspace(f_min, f_max, n))
+    if args.plot:
+        sn.plot(stiffness.isel(line=0), report, args.plot)
+    if args.json:
+        print(json.dumps(summary, indent=1))
+        return 0
+    print(f"{args.model} at {args.speed:g} rpm")
+    for line, s in summary["lines"].items():
+        print(f"{line:>16}: peak |S| {s['peak']:.3f} ({s['peak_db']:.1f} dB) at "
+              f"{s['peak_frequency_hz']:.1f} Hz, zone {s['zone']}")
+    print(f"{'MIMO':>16}: max singular value {summary['mimo_peak']:.3f}, zone {summary['mimo_zone']}")
+    if args.plot:
+        print(f"wrote {args.plot}")
+    return 0

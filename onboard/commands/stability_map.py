@@ -1,0 +1,46 @@
+"""``onboard stability-map SPEC.toml [--plot FILE] [--out FILE.nc] [--scheduler ADDR]``.
+
+Floquet map (largest multiplier over base-rotation frequency and amplitude) or closed-loop
+spectral-abscissa map over two controller parameters; see design.stability_map for SPEC.
+"""
+
+from __future__ import annotations
+
+NAME = "stability-map"
+HELP = "Floquet stability map for harmonic base rotation, or spectral abscissa over two gains"
+
+
+def add_arguments(parser):
+    parser.add_argument("spec", help="stability-map TOML specification")
+    parser.add_argument("--plot", metavar="FILE")
+    parser.add_argument("--out", metavar="FILE.nc")
+    parser.add_argument("--scheduler", default=None,
+                        help="'serial', or a Dask scheduler address tcp://host:port "
+                             "(default: local processes)")
+    parser.add_argument("--workers", type=int, default=None, help="local processes")
+    parser.add_argument("--no-progress", action="store_true")
+
+
+def run(args) -> int:
+    import numpy as np
+
+    from design import stability_map
+
+    spec = stability_map.load_spec(args.spec)
+    data = stability_map.run(spec, scheduler=args.scheduler, workers=args.workers,
+                             progress=not args.no_progress, output=args.out)
+    failed = int(data.attrs.get("failed_points", 0))
+    if spec.kind == "base_rotation":
+        mu = data["largest_multiplier"].values
+        print(f"{spec.file}: {mu.size} points, largest multiplier {np.nanmax(mu):.4f}, "
+              f"{int(np.nansum(mu > 1.0))} unstable, {failed} failed")
+    else:
+        a = data["spectral_abscissa"].values
+        print(f"{spec.file}: {a.size} points, spectral abscissa from {np.nanmin(a):.4g} to "
+              f"{np.nanmax(a):.4g} 1/s, {int(np.nansum(a < 0))} stable, {failed} failed")
+    if args.plot:
+        stability_map.plot(data, args.plot)
+        print(f"wrote {args.plot}")
+    if args.out:
+        print(f"wrote {args.out}")
+    return 0

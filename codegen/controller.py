@@ -38,14 +38,6 @@ from codegen.model.schema import Controller, Filter
 
 TWO_PI = 2.0 * math.pi
 
-# fields of a Filter that matter for each kind (the others are unused zeros)
-FILTER_PARAMETERS = {
-    "low_pass": {1: ("frequency",), 2: ("frequency", "damping_ratio")},
-    "first_order_lag": ("zero_frequency", "pole_frequency"),
-    "lead_lag": ("zero_frequency", "pole_frequency", "zero_damping", "pole_damping"),
-    "notch": ("frequency", "damping_ratio", "depth_damping"),
-    "transfer_function": ("numerator", "denominator"),
-}
 _UNITS = {"proportional_gain": "A/m", "integral_gain": "A/(m*s)", "derivative_gain": "A*s/m",
           "derivative_filter_frequency": "Hz", "frequency": "Hz", "zero_frequency": "Hz",
           "pole_frequency": "Hz", "damping_ratio": "1", "depth_damping": "1",
@@ -53,8 +45,7 @@ _UNITS = {"proportional_gain": "A/m", "integral_gain": "A/(m*s)", "derivative_ga
 
 
 def _filter_fields(flt: Filter) -> tuple[str, ...]:
-    fields = FILTER_PARAMETERS[flt.kind]
-    return fields[flt.order] if flt.kind == "low_pass" else fields
+    return flt.used_fields()
 
 
 def controller_parameters(controller: Controller) -> list[tuple[str, float, str]]:

@@ -219,3 +219,16 @@ def test_unreadable_and_invalid_toml(tmp_path):
     with pytest.raises(InputError, match="valid TOML") as info:
         load_model(write(tmp_path, "name = \n[[["))
     assert "\n" not in str(info.value)
+
+
+def test_parameters_are_the_controller_realisation_parameters():
+    """Model.parameters() lists, for each controller, exactly the names the controller's
+    realisation reads (codegen.controller.controller_parameters), so that every override of
+    a controller parameter does something."""
+    from codegen.controller import controller_parameters
+
+    model = load_model(EXAMPLES / "benchmark_amb_rotor.toml")
+    listed = {k for k in model.parameters() if k.startswith("controllers.augmented_pid.")}
+    read = {f"controllers.augmented_pid.{name}"
+            for name, _, _ in controller_parameters(model.controllers["augmented_pid"])}
+    assert listed == read

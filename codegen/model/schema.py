@@ -231,6 +231,16 @@ class Filter:
     numerator: tuple[float, ...] = parameter(default=())  # transfer_function
     denominator: tuple[float, ...] = parameter(default=())  # transfer_function
 
+    def used_fields(self) -> tuple[str, ...]:
+        """The parameter fields this kind (and order) reads; the others are unused zeros."""
+        return {
+            "low_pass": ("frequency",) + (("damping_ratio",) if self.order == 2 else ()),
+            "first_order_lag": ("zero_frequency", "pole_frequency"),
+            "lead_lag": ("zero_frequency", "pole_frequency", "zero_damping", "pole_damping"),
+            "notch": ("frequency", "damping_ratio", "depth_damping"),
+            "transfer_function": ("numerator", "denominator"),
+        }[self.kind]
+
 
 @dataclass(frozen=True)
 class Controller:
@@ -340,9 +350,12 @@ def _key_of(item) -> str | None:
 
 def _collect(obj, prefix: str, out: dict, parameters: bool) -> None:
     if dataclasses.is_dataclass(obj):
+        used = obj.used_fields() if isinstance(obj, Filter) else None
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
             path = f"{prefix}{f.name}"
+            if _is_parameter(f) and used is not None and f.name not in used:
+                continue
             if _is_parameter(f):
                 if isinstance(value, tuple):
                     for i, v in enumerate(value):

@@ -107,3 +107,19 @@ def test_dahl_ribbon_carries_the_weight_inside_its_envelopes():
     f_rd = -rz[tail].mean()       # ribbon state force (rz = -f_rd on the outer race)
     assert float(lower) - 1e-6 <= f_rd <= float(upper) + 1e-6
     assert np.min(fn) >= 0.0
+
+
+def test_static_chain_with_hertzian_ball_bearing():
+    """bearing_model = 'hertz': the races' relative deflection is ((W + m_ir g)/K_b)^(2/3)
+    (eq. 2.49, zero clearance) with K_b of the rig's TDB (Guay); 0.5 %."""
+    from codegen.tdb.ball_bearing import ACADEMIC_RIG_TDB
+    k_b = ACADEMIC_RIG_TDB.bearing_constant("guay")
+    table = {k: v for k, v in TABLE.items() if k not in ("bearing_stiffness",)}
+    table.update(bearing_model="hertz", bearing_constant=k_b)
+    mass = 3.25
+    cfg, t, xs, fn, fh, rz = _simulate(table, mass, 0.6)
+    p = cfg.values
+    tail = t > 0.5
+    expected = ((mass * G + p["inner_race_mass"] * G) / k_b) ** (2 / 3)
+    assert xs[9, tail].mean() - xs[5, tail].mean() == pytest.approx(expected, rel=5e-3)
+    assert fn[tail].mean() == pytest.approx(mass * G, rel=1e-3)

@@ -99,3 +99,15 @@ def test_spinning_drop_on_a_non_rotating_tdb_whirls_backward(speed):
     swept = np.array(F(x0=[0, 0, 0, 0, 0])["xf"])[4]
     assert np.all(np.sign(swept) == -np.sign(speed))
     assert np.all(np.abs(swept) > 0.1)
+
+
+def test_tangential_viscous_term_opposes_whirl():
+    """Seed 3.2.2: the contact law's viscous tangential force counteracts the whirl: with
+    mu = 0 and c_t = 50 N s/m the tangential force is -c_t w_rs (full contact gate)."""
+    k = contact_kinematics(110e-6, 0.0, 0.0, 0.02, clearance=100e-6)   # at +x, moving up
+    gate = float(nl.entry_step(k.penetration, 1e-7))
+    f_t = float(fr.tangential_force(30.0, 0.0, k.whirl_velocity, 50.0, gate))
+    assert k.whirl_velocity == pytest.approx(-0.02)    # t = (0, -1) at +x: upward = backward
+    assert f_t == pytest.approx(-50.0 * k.whirl_velocity * gate)
+    assert f_t * k.whirl_velocity < 0.0
+    assert gate > 0.99

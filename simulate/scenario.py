@@ -10,7 +10,7 @@ Layout (paths are relative to the scenario file)::
     [solver]                       method (dopri5 | rk4 | rk5 | cvodes), rtol, atol,
                                    step (fixed step of rk4/rk5), max_step
     [speed]                        profile = "constant": speed
-                                   profile = "ramp": initial, rate, max, start_time
+                                   profile = "ramp": initial, rate, max, start_time (0)
     [[base_motion]]                type = sine | shock | constant | accelerogram
                                    (see codegen.base_motion.motion_from_table)
     [amb_shutdown]                 time, decay_time (0: currents cut), ambs (default all)
@@ -46,35 +46,41 @@ SOLVER_METHODS = ("dopri5", "rk4", "rk5", "cvodes")
 
 @dataclass(frozen=True)
 class SpeedProfile:
-    """Spin speed Omega(t) (rad/s): constant ``initial``, or a ramp from t = 0 at ``rate``
-    (rad/s^2) from ``initial`` to ``maximum``, then held (a run-up; a run-down when the rate
-    is negative). This is the engine's clipped ramp (:func:`codegen.rhs.speed_profile`,
-    parameters ``speed``, ``speed_final``, ``speed_ramp_rate``)."""
+    """Spin speed Omega(t) (rad/s): constant ``initial``, or from ``start_time`` (default 0)
+    a ramp at ``rate`` (rad/s^2) from ``initial`` to ``maximum``, then held (a run-up; a
+    run-down when the rate is negative). With start_time = 0 this is the engine's clipped
+    ramp (:func:`codegen.rhs.speed_profile`: ``speed``, ``speed_final``, ``speed_ramp_rate``);
+    a later start needs the engine parameter ``speed_ramp_start`` (simulate.run checks)."""
 
     profile: str  # "constant" or "ramp"
     initial: float  # rad/s
     rate: float = 0.0  # rad/s^2
     maximum: float = 0.0  # rad/s
+    start_time: float = 0.0  # s
 
     def speed(self, t: float) -> float:
         """Omega(t) (rad/s), numeric."""
         if self.profile == "constant":
             return self.initial
-        ramp = self.initial + self.rate * max(t, 0.0)
+        ramp = self.initial + self.rate * max(t - self.start_time, 0.0)
         return min(ramp, self.maximum) if self.rate >= 0 else max(ramp, self.maximum)
 
     @property
     def ramp_end_time(self) -> float:
-        """Time (s) at which the ramp reaches its maximum (0 for a constant speed)."""
+        """Time (s) at which the ramp reaches its maximum (start_time for a constant speed)."""
         if self.profile == "constant" or self.rate == 0:
-            return 0.0
-        return (self.maximum - self.initial) / self.rate
+            return self.start_time
+        return self.start_time + (self.maximum - self.initial) / self.rate
 
     def engine_parameters(self) -> dict[str, float]:
-        """{"speed", "speed_final", "speed_ramp_rate"} of the compiled right-hand side."""
+        """{"speed", "speed_final", "speed_ramp_rate"} of the compiled right-hand side, and
+        ``speed_ramp_start`` when the ramp starts after t = 0."""
         if self.profile == "constant":
             return {"speed": self.initial, "speed_final": self.initial, "speed_ramp_rate": 0.0}
-        return {"speed": self.initial, "speed_final": self.maximum, "speed_ramp_rate": self.rate}
+        out = {"speed": self.initial, "speed_final": self.maximum, "speed_ramp_rate": self.rate}
+        if self.start_time != 0.0:
+            out["speed_ramp_start"] = self.start_time
+        return out
 
 
 @dataclass(frozen=True)
@@ -220,6 +226,17 @@ register_kind(Kind("amb_shutdown", "AMBs shut down at t_off (currents to zero)",
                    ("amb_shutdown",), check=_check_shutdown))
 
 
+def _register_plug_ins() -> None:
+    """Kinds of later issues, registered through their own modules (the plug-in point):
+    the touchdown-bearing kinds (rotor_drop, drop_base_motion, base_motion_contact)."""
+    from codegen.tdb.scenarios import register
+
+    register(register_kind, Kind)
+
+
+_register_plug_ins()
+
+
 # ---- loading ---------------------------------------------------------------------------------
 
 TOP_KEYS = ("kind", "model", "name", "description", "duration", "output_step", "solver",
@@ -354,7 +371,7 @@ def _speed(file, data) -> SpeedProfile:
         _keys(file, t, ("profile", "speed"), "speed")
         return SpeedProfile("constant", _quantity(file, t, "speed", "angular_speed", "speed"))
     if profile == "ramp":
-        _keys(file, t, ("profile", "initial", "rate", "max"), "speed")
+        _keys(file, t, ("profile", "initial", "rate", "max", "start_time"), "speed")
         initial = _quantity(file, t, "initial", "angular_speed", "speed", default=0.0)
         rate = _quantity(file, t, "rate", "angular_acceleration", "speed")
         if rate == 0:
@@ -362,7 +379,8 @@ def _speed(file, data) -> SpeedProfile:
         maximum = _quantity(file, t, "max", "angular_speed", "speed")
         if (maximum - initial) * rate <= 0:
             raise InputError(file, "speed.max", t["max"], "a speed the ramp reaches (beyond the initial speed)")
-        return SpeedProfile("ramp", initial, rate, maximum)
+        start = _quantity(file, t, "start_time", "time", "speed", default=0.0, nonnegative=True)
+        return SpeedProfile("ramp", initial, rate, maximum, start)
     raise InputError(file, "speed.profile", profile, "one of: constant, ramp")
 
 

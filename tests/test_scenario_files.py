@@ -86,6 +86,10 @@ def test_run_up_ramp_closed_form(tmp_path):
         expected = min(100 + 50 * t, 9500) * RPM
         assert s.speed.speed(t) == pytest.approx(expected, rel=1e-12)
     assert s.speed.ramp_end_time == pytest.approx(9400 / 50, rel=1e-12)
+    late = sc.load_scenario(write(tmp_path, text.replace('max = "9500 rpm"', 'max = "9500 rpm"\nstart_time = "1 s"'),
+                                  "late.toml"))
+    assert late.speed.speed(11.0) == pytest.approx((100 + 500) * RPM, rel=1e-12)
+    assert late.parameter_values()["speed_ramp_start"] == 1.0
     values = s.parameter_values()
     assert values["speed"] == pytest.approx(100 * RPM) and values["speed_final"] == pytest.approx(9500 * RPM)
     assert values["speed_ramp_rate"] == pytest.approx(50 * RPM, rel=1e-12)
@@ -118,6 +122,11 @@ def test_accelerogram_path_is_relative_to_the_scenario(tmp_path):
     record = s.base_motion.items[0]
     assert isinstance(record, Accelerogram) and record.scale == 0.5
     assert [c.name for c in record.channels] == ["z0_ddot", "x0_ddot"]
+
+
+def test_tdb_kinds_are_registered():
+    for name in ("rotor_drop", "drop_base_motion", "base_motion_contact"):
+        assert name in sc.KINDS
 
 
 def test_registry_plug_in_point(tmp_path):

@@ -111,3 +111,45 @@ def test_drop_at_speed_spins_the_tdbs_up(system):
     assert float(speed.max()) < sync_rpm * 1.001
     assert float(abs(ds.friction_coefficient).max()) <= 0.3 + 1e-9
     assert float(ds.contact_force_normal.min()) >= 0.0
+
+
+FOUR_DOF = """
+law = "four_dof"
+clearance = "100 um"
+rotor_radius = "12.5 mm"
+inertia = "1.4e-5 kg m^2"
+contact_stiffness = 1e10
+restitution = 0.5
+impact_velocity = "50 mm/s"
+inner_race_mass = "30 g"
+outer_race_mass = "50 g"
+bearing_stiffness = "6.1e7 N/m"
+ribbon_model = "dahl"
+ribbon_stiffness = "3e6 N/m"
+ribbon_damping = "1e3 N s/m"
+ribbon_crushing = "20 um"
+dahl_slip_threshold = "5 N"
+dahl_slip_stiffness = "3e6 N/m"
+"""
+
+
+def test_four_dof_dahl_element_in_the_engine(tmp_path):
+    """Four-DOF TDBs with the Dahl ribbon in the compiled engine: after the drop the loads
+    are the lever-rule reactions (1 %), never negative; the race states settle."""
+    path = tmp_path / "four_dof.toml"
+    path.write_text(MODEL.format(common=FOUR_DOF))
+    model = load_model(path)
+    sys_ = build_system(model, extra_elements=tdb_elements(model), n_modes=8)
+    run = _run((model, sys_, compile_model_system(sys_)), 0.5, 1001)
+    assert run.status == "completed"
+    ds = run.dataset
+    weight = 7850 * math.pi / 4 * 0.025**2 * 0.3 * G
+    loads = ds.contact_force_normal.where(ds.time > 0.45, drop=True).mean("time")
+    assert float(loads.sel(tdb="DE")) == pytest.approx(weight / 4, rel=0.01)
+    assert float(loads.sel(tdb="NDE")) == pytest.approx(3 * weight / 4, rel=0.01)
+    assert float(ds.contact_force_normal.min()) >= 0.0
+    names = list(ds.state_name.values)
+    assert "tdb.DE.ribbon_force_z" in names
+    ribbon = ds.state.sel(state_name="tdb.NDE.ribbon_force_z").where(ds.time > 0.45, drop=True)
+    # the ribbon carries the rotor share plus both races' weight (upward force -f_rd)
+    assert -float(ribbon.mean()) == pytest.approx(3 * weight / 4 + 0.08 * G, rel=0.01)

@@ -66,7 +66,8 @@ def main(argv=None) -> int:
     from simulate.integrate import SolverSettings, integrate
 
     model, system, build_time = build(args.duration)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cpus, "
+    from codegen.compile import cpu_identity
+    print(f"machine: {cpu_identity()}, {os.cpu_count()} cpus, load {os.getloadavg()[0]:.2f}, "
           f"python {platform.python_version()}, one process, one thread")
     print(f"model: {MODEL.name}: {system.n_modes} modes, nx = {system.nx}, np = {system.np}, "
           f"rhs {system.rhs.n_instructions()} SX instructions, outputs "
@@ -92,12 +93,15 @@ def main(argv=None) -> int:
     n_force = sizes[names.index("amb_force")]
 
     def run(settings):
-        best, sol = math.inf, None
+        """Best wall time and best CPU time (process_time: immune to other processes on a
+        shared machine) over the repeats."""
+        best, best_cpu, sol = math.inf, math.inf, None
         for _ in range(args.repeat):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             sol = integrate(functions, library, t_out, x0, p, settings, chunk_outputs=1000)
             best = min(best, time.perf_counter() - start)
-        return best, sol
+            best_cpu = min(best_cpu, time.process_time() - start_cpu)
+        return best, best_cpu, sol
 
     start = time.perf_counter()
     reference = integrate(functions, library, t_out, x0, p,
@@ -116,18 +120,19 @@ def main(argv=None) -> int:
                   ("rk5", dict(step=2e-5)), ("cvodes", dict(rtol=1e-6, atol=1e-10))]
     if args.quick:
         candidates = candidates[:4] + [candidates[5]]
-    print(f"{'method':8s} {'settings':28s} {'steps':>8s} {'rejected':>8s} {'s/sim s':>9s} "
+    print(f"{'method':8s} {'settings':28s} {'steps':>8s} {'rejected':>8s} {'wall s/s':>9s} "
+          f"{'cpu s/s':>9s} "
           f"{'peak err %':>10s} {'max err/peak %':>14s}")
     for method, options in candidates:
         settings = SolverSettings(method=method, **options)
         if method == "cvodes":
             functions_cv, library_cv = compile_system(system.rhs, system.outputs,
                                                       system.structure_key, jacobian=True)
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             sol = integrate(functions_cv, library_cv, t_out, x0, p, settings, chunk_outputs=2000)
-            wall = time.perf_counter() - start
+            wall, cpu = time.perf_counter() - start, time.process_time() - start_cpu
         else:
-            wall, sol = run(settings)
+            wall, cpu, sol = run(settings)
         if sol.status != "completed":
             print(f"{method:8s} {str(options):28s} {sol.status}: {sol.message}")
             continue
@@ -136,7 +141,8 @@ def main(argv=None) -> int:
         max_err = float(np.max(np.abs(force - ref_force))) / ref_peak * 100
         text = ", ".join(f"{k}={v:g}" for k, v in options.items())
         print(f"{method:8s} {text:28s} {sol.n_steps:8d} {sol.n_rejected:8d} "
-              f"{wall / args.duration:9.4f} {peak_err:10.4f} {max_err:14.4f}")
+              f"{wall / args.duration:9.4f} {cpu / args.duration:9.4f} {peak_err:10.4f} "
+              f"{max_err:14.4f}")
     return 0
 
 

@@ -66,8 +66,23 @@ def read_valid_manifest(directory: Path) -> dict | None:
         return None
 
 
+def sweep_stale(root: Path, age: float = 3600.0) -> None:
+    """Remove build/trash directories left by killed processes (older than ``age`` s)."""
+    import time
+    now = time.time()
+    for entry in root.glob(".build-*"):
+        try:
+            if now - entry.stat().st_mtime > age:
+                shutil.rmtree(entry, ignore_errors=True)
+        except OSError:
+            pass
+    for entry in root.glob(".trash-*"):
+        shutil.rmtree(entry, ignore_errors=True)
+
+
 def new_build_dir(key: str, root: Path | None = None) -> Path:
     """A private directory to build an entry in (same file system as the cache)."""
+    sweep_stale(root or cache_root())
     path = (root or cache_root()) / f".build-{key}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     path.mkdir(parents=True)
     return path

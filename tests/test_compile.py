@@ -150,3 +150,36 @@ def test_fallback_without_compiler_warns_once(monkeypatch):
         cg.compile_system(rhs, outputs, "fallback")  # no second warning
     value = np.asarray(library.functions["onboard_rhs"](0.0, np.ones(6), [0, 0], [1, 1, 1]))
     assert value.shape == (6, 1)
+
+
+def test_compiled_equals_uncompiled_on_the_benchmark_rotor():
+    """Part C's 40-element AMB rotor (nonlinear AMB law, controllers, 10 modes): compiled
+    rhs and outputs equal CasADi's evaluation to 1e-12 relative to each vector's largest
+    entry (entries that cancel to ~0 carry the round-off of their larger terms)."""
+    from pathlib import Path
+
+    from codegen.model import load_model
+    from codegen.rhs import build_system
+
+    model = load_model(Path(__file__).resolve().parents[1] / "examples" / "models"
+                       / "benchmark_amb_rotor.toml")
+    system = build_system(model)
+    functions, library = cg.compile_system(system.rhs, system.outputs, system.structure_key)
+    assert library.compiled
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x = rng.normal(scale=1e-4, size=system.nx)
+        x[-1] = rng.uniform(0, 100)  # spin angle
+        p = system.parameter_vector({"speed": rng.uniform(0, 1000)})
+        t = rng.uniform(0, 1)
+        ref = np.asarray(system.rhs(t, x, [], p)).ravel()
+        got = np.asarray(library.functions["onboard_rhs"](t, x, [], p)).ravel()
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+        y_ref = [np.asarray(v).ravel(order="F") for v in system.outputs(t, x, [], p)]
+        y_got = np.asarray(library.functions["onboard_out"](t, x, [], p)).ravel()
+        offset = 0
+        for block in y_ref:
+            part = y_got[offset:offset + block.size]
+            offset += block.size
+            np.testing.assert_allclose(part, block, rtol=0,
+                                       atol=1e-12 * max(np.max(np.abs(block), initial=0), 1e-300))

@@ -41,7 +41,7 @@ Example (academic rig, DE, seed Tables 4.4 - 4.6)::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 from codegen.errors import InputError

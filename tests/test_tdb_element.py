@@ -153,3 +153,25 @@ def test_four_dof_dahl_element_in_the_engine(tmp_path):
     ribbon = ds.state.sel(state_name="tdb.NDE.ribbon_force_z").where(ds.time > 0.45, drop=True)
     # the ribbon carries the rotor share plus both races' weight (upward force -f_rd)
     assert -float(ribbon.mean()) == pytest.approx(3 * weight / 4 + 0.08 * G, rel=0.01)
+
+
+@pytest.mark.parametrize("speed", [600.0, -600.0])
+def test_spinning_drop_on_non_rotating_tdbs_whirls_backward(system, speed):
+    """Issue 4: a rotor spinning at +-600 rad/s dropped onto TDBs that cannot turn (J_eq
+    raised to 1e3 kg m^2 through p, no rebuild), Stribeck 0.3/0.2. At the bottom of the
+    clearance the spin moves the rotor surface along t = (-1, 0) for Omega > 0, so friction
+    throws the centre towards +x, i.e. round the clearance against the spin (backward whirl;
+    here it rocks back under gravity, mu is too low for a sustained dry whip). Checked at both
+    TDBs: the first lateral excursion and the load-weighted mean x have the sign of Omega
+    (measured: first excursions +57 / +63 um for +600 rad/s, mirrored for -600)."""
+    run = _run(system, 0.1, 2001, speed=speed, speed_final=speed,
+               **{"tdb.DE.inertia": 1e3, "tdb.NDE.inertia": 1e3})
+    assert run.status == "completed"
+    ds = run.dataset
+    assert float(abs(ds.tdb_speed).max()) < 1.0       # the races did not turn
+    for name in ("DE", "NDE"):
+        x = ds.displacement.sel(station=f"tdb.{name}", axis="x").values
+        load = ds.contact_force_normal.sel(tdb=name).values
+        first = x[np.argmax(np.abs(x) > 20e-6)]
+        assert np.sign(first) == np.sign(speed)
+        assert np.sign(np.sum(load * x)) == np.sign(speed)

@@ -20,6 +20,12 @@ Parameter layout ``p``
     (rad/s^2): Omega(t) = clip(speed + speed_ramp_rate t, between speed and speed_final),
     constant when the rate is 0; ``gravity`` (m/s^2, along -z of the base; the model's
     gravity_acceleration, or 0 when its gravity is off).
+Structure
+    the modal basis is computed once, at build time, from the bearings' *default* static
+    stiffness (:mod:`codegen.reduction`); it is baked into the generated code and is part of
+    ``System.structure_key``. Changing a bearing stiffness in p after the build keeps the
+    basis (a pseudo-modal basis need not be the exact modes); rebuilding a model whose
+    default stiffness changed gives a new basis and a new key.
 Inputs ``u``
     an empty vector (every excitation is a function of t and p); kept in the signature for
     part B's driver.
@@ -460,8 +466,10 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                     spec.coords[spec.dims[0]] += list(out.coords[spec.dims[0]])
                 element_outputs[out.name] += values
 
-    mass_inverse = np.linalg.inv(basis.mass)
-    q_ddot = casadi.mtimes(_dm(mass_inverse), force)
+    if np.allclose(basis.mass, np.eye(n), rtol=0.0, atol=1e-10):
+        q_ddot = force  # mass-normalised modes: M_psi = I up to round-off (~1e-15)
+    else:
+        q_ddot = casadi.mtimes(_dm(np.linalg.inv(basis.mass)), force)
     x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives], omega)
     rhs = casadi.Function("rhs", [t, x, u, p], [x_dot], ["t", "x", "u", "p"], ["xdot"])
 

@@ -39,7 +39,6 @@ import math
 import tomllib
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
 
 from codegen.errors import InputError
 from codegen.model import schema

@@ -102,3 +102,24 @@ def test_ball_bearing_table_errors():
     with pytest.raises(InputError) as err:
         parse_tdb("DE", table)
     assert err.value.field == "tdb.DE.ball_bearing.damping_ratio"
+
+
+def test_inertia_from_bearing_geometry():
+    """Without `inertia`, J_eq comes from eq. 2.62 with the ring and ball masses; check it
+    against the kinetic energy of the rolling kinematics written out here:
+    J_ir + Z m_b ((1-g)/2)^2 (d_m/2)^2 + Z (2/5) m_b (D/2)^2 ((d_m/2D)(1-g))^2."""
+    import math
+    table = {k: v for k, v in GOOD.items() if k not in ("bearing_stiffness", "inertia")}
+    table["ball_bearing"] = {"ball_diameter": "4.7 mm", "pitch_diameter": "45.5 mm",
+                             "balls": 23, "race_modulus": "210 GPa", "race_poisson": 0.3,
+                             "ball_modulus": "310 GPa", "ball_poisson": 0.27,
+                             "operating_load": "31.9 N", "inner_race_mass": "30 g",
+                             "inner_race_diameter": "40.8 mm", "ball_density": "3200 kg/m^3"}
+    c = parse_tdb("DE", table)
+    D, dm, Z, g = 4.7e-3, 45.5e-3, 23, 4.7 / 45.5
+    mb = 3200 * math.pi / 6 * D**3
+    r_ir = 12.5e-3 + 108e-6
+    expected = (0.5 * 0.03 * ((40.8e-3 / 2) ** 2 + r_ir**2)
+                + Z * mb * ((1 - g) / 2) ** 2 * (dm / 2) ** 2
+                + Z * 0.4 * mb * (D / 2) ** 2 * (dm / (2 * D) * (1 - g)) ** 2)
+    assert c["inertia"] == pytest.approx(expected, rel=1e-12)

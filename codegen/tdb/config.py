@@ -48,6 +48,7 @@ from codegen.errors import InputError
 from codegen.units import to_si
 from codegen.tdb import ball_bearing as bb
 from codegen.tdb.normal_laws import RESTITUTION_MODELS, restitution_damping_factor
+from codegen.tdb.spin_up import equivalent_inertia
 
 LAWS = ("contact_law", "hunt_crossley", "kelvin_voigt", "four_dof")
 FRICTION_LAWS = ("coulomb", "stribeck")
@@ -73,7 +74,7 @@ _COMMON = {
     "friction_dynamic": ("dimensionless", 0.2, "positive"),
     "friction_reference_velocity": ("velocity", 0.01, "positive"),
     "tangential_damping": ("damping", 0.0, "nonnegative"),
-    "inertia": ("inertia", None, "positive"),
+    "inertia": ("inertia", math.nan, "positive"),    # or from [ball_bearing] (eq. 2.62)
     "rotational_damping": ("rotational_damping", 1e-5, "nonnegative"),
     "resistance_z": ("dimensionless", 0.0005, "nonnegative"),
     "resistance_y": ("dimensionless", 0.55, "nonnegative"),
@@ -144,6 +145,10 @@ _BALL_BEARING = {
     "operating_load": ("force", None, "positive"),
     "damping_ratio": ("time", 1e-5, "kramer"),
     "method": ("choice", "guay", ("guay", "exact", "palmgren")),
+    # optional, for J_eq of eq. 2.62 when the TDB table gives no inertia
+    "inner_race_mass": ("mass", math.nan, "positive"),
+    "inner_race_diameter": ("length", math.nan, "positive"),   # d_ir, outer surface of the ring
+    "ball_density": ("density", math.nan, "positive"),
 }
 _CONDITIONS = {
     "positive": (lambda v: v > 0, "a positive value"),
@@ -235,6 +240,10 @@ def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
                          f"at most friction_dry = {values['friction_dry']} (Stribeck)")
     if "ball_bearing" in table:
         _bearing_from_geometry(table["ball_bearing"], values, file, f"{where}.ball_bearing")
+    if math.isnan(values["inertia"]):
+        raise InputError(file, f"{where}.inertia", "<missing>",
+                         "J_eq in kg m^2 (or inner_race_mass, inner_race_diameter and "
+                         "ball_density in the ball_bearing table, eq. 2.62)")
     strings = {k: values.pop(k) for k in [k for k, v in values.items() if isinstance(v, str)]}
     if law in ("contact_law", "four_dof"):
         for key in ("bearing_stiffness", "bearing_damping"):
@@ -291,6 +300,12 @@ def _bearing_from_geometry(table, values, file, where):
         values["bearing_constant"] = bearing.bearing_constant(g["method"])
     if values.get("pitch_diameter", 0.0) == 0.0:
         values["pitch_diameter"] = g["pitch_diameter"]
+    spin = ("inner_race_mass", "inner_race_diameter", "ball_density")
+    if math.isnan(values["inertia"]) and all(not math.isnan(g[k]) for k in spin):
+        ball_mass = g["ball_density"] * math.pi / 6.0 * g["ball_diameter"] ** 3
+        values["inertia"] = equivalent_inertia(
+            g["inner_race_mass"], g["inner_race_diameter"], values["inner_race_radius"],
+            ball_mass, g["ball_diameter"], g["pitch_diameter"], int(g["balls"]))
 
 
 def parse_tdbs(tables: Mapping[str, Mapping[str, Any]], file=None) -> list[TdbConfig]:

@@ -71,6 +71,9 @@ class Monodromy:
         usually heavily damped, mode and much better on the slow ones).
     jit : bool
         Compile the step with CasADi's JIT (needs a C compiler; falls back silently).
+    method : "rk4" or "magnus4"
+        "magnus4" (numpy backend): fourth-order Magnus with matrix exponentials, for stiff
+        closed loops with lightly damped fast modes (see :meth:`_magnus_period`).
     backend : "casadi" or "numpy"
         "casadi": the whole period is one CasADi Function (mapaccum of the SX RK4 step);
         "numpy": A(t) at all stage times from one mapped CasADi call (or a sampler object's
@@ -80,9 +83,14 @@ class Monodromy:
 
     def __init__(self, state_matrix, *, steps: int | None = None,
                  max_rate: float | None = None, courant: float = 1.0, min_steps: int = 64,
-                 jit: bool = False, backend: str = "casadi"):
+                 jit: bool = False, backend: str = "casadi", method: str = "rk4"):
         if backend not in ("casadi", "numpy"):
             raise InputError(None, "backend", backend, "'casadi' or 'numpy'")
+        if method not in ("rk4", "magnus4"):
+            raise InputError(None, "method", method, "'rk4' or 'magnus4'")
+        self.method = method
+        if method == "magnus4":
+            backend = "numpy"
         if not isinstance(state_matrix, casadi.Function):
             if hasattr(state_matrix, "sample") and hasattr(state_matrix, "n"):
                 backend = "numpy"   # a sampler: A at many times in one call
@@ -174,10 +182,42 @@ class Monodromy:
             self._step = step
         return self._step
 
+    def _magnus_period(self, period, p, steps) -> np.ndarray:
+        """Fourth-order Magnus integrator: per step Phi <- expm(Omega) Phi with
+        Omega = h/2 (A1 + A2) + sqrt(3)/12 h^2 [A2, A1], A1, A2 at the Gauss points
+        t + (1/2 -+ sqrt(3)/6) h (Blanes, Casas & Ros 2009). Exact for a constant A, so it
+        has no stability limit and no numerical damping of lightly damped fast modes (RK4
+        damps a mode of frequency w by ~(h w)^6 / 144 per step); the steps only resolve the
+        time variation of A."""
+        from scipy.linalg import expm, matrix_balance
+
+        h = period / steps
+        c1, c2 = 0.5 - math.sqrt(3) / 6, 0.5 + math.sqrt(3) / 6
+        k = np.arange(steps)
+        times = np.empty(2 * steps)
+        times[0::2] = (k + c1) * h
+        times[1::2] = (k + c2) * h
+        mats = self.sample(times, p)
+        # balance once (diagonal similarity D from A at the first Gauss point): badly scaled
+        # states (modal coordinates vs currents) inflate ||h A|| and so the squarings of expm;
+        # Phi is transformed back at the end, the multipliers do not change.
+        _, (scale, _) = matrix_balance(mats[0], permute=False, separate=True)
+        mats = mats * (1.0 / scale)[None, :, None] * scale[None, None, :]
+        phi = np.eye(self.n)
+        factor = math.sqrt(3) / 12 * h * h
+        for j in range(steps):
+            a1, a2 = mats[2 * j], mats[2 * j + 1]
+            omega = (h / 2) * (a1 + a2) + factor * (a2 @ a1 - a1 @ a2)
+            phi = expm(omega) @ phi
+        return scale[:, None] * phi / scale[None, :]
+
     def steps_for(self, period: float, p) -> int:
-        """RK4 steps used over a period T (s)."""
+        """Steps used over a period T (s): ``steps`` if given; for Magnus 32 (they resolve
+        the variation of A over its period, not its fastest mode); for RK4 from max_rate."""
         if self.steps is not None:
             return int(self.steps)
+        if self.method == "magnus4":
+            return 32
         if self.max_rate is None:
             a0 = self.sample([0.0], p)[0]
             self.max_rate = float(np.max(np.abs(np.linalg.eigvals(a0))))
@@ -207,6 +247,8 @@ class Monodromy:
         if p.size != self.n_p:
             raise InputError(None, "p", p.size, f"{self.n_p} parameters")
         steps = self.steps_for(period, p)
+        if self.method == "magnus4":
+            return self._magnus_period(period, p, steps)
         if self.backend == "numpy":
             return self._numpy_period(period, p, steps)
         return np.array(self.period_map(steps)(period, p))

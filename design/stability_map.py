@@ -11,7 +11,9 @@ one map kind::
     axis = "x"                         # omega_x, omega_y or omega_z
     frequency = { start = "10 Hz", stop = "200 Hz", points = 50 }
     amplitude = { start = "0 rad/s", stop = "20 rad/s", points = 50 }
-    courant = 2.0                      # optional: RK4 h |lambda|_max (stability < 2.78)
+    method = "magnus4"                 # optional: "magnus4" (default) or "rk4"
+    steps = 32                         # optional: Magnus steps per base period
+    courant = 0.5                      # optional, rk4 only: h |lambda|_max
 
     [controller]                       # spectral abscissa over two parameters
     x = { parameter = "controllers.augmented_pid.proportional_gain", start = 3000, stop = 12000, points = 40 }
@@ -58,7 +60,9 @@ class MapSpec:
     axis: str = "x"                   # base rotation
     frequencies: np.ndarray | None = None   # Hz
     amplitudes: np.ndarray | None = None    # rad/s
-    courant: float = 2.0
+    courant: float = 0.5
+    method: str = "magnus4"
+    steps: int = 32
     x: Axis | None = None             # controller map
     y: Axis | None = None
 
@@ -115,9 +119,9 @@ def load_spec(path) -> MapSpec:
     table = data[kind]
     if kind == "base_rotation":
         for key in table:
-            if key not in ("axis", "frequency", "amplitude", "courant"):
+            if key not in ("axis", "frequency", "amplitude", "courant", "method", "steps"):
                 raise InputError(path, f"base_rotation.{key}", "<unknown key>",
-                                 "axis, frequency, amplitude or courant")
+                                 "axis, frequency, amplitude, method, steps or courant")
         spec.axis = str(table.get("axis", "x"))
         if spec.axis not in ("x", "y", "z"):
             raise InputError(path, "base_rotation.axis", spec.axis, "x, y or z")
@@ -128,7 +132,13 @@ def load_spec(path) -> MapSpec:
                              "a positive frequency")
         spec.amplitudes = _range(table.get("amplitude"), path, "base_rotation.amplitude",
                                  "angular_speed")
-        spec.courant = float(table.get("courant", 2.0))
+        spec.method = str(table.get("method", "magnus4"))
+        if spec.method not in ("magnus4", "rk4"):
+            raise InputError(path, "base_rotation.method", spec.method, "'magnus4' or 'rk4'")
+        spec.steps = table.get("steps", 32)
+        if not isinstance(spec.steps, int) or spec.steps < 4:
+            raise InputError(path, "base_rotation.steps", spec.steps, "an integer >= 4")
+        spec.courant = float(table.get("courant", 0.5))
         if not (0 < spec.courant < 2.78):
             raise InputError(path, "base_rotation.courant", spec.courant,
                              "0 < courant < 2.78 (RK4 stability on the real axis)")
@@ -178,13 +188,18 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
         lin = linearizer.linearise(spec.overrides, speed=spec.speed)
         sampler = QuadraticBaseRotation(system, linearizer, lin)
         rate = float(np.max(np.abs(np.linalg.eigvals(lin.state_matrix))))
-        monodromy = floquet.Monodromy(sampler, max_rate=rate, courant=spec.courant)
+        if spec.method == "magnus4":
+            monodromy = floquet.Monodromy(sampler, steps=spec.steps, method="magnus4")
+        else:
+            monodromy = floquet.Monodromy(sampler, max_rate=rate, courant=spec.courant)
         data = floquet.base_rotation_map(monodromy, spec.frequencies, spec.amplitudes, [0.0, 0.0],
                                          frequency_index=0, amplitude_index=1,
                                          scheduler=scheduler, workers=workers,
                                          progress=progress, output=None)
         data.attrs.update({"axis": f"omega_{spec.axis}", "max_rate": rate,
-                           "courant": spec.courant, "polynomial_check": sampler.check_error})
+                           "method": spec.method, "steps": spec.steps if spec.method ==
+                           "magnus4" else -1, "courant": spec.courant,
+                           "polynomial_check": sampler.check_error})
     else:
         _, system, _ = load(spec.model)
         for name in list(spec.overrides) + [spec.x.parameter, spec.y.parameter]:

@@ -129,6 +129,28 @@ def test_numpy_backend_equals_the_compiled_casadi_period_map():
                                rtol=1e-12, atol=1e-12)
 
 
+def test_magnus_integrator_recovers_the_tongue_and_has_no_numerical_damping():
+    # fourth-order Magnus, 64 steps per period: the same second-order boundaries (0.1 %)
+    m = floquet.Monodromy(mathieu(), steps=64, method="magnus4")
+    eps = 0.1
+    unstable = lambda delta: m.largest_multiplier(2 * np.pi, [delta, eps]) - 1.0 - 1e-6
+    assert brentq(unstable, 0.15, 0.25, xtol=1e-9) == pytest.approx(0.25 - eps / 2 - eps**2 / 8,
+                                                                    rel=1e-3)
+    assert brentq(unstable, 0.25, 0.35, xtol=1e-9) == pytest.approx(0.25 + eps / 2 - eps**2 / 8,
+                                                                    rel=1e-3)
+    # a constant, lightly damped fast oscillator over a long period with few steps:
+    # exact (expm), whereas RK4 at h w = 0.7 loses ~(h w)^6/144 per step
+    w, zeta, period = 2 * np.pi * 1000.0, 1e-4, 0.05
+    p = casadi.SX.sym("p", 1)
+    a = casadi.vertcat(casadi.horzcat(0, 1), casadi.horzcat(-w**2 * (1 + 0 * p[0]), -2 * zeta * w))
+    f = casadi.Function("fast", [T, p], [a])
+    exact = np.exp(-zeta * w * period)
+    magnus = floquet.Monodromy(f, steps=8, method="magnus4").largest_multiplier(period, [0.0])
+    assert magnus == pytest.approx(exact, rel=1e-9)
+    rk4 = floquet.Monodromy(f, steps=450).largest_multiplier(period, [0.0])
+    assert rk4 < exact * 0.9    # the RK4 numerical damping this method avoids
+
+
 def test_bad_input():
     with pytest.raises(InputError):
         floquet.Monodromy(np.eye(2))

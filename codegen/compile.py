@@ -259,8 +259,11 @@ def _wrap(function: casadi.Function, name: str, stack: bool) -> casadi.Function:
             outs = [casadi.SX.zeros(0, 1) if function.is_a("SXFunction") else casadi.MX.zeros(0, 1)]
     else:
         outs = [casadi.densify(results[0])]
-    return casadi.Function(name, inputs, outs, ["t", "x", "u", "p"],
-                           ["xdot" if not stack else "y"])
+    names = (["t", "x", "u", "p"], ["xdot" if not stack else "y"])
+    try:  # common-subexpression elimination: 2266 -> 2020 instructions on the benchmark rhs
+        return casadi.Function(name, inputs, outs, *names, {"cse": True})
+    except RuntimeError:  # pragma: no cover - CasADi without the option
+        return casadi.Function(name, inputs, outs, *names)
 
 
 def system_functions(rhs: casadi.Function, outputs: casadi.Function | None) -> SystemFunctions:

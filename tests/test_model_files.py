@@ -232,3 +232,11 @@ def test_parameters_are_the_controller_realisation_parameters():
     read = {f"controllers.augmented_pid.{name}"
             for name, _, _ in controller_parameters(model.controllers["augmented_pid"])}
     assert listed == read
+
+
+def test_models_compare_and_hash_by_content():
+    a = load_model(EXAMPLES / "benchmark_amb_rotor.toml")
+    b = load_model(EXAMPLES / "benchmark_amb_rotor.toml")
+    assert a == b and hash(a) == hash(b)
+    changed = a.with_parameters({"unbalances.disc.phase": 1.0})
+    assert changed != a and {a: 1}[b] == 1

@@ -303,6 +303,10 @@ class Model:
     gravity: bool = True
     gravity_acceleration: float = 9.80665  # m/s^2, along -z of the base
 
+    def __hash__(self) -> int:
+        # the mappings are read-only proxies (unhashable): hash what defines the model
+        return hash((self.structure_hash(), tuple(sorted(self.parameters().items()))))
+
     # ---- look-ups ---------------------------------------------------------------------
     def sensor(self, name: str) -> Sensor:
         for sensor in self.sensors:

@@ -395,7 +395,8 @@ class _CvodesDriver:
         else:
             u = casadi.DM.zeros(system.nu, 1)
         self.dae = {"t": t, "x": x, "p": pp, "ode": rhs(t, x, u, pp)}
-        self.out_map = None
+        self.out = (library.functions["onboard_out"] if library is not None
+                    and "onboard_out" in library.functions else system.out)
 
     def advance(self, t_out) -> Chunk:
         start = time.perf_counter()
@@ -434,7 +435,7 @@ class _CvodesDriver:
             self.t, self.x = float(t_out[n - 1]), xs[-1].copy()
         ys = np.zeros((n, self.system.ny))
         if n and self.system.ny:
-            outmap = self.system.out.map(n)
+            outmap = self.out.map(n)
             ys = np.asarray(outmap(t_out[:n].reshape(1, -1),
                                    xs.T, np.column_stack([self.table(t) for t in t_out[:n]])
                                    if self.system.nu else np.zeros((0, n)), self.p)).T

@@ -236,3 +236,34 @@ def test_bad_inputs_raise_input_error():
     integ.advance([0.0, 0.1])
     with pytest.raises(InputError):
         integ.advance([0.05])
+
+
+@pytest.mark.slow
+def test_benchmark_shock_peak_amb_force_against_rk4_1us():
+    """Issue 3 benchmark accuracy: the 40-element AMB rotor at 9500 rpm under 3 G half-sine
+    shocks; DOP5(4) at rtol 1e-4 gives the peak AMB force within 1 % of fixed-step RK4 at
+    1 us (the reference's own error is O(h^4), ~1e-8 relative at 1 us)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    import bench_shock
+
+    _, system, _ = bench_shock.build(0.6)
+    functions, library = cg.compile_system(system.rhs, system.outputs, system.structure_key)
+    p = system.parameter_vector({"speed": 9500 * 2 * math.pi / 60})
+    t = np.arange(0.0, 0.6 + 0.5e-4, 1e-4)
+    names = [spec.name for spec in system.output_layout]
+    sizes = [spec.size for spec in system.output_layout]
+    start = int(np.sum(sizes[:names.index("amb_force")]))
+    stop = start + sizes[names.index("amb_force")]
+    ref = integrate(functions, library, t, system.state_initial, p,
+                    SolverSettings(method="rk4", step=1e-6))
+    fast = integrate(functions, library, t, system.state_initial, p,
+                     SolverSettings(rtol=1e-4, atol=1e-8))
+    assert ref.status == fast.status == "completed"
+    window = t >= 0.3
+    peak_ref = np.max(np.abs(ref.y[window, start:stop]))
+    peak_fast = np.max(np.abs(fast.y[window, start:stop]))
+    assert peak_ref > 50.0  # the shocks load the AMBs well beyond the rotor weight share
+    assert abs(peak_fast - peak_ref) <= 0.01 * peak_ref

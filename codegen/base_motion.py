@@ -134,7 +134,14 @@ class Sine(Motion):
     start_time: float = 0.0  # s
 
     def __post_init__(self):
-        _check_component(self.component)
+        _check_component(self.component, field=f"{self.name}.component")
+        if self.amplitude_order not in (0, 1, 2):
+            raise InputError(None, f"{self.name}.amplitude_order", self.amplitude_order,
+                             "0 (displacement), 1 (velocity) or 2 (acceleration)")
+        if not self.frequency > 0:
+            raise InputError(None, f"{self.name}.frequency", self.frequency, "a positive frequency in Hz")
+        if self.ramp_time < 0:
+            raise InputError(None, f"{self.name}.ramp_time", self.ramp_time, "a ramp time >= 0 s")
 
     @property
     def ramped(self) -> bool:
@@ -228,9 +235,16 @@ class ShockTrain(Motion):
     start_time: float = 0.0  # s
 
     def __post_init__(self):
-        _check_component(self.component)
+        _check_component(self.component, field=f"{self.name}.component")
         if self.shape not in SHAPES:
             raise InputError(None, f"{self.name}.shape", self.shape, "one of: " + ", ".join(SHAPES))
+        if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
+            raise InputError(None, f"{self.name}.count", self.count, "an integer >= 1")
+        if not self.duration > 0:
+            raise InputError(None, f"{self.name}.duration", self.duration, "a positive duration in s")
+        if self.count > 1 and self.period < self.duration:
+            raise InputError(None, f"{self.name}.period", self.period,
+                             f"a period >= the pulse duration {self.duration:g} s")
 
     def parameter_defaults(self):
         unit = "m/s**2" if self.component in TRANSLATIONS else "rad/s**2"

@@ -116,8 +116,11 @@ class Rotor:
 def assemble(elements, discs, density, young, poisson):
     """Assemble a rotor.
 
-    elements : sequence of (y_left, length, outer_diameter, inner_diameter) in m; they must
-        be contiguous (y_left of one = y_left + length of the previous).
+    elements : sequence of (y_left, length, outer_diameter, inner_diameter[, extra_mass,
+        extra_inertia]) in m (and kg/m, kg m); contiguous (y_left of one = y_left + length of
+        the previous). extra_* is a distributed mass without stiffness over the element
+        (mass per length, diametral inertia per length; polar = 2 x diametral, a thin ring
+        section), interpolated like the shaft's own (consistent mass).
     discs : sequence of (y, mass, diametral_inertia, polar_inertia) in m, kg, kg m^2.
     """
     shear_modulus = young / (2.0 * (1.0 + poisson))
@@ -131,9 +134,18 @@ def assemble(elements, discs, density, young, poisson):
     G = np.zeros((n, n))
     K = np.zeros((n, n))
     total_mass = 0.0
-    for i, (y0, L, do, di) in enumerate(elements):
+    for i, element in enumerate(elements):
+        y0, L, do, di = element[:4]
+        # optional distributed mass without stiffness (lamination stack on this element):
+        # (mass per length kg/m, diametral inertia per length kg m)
+        extra_mass, extra_inertia = (element[4], element[5]) if len(element) > 4 else (0.0, 0.0)
         kc = shear_coefficient_circular(di, do, poisson)
         Ke, Mte, Mre = _planar_matrices(L, do, di, density, young, shear_modulus, kc)
+        area = np.pi / 4.0 * (do**2 - di**2)
+        inertia = np.pi / 64.0 * (do**4 - di**4)
+        # same interpolation, scaled mass and rotary inertia per length
+        Mte = Mte * (1.0 + extra_mass / (density * area))
+        Mre = Mre * (1.0 + extra_inertia / (density * inertia))
         idx = 4 * i + np.arange(8)
         wi = idx[_W_PLANE]
         ui = idx[_U_PLANE]
@@ -148,7 +160,7 @@ def assemble(elements, discs, density, young, poisson):
         A = 2.0 * Mre
         G[np.ix_(ui, wi)] += _U_SIGN @ (-A)
         G[np.ix_(wi, ui)] += A @ _U_SIGN
-        total_mass += density * np.pi / 4.0 * (do**2 - di**2) * L
+        total_mass += (density * area + extra_mass) * L
     for (y, m, Id, Ip) in discs:
         j = int(np.argmin(np.abs(nodes - y)))
         if abs(nodes[j] - y) > 1e-9:

@@ -5,28 +5,27 @@ arguments of :func:`build`, fitted by ``reconstruct_geometry.py``. Units: SI (m,
 
 Layout, DE extremity at y = 0, NDE extremity at y = 0.645 m (seed: length 645 mm)::
 
-    | DE end (150.5 mm)            | central part 25 mm x 344 mm        | NDE end (150.5 mm)           |
-    | journal | 50 mm main (bore)  |           disc at 2/3 span         | 50 mm main (bore) | journal  |
+    | DE end (150.5 mm)              | central part 25 mm x 344 mm   | NDE end (150.5 mm)            |
+    | journal | 50 mm | stack | 50 mm |        disc                   | 50 mm | stack | 50 mm | journal|
 
-Assumptions (the reasons are in docs/academic_rig_reconstruction.md):
-- steel: E = 210 GPa, nu = 0.3, rho = 7850 kg/m^3 ("standard steel", not given in the seed);
-- the two ends are identical (identical AMBs and TDBs on both sides) and share the
-  remaining length equally: (645 - 344) / 2 = 150.5 mm each;
-- TDB journal: the TDB (d_m 45.5 mm, D 4.7 mm, width 10 mm) is taken as a 35 mm bore
-  bearing (inner raceway 45.5 - 4.7 = 40.8 mm leaves a 2.9 mm inner ring, the section of
-  the SKF 619/35 series of width 10 mm); the journal diameter is the bore minus twice the
-  100 um nominal radial clearance: 34.8 mm;
-- the journal sits at the free extremity of each end, TDB centred 10 mm from the
-  extremity... the journal length is a fit parameter (>= the 10 mm TDB width);
-- the ends have a 50 mm "main diameter" and an axial bore (the three parts are bolted
-  together: the bore is the seat of the assembly) whose diameter is a fit parameter;
-- the AMB rotor lamination stacks are modelled as added rigid rings (mass and inertias,
-  no bending stiffness: insulated laminations carry no bending moment) between 50 mm
-  and the stator bore 50 + 2 x 0.432 mm? No: the stacks are the 50 mm part itself; see
-  ``lamination_core_diameter``: under the stack only a core of that diameter is elastic,
-  the ring from it to 50 mm is lumped mass;
-- the disc (120 mm x 25 mm, bore 25 mm) is a rigid disc at 2/3 of the AMB span from the
-  DE AMB (seed 4.1.1); the 25 mm shaft runs through it.
+Assumptions (reasons in docs/academic_rig_reconstruction.md):
+- steel: E = 210 GPa, nu = 0.3, rho = 7850 kg/m^3 ("standard steel"; not in the seed);
+- the two ends are identical (identical AMBs and TDBs, seed 4.1.2) and share the remaining
+  length equally: (645 - 344) / 2 = 150.5 mm each; the central part carries the disc;
+- TDB journal: the TDB (d_m 45.5 mm, D 4.7 mm, width 10 mm, Table 4.4) is taken as a
+  35 mm bore bearing (inner raceway 45.5 - 4.7 = 40.8 mm leaves a 2.9 mm inner ring, the
+  section of the 10 mm wide 619/35 series); the journal diameter is the bore minus twice the
+  100 um nominal radial clearance: 34.8 mm. The journal runs from the extremity over
+  ``journal_length`` and the TDB is centred on it;
+- the 50 mm "main diameter" parts have an axial bore (the three parts are bolted together:
+  a bore for the tie bolt/spigot) of diameter ``end_bore``;
+- AMB rotor lamination stacks: under each stack only a core of ``lamination_core_diameter``
+  is elastic; the laminated ring from the core to 50 mm is an added mass without stiffness
+  (insulated sheets carry no bending moment), in the model file an ``added_masses`` item;
+- the disc (120 mm x 25 mm, 25 mm bore) is a rigid disc on the 25 mm shaft; its centre is at
+  ``disc_fraction`` of a bearing span from the DE bearing. The seed says "two-thirds of the
+  bearing span from the DE side"; the rotor has two bearing pairs (AMBs and TDBs) and the
+  reconstruction uses the TDB span (see the document for the comparison of both readings).
 """
 
 from __future__ import annotations
@@ -41,15 +40,15 @@ CENTRAL_DIAMETER = 0.025        # m
 CENTRAL_LENGTH = 0.344          # m
 DISC_DIAMETER = 0.120           # m
 DISC_THICKNESS = 0.025          # m
+DISC_BORE = CENTRAL_DIAMETER    # m, the central shaft runs through the disc
 END_MAIN_DIAMETER = 0.050       # m
 END_LENGTH = (ROTOR_LENGTH - CENTRAL_LENGTH) / 2.0   # 0.1505 m, assumption: equal ends
 ELEMENT_COUNT = 41              # seed 4.1.1
 TARGET_MASS = 6.5               # kg
 TDB_WIDTH = 0.010               # m, seed 4.1.3
-TDB_BORE = 0.035                # m, assumption (see module docstring)
-TDB_NOMINAL_CLEARANCE = 100e-6  # m
+TDB_BORE = 0.035                # m, assumption (module docstring)
+TDB_NOMINAL_CLEARANCE = 100e-6  # m, seed 4.1.3
 JOURNAL_DIAMETER = TDB_BORE - 2.0 * TDB_NOMINAL_CLEARANCE   # 34.8 mm
-AMB_POLE_AREA = 233e-6          # m^2, Table 4.2
 
 # --- material: "standard steel" (assumption, not in the seed) ------------------------------
 DENSITY = 7850.0                # kg/m^3
@@ -70,147 +69,180 @@ TABLE_SPEED = 15000.0 * 2.0 * np.pi / 60.0   # rad/s
 TABLE_BEARING_STIFFNESS = 8e5                # N/m, seed 4.1.1
 
 
-@dataclass
-class Geometry:
-    """A meshed rotor: elements, rigid rings/discs and the stations (all SI)."""
+def shear_coefficient(inner_diameter: float, outer_diameter: float, poisson: float = POISSON):
+    """Cowper's shear coefficient of a circular tube (the model loader's default)."""
+    m = inner_diameter / outer_diameter
+    a = (1.0 + m * m) ** 2
+    return 6.0 * (1.0 + poisson) * a / ((7.0 + 6.0 * poisson) * a + (20.0 + 12.0 * poisson) * m * m)
 
-    elements: list            # (y_left, length, outer_diameter, inner_diameter)
-    discs: list               # (name, y, mass, diametral_inertia, polar_inertia)
-    stations: dict            # name -> y (m): amb_DE, amb_NDE, sensor_DE, ..., tdb_DE, ...
+
+def ring(inner_diameter, outer_diameter, length, density=DENSITY):
+    """Mass (kg), diametral and polar inertia (kg m^2) of a rigid ring about its centre."""
+    ri, ro = inner_diameter / 2.0, outer_diameter / 2.0
+    m = density * np.pi * (ro**2 - ri**2) * length
+    polar = 0.5 * m * (ro**2 + ri**2)
+    diametral = m * (3.0 * (ro**2 + ri**2) + length**2) / 12.0
+    return m, diametral, polar
+
+
+@dataclass
+class Layout:
+    """A meshed rotor in the terms of the model file (all SI).
+
+    sections : dicts outer_diameter, inner_diameter, length, elements (consecutive from y=0)
+    discs, added_masses : dicts as in ``codegen.assembly.assemble``
+    stations : name -> y (m) on FE nodes: tdb_DE, amb_DE, sensor_DE, disc, ... NDE
+    lamination : the (core, outer) diameters of the stacks, for the independent FE
+    """
+
+    sections: list
+    discs: list
+    added_masses: list
+    stations: dict
     parameters: dict = field(default_factory=dict)
 
     @property
+    def node_positions(self) -> np.ndarray:
+        y = [0.0]
+        for s in self.sections:
+            for _ in range(s["elements"]):
+                y.append(y[-1] + s["length"] / s["elements"])
+        return np.array(y)
+
+    @property
     def mass(self) -> float:
-        shaft = sum(DENSITY * np.pi / 4 * (do**2 - di**2) * L for (_, L, do, di) in self.elements)
-        return shaft + sum(d[2] for d in self.discs)
+        shaft = sum(DENSITY * np.pi / 4 * (s["outer_diameter"]**2 - s["inner_diameter"]**2)
+                    * s["length"] for s in self.sections)
+        return shaft + sum(d["mass"] for d in self.discs) + sum(a["mass"] for a in self.added_masses)
 
+    def project_sections(self):
+        """Sections with the material data, as ``codegen.assembly.assemble`` takes them."""
+        return [dict(s, density=DENSITY, young_modulus=YOUNG_MODULUS, shear_modulus=SHEAR_MODULUS,
+                     shear_coefficient=shear_coefficient(s["inner_diameter"], s["outer_diameter"]))
+                for s in self.sections]
 
-def ring(mass_density, inner_diameter, outer_diameter, length):
-    """Mass (kg), diametral and polar inertia (kg m^2) of a rigid ring about its centre."""
-    ri, ro = inner_diameter / 2.0, outer_diameter / 2.0
-    m = mass_density * np.pi * (ro**2 - ri**2) * length
-    Ip = 0.5 * m * (ro**2 + ri**2)
-    Id = m * (3.0 * (ro**2 + ri**2) + length**2) / 12.0
-    return m, Id, Ip
+    def independent_elements(self):
+        """Element tuples for ``independent_fe.assemble``: the stacks as distributed mass."""
+        out = []
+        y = 0.0
+        for s in self.sections:
+            h = s["length"] / s["elements"]
+            for _ in range(s["elements"]):
+                extra_m = extra_i = 0.0
+                mid = y + h / 2
+                for a in self.added_masses:
+                    if a["start"] - 1e-12 <= mid <= a["end"] + 1e-12:
+                        ri, ro = a["inner_diameter"] / 2, a["outer_diameter"] / 2
+                        extra_m = DENSITY * np.pi * (ro**2 - ri**2)
+                        extra_i = extra_m * (ro**2 + ri**2) / 4.0
+                out.append((y, h, s["outer_diameter"], s["inner_diameter"], extra_m, extra_i))
+                y += h
+        return out
 
 
 def build(amb_offset, journal_length, end_bore, lamination_length, lamination_core_diameter,
-          sensor_offset=0.025, element_count=ELEMENT_COUNT, disc_as_section=False,
-          spigot_length=0.0, disc_fraction=2.0 / 3.0, disc_reference="amb"):
+          spigot_length=0.0, sensor_offset=0.025, disc_fraction=2.0 / 3.0,
+          disc_reference="tdb", element_count=ELEMENT_COUNT, disc_as_section=False,
+          end_asymmetry=0.0):
     """Meshed rotor for one set of the unknown dimensions (m).
 
     amb_offset : distance from each rotor extremity to the AMB (stack) centre.
-    journal_length : length of the 34.8 mm TDB journal at each extremity.
-    end_bore : diameter of the axial bore of the 50 mm part of each end.
+    journal_length : length of the 34.8 mm TDB journal at each extremity (TDB centred on it).
+    end_bore : diameter of the axial bore of the 50 mm parts of the ends.
     lamination_length : axial length of each AMB rotor stack, centred on the AMB.
-    lamination_core_diameter : elastic core diameter under the stack; the ring from it
-        to the 50 mm main diameter is lumped mass without stiffness.
-    sensor_offset : sensor distance from the AMB centre, towards the rotor middle
-        (positive) -- non-collocated sensors (seed 4.1.2).
+    lamination_core_diameter : elastic core diameter under the stack.
+    end_asymmetry : the DE end is 150.5 mm + this, the NDE end 150.5 mm - this (m).
+    spigot_length : depth by which the central part (344 mm long in all, seed 4.1.1) enters
+        each end (bolted assembly): the ends reach 150.5 mm + spigot_length from the
+        extremities, solid 50 mm over the spigot, and the free 25 mm span is 344 mm - 2 x it.
+    sensor_offset : sensor distance from the AMB centre, positive towards the rotor middle
+        (non-collocated sensors, seed 4.1.2); it does not enter Table 4.1.
+    disc_fraction, disc_reference : disc centre at that fraction of the "tdb" or "amb" span.
     """
     L = ROTOR_LENGTH
-    y_de_amb = amb_offset
-    y_nde_amb = L - amb_offset
-    span = y_nde_amb - y_de_amb
-    y_tdb_de = journal_length / 2.0          # TDB centred on its journal
+    y_de_amb, y_nde_amb = amb_offset, L - amb_offset
+    y_tdb = journal_length / 2.0
     if disc_reference == "amb":
-        y_disc = y_de_amb + disc_fraction * span
-    else:                                    # fraction of the TDB span
-        y_disc = y_tdb_de + disc_fraction * (L - 2.0 * y_tdb_de)
-    stations = {
-        "tdb_DE": y_tdb_de,
-        "amb_DE": y_de_amb,
-        "sensor_DE": y_de_amb + sensor_offset,
-        "disc": y_disc,
-        "sensor_NDE": y_nde_amb - sensor_offset,
-        "amb_NDE": y_nde_amb,
-        "tdb_NDE": L - y_tdb_de,
-    }
+        y_disc = y_de_amb + disc_fraction * (y_nde_amb - y_de_amb)
+    elif disc_reference == "tdb":
+        y_disc = y_tdb + disc_fraction * (L - 2.0 * y_tdb)
+    else:
+        raise ValueError(disc_reference)
+    stations = {"tdb_DE": y_tdb, "amb_DE": y_de_amb, "sensor_DE": y_de_amb + sensor_offset,
+                "disc": y_disc, "sensor_NDE": y_nde_amb - sensor_offset, "amb_NDE": y_nde_amb,
+                "tdb_NDE": L - y_tdb}
     h = lamination_length / 2.0
-    # section boundaries and properties: list of (y0, y1, outer, inner, lumped_ring?)
-    sections = []
-
-    end_length = END_LENGTH + spigot_length
-    y_disc0, y_disc1 = y_disc - DISC_THICKNESS / 2.0, y_disc + DISC_THICKNESS / 2.0
+    stacks = [(y_de_amb - h, y_de_amb + h), (y_nde_amb - h, y_nde_amb + h)]
 
     def section_at(y):
-        """(outer, inner, lumped lamination?) of the section at y; priorities resolve overlaps."""
-        x = min(y, L - y)                      # distance from the nearer extremity
-        y_amb = y_de_amb if y < L / 2 else y_nde_amb
-        if x >= end_length:                    # central part
-            if disc_as_section and y_disc0 <= y <= y_disc1:
-                return (DISC_DIAMETER, 0.0, False)
-            return (CENTRAL_DIAMETER, 0.0, False)
+        """(outer, inner) diameters of the elastic section at y; priorities: journal,
+        stack core, 50 mm part, central part."""
+        x = min(y, L - y)
+        end_here = END_LENGTH + (end_asymmetry if y < L / 2 else -end_asymmetry)
+        if x >= end_here + spigot_length:
+            if disc_as_section and abs(y - y_disc) < DISC_THICKNESS / 2.0:
+                return (DISC_DIAMETER, 0.0)
+            return (CENTRAL_DIAMETER, 0.0)
+        if x >= end_here:                         # spigot of the central part in the end
+            return (END_MAIN_DIAMETER, 0.0)
         if x < journal_length:
-            return (JOURNAL_DIAMETER, min(end_bore, JOURNAL_DIAMETER - 0.004), False)
-        if abs(y - y_amb) < h:
-            core = lamination_core_diameter
-            return (core, min(end_bore, core - 0.004), True)
-        if x >= END_LENGTH:                    # spigot of the central part inside the end
-            return (END_MAIN_DIAMETER, 0.0, False)
-        return (END_MAIN_DIAMETER, end_bore, False)
+            return (JOURNAL_DIAMETER, min(end_bore, JOURNAL_DIAMETER - 0.004))
+        if any(a <= y <= b for a, b in stacks):
+            return (lamination_core_diameter, min(end_bore, lamination_core_diameter - 0.004))
+        return (END_MAIN_DIAMETER, end_bore)
 
-    cuts = sorted(set(round(v, 12) for v in [
-        0.0, L, journal_length, L - journal_length, y_de_amb - h, y_de_amb + h,
-        y_nde_amb - h, y_nde_amb + h, END_LENGTH, L - END_LENGTH, end_length, L - end_length]
-        + ([y_disc0, y_disc1] if disc_as_section else []) if 0.0 <= v <= L))
-    sections = []
-    for y0, y1 in zip(cuts[:-1], cuts[1:]):
-        if y1 - y0 > 1e-9:
-            sections.append((y0, y1) + section_at(0.5 * (y0 + y1)))
-    sections = sorted([s for s in sections if s[1] - s[0] > 1e-9], key=lambda s: s[0])
-    for s, t in zip(sections[:-1], sections[1:]):
-        if abs(s[1] - t[0]) > 1e-9:
-            raise ValueError(f"sections not contiguous: {s} {t}")
-
-    # mesh: mandatory nodes at every section boundary and station (merged when closer
-    # than 1 mm), then each interval gets a share of the element count proportional to
-    # its length (largest remainder), at least one element each
-    raw = sorted([v for s in sections for v in (s[0], s[1])] + list(stations.values()))
+    # mandatory nodes: section changes, stack ends, stations (merged when closer than 1 mm)
+    end_de, end_nde = END_LENGTH + end_asymmetry, END_LENGTH - end_asymmetry
+    raw = [0.0, L, journal_length, L - journal_length, end_de, L - end_nde,
+           end_de + spigot_length, L - end_nde - spigot_length]
+    raw += [v for st in stacks for v in st] + list(stations.values())
+    if disc_as_section:
+        raw += [y_disc - DISC_THICKNESS / 2.0, y_disc + DISC_THICKNESS / 2.0]
+    raw = sorted(v for v in raw if 0.0 <= v <= L)
     must = [raw[0]]
     for v in raw[1:]:
         if v - must[-1] > 1e-3:
             must.append(v)
-    if L - must[-1] <= 1e-3:
-        must[-1] = L
-    else:
+    must[-1] = L if L - must[-1] <= 1e-3 else must[-1]
+    if must[-1] != L:
         must.append(L)
     gaps = np.diff(must)
     if len(gaps) > element_count:
-        raise ValueError(f"{len(gaps)} mandatory elements exceed {element_count}")
+        raise ValueError(f"{len(gaps)} mandatory intervals exceed {element_count} elements")
+    # element share of each interval proportional to its length (at least one)
     share = np.maximum(1, np.floor(gaps / gaps.sum() * element_count)).astype(int)
     while share.sum() < element_count:
         share[int(np.argmax(gaps / share))] += 1
     while share.sum() > element_count:
-        i = int(np.argmin(np.where(share > 1, gaps / share, np.inf)))
-        share[i] -= 1
-    nodes = []
+        share[int(np.argmin(np.where(share > 1, gaps / share, np.inf)))] -= 1
+    sections = []
     for y0, gap, n in zip(must[:-1], gaps, share):
-        nodes += list(y0 + gap * np.arange(n) / n)
-    nodes.append(L)
-    # stations snap onto the mesh (they were mandatory nodes up to the 1 mm merge)
+        outer, inner = section_at(y0 + 0.5 * gap)
+        sections.append(dict(outer_diameter=float(outer), inner_diameter=float(max(inner, 0.0)),
+                             length=float(gap), elements=int(n)))
+    # stations onto the nearest node
+    nodes = [0.0]
+    for s in sections:
+        nodes += list(nodes[-1] + s["length"] * np.arange(1, s["elements"] + 1) / s["elements"])
+    nodes = np.array(nodes)
     for key, y in stations.items():
-        stations[key] = float(nodes[int(np.argmin(np.abs(np.array(nodes) - y)))])
-    y_disc = stations["disc"]
-    elements = []
-    discs = []
-    for y0, y1 in zip(nodes[:-1], nodes[1:]):
-        mid = 0.5 * (y0 + y1)
-        sec = next(s for s in sections if s[0] - 1e-12 <= mid <= s[1] + 1e-12)
-        elements.append((y0, y1 - y0, sec[2], sec[3]))
-        if sec[4]:
-            # lamination ring over this element, lumped half at each node
-            m, Id, Ip = ring(DENSITY, sec[2], END_MAIN_DIAMETER, y1 - y0)
-            # diametral inertia about each node: parallel axis for the half-rings
-            d = (y1 - y0) / 4.0
-            for y in (y0, y1):
-                discs.append(("lamination", y, m / 2, Id / 2 + m / 2 * d * d, Ip / 2))
-    if not disc_as_section:
-        dm, dId, dIp = ring(DENSITY, CENTRAL_DIAMETER, DISC_DIAMETER, DISC_THICKNESS)
-        discs.append(("disc", y_disc, dm, dId, dIp))
-    g = Geometry(elements, discs, stations)
-    g.parameters = dict(amb_offset=amb_offset, journal_length=journal_length, end_bore=end_bore,
-                        lamination_length=lamination_length,
-                        lamination_core_diameter=lamination_core_diameter,
-                        sensor_offset=sensor_offset)
-    return g
+        stations[key] = float(nodes[int(np.argmin(np.abs(nodes - y)))])
+    # stack ends snap too (they are mandatory nodes up to the 1 mm merge)
+    added = []
+    for name, (a, b) in zip(("DE_lamination_stack", "NDE_lamination_stack"), stacks):
+        a = float(nodes[int(np.argmin(np.abs(nodes - a)))])
+        b = float(nodes[int(np.argmin(np.abs(nodes - b)))])
+        m, Id, Ip = ring(lamination_core_diameter, END_MAIN_DIAMETER, b - a)
+        added.append(dict(name=name, start=a, end=b, mass=m, diametral_inertia=Id,
+                          polar_inertia=Ip, inner_diameter=lamination_core_diameter,
+                          outer_diameter=END_MAIN_DIAMETER))
+    dm, dId, dIp = ring(DISC_BORE, DISC_DIAMETER, DISC_THICKNESS)
+    discs = [] if disc_as_section else [dict(name="disc", position=stations["disc"], mass=dm,
+                                             diametral_inertia=dId, polar_inertia=dIp)]
+    layout = Layout(sections, discs, added, stations)
+    layout.parameters = dict(amb_offset=amb_offset, journal_length=journal_length,
+                             end_bore=end_bore, lamination_length=lamination_length,
+                             lamination_core_diameter=lamination_core_diameter,
+                             spigot_length=spigot_length, sensor_offset=sensor_offset, disc_fraction=disc_fraction,
+                             disc_reference=disc_reference)
+    return layout

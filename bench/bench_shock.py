@@ -141,8 +141,8 @@ def main(argv=None) -> int:
         max_err = float(np.max(np.abs(force - ref_force))) / ref_peak * 100
         text = ", ".join(f"{k}={v:g}" for k, v in options.items())
         print(f"{method:8s} {text:28s} {sol.n_steps:8d} {sol.n_rejected:8d} "
-              f"{wall / args.duration:9.4f} {cpu / args.duration:9.4f} {peak_err:10.4f} "
-              f"{max_err:14.4f}")
+              f"{wall / args.duration:9.4f} {cpu / args.duration:9.4f} {peak_err:10.1e} "
+              f"{max_err:14.1e}")
     return 0
 
 

@@ -17,8 +17,9 @@ Parameter layout ``p``
     ``"unbalances.disc.mass_radius"``, ``"reduction.damping_ratio"``), the force elements'
     parameters, the base-motion parameters, and the engine's own:
     ``speed`` (rad/s, spin speed at t = 0), ``speed_final`` (rad/s), ``speed_ramp_rate``
-    (rad/s^2): Omega(t) = clip(speed + speed_ramp_rate t, between speed and speed_final),
-    constant when the rate is 0; ``gravity`` (m/s^2, along -z of the base; the model's
+    (rad/s^2), ``speed_ramp_start`` (s): Omega(t) = clip(speed + speed_ramp_rate
+    max(t - speed_ramp_start, 0), between speed and speed_final), constant when the rate
+    is 0; ``gravity`` (m/s^2, along -z of the base; the model's
     gravity_acceleration, or 0 when its gravity is off).
 Structure
     the modal basis is computed once, at build time, from the bearings' *default* static
@@ -79,6 +80,7 @@ ENGINE_PARAMETERS = (
     Parameter("speed", 0.0, "rad/s", "spin speed at t = 0"),
     Parameter("speed_final", 0.0, "rad/s", "end of the speed ramp"),
     Parameter("speed_ramp_rate", 0.0, "rad/s^2", "speed ramp rate (0: constant speed)"),
+    Parameter("speed_ramp_start", 0.0, "s", "time at which the ramp starts"),
     Parameter("gravity", 0.0, "m/s^2", "gravity along -z of the base"),
 )
 
@@ -98,13 +100,14 @@ class NoBaseMotion:
         return "no_base_motion"
 
 
-def speed_profile(t, speed, speed_final, rate):
-    """(Omega, dOmega/dt) of the clipped ramp (see the module docstring), CasADi ops."""
-    raw = speed + rate * t
+def speed_profile(t, speed, speed_final, rate, start=0.0):
+    """(Omega, dOmega/dt) of the clipped ramp (see the module docstring), CasADi ops:
+    Omega = clip(speed + rate max(t - start, 0)) between speed and speed_final."""
+    raw = speed + rate * casadi.fmax(t - start, 0.0)
     low = casadi.fmin(speed, speed_final)
     high = casadi.fmax(speed, speed_final)
     omega = casadi.fmin(casadi.fmax(raw, low), high)
-    inside = casadi.logic_and(raw > low, raw < high)
+    inside = casadi.logic_and(casadi.logic_and(raw > low, raw < high), t > start)
     omega_dot = casadi.if_else(inside, rate, 0.0)
     return omega, omega_dot
 
@@ -378,7 +381,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     q = x[0:n]
     q_dot = x[n:2 * n]
     spin = x[nx - 1]
-    omega, omega_dot = speed_profile(t, P["speed"], P["speed_final"], P["speed_ramp_rate"])
+    omega, omega_dot = speed_profile(t, P["speed"], P["speed_final"], P["speed_ramp_rate"],
+                                     P["speed_ramp_start"])
     base = base_motion.kinematics(t, P)
     symbols = dict(zip(KINEMATIC_NAMES, (
         *base.translation, *base.velocity, *base.acceleration, *base.angular_velocity,

@@ -86,6 +86,10 @@ def test_speed_profile_ramp_and_clip():
         assert float(omega_dot) == rate
     omega, omega_dot = speed_profile(1.0, 20.0, 5.0, -10.0)  # run-down
     assert float(omega) == 10.0 and float(omega_dot) == -10.0
+    omega, omega_dot = speed_profile(1.0, 10.0, 20.0, 4.0, 2.0)  # before a delayed start
+    assert float(omega) == 10.0 and float(omega_dot) == 0.0
+    omega, omega_dot = speed_profile(2.5, 10.0, 20.0, 4.0, 2.0)
+    assert float(omega) == pytest.approx(12.0) and float(omega_dot) == 4.0
 
 
 def test_unbalance_force_is_centrifugal_plus_tangential():

@@ -240,3 +240,26 @@ def test_models_compare_and_hash_by_content():
     assert a == b and hash(a) == hash(b)
     changed = a.with_parameters({"unbalances.disc.phase": 1.0})
     assert changed != a and {a: 1}[b] == 1
+
+
+def test_simply_supported_example_is_slender_enough_for_the_euler_bernoulli_test():
+    """The example claims that shear and rotary inertia move its first three frequencies by
+    ~0.1 %, well inside the engine test's 0.5 %. Oracle: the exact Timoshenko frequencies of
+    a simply supported beam, k = n pi / L, lower root of
+    (rho I rho / (kS G)) w^4 - (rho A + rho I k^2 (1 + E / (kS G))) w^2 + E I k^4 = 0."""
+    model = load_model(EXAMPLES / "simply_supported_shaft.toml")
+    (section,) = model.shaft.sections
+    material = model.materials[section.material]
+    rho, e, g, ks = material.density, material.young_modulus, material.shear_modulus, section.shear_coefficient
+    d, length = section.outer_diameter, section.length
+    area, inertia = math.pi * d**2 / 4, math.pi * d**4 / 64
+    for n in (1, 2, 3):
+        k = n * math.pi / length
+        euler = k**2 * math.sqrt(e * inertia / (rho * area))
+        a = rho * inertia * rho / (ks * g)
+        b = -(rho * area + rho * inertia * k**2 * (1 + e / (ks * g)))
+        c = e * inertia * k**4
+        timoshenko = math.sqrt((-b - math.sqrt(b * b - 4 * a * c)) / (2 * a))
+        assert 0 < 1 - timoshenko / euler < 1.5e-3
+    # the 1e10 N/m supports are at least 1e5 times stiffer than the beam at mid-span
+    assert all(b.stiffness_z > 1e5 * 48 * e * inertia / length**3 for b in model.linear_bearings)

@@ -227,3 +227,15 @@ def test_time_response_matches_equivalent_stiffness_and_damping(frequency):
     # the sign matters: with f = -k_x x (the peer's sign error) the prediction is off by > 1 %
     wrong = force / abs(k[0] + 2 * k_x - mass * w**2 + 1j * w * c[0])
     assert abs(simulated / wrong - 1) > 1e-2
+
+
+def test_symbolic_realisation_accepts_mx_symbols():
+    controller = all_kinds_controller()
+    names = [name for name, _, _ in controller_parameters(controller)]
+    symbols = {name: casadi.MX.sym(name) for name in names}
+    ss = symbolic_state_space(controller, symbols)
+    f = casadi.Function("f", list(symbols.values()), [ss.A, ss.B, ss.C, ss.D])
+    numeric = symbolic_state_space(controller)
+    values = [value for _, value, _ in controller_parameters(controller)]
+    for got, want in zip(f(*values), (numeric.A, numeric.B, numeric.C, numeric.D)):
+        np.testing.assert_allclose(np.asarray(got), np.asarray(want), rtol=1e-13, atol=1e-300)

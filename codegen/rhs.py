@@ -526,8 +526,10 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                   stations=stations, station_rows=rows, elements=elements)
 
 
-def model_elements(model) -> list[ForceElement]:
-    """Force elements of a :class:`codegen.model.schema.Model`: linear bearings and AMBs."""
+def model_elements(model, amb_reduction_stiffness: dict | None = None,
+                   current_smoothing: float = 0.0) -> list[ForceElement]:
+    """Force elements of a :class:`codegen.model.schema.Model`: linear bearings and AMBs
+    (see :func:`codegen.amb_element.amb_elements` for the two options)."""
     from codegen.linear_bearing import LinearBearing
     elements: list[ForceElement] = []
     for b in model.linear_bearings:
@@ -536,20 +538,26 @@ def model_elements(model) -> list[ForceElement]:
                                       prefix=f"linear_bearings.{b.name}"))
     if model.ambs:
         from codegen.amb_element import amb_elements
-        elements += amb_elements(model)
+        elements += amb_elements(model, amb_reduction_stiffness, current_smoothing)
     return elements
 
 
 def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
-                 extra_stations=(), reduction_supports=None, **assembly_options) -> System:
+                 extra_stations=(), reduction_supports=None, amb_reduction_stiffness=None,
+                 current_smoothing: float = 0.0, **assembly_options) -> System:
     """Build the :class:`System` of a model (see the module docstring).
 
     ``extra_elements``: more force elements (e.g. TDBs); ``base_motion``: base-motion terms
     (default: at rest); ``n_modes``: overrides ``model.reduction.modes`` (default: all DOFs
     when the model has no reduction); ``extra_stations``: Stations (e.g. TDB planes) whose
-    displacement is output.
+    displacement is output; ``reduction_supports``: (position, k_x, k_z) list replacing the
+    elements' static stiffness in the reduction basis; ``amb_reduction_stiffness``:
+    {AMB name: N/m} for the basis (default: each AMB's static closed-loop stiffness
+    -k_i K_P - k_x per line); ``current_smoothing`` (A): rounding width of the coil-current
+    clip (0: hard clip); ``assembly_options``: see :func:`codegen.assembly.assemble`.
     """
-    elements = model_elements(model) + list(extra_elements)
+    elements = model_elements(model, amb_reduction_stiffness, current_smoothing)
+    elements += list(extra_elements)
     stations = [Station(f"sensor.{s.name}", s.position) for s in model.sensors]
     stations += list(extra_stations)
     positions = [s.position for s in stations] + [s.position for e in elements

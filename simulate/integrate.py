@@ -494,14 +494,26 @@ class Integrator:
         return self.driver.current_state
 
 
-def divergence_message(chunk: Chunk, state_names=None) -> str:
-    """One line: what stopped the run, when, and which state component."""
-    name = ""
-    if chunk.bad_component >= 0:
-        name = (state_names[chunk.bad_component] if state_names is not None
-                and chunk.bad_component < len(state_names) else f"x[{chunk.bad_component}]")
+def divergence_message(chunk: Chunk, state_names=None, state=None, state_limit=None) -> str:
+    """One line: what stopped the run, when, and which state component(s).
+
+    With the state at the stop (``state``) and the limits, every component that is
+    non-finite or beyond its limit is named (up to five), the first one found first."""
+    def label(i):
+        return (state_names[i] if state_names is not None and i < len(state_names)
+                else f"x[{i}]")
+
+    bad = [chunk.bad_component] if chunk.bad_component >= 0 else []
+    if state is not None and chunk.status in (1, 2):
+        x = np.asarray(state, dtype=float)
+        limit = np.broadcast_to(np.asarray(math.inf if state_limit is None else state_limit,
+                                           dtype=float), x.shape)
+        others = np.flatnonzero(~np.isfinite(x) | (np.abs(x) > limit))
+        bad += [int(i) for i in others if int(i) not in bad]
     text = STATUS_TEXT.get(chunk.status, f"status {chunk.status}")
-    return f"diverged at t = {chunk.t_bad:.9g} s: {text}" + (f" in state {name}" if name else "")
+    names = ", ".join(label(i) for i in bad[:5]) + (f" (+{len(bad) - 5} more)" if len(bad) > 5 else "")
+    where = (f" in state {names}" if len(bad) == 1 else f" in states {names}") if bad else ""
+    return f"diverged at t = {chunk.t_bad:.9g} s: {text}{where}"
 
 
 def integrate(system, library, t_out, x0, p, settings: SolverSettings | None = None, *,
@@ -531,7 +543,8 @@ def integrate(system, library, t_out, x0, p, settings: SolverSettings | None = N
                 on_chunk(chunk)
             if chunk.status != 0:
                 status = "diverged"
-                message = divergence_message(chunk, state_names)
+                message = divergence_message(chunk, state_names, integrator.current_state[1],
+                                             settings.state_limit)
                 bad, t_bad = chunk.bad_component, chunk.t_bad
                 break
     except KeyboardInterrupt:

@@ -93,13 +93,15 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                settings: SolverSettings | None = None, u_table=None, progress=None,
                compiled=None, attributes: dict | None = None, out=None,
                chunk_wall_time: float = 0.25, first_chunk_duration: float = 1e-3,
-               include_states: bool = True) -> RunResult:
+               include_states: bool = False) -> RunResult:
     """Integrate a built system through the output times ``t_out`` (s) and make the Dataset.
 
     ``parameters``: overrides {name: SI value} of the system's parameter defaults;
     ``x0``: initial state (default: the system's); ``compiled``: (functions, library) from
     :func:`compile_model_system` to reuse one build; ``out``: netCDF path written at the end
-    (also after an interruption or a divergence).
+    (also after an interruption or a divergence). ``include_states`` writes the whole state
+    history (variable ``state``); by default only ``final_state`` (the state at the last
+    output, to restart from) is written, the history being large (49 states x 10 kHz).
     """
     settings = settings or SolverSettings()
     t_out = np.asarray(t_out, dtype=float).ravel()
@@ -137,7 +139,9 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                     bar.update_to(float(chunk.t[-1] - t_out[0]))
                 if chunk.status != 0:
                     status = "diverged"
-                    message = divergence_message(chunk, system.state_names)
+                    _, x_stop = integrator.current_state
+                    message = divergence_message(chunk, system.state_names, x_stop,
+                                                 settings.state_limit)
                     break
                 # aim at chunk_wall_time per chunk (bounded growth, at least one output)
                 if chunk.wall_time > 0:
@@ -167,6 +171,10 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                             state_names=system.state_names if include_states else None,
                             state_units=getattr(system, "state_units", None),
                             attributes=attrs, status=status)
+    if not include_states and x.shape[0]:
+        dataset["final_state"] = (("state_name",), x[-1], {"units": "SI (see state_units)",
+                                                          "time": float(t[-1])})
+        dataset = dataset.assign_coords(state_name=[str(n) for n in system.state_names])
     path = write_netcdf(dataset, out) if out else None
     return RunResult(dataset=dataset, status=status, message=message, t=t, x=x, y=y,
                      compile_time=library.compile_time, cache_hit=library.cache_hit,

@@ -103,7 +103,7 @@ speed = "0 rpm"
     out = tmp_path / "diverged.nc"
     assert main(["simulate", str(scenario), "--out", str(out), "--no-progress"]) == 3
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "diverged at t = " in err[0] and "in state" in err[0], err
+    assert len(err) == 1 and "diverged at t = " in err[0] and " in state" in err[0], err
     ds = read_netcdf(out)
     assert ds.attrs["status"] == "diverged" and "diverged at t" in ds.attrs["message"]
     assert 0 < ds.sizes["time"] < 1001

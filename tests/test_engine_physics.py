@@ -82,7 +82,8 @@ def rotor_mass(d, length, density=7850.0):
 def test_simply_supported_shaft_matches_euler_bernoulli():
     # oracle: f_n = (n pi / L)^2 sqrt(E I / (rho A)) / (2 pi), n = 1, 2, 3. The model is a
     # 1 m x 10 mm steel shaft, 20 Timoshenko elements, on 1e10 N/m end springs (see the
-    # model file). Tolerance 0.5 % (issue 3); shear and rotary inertia lower f_3 by ~1e-3.
+    # model file). Tolerance 0.5 % (issue 3); shear and rotary inertia lower f_n: measured
+    # -0.012 %, -0.048 %, -0.105 % for n = 1, 2, 3.
     model = load_model(MODELS / "simply_supported_shaft.toml")
     system = build_system(model)
     p = system.parameter_vector()
@@ -98,9 +99,11 @@ def test_simply_supported_shaft_matches_euler_bernoulli():
 
 
 def test_rigid_rotor_on_springs_under_harmonic_vertical_base_acceleration():
-    # oracle: relative displacement amplitude m a / |2k - m w^2 + i 2c w| (two springs k, c;
-    # rigid rotor: first bending ~5.8 kHz >> 90 Hz). Tolerance 1 % (issue 3); transient
-    # (decay rate 65 1/s) is below 1e-4 after 0.15 s, the fit window starts at 0.16 s.
+    # oracle: relative displacement amplitude m a / |2k - m w^2 + i 2c w| (two springs k, c,
+    # rigid rotor). Tolerance 1 % (issue 3). Measured +0.22 %: the 50 x 200 mm cylinder's
+    # own bending/shear compliance (its translation mode is at 128.05 Hz, the rigid value
+    # sqrt(2k/m) is 128.19 Hz). Transient (decay rate 65 1/s) is below 1e-4 after 0.15 s,
+    # the fit window starts at 0.16 s.
     model = load_model(MODELS / "rigid_rotor_on_springs.toml")
     # 8 modes: the 4 rigid-body modes on the springs and the first bending pair (5.8 kHz);
     # the truncated modes change the quasi-static response by < (128 Hz / 5.8 kHz)^2
@@ -140,7 +143,8 @@ def test_jeffcott_on_base_turning_about_the_spin_axis_whirls_at_omega_n_pm_omega
     # omega_n + omega_y (Coriolis C_bm_wy and centrifugal K_bm_wy2 terms together; without
     # the centrifugal term one would get sqrt(omega_n^2 + omega_y^2) -+ omega_y). The disc's
     # polar inertia is set to zero (non-gyroscopic); the spin speed Omega relative to the
-    # base is zero. Tolerance 0.5 % (issue 3); residual shaft rotary inertia ~1e-4.
+    # base is zero. Tolerance 0.5 % (issue 3); measured 6e-7 (residual shaft rotary
+    # inertia).
     system = build_system(_jeffcott(), base_motion=constant_base())
     at_rest = _frequencies(system, system.parameter_vector())
     omega_n = at_rest[0]
@@ -171,8 +175,8 @@ def test_constant_base_acceleration_deflects_like_gravity():
     # oracle: m a / (2 k) for the rigid rotor on two springs, the relative displacement
     # opposite to the base acceleration; gravity g along -z gives -m g / (2 k), the same as
     # a base accelerating upwards at g (equivalence of inertial and gravitational forces).
-    # Tolerance 0.5 % (issue 3); rotor flexibility adds ~(128 Hz / 5.8 kHz)^2 ~ 5e-4 at
-    # most (measured well below).
+    # Tolerance 0.5 % (issue 3). At the bearing stations statics makes it exact even for the
+    # flexible rotor (each spring carries half the uniform load): measured 2e-13.
     model = load_model(MODELS / "rigid_rotor_on_springs.toml")
     system = build_system(model, base_motion=constant_base())
     m, k, a = rotor_mass(0.05, 0.2), 1e6, 3.0
@@ -254,7 +258,8 @@ def test_amb_with_controller_off_diverges_at_the_negative_stiffness_rate(force_l
     # oracle: with zero gains each AMB is the isotropic negative stiffness k_x (two lines at
     # 45/135 deg: k_x (e1 e1^T + e2 e2^T) = k_x I), so a rigid translation z0 grows as
     # z0 cosh(lambda t), lambda = sqrt(2 k_x / m), k_x of eq. 2.20 (computed above).
-    # Tolerance 2 % (issue 3); the nonlinear law differs at O((2 x cos a / l)^2) ~ 1e-6 here.
+    # Tolerance 2 % (issue 3); measured +0.036 % for both laws (the nonlinear law differs at
+    # O((2 x cos a / l)^2) ~ 1e-6 here).
     system = build_system(amb_rotor(force_law))
     m = rotor_mass(0.05, 0.2)
     rate = math.sqrt(2 * seed_negative_stiffness() / m)
@@ -309,8 +314,8 @@ def test_linear_amb_pid_time_response_matches_frequency_domain_prediction():
     # K(w) = 2 [-k_i G(jw) H(jw) - k_x] (two lines at +-45 deg add up to one isotropic
     # line), G(s) = K_P + K_I/s + K_D s/(1 + s/w_d) written out here, H the first-order
     # amplifier 1/(1 + s/w_b); Re K is the equivalent stiffness, Im K / w the damping.
-    # Tolerance 1 % (issue 3); transients (slowest closed-loop pole ~ -30 1/s) are below
-    # 1e-4 after 0.4 s, the fit window is [0.45, 0.55] s.
+    # Tolerance 1 % (issue 3); measured 4e-7. Transients (slowest closed-loop pole -47 1/s)
+    # are below 1e-6 after 0.3 s, the fit window is [0.45, 0.55] s.
     kp = (5e5 + seed_negative_stiffness()) / -seed_current_stiffness()
     kd, ki = 5.0, kp * 2 * math.pi * 5.0
     fd, fb = 1500.0, 2000.0

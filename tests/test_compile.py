@@ -92,7 +92,7 @@ def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     queue = context.Queue()
     child = context.Process(target=_build_in_child, args=(cache_dir, queue))
     child.start()
-    status, path, value = queue.get(timeout=120)
+    status, path, value, _ = queue.get(timeout=120)
     child.join(timeout=60)
     assert status == "ok", path
     library = cache.Path(path)
@@ -109,22 +109,26 @@ def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     assert not [p for p in os.listdir(cache_dir) if p.startswith((".build", ".trash"))]
 
 
-def _build_in_child(cache_dir, queue):
+def _build_in_child(cache_dir, queue, barrier=None):
     os.environ["ONBOARD_CACHE_DIR"] = cache_dir
     try:
         rhs, outputs = nonlinear_system()
+        if barrier is not None:
+            barrier.wait(timeout=120)  # both processes start building at the same moment
         system, library = cg.compile_system(rhs, outputs, "race")
         value = np.asarray(library.functions["onboard_rhs"](0.5, np.ones(6), [1, 1], [1, 2, 3]))
-        queue.put(("ok", str(library.library), float(value.sum())))
+        queue.put(("ok", str(library.library), float(value.sum()), library.cache_hit))
     except Exception as error:  # pragma: no cover - reported to the parent
-        queue.put(("error", repr(error), 0.0))
+        queue.put(("error", repr(error), 0.0, None))
 
 
 def test_two_processes_build_the_same_function_at_once(tmp_path):
     cache_dir = str(tmp_path / "race-cache")
     context = multiprocessing.get_context("spawn")
     queue = context.Queue()
-    children = [context.Process(target=_build_in_child, args=(cache_dir, queue)) for _ in range(2)]
+    barrier = context.Barrier(2)
+    children = [context.Process(target=_build_in_child, args=(cache_dir, queue, barrier))
+                for _ in range(2)]
     for child in children:
         child.start()
     results = [queue.get(timeout=120) for _ in children]
@@ -136,6 +140,25 @@ def test_two_processes_build_the_same_function_at_once(tmp_path):
     entries = [p for p in os.listdir(cache_dir) if not p.startswith(".")]
     assert len(entries) == 1
     assert not [p for p in os.listdir(cache_dir) if p.startswith(".build")]
+
+
+def test_losing_publisher_uses_the_winners_entry(tmp_path):
+    """The rename race made deterministic: two finished builds of one key; the second
+    publication finds a valid entry, discards its own build and returns the winner's."""
+    root = tmp_path / "root"
+    root.mkdir()
+    builds = []
+    for content in (b"first library", b"second library"):
+        build = cache.new_build_dir("k" * 40, root)
+        (build / cache.LIBRARY_NAME).write_bytes(content)
+        cache.write_manifest(build, {"which": content.decode()})
+        builds.append(build)
+    final, manifest = cache.publish(builds[0], "k" * 40, root)
+    assert manifest["which"] == "first library"
+    final2, manifest2 = cache.publish(builds[1], "k" * 40, root)
+    assert final2 == final and manifest2["which"] == "first library"
+    assert not builds[1].exists()
+    assert (final / cache.LIBRARY_NAME).read_bytes() == b"first library"
 
 
 def test_fallback_without_compiler_warns_once(monkeypatch):

@@ -208,7 +208,7 @@ def seed_current_stiffness():
 
 
 def amb_rotor(force_law="linear", kp=0.0, ki=0.0, kd=0.0, derivative_corner="5 kHz",
-              bandwidth="2 kHz"):
+              bandwidth="2 kHz", **amb_fields):
     """Rigid 50 mm x 200 mm steel rotor on two AMBs at its ends (seed Table 4.2 magnets),
     sensors 10 mm inboard of the actuators, action lines at 45 and 135 deg."""
     line = lambda n, ang: {"name": n, "angle": ang, "controller": "pid"}
@@ -216,7 +216,7 @@ def amb_rotor(force_law="linear", kp=0.0, ki=0.0, kd=0.0, derivative_corner="5 k
         "position": pos, "sensor": sensor, "electromagnet": "rig", "bias_current": "1 A",
         "current_limits": ["-100 A", "100 A"], "amplifier_bandwidth": bandwidth,
         "force_law": force_law, "action_lines": [line(names[0], "45 deg"),
-                                                 line(names[1], "135 deg")]}
+                                                 line(names[1], "135 deg")], **amb_fields}
     data = {
         "name": "rigid_amb_rotor", "gravity": False,
         "materials": {"steel": {"density": "7850 kg/m^3", "young_modulus": "210 GPa",
@@ -342,3 +342,41 @@ def test_linear_amb_pid_time_response_matches_frequency_domain_prediction():
     m = rotor_mass(0.05, 0.2)
     expected = m * a / abs(K - m * omega**2)
     assert measured == pytest.approx(expected, rel=1e-2)
+
+
+def _pid_amplitude(system, omega, a=1.0):
+    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
+    times = np.linspace(0.0, 0.55, 2201)
+    states = simulate(system, p, system.initial_state(), times)
+    d = outputs_at(system, "displacement", times, states, p)
+    stations = system.output_layout[0].coords["station"]
+    z = 0.5 * (d[:, 2 * stations.index("amb.A") + 1] + d[:, 2 * stations.index("amb.B") + 1])
+    window = times >= 0.45
+    return harmonic_amplitude(times[window], z[window], omega)
+
+
+def test_sampling_delay_enters_as_its_pade_approximant():
+    # oracle: with sampling_delay T and delay_pade_order 1 the controller is G(s) times the
+    # [1/1] Pade approximant (1 - s T/2) / (1 + s T/2) (written out here), so the predicted
+    # amplitude near the rigid-mode resonance (90 Hz, where damping matters) uses
+    # K(w) = 2 [-k_i G P H - k_x]. Tolerance 1 % (measured 0.18 %, the cylinder's own
+    # compliance amplified near resonance); the no-delay prediction differs by 35 %, so the
+    # test sees whether the delay is there (asserted > 3 %).
+    kp = (5e5 + seed_negative_stiffness()) / -seed_current_stiffness()
+    kd, ki, fd, fb, delay = 5.0, kp * 2 * math.pi * 5.0, 1500.0, 2000.0, 2e-4
+    system = build_system(amb_rotor("linear", kp=kp, ki=ki, kd=kd,
+                                    derivative_corner=f"{fd} Hz", bandwidth=f"{fb} Hz",
+                                    sampling_delay=f"{delay} s", delay_pade_order=1),
+                          base_motion=harmonic_base("z0"), n_modes=4)
+    omega = 2 * math.pi * 90.0
+    measured = _pid_amplitude(system, omega)
+    s = 1j * omega
+    G = kp + ki / s + kd * s / (1 + s / (2 * math.pi * fd))
+    H = 1 / (1 + s / (2 * math.pi * fb))
+    P = (1 - s * delay / 2) / (1 + s * delay / 2)
+    m = rotor_mass(0.05, 0.2)
+    predicted = [m / abs(2 * (-seed_current_stiffness() * G * H * extra
+                              - seed_negative_stiffness()) - m * omega**2)
+                 for extra in (P, 1.0)]
+    assert measured == pytest.approx(predicted[0], rel=1e-2)
+    assert abs(predicted[1] / predicted[0] - 1) > 0.03

@@ -71,10 +71,16 @@ class QuadraticBaseRotation:
     A at many times is then a few array operations, independent of the model's size.
 
     The sampler's p is (frequency [Hz], amplitude [rad/s]); omega(t) = a cos(2 pi f t).
+
+    ``scale`` (rad/s and rad/s^2) is the step of the differences: large, because the
+    parametric entries (~ omega^2 x kg-scale inertia terms) sit on top of stiffness entries
+    up to ~1e14 in A, whose round-off (~eps x 1e14) would swamp differences taken at 1 rad/s;
+    the polynomial is exact, so a large step costs no accuracy. The check compares the
+    parametric part A - M0 at a seventh point, relative to its own size.
     """
 
-    def __init__(self, system, linearizer, linearisation, *, scale: float = 1.0,
-                 tolerance: float = 1e-7):
+    def __init__(self, system, linearizer, linearisation, *, scale: float = 1.0e4,
+                 tolerance: float = 1e-5):
         self.n = linearisation.n
         self.n_p = 2
         jac = periodic_state_matrix(system, linearizer, linearisation)
@@ -105,9 +111,10 @@ class QuadraticBaseRotation:
         m4 = (values[5] - m0 - s * m1 - s * m2 - s**2 * m3 - s**2 * m5) / s**2
         self.matrices = np.stack([m0, m1, m2, m3, m4, m5])
         check_w, check_wd = 0.37 * s, -0.81 * s
-        direct = a_at(check_w, check_wd)
-        poly = self._combine(np.array([check_w]), np.array([check_wd]))[0]
-        error = np.max(np.abs(direct - poly)) / max(np.max(np.abs(direct)), 1e-300)
+        direct = a_at(check_w, check_wd) - m0
+        poly = self._combine(np.array([check_w]), np.array([check_wd]))[0] - m0
+        size = np.max(np.abs(direct))
+        error = np.max(np.abs(direct - poly)) / size if size > 0 else 0.0
         if error > tolerance:
             raise InputError(None, "base_rotation", f"polynomial error {error:.2e}",
                              "a right-hand side quadratic in the base angular velocity")

@@ -85,6 +85,7 @@ def modal_basis(mass: np.ndarray, stiffness: np.ndarray, n_modes: int,
     Ms = 0.5 * (M + M.T)
     Ks = 0.5 * (K_r + K_r.T)
     values, vectors = scipy.linalg.eigh(Ks, Ms, subset_by_index=[0, n_modes - 1])
+    vectors = _separate_planes(values, vectors)
     # deterministic signs: largest-magnitude component positive
     for j in range(vectors.shape[1]):
         k = int(np.argmax(np.abs(vectors[:, j])))
@@ -98,6 +99,27 @@ def modal_basis(mass: np.ndarray, stiffness: np.ndarray, n_modes: int,
     C_unit = np.diag(2.0 * np.sqrt(diag_k * np.diag(M_psi)))
     return ModalBasis(modes=psi, frequencies=frequencies, mass=M_psi, stiffness=K_psi,
                       damping_per_ratio=C_unit)
+
+
+def _separate_planes(values, vectors, tolerance=1e-8):
+    """Rotate each pair of equal eigenvalues (an isotropic rotor's x and z modes, returned by
+    the eigensolver as arbitrary mixtures) into one mode with the most u (x-plane) content and
+    one with the least. A rotation inside the pair keeps the basis M-orthonormal; it makes the
+    projected matrices block-sparse (no x-z coupling where the rotor has none), which gives a
+    smaller right-hand side."""
+    vectors = vectors.copy()
+    u_dofs = np.arange(0, vectors.shape[0], 4)
+    j = 0
+    while j < len(values) - 1:
+        scale = max(abs(values[j]), abs(values[j + 1]), 1e-300)
+        if abs(values[j + 1] - values[j]) <= tolerance * scale and abs(values[j]) > 0:
+            pair = vectors[:, j:j + 2]
+            _, _, vt = np.linalg.svd(pair[u_dofs], full_matrices=False)
+            vectors[:, j:j + 2] = pair @ vt.T
+            j += 2
+        else:
+            j += 1
+    return vectors
 
 
 def project(basis: ModalBasis, matrices: dict, vectors: dict) -> ModalBasis:

@@ -157,10 +157,18 @@ def _is_zero(value) -> bool:
     return False
 
 
+#: entries below this fraction of a projected matrix's largest entry are round-off (e.g. the
+#: x-z coupling of an isotropic rotor after the plane separation of codegen.reduction) and
+#: are dropped, so that the generated code does not multiply by them
+ROUND_OFF = 1e-13
+
+
 def _dm(matrix: np.ndarray) -> casadi.DM:
-    """Dense numpy -> DM with structural zeros where the entries are exactly zero."""
-    matrix = np.asarray(matrix, dtype=float)
+    """Dense numpy -> DM with structural zeros where the entries are zero or round-off."""
+    matrix = np.array(matrix, dtype=float)
     matrix = matrix.reshape(-1, 1) if matrix.ndim == 1 else matrix
+    largest = np.max(np.abs(matrix)) if matrix.size else 0.0
+    matrix[np.abs(matrix) < ROUND_OFF * largest] = 0.0
     rows, cols = np.nonzero(matrix)
     return casadi.DM.triplet(rows.tolist(), cols.tolist(), matrix[rows, cols].tolist(),
                              matrix.shape[0], matrix.shape[1])

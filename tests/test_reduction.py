@@ -131,3 +131,16 @@ def test_all_modes_reproduce_the_full_fe_response():
     approx = truncated.basis.modes @ _step_response(J8, f8, times)[:8]
     error = np.max(np.abs(approx - full)) / scale
     assert 1e-6 < error < 0.1
+
+
+def test_isotropic_rotor_modes_are_split_into_x_and_z_planes():
+    # oracle: an isotropic rotor's equal-frequency pairs are one x-plane (u, phi) and one
+    # z-plane (w, theta) mode after the plane separation; the basis stays M-orthonormal.
+    system = build_system(jeffcott(), n_modes=8)
+    psi, M = system.basis.modes, system.assembled.matrices["M"]
+    x_part = np.abs(psi[0::4]).sum(0) + np.abs(psi[3::4]).sum(0)
+    z_part = np.abs(psi[1::4]).sum(0) + np.abs(psi[2::4]).sum(0)
+    share = x_part / (x_part + z_part)
+    assert np.all((share < 1e-10) | (share > 1 - 1e-10))
+    assert np.count_nonzero(share > 0.5) == 4
+    np.testing.assert_allclose(psi.T @ M @ psi, np.eye(8), atol=1e-10)

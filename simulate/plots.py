@@ -96,7 +96,8 @@ def orbit(dataset, station: str, clearance: float | None = None, path=None,
 
 
 def spectrogram(dataset, variable: str, selection: dict | None = None, path=None,
-                window_duration: float | None = None, max_frequency: float | None = None):
+                window_duration: float | None = None, max_frequency: float | None = None,
+                dynamic_range: float = 100.0):
     """Spectrogram (dB) of ``dataset[variable].sel(**selection)`` against time and frequency.
 
     The computed spectrum is kept as ``fig.spectrum = (frequencies, times, level_dB)``."""
@@ -118,7 +119,10 @@ def spectrogram(dataset, variable: str, selection: dict | None = None, path=None
     f, tau, power = signal.spectrogram(values - np.mean(values), fs=fs, window="hann",
                                        nperseg=nperseg, noverlap=nperseg // 2)
     level = 10 * np.log10(np.maximum(power, 1e-30 * max(power.max(), 1e-300)))
-    mesh = ax.pcolormesh(tau + t[0], f, level, shading="auto", cmap="viridis")
+    top = float(np.max(level))
+    # 100 dB of range: below that is round-off of the integrator, not dynamics
+    mesh = ax.pcolormesh(tau + t[0], f, level, shading="auto", cmap="viridis",
+                         vmin=top - dynamic_range, vmax=top)
     fig.colorbar(mesh, ax=ax, label="PSD (dB)")
     fig.spectrum = (f, tau + t[0], level)  # frequencies (Hz), times (s), level (dB)
     if max_frequency:

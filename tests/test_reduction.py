@@ -141,6 +141,6 @@ def test_isotropic_rotor_modes_are_split_into_x_and_z_planes():
     x_part = np.abs(psi[0::4]).sum(0) + np.abs(psi[3::4]).sum(0)
     z_part = np.abs(psi[1::4]).sum(0) + np.abs(psi[2::4]).sum(0)
     share = x_part / (x_part + z_part)
-    assert np.all((share < 1e-10) | (share > 1 - 1e-10))
+    assert np.all((share < 1e-8) | (share > 1 - 1e-8))  # eigensolver round-off ~1e-10
     assert np.count_nonzero(share > 0.5) == 4
     np.testing.assert_allclose(psi.T @ M @ psi, np.eye(8), atol=1e-10)

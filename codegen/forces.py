@@ -26,8 +26,11 @@ and F_c of eq. 2.4, is a *force element*. An element is a Python object (subclas
 ``outputs()``
     list of :class:`Output` (name, dims, coords, unit): named signals for the results file,
     e.g. ``amb_force`` with dims ``("action_line",)`` and coords ``{"action_line":
-    ("DE.v", "DE.w")}``. Several elements may give the same output name and dims: the results
-    layer concatenates them along the (single) dimension.
+    ("DE.v", "DE.w")}``; values flattened in C order. Several elements may give the same
+    output name, dims and unit: :mod:`codegen.rhs` concatenates them along the first
+    dimension (the labels of the other dimensions must match), e.g. ``coil_current`` with
+    dims ``("action_line", "coil")`` from two AMBs. Dimension names shared by different
+    outputs must use the same labels (they become one coordinate of the results Dataset).
 ``static_stiffness()`` (optional)
     ``(k_x, k_z)`` in N/m at its (first) station for the reduction basis of
     :mod:`codegen.reduction`, or None (the default: no contribution).

@@ -375,7 +375,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
         for prm in e.parameters():
             add_parameter(e.full_parameter_name(prm.name), prm.default, prm.unit, e.name)
     for name, default in (model_parameters or {}).items():
-        add_parameter(name, default, "", "model") if name not in index else None
+        if name not in index:  # model fields no element reads: kept for studies' bookkeeping
+            add_parameter(name, default, "", "model")
 
     # symbols -------------------------------------------------------------------------
     element_states = [(e, s) for e in elements for s in e.states()]
@@ -487,7 +488,6 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
 
     # outputs ---------------------------------------------------------------------------
     station_names = list(stations)
-    displacement = [motions[s].x for s in station_names]
     displacement = casadi.vertcat(*[c for s in station_names for c in
                                     (motions[s].x, motions[s].z)]) if station_names \
         else casadi.SX(0, 1)

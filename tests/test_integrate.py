@@ -267,3 +267,24 @@ def test_benchmark_shock_peak_amb_force_against_rk4_1us():
     peak_fast = np.max(np.abs(fast.y[window, start:stop]))
     assert peak_ref > 50.0  # the shocks load the AMBs well beyond the rotor weight share
     assert abs(peak_fast - peak_ref) <= 0.01 * peak_ref
+
+
+def test_python_fallback_interpolates_inputs_like_the_driver():
+    """Same input rule in both drivers (linear, held outside the table): x' = u(t) - x."""
+    t, x, u, p = (casadi.SX.sym("t"), casadi.SX.sym("x", 1), casadi.SX.sym("u", 2),
+                  casadi.SX.sym("p", 0))
+    rhs = casadi.Function("driven", [t, x, u, p], [u[0] - x + 0.5 * u[1]],
+                          ["t", "x", "u", "p"], ["xdot"])
+    system, library = cg.compile_system(rhs, None, "test-driven")
+    table = (np.array([0.05, 0.1, 0.3]), np.array([[1.0, 0.0], [-1.0, 2.0], [0.5, -1.0]]))
+    times = np.linspace(0, 0.5, 26)
+    settings = SolverSettings(rtol=1e-9, atol=1e-12)
+    compiled = integrate(system, library, times, [0.0], [], settings, u_table=table)
+    fallback = integrate(system, None, times, [0.0], [], settings, u_table=table)
+    np.testing.assert_allclose(fallback.x, compiled.x, atol=1e-12)
+    # and both equal the exact solution of x' = g(t) - x for the piecewise-linear g,
+    # integrated here with scipy at tight tolerance (1e-8: the kinks of g limit the step rule)
+    g = lambda s: np.interp(s, table[0], table[1][:, 0]) + 0.5 * np.interp(s, table[0], table[1][:, 1])
+    ref = scipy.integrate.solve_ivp(lambda s, y: [g(s) - y[0]], (0, 0.5), [0.0], t_eval=times,
+                                    rtol=1e-12, atol=1e-14, max_step=1e-3)
+    np.testing.assert_allclose(compiled.x[:, 0], ref.y[0], atol=1e-8)

@@ -58,7 +58,7 @@ MASS_WEIGHT = 1.5
 #: the fitted result committed in model.toml (rounded to 0.1 mm; printed by this script)
 FITTED = dict(amb_offset=0.1200, journal_length=0.0703, end_bore=0.0167,
               lamination_length=0.0206, lamination_core_diameter=0.0301, end_asymmetry=0.0201,
-              sensor_offset=-0.060)
+              sensor_offset=(0.030, -0.060))
 
 TABLE = np.array(list(rg.TABLE_4_1.values()))
 TARGET_0 = TABLE[:, 0]
@@ -75,10 +75,11 @@ def reduced_frequencies(rotor, bearing, spin_speed, count=12, kept=40):
     return np.sort(lam.imag[lam.imag > 1e-6])[:count] / (2 * np.pi)
 
 
-#: sensors 60 mm outboard of the AMBs, between AMB and TDB: the NDE nodes of bending
-#: modes 3 and 4 then lie between sensor and actuator (seed 4.1.1); a mesh node, so it
-#: takes part in the fit
-SENSOR_OFFSET = -0.060
+#: sensors (DE, NDE): DE 30 mm inboard of its AMB (on the 50 mm part), NDE 60 mm outboard
+#: (between AMB and TDB; inboard of the NDE AMB is the 25 mm central part): the NDE nodes of
+#: bending modes 3 and 4 then lie between sensor and actuator (seed 4.1.1). The sensor
+#: planes are mesh nodes, so they take part in the fit.
+SENSOR_OFFSET = (0.030, -0.060)
 
 
 def layout_of(x, **options):

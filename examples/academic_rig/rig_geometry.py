@@ -141,7 +141,7 @@ class Layout:
 
 
 def build(amb_offset, journal_length, end_bore, lamination_length, lamination_core_diameter,
-          spigot_length=0.0, sensor_offset=0.025, disc_fraction=2.0 / 3.0,
+          spigot_length=0.0, sensor_offset=(0.030, -0.060), disc_fraction=2.0 / 3.0,
           disc_reference="tdb", element_count=ELEMENT_COUNT, disc_as_section=False,
           end_asymmetry=0.0):
     """Meshed rotor for one set of the unknown dimensions (m).
@@ -155,8 +155,9 @@ def build(amb_offset, journal_length, end_bore, lamination_length, lamination_co
     spigot_length : depth by which the central part (344 mm long in all, seed 4.1.1) enters
         each end (bolted assembly): the ends reach 150.5 mm + spigot_length from the
         extremities, solid 50 mm over the spigot, and the free 25 mm span is 344 mm - 2 x it.
-    sensor_offset : sensor distance from the AMB centre, positive towards the rotor middle
-        (non-collocated sensors, seed 4.1.2); it does not enter Table 4.1.
+    sensor_offset : (DE, NDE) sensor distances from the AMB centres, positive towards the
+        rotor middle (non-collocated sensors, seed 4.1.2); they enter Table 4.1 only through
+        the mesh (the sensor planes are FE nodes).
     disc_fraction, disc_reference : disc centre at that fraction of the "tdb" or "amb" span.
     """
     L = ROTOR_LENGTH
@@ -168,8 +169,8 @@ def build(amb_offset, journal_length, end_bore, lamination_length, lamination_co
         y_disc = y_tdb + disc_fraction * (L - 2.0 * y_tdb)
     else:
         raise ValueError(disc_reference)
-    stations = {"tdb_DE": y_tdb, "amb_DE": y_de_amb, "sensor_DE": y_de_amb + sensor_offset,
-                "disc": y_disc, "sensor_NDE": y_nde_amb - sensor_offset, "amb_NDE": y_nde_amb,
+    stations = {"tdb_DE": y_tdb, "amb_DE": y_de_amb, "sensor_DE": y_de_amb + sensor_offset[0],
+                "disc": y_disc, "sensor_NDE": y_nde_amb - sensor_offset[1], "amb_NDE": y_nde_amb,
                 "tdb_NDE": L - y_tdb}
     h = lamination_length / 2.0
     stacks = [(y_de_amb - h, y_de_amb + h), (y_nde_amb - h, y_nde_amb + h)]

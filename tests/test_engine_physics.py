@@ -380,3 +380,32 @@ def test_sampling_delay_enters_as_its_pade_approximant():
                  for extra in (P, 1.0)]
     assert measured == pytest.approx(predicted[0], rel=1e-2)
     assert abs(predicted[1] / predicted[0] - 1) > 0.03
+
+
+def test_spinning_rotor_on_a_pitching_base_carries_the_gyroscopic_moment():
+    # oracle (Euler's law in the Galilean frame): a rotor spinning at Omega about y on a base
+    # turning at constant omega_x has angular momentum I_p Omega y-hat turning with the base,
+    # d H / dt = omega_x x-hat x I_p Omega y-hat = I_p Omega omega_x z-hat, so the bearings
+    # must apply the moment I_p Omega omega_x about z: the rotor tilts statically by
+    # phi = -I_p Omega omega_x / k_phi about z, k_phi = 2 k (L/2)^2 for two springs at the
+    # ends. Rotor centred on O (no centrifugal translation), I_p = m r^2 / 2 of the
+    # 50 mm cylinder. Tolerance 1 %; measured 1.2e-7 (a pure couple does not bend the
+    # cylinder much; the omega_x^2 terms are m omega_x^2 / k ~ 1e-6).
+    model = load_model(MODELS / "rigid_rotor_on_springs.toml")
+    shaft = dataclasses.replace(model.shaft, start=-0.1)
+    bearings = tuple(dataclasses.replace(b, position=b.position - 0.1)
+                     for b in model.linear_bearings)
+    model = dataclasses.replace(model, shaft=shaft, linear_bearings=bearings)
+    base = BaseMotion((Constant("pitch", "omega_x", 0.0),))
+    system = build_system(model, base_motion=base)
+    speed, omega_x, k = 1000.0, 0.5, 1e6
+    p = system.parameter_vector({"speed": speed, "pitch.value": omega_x})
+    d = _static_displacement(system, p).reshape(-1, 2)
+    stations = system.output_layout[0].coords["station"]
+    u_left, u_right = d[stations.index("left"), 0], d[stations.index("right"), 0]
+    tilt = -(u_right - u_left) / 0.2                      # phi = -du/dy
+    polar = rotor_mass(0.05, 0.2) * 0.025**2 / 2
+    expected = -polar * speed * omega_x / (2 * k * 0.1**2)
+    assert tilt == pytest.approx(expected, rel=1e-2)
+    # no vertical tilt or translation from this moment
+    assert np.max(np.abs(d[:, 1])) < 1e-3 * abs(u_left)

@@ -17,6 +17,7 @@ import pytest
 from codegen.base_motion import BaseMotion, Constant, Sine
 from codegen.model import load_model
 from codegen.model.load import model_from_dict
+from codegen.model.schema import Unbalance
 from codegen.rhs import build_system
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
@@ -409,3 +410,34 @@ def test_spinning_rotor_on_a_pitching_base_carries_the_gyroscopic_moment():
     assert tilt == pytest.approx(expected, rel=1e-2)
     # no vertical tilt or translation from this moment
     assert np.max(np.abs(d[:, 1])) < 1e-3 * abs(u_left)
+
+
+def test_unbalance_response_of_rigid_rotor_is_a_forward_circular_orbit():
+    # oracle: an unbalance m_u r at mid-span of the symmetric rigid rotor on two isotropic
+    # springs excites only the translation: |x| = |z| = m_u r Omega^2 / |2k - m Omega^2
+    # + i 2c Omega|, a circular orbit whirling forward (x follows z by a quarter turn in
+    # the sense of rotation z -> x). Tolerance 1 %; measured +0.34 % on both axes (the
+    # cylinder's own compliance, closer to resonance here than in the base-excitation
+    # test); transients decay below 1e-4 in the 0.16 s before the fit.
+    model = load_model(MODELS / "rigid_rotor_on_springs.toml")
+    model = dataclasses.replace(model, unbalances=(Unbalance("mid", 0.1, 1e-5, 0.3),))
+    system = build_system(model, n_modes=8)
+    speed = 600.0
+    p = system.parameter_vector({"speed": speed})
+    times = np.linspace(0.0, 0.26, 2601)
+    states = simulate(system, p, system.initial_state(), times)
+    d = outputs_at(system, "displacement", times, states, p)
+    stations = system.output_layout[0].coords["station"]
+    x = 0.5 * (d[:, 2 * stations.index("left")] + d[:, 2 * stations.index("right")])
+    z = 0.5 * (d[:, 2 * stations.index("left") + 1] + d[:, 2 * stations.index("right") + 1])
+    window = times >= 0.16
+    m, k, c = rotor_mass(0.05, 0.2), 1e6, 200.0
+    expected = 1e-5 * speed**2 / abs(2 * k - m * speed**2 + 1j * 2 * c * speed)
+    for signal in (x, z):
+        amplitude = harmonic_amplitude(times[window], signal[window], speed)
+        assert amplitude == pytest.approx(expected, rel=1e-2)
+    # forward whirl: the orbit's angle atan2(x, z) increases with time (z -> x)
+    angle = np.unwrap(np.arctan2(x[window], z[window]))
+    assert np.all(np.diff(angle) > 0)
+    assert (angle[-1] - angle[0]) / (times[window][-1] - times[window][0]) == \
+        pytest.approx(speed, rel=1e-3)

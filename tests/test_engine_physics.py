@@ -441,3 +441,24 @@ def test_unbalance_response_of_rigid_rotor_is_a_forward_circular_orbit():
     assert np.all(np.diff(angle) > 0)
     assert (angle[-1] - angle[0]) / (times[window][-1] - times[window][0]) == \
         pytest.approx(speed, rel=1e-3)
+
+
+def test_rotor_falls_freely_after_amb_shutdown():
+    # oracle: with both AMBs shut down (all coil currents 0, no force) and no touchdown
+    # bearing, the rotor falls freely relative to the base: z(t) = -g (t - t_off)^2 / 2 at
+    # every station for t > t_off, x = 0. All modes are kept, so the rigid translation is in
+    # the basis. Tolerance 1e-6 of the fall (integrator accuracy). The AMBs (P controller)
+    # are shut down at t_off = 0, so their controller states do not matter.
+    model = dataclasses.replace(amb_rotor("linear", kp=3e4), gravity=True)
+    system = build_system(model)
+    t_off = 0.0
+    p = system.parameter_vector({"ambs.A.shutdown_time": t_off, "ambs.B.shutdown_time": t_off})
+    times = np.linspace(0.0, 0.02, 11)
+    states = simulate(system, p, system.initial_state(), times)
+    d = outputs_at(system, "displacement", times, states, p).reshape(len(times), -1, 2)
+    fall = -9.80665 * times**2 / 2
+    for k in range(d.shape[1]):
+        np.testing.assert_allclose(d[:, k, 1], fall, rtol=0, atol=1e-6 * abs(fall[-1]))
+        np.testing.assert_allclose(d[:, k, 0], 0.0, atol=1e-12)
+    force = outputs_at(system, "amb_force", times, states, p)
+    assert np.all(force[1:] == 0.0)

@@ -40,6 +40,41 @@ from codegen.errors import InputError
 SAMPLE_DIM = "sample"
 
 
+_BLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
+                 "openblas_set_num_threads64_", "openblas_set_num_threads",
+                 "MKL_Set_Num_Threads", "bli_thread_set_num_threads")
+
+
+def limit_blas_threads(threads: int = 1) -> int:
+    """Set the thread count of every BLAS library loaded in this process (OpenBLAS builds of
+    numpy and scipy, MKL, BLIS), best effort; returns how many were set. Each worker of the
+    process pool runs one point at a time, so a multi-threaded BLAS in every worker would
+    oversubscribe the cores (and make the serial run look parallel)."""
+    import ctypes
+
+    count = 0
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = {line.split()[-1] for line in maps if ".so" in line and
+                     any(k in line.lower() for k in ("blas", "mkl", "blis"))}
+    except OSError:
+        return 0
+    for path in sorted(paths):
+        try:
+            library = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for name in _BLAS_SETTERS:
+            setter = getattr(library, name, None)
+            if setter is not None:
+                try:
+                    setter(ctypes.c_int(threads))
+                    count += 1
+                except Exception:  # pragma: no cover - exotic ABI
+                    pass
+    return count
+
+
 def _evaluate_chunk(function, fixed, chunk):
     """Run one chunk of (flat index, point) pairs in a worker; never raises."""
     out = []
@@ -180,7 +215,8 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
               scheduler=None, workers: int | None = None, chunk_size: int | None = None,
               progress: bool = True, output=None, resume: bool = False,
               checkpoint_seconds: float = 30.0, output_dims: Mapping | None = None,
-              attrs: Mapping | None = None, description: str = "sweep") -> xr.Dataset:
+              attrs: Mapping | None = None, description: str = "sweep",
+              blas_threads: int = 1) -> xr.Dataset:
     """Evaluate ``function`` over a grid or samples (module docstring).
 
     Parameters
@@ -196,6 +232,7 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
     output : path of a netCDF file to write (and checkpoint)
     resume : read ``output`` if it exists and evaluate only the points not done
     output_dims : dict output name -> names of its extra dimensions
+    blas_threads : BLAS threads in each local worker process (default 1: one point per core)
     """
     dims, shape, points, coords = _points(grid, samples)
     fixed = dict(fixed or {})
@@ -253,7 +290,8 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
                 consume(_evaluate_chunk(function, fixed, chunk))
         elif kind == "processes":
             from concurrent.futures import ProcessPoolExecutor, as_completed
-            with ProcessPoolExecutor(max_workers=n_workers) as pool:
+            with ProcessPoolExecutor(max_workers=n_workers, initializer=limit_blas_threads,
+                                     initargs=(blas_threads,)) as pool:
                 futures = [pool.submit(_evaluate_chunk, function, fixed, c) for c in chunks]
                 for future in as_completed(futures):
                     consume(future.result())

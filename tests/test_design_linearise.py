@@ -204,3 +204,22 @@ def test_levitated_equilibrium_under_gravity(tmp_path):
     assert np.max(np.abs(displacement)) < 1e-12   # m: the integrators centre the rotor
     modes = modal_analysis(lin.state_matrix, lin.x_rows, lin.z_rows)
     assert not modes.unstable.any()
+
+
+def test_linear_contact_stiffness_adds_the_coupled_rotor_tdb_modes(tmp_path):
+    # A rotor resting in contact with its TDBs (seed 4.4.2), linearised: an isotropic contact
+    # stiffness k at both bearing planes adds 2 k to the translation and 2 a^2 k to the tilt:
+    #   translation: m s^2 + 2 (H(s) + k) = 0,  tilt: Id s^2 + 2 a^2 (H(s) + k) = 0
+    system = build(tmp_path)
+    from codegen import amb
+    magnet = load_model(tmp_path / "model.toml").ambs[0].electromagnet
+    k_i = float(amb.current_stiffness(magnet, 1.0))
+    k_x = float(amb.negative_stiffness(magnet, 1.0, 0.0))
+    contact = 2.0e6   # N/m, of the order of a ball-bearing TDB's radial stiffness
+    lin = Linearizer(system).linearise(speed=0.0, contact_stiffness={"amb.left": contact,
+                                                                      "amb.right": contact})
+    # k adds to H: replace k_x by k_x - k in the analytic polynomial (H = ... - k_x (...))
+    expected = analytic_poles(k_i, k_x - contact)
+    lam = np.linalg.eigvals(lin.state_matrix)
+    for pole in expected:
+        assert np.sum(np.abs(lam - pole) < 1e-5 * abs(pole)) == 2, pole

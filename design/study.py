@@ -72,13 +72,24 @@ def _check_overrides(system, overrides, file=None):
                              "a parameter of the model (see the engine's parameter names)")
 
 
+def parse_contacts(items) -> dict:
+    """["STATION=K", ...] (K in N/m) -> {STATION: K}: linear contact stiffness of a rotor
+    resting on a TDB at that station (coupled rotor-TDB modes, seed 4.4.2)."""
+    out = parse_overrides(items)
+    for name, value in out.items():
+        if value < 0:
+            raise InputError(None, "--contact", f"{name}={value}", "a stiffness >= 0 in N/m")
+    return out
+
+
 def modal(model_path, speed_rpm: float, overrides=None, min_frequency: float = 1.0,
-          max_frequency: float | None = None) -> dict:
+          max_frequency: float | None = None, contact_stiffness=None) -> dict:
     """Modes of the linearised closed loop at one speed, JSON-ready."""
     _, system, linearizer = load(model_path)
     overrides = dict(overrides or {})
     _check_overrides(system, overrides)
-    lin = linearizer.linearise(overrides, speed=speed_rpm * RPM)
+    lin = linearizer.linearise(overrides, speed=speed_rpm * RPM,
+                               contact_stiffness=contact_stiffness or None)
     modes = modal_analysis(lin.state_matrix, lin.x_rows, lin.z_rows,
                            spin_direction=1.0 if speed_rpm >= 0 else -1.0)
     keep = modes.oscillatory & (modes.frequencies >= min_frequency)

@@ -20,6 +20,9 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="override a parameter (SI), e.g. controllers.pid.derivative_gain=4")
+    parser.add_argument("--contact", action="append", default=[], metavar="STATION=N/m",
+                        help="linear contact stiffness at a station (rotor resting on a TDB, "
+                             "seed 4.4.2), e.g. amb.DE=2e6")
     parser.add_argument("--min-frequency", type=float, default=1.0, metavar="HZ",
                         help="hide modes below this damped frequency (default 1 Hz)")
     parser.add_argument("--max-frequency", type=float, default=None, metavar="HZ")
@@ -29,7 +32,8 @@ def run(args) -> int:
     from design import study
 
     result = study.modal(args.model, args.speed, study.parse_overrides(args.set),
-                         min_frequency=args.min_frequency, max_frequency=args.max_frequency)
+                         min_frequency=args.min_frequency, max_frequency=args.max_frequency,
+                         contact_stiffness=study.parse_contacts(args.contact))
     if args.json:
         print(json.dumps(result, indent=1))
         return 0

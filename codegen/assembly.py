@@ -49,7 +49,9 @@ spun about its mid-point; it is replaced here by the distribution of the actual 
 (stepped sections, discs) because A.51 is correct only for a uniform shaft centred on O.
 The result is ``geometric_stiffness["rotation"]`` per unit (omega_x^2 + omega_z^2) (N/m per
 (rad/s)^2); ``geometric_stiffness["axial_acceleration"]`` is the same for the axial
-inertial load -rho A y0_ddot of an axially accelerated base (per unit y0_ddot).
+inertial load -rho A a of an axially accelerated base, per unit a = a_Oy - g_y (the axial
+acceleration of the base origin minus gravity along y, see
+:func:`derivation.axial_force.axial_load_factors`).
 :mod:`codegen.rhs` multiplies them by their scalars.
 """
 
@@ -356,39 +358,38 @@ def tension_coefficients(specs, points, thrust_position, family="rotation"):
 
     The axial load left of y is Q(y) (line loads of the elements and point loads of the
     discs/added masses); N(y) = -Q(y) left of the thrust bearing and Q(end) - Q(y) right of
-    it. N is quadratic inside an element without interior point loads; the coefficients are
-    fitted through N at s = 0+, l/2 and l- (exact in that case).
+    it. Inside an element N is quadratic, taken exactly; a point load counts from its
+    position on, so one strictly inside an element is lumped at the element's start (the
+    mesh puts nodes at discs unless one is within ``snap_fraction`` of a node).
     """
     line, point = TENSION_FAMILIES[family]
 
-    def load_left_of(y):
+    tolerance = 1e-12 * max(1.0, max(abs(s.position) + s.length for s in specs))
+
+    def load_up_to(y):
+        """Q(y+): load of the elements left of y and of the point masses at or left of y."""
         total = 0.0
         for s in specs:
             a, b = s.position, min(s.position + s.length, y)
             if b > a:
                 total += s.density * s.area * line(a, b)
         for p in points:
-            if p.position < y:
+            if p.position <= y + tolerance:
                 total += p.mass * point(p.position)
         return total
 
     end = specs[-1].position + specs[-1].length
-    total_load = load_left_of(end + 1.0)
-
-    def tension(y):
-        left = load_left_of(y)
-        return -left if y <= thrust_position else total_load - left
-
+    total_load = load_up_to(end)
     out = []
     for s in specs:
-        a, l = s.position, s.length
-        eps = 1e-9 * l
-        n_a, n_m, n_b = tension(a + eps), tension(a + 0.5 * l), tension(a + l - eps)
-        # N(xi) = n0 + n1 xi + n2 xi^2 through xi = 0, 1/2, 1
-        n0 = n_a
-        n2 = 2.0 * (n_a + n_b - 2.0 * n_m)
-        n1 = n_b - n_a - n2
-        out.append((n0, n1, n2))
+        a, l, mu = s.position, s.length, s.density * s.area
+        left = load_up_to(a)
+        n0 = total_load - left if a >= thrust_position - tolerance else -left
+        # the element's own load over [a, a + xi l] is c1 xi + c2 xi^2 (exact quadratic)
+        whole, half = line(a, a + l), line(a, a + 0.5 * l)
+        c2 = 2.0 * whole - 4.0 * half
+        c1 = whole - c2
+        out.append((n0, -mu * c1, -mu * c2))
     return out
 
 

@@ -70,10 +70,18 @@ KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y
 #: matrices that are on the left-hand side of eq. 2.5 (or parts of them), not terms
 CONSTANT_MATRICES = ("M", "M_tr", "M_ro", "K_e")
 
-#: scalar multiplying each geometric-stiffness family of :mod:`codegen.assembly`
+def _axial_factors(kinematics):
+    from derivation.axial_force import axial_load_factors  # noqa: WPS433
+    return axial_load_factors(**kinematics)
+
+
+#: scalar multiplying each geometric-stiffness family of :mod:`codegen.assembly`: the
+#: rotation family per unit omega_x^2 + omega_z^2; the axial family (line load -rho A) per
+#: unit of the axial acceleration of the base origin minus gravity along y, a_Oy - g_y,
+#: with its Coriolis and centripetal parts (derivation.axial_force.axial_load_factors)
 GEOMETRIC_COEFFICIENTS = {
-    "rotation": lambda k: k["omega_x"] ** 2 + k["omega_z"] ** 2,
-    "axial_acceleration": lambda k: k["y0_ddot"],
+    "rotation": lambda k: _axial_factors(k)["rotation"],
+    "axial_acceleration": lambda k: -_axial_factors(k)["axial"],
 }
 
 ENGINE_PARAMETERS = (

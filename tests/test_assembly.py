@@ -140,3 +140,26 @@ def test_geometric_stiffness_energy_matches_tension_integral():
     integrand = 7850 * area * (L**2 / 4 - ys**2) / 2 * (k * np.sin(k * ys)) ** 2
     exact = np.trapezoid(integrand, ys)
     assert energy == pytest.approx(exact, rel=1e-4)
+
+
+def test_tension_coefficients_agree_with_the_derivation_layer():
+    # oracle: derivation.axial_force.tension_coefficients, written independently (issue 2)
+    # for the same quantity; a stepped shaft with two point masses at nodes and the thrust at
+    # an inner node. Our "axial_acceleration" family is per unit base acceleration (load
+    # -rho A), theirs per unit A = g_y - a_Oy (load +rho A): opposite signs.
+    # Tolerance 1e-12 relative (same arithmetic up to summation order).
+    from derivation.axial_force import tension_coefficients as derived
+
+    _, specs = build_mesh([section(d=0.03, length=0.3, n=3), section(d=0.02, length=0.4, n=4)],
+                          -0.2)
+    from codegen.assembly import PointInertia
+    points = [PointInertia("a", specs[2].position, 1.5, 0.0, 0.0),
+              PointInertia("b", specs[5].position, 0.7, 0.0, 0.0)]
+    thrust = specs[4].position
+    theirs = derived([(s.position, s.length, s.density * s.area) for s in specs],
+                     [(p.position, p.mass) for p in points], thrust)
+    for family, sign, key in (("rotation", 1.0, "rotation"), ("axial_acceleration", -1.0, "axial")):
+        ours = tension_coefficients(specs, points, thrust, family)
+        for mine, other in zip(ours, theirs):
+            np.testing.assert_allclose(mine, sign * np.array(other[key]), rtol=1e-12,
+                                       atol=1e-12 * max(1.0, np.max(np.abs(other[key]))))

@@ -359,7 +359,7 @@ def tension_coefficients(specs, points, thrust_position, family="rotation"):
     The axial load left of y is Q(y) (line loads of the elements and point loads of the
     discs/added masses); N(y) = -Q(y) left of the thrust bearing and Q(end) - Q(y) right of
     it. Inside an element N is quadratic, taken exactly; a point load counts from its
-    position on, so one strictly inside an element is lumped at the element's start (the
+    position on, so one strictly inside an element is lumped at the element's end (the
     mesh puts nodes at discs unless one is within ``snap_fraction`` of a node).
     """
     line, point = TENSION_FAMILIES[family]

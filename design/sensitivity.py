@@ -312,6 +312,8 @@ def plot(stiffness: xr.Dataset | None = None, sensitivity: xr.Dataset | None = N
         ax.semilogx(f, stiffness["stiffness"].values, label="k = Re H (N/m)")
         ax.semilogx(f, stiffness["damping"].values * 2 * np.pi * f, label="c w = Im H (N/m)")
         ax.axhline(0, color="k", lw=0.5)
+        scale = float(np.nanmax(np.abs(stiffness["stiffness"].values[:1]))) or 1.0
+        ax.set_yscale("symlog", linthresh=max(scale, 1.0))   # linear around the static value
         ax.legend(fontsize=7)
         ax.set_ylabel("N/m")
         ax.grid(True, alpha=0.3)

@@ -53,7 +53,11 @@ def test_local_processes_dask_and_serial_give_identical_results(tmp_path):
                       dashboard_address=None) as cluster, Client(cluster) as client:
         distributed = sweep.run_sweep(model, grid, fixed={"offset": 10.0}, scheduler=client,
                                       chunk_size=2, progress=False)
+        # the same through the scheduler's address (what --scheduler tcp://... passes)
+        by_address = sweep.run_sweep(model, grid, fixed={"offset": 10.0},
+                                     scheduler=cluster.scheduler_address, progress=False)
     check(distributed)
+    check(by_address)
     for name in ("y", "v", "error", "done"):
         np.testing.assert_array_equal(local[name].values, distributed[name].values)
         np.testing.assert_array_equal(local[name].values, serial[name].values)

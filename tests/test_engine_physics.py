@@ -462,3 +462,35 @@ def test_rotor_falls_freely_after_amb_shutdown():
         np.testing.assert_allclose(d[:, k, 0], 0.0, atol=1e-12)
     force = outputs_at(system, "amb_force", times, states, p)
     assert np.all(force[1:] == 0.0)
+
+
+def test_base_rotation_stiffens_by_centrifugal_tension_and_softens_the_rotating_plane():
+    # oracle: the simply supported 1 m x 10 mm shaft, centred on O, on a base turning at
+    # omega about x. (1) The x-plane (u, along the rotation axis) only feels the
+    # centrifugal tension N(y) = rho A omega^2 (L^2/4 - y^2)/2 (thrust at the centre):
+    # Rayleigh's quotient with the unperturbed mode w = cos(pi y/L) gives
+    # w_u^2 = w_EB^2 + int N (w')^2 / (rho A int w^2), accurate to second order in the
+    # (10 %) perturbation. (2) The z-plane also feels the centrifugal softening
+    # -rho A omega^2 w, uniform like the mass: w_z^2 = w_u^2 - omega^2 (up to the tiny
+    # rotary inertia). Tolerances: 0.5 % on w_u, 1e-3 on w_u^2 - w_z^2 relative to omega^2;
+    # measured: tension adds 5.6 % to w^2, w_u within 5.6e-5 of Rayleigh, the difference
+    # within 1.2e-4.
+    model = load_model(MODELS / "simply_supported_shaft.toml")
+    shaft = dataclasses.replace(model.shaft, start=-0.5)
+    bearings = tuple(dataclasses.replace(b, position=b.position - 0.5)
+                     for b in model.linear_bearings)
+    model = dataclasses.replace(model, shaft=shaft, linear_bearings=bearings)
+    system = build_system(model, base_motion=BaseMotion((Constant("spin", "omega_x", 0.0),)))
+    omega = 40.0
+    rest = _frequencies(system, system.parameter_vector())
+    turning = _frequencies(system, system.parameter_vector({"spin.value": omega}))
+    d, L, rho = 0.01, 1.0, 7850.0
+    area = math.pi * d**2 / 4
+    k = math.pi / L
+    y = np.linspace(-L / 2, L / 2, 20001)
+    tension = rho * area * omega**2 * (L**2 / 4 - y**2) / 2
+    added = np.trapezoid(tension * (k * np.sin(k * y)) ** 2, y) / (rho * area * L / 2)
+    w_z, w_u = turning[0], turning[1]
+    assert added > 0.05 * rest[0] ** 2  # a real stiffening, not round-off
+    assert w_u == pytest.approx(math.sqrt(rest[0] ** 2 + added), rel=5e-3)
+    assert (w_u**2 - w_z**2) == pytest.approx(omega**2, rel=1e-3)

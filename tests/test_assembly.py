@@ -47,13 +47,17 @@ def test_mesh_inserts_nodes_but_not_short_elements():
     assert len(specs) == 6 and abs(sum(s.length for s in specs) - 0.5) < 1e-15
 
 
-def test_total_mass_and_first_moment_of_assembled_mass_matrix():
+@pytest.mark.parametrize("insert_nodes", [True, False])
+def test_total_mass_and_first_moment_of_assembled_mass_matrix(insert_nodes):
     # oracle: for a rigid translation r (u = 1 at every node, rotations 0) r^T M r is the
     # total mass rho A L + discs (closed form); for a rigid tilt about the origin (w = y,
-    # theta = 1) r_t^T M r is the first moment sum m y. Tolerance 1e-12 relative.
+    # theta = 1) r_t^T M r is the first moment sum m y. Tolerance 1e-12 relative. Without
+    # node insertion the disc (at 0.13 m, inside an element) is attached through the
+    # Hermite rows, which reproduce rigid motions exactly, so the result is the same.
     discs = [dict(name="d", position=0.13, mass=2.0, diametral_inertia=1e-3, polar_inertia=2e-3)]
     rotor = assemble([section(d=0.03, length=0.4, n=4), section(d=0.02, length=0.2, n=2)],
-                     start=0.1, discs=discs)
+                     start=0.1, discs=discs, insert_nodes=insert_nodes)
+    assert (0.13 in rotor.node_positions) == insert_nodes
     y = rotor.node_positions
     n = rotor.n_dof
     translation = np.zeros(n)

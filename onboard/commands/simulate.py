@@ -1,7 +1,7 @@
 """``onboard simulate SCENARIO.toml [--out FILE.nc] [--plots DIR] [--progress/--no-progress]``
 
 Runs a scenario file: model -> compiled right-hand side (cached) -> chunked integration ->
-netCDF results (default: next to the scenario, ``<scenario>.nc``) and optional plots.
+netCDF results (default: ``<scenario name>.nc`` in the current directory) and optional plots.
 Exit codes: 0 completed; 2 bad input (one line); 3 diverged (one line naming the time and
 the state; the results so far are written, marked ``diverged``); 130 interrupted (Ctrl-C or
 SIGTERM; the results so far are written, marked ``partial``).
@@ -19,7 +19,7 @@ HELP = "run a scenario file and write the results (netCDF) and plots"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help="scenario file (TOML)")
-    parser.add_argument("--out", help="results file (netCDF); default: SCENARIO with .nc")
+    parser.add_argument("--out", help="results file (netCDF); default: ./<scenario stem>.nc")
     parser.add_argument("--plots", metavar="DIR", help="write the standard plots into DIR")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar (default: only on a terminal)")
@@ -32,7 +32,7 @@ def run(args) -> int:
     scenario = Path(args.scenario)
     if not scenario.is_file():
         raise InputError(None, "scenario", str(scenario), "an existing scenario file")
-    out = Path(args.out) if args.out else scenario.with_suffix(".nc")
+    out = Path(args.out) if args.out else Path.cwd() / (scenario.stem + ".nc")
     result = run_scenario(scenario, out=out, progress=args.progress)
     ds = result.dataset
     summary = (f"{result.status}: {ds.sizes.get('time', 0)} samples to "

@@ -223,3 +223,18 @@ def test_nonlinear_amb_force_equals_linear_to_first_order():
         errors.append(np.max(np.abs(f_nl / f_l - 1)))
     assert errors[0] < 1e-2
     assert errors[1] == pytest.approx(errors[0] / 4, rel=0.05)
+
+
+def test_initial_state_from_station_displacements():
+    # oracle: the least-squares modal fit reproduces prescribed station displacements when
+    # there are more modes than constraints (here 8 modes, 2 stations x 2 axes)
+    system = build_system(jeffcott(), n_modes=8)
+    wanted = {"left": (1e-5, -2e-5), "right": (3e-6, 4e-6)}
+    x = system.initial_state(displacement=wanted, spin_angle=0.7)
+    d = output(system, "displacement", 0.0, x, system.parameter_vector()).reshape(-1, 2)
+    stations = system.output_layout[0].coords["station"]
+    for name, value in wanted.items():
+        np.testing.assert_allclose(d[stations.index(name)], value, rtol=1e-9, atol=1e-16)
+    assert x[-1] == 0.7
+    with pytest.raises(InputError):
+        system.initial_state(displacement={"nowhere": (0.0, 0.0)})

@@ -71,15 +71,34 @@ STIFFNESS_BAND = (60.0, 160.0)  # Hz
 DIP_FREQUENCY = 20.0            # Hz
 DIP_TARGET = 2.5e5              # N/m
 RIGID_DAMPING = 0.10
+RIGID_LIMIT = 150.0             # Hz: closed-loop modes below are "rigid" (bending 1: 200 Hz)
 BENDING_DAMPING = 0.001
 SENSITIVITY_LIMIT = 3.0         # zone A
 FREQUENCY_GRID = np.geomspace(1.0, 5000.0, 300)
+COARSE_GRID = np.geomspace(1.0, 5000.0, 150)      # inside the tuning loop
+
+#: admissible ranges: the roll-off must act below the 16 kept modes (up to about 5 kHz)
+#: and not far above the 2 kHz amplifier, so that spillover and noise stay bounded
+BOUNDS = dict(derivative_filter_frequency=(200.0, 3000.0), low_pass=(500.0, 3000.0),
+              low_pass_damping=(0.3, 1.0), lead_zero_damping=(0.2, 1.5),
+              lead_pole_damping=(0.2, 1.5))
 
 #: the committed design (names as in model.toml; Hz for frequencies)
-DESIGN = dict(proportional_gain=4500.0, integral_gain=1.4e5, derivative_gain=1.5,
-              derivative_filter_frequency=1500.0, lead_zero=40.0, lead_pole=300.0,
-              low_pass=1500.0, low_pass_damping=0.5)
+DESIGN = dict(proportional_gain=2600.0, integral_gain=482000.0, derivative_gain=1.5,
+              derivative_filter_frequency=3000.0, lead_zero=24.0, lead_pole=47.4,
+              lead_zero_damping=0.535, lead_pole_damping=0.654, low_pass=1420.0,
+              low_pass_damping=0.648)
 NAMES = tuple(DESIGN)
+
+
+def lead_filter(d) -> Filter:
+    """First-order lead when the design has no lead damping ratios, second-order otherwise."""
+    if "lead_zero_damping" in d:
+        return Filter(kind="lead_lag", zero_frequency=d["lead_zero"],
+                      pole_frequency=d["lead_pole"], zero_damping=d["lead_zero_damping"],
+                      pole_damping=d["lead_pole_damping"])
+    return Filter(kind="first_order_lag", zero_frequency=d["lead_zero"],
+                  pole_frequency=d["lead_pole"])
 
 
 def controller_of(design) -> Controller:
@@ -88,8 +107,7 @@ def controller_of(design) -> Controller:
         name="augmented_pid", proportional_gain=d["proportional_gain"],
         integral_gain=d["integral_gain"], derivative_gain=d["derivative_gain"],
         derivative_filter_frequency=d["derivative_filter_frequency"],
-        filters=(Filter(kind="first_order_lag", zero_frequency=d["lead_zero"],
-                        pole_frequency=d["lead_pole"]),
+        filters=(lead_filter(d),
                  Filter(kind="low_pass", order=2, frequency=d["low_pass"],
                         damping_ratio=d["low_pass_damping"])))
 
@@ -115,7 +133,8 @@ def split_modes(modes):
     return idx[:4], idx[4:]
 
 
-def metrics(rig, controller, speeds_rpm=STABILITY_SPEEDS_RPM, sensitivity_speeds=(0.0, 12600.0)):
+def metrics(rig, controller, speeds_rpm=STABILITY_SPEEDS_RPM, sensitivity_speeds=(0.0, 12600.0),
+            grid=FREQUENCY_GRID):
     out = dict(abscissa=-np.inf, rigid_zeta=np.inf, bending_zeta=np.inf, s_peak=0.0)
     for rpm in speeds_rpm:
         a, _, _ = rig_plant.closed_loop(rig, controller, rpm * RPM)
@@ -126,12 +145,22 @@ def metrics(rig, controller, speeds_rpm=STABILITY_SPEEDS_RPM, sensitivity_speeds
         f = osc.imag / (2 * np.pi)
         order = np.argsort(f)
         f, zeta = f[order], zeta[order]
-        # rigid whirls: the four lowest above 30 Hz (controller modes are below or overdamped)
-        rotor = f > 30.0
-        out["rigid_zeta"] = min(out["rigid_zeta"], float(zeta[rotor][:4].min()))
-        out["bending_zeta"] = min(out["bending_zeta"], float(zeta[rotor][4:].min()))
+        # below 150 Hz: the rigid whirls (moved and coupled with the controller's integral and
+        # lead poles); above: bending modes and the filters' own poles
+        low = f < RIGID_LIMIT
+        if np.any(low):
+            out["rigid_zeta"] = min(out["rigid_zeta"], float(zeta[low].min()))
+        out["bending_zeta"] = min(out["bending_zeta"], float(zeta[~low].min()))
     for rpm in sensitivity_speeds:
-        out["s_peak"] = max(out["s_peak"], float(line_sensitivities(rig, controller, rpm * RPM).max()))
+        # the grid plus the damped frequencies of the lightly damped closed-loop poles, where
+        # narrow sensitivity peaks sit
+        a, _, _ = rig_plant.closed_loop(rig, controller, rpm * RPM)
+        lam = np.linalg.eigvals(a)
+        light = lam[(lam.imag > 0) & (-lam.real < 0.2 * np.abs(lam))]
+        f = np.unique(np.concatenate([grid, light.imag / (2 * np.pi)]))
+        f = f[(f >= grid[0]) & (f <= grid[-1])]
+        out["s_peak"] = max(out["s_peak"],
+                            float(line_sensitivities(rig, controller, rpm * RPM, f).max()))
     h = equivalent_stiffness_damping(np.geomspace(*STIFFNESS_BAND, 12), controller_of_tf(controller),
                                      rig.current_stiffness, rig.negative_stiffness,
                                      rig_plant.amplifier_transfer(rig))
@@ -149,10 +178,14 @@ def controller_of_tf(controller):
 
 def cost(x, rig, log=None):
     design = dict(zip(NAMES, np.exp(x)))
-    if not (design["lead_zero"] < design["lead_pole"] and design["low_pass_damping"] < 2.0):
+    for name, (low, high) in BOUNDS.items():
+        if name in design and not low <= design[name] <= high:
+            return 1e6
+    if not design["lead_zero"] < design["lead_pole"]:
         return 1e6
     try:
-        m = metrics(rig, controller_of(design), speeds_rpm=(0.0, 6300.0, 12600.0))
+        m = metrics(rig, controller_of(design), speeds_rpm=(0.0, 6300.0, 12600.0),
+                    grid=COARSE_GRID)
     except (np.linalg.LinAlgError, ValueError):
         return 1e6
     c = np.mean((m["stiffness_band"] / TARGET_STIFFNESS - 1.0) ** 2)
@@ -167,6 +200,8 @@ def cost(x, rig, log=None):
 
 
 def tune(rig, start=DESIGN, evaluations=600):
+    global NAMES
+    NAMES = tuple(start)
     x0 = np.log([start[n] for n in NAMES])
     log = []
     t = time.time()
@@ -192,11 +227,13 @@ def controller_toml(design) -> str:
         f'derivative_gain = "{d["derivative_gain"]:.6g} A s/m"',
         f'derivative_filter_frequency = "{d["derivative_filter_frequency"]:.6g} Hz"',
         "",
-        "[[controllers.augmented_pid.filters]]   # phase/gain lead: stiffness rises from the 20 Hz dip",
-        'kind = "first_order_lag"',
+        "[[controllers.augmented_pid.filters]]   # lead: the stiffness rises from the 20 Hz dip",
+        ('kind = "lead_lag"' if "lead_zero_damping" in d else 'kind = "first_order_lag"'),
         f'zero_frequency = "{d["lead_zero"]:.6g} Hz"',
-        f'pole_frequency = "{d["lead_pole"]:.6g} Hz"',
-        "",
+        f'pole_frequency = "{d["lead_pole"]:.6g} Hz"']
+        + ([f'zero_damping = {d["lead_zero_damping"]:.6g}',
+            f'pole_damping = {d["lead_pole_damping"]:.6g}'] if "lead_zero_damping" in d else [])
+        + ["",
         "[[controllers.augmented_pid.filters]]   # roll-off: bending 3 and 4 (nodes between sensor and AMB)",
         'kind = "low_pass"',
         "order = 2",
@@ -216,11 +253,14 @@ def file_design(model):
     """DESIGN-style dict of the controller stored in the model file."""
     c = model.controllers["augmented_pid"]
     lead, low = c.filters
-    return dict(proportional_gain=c.proportional_gain, integral_gain=c.integral_gain,
-                derivative_gain=c.derivative_gain,
-                derivative_filter_frequency=c.derivative_filter_frequency,
-                lead_zero=lead.zero_frequency, lead_pole=lead.pole_frequency,
-                low_pass=low.frequency, low_pass_damping=low.damping_ratio)
+    d = dict(proportional_gain=c.proportional_gain, integral_gain=c.integral_gain,
+             derivative_gain=c.derivative_gain,
+             derivative_filter_frequency=c.derivative_filter_frequency,
+             lead_zero=lead.zero_frequency, lead_pole=lead.pole_frequency)
+    if lead.kind == "lead_lag":
+        d.update(lead_zero_damping=lead.zero_damping, lead_pole_damping=lead.pole_damping)
+    d.update(low_pass=low.frequency, low_pass_damping=low.damping_ratio)
+    return d
 
 
 def report(rig, design):
@@ -241,7 +281,7 @@ def report(rig, design):
         modes = rotor_modes(rig, controller, rpm * RPM)
         print(f"closed-loop poles at {rpm:.0f} rpm (rotor modes, Hz / zeta / whirl):")
         rows = [k for k in range(len(modes)) if modes.oscillatory[k] and modes.whirl[k] != "none"
-                and modes.frequencies[k] > 1.0][:14]
+                and modes.frequencies[k] > 1.0 and modes.damping_ratios[k] < 0.999][:22]
         print("  " + "; ".join(f"{modes.frequencies[k]:.1f} / {modes.damping_ratios[k]:.3f} / "
                                f"{modes.whirl[k][0]}" for k in rows))
         other = [k for k in range(len(modes)) if k not in rows]
@@ -268,6 +308,8 @@ def main(argv=None):
     parser.add_argument("--write", action="store_true", help="store the design in model.toml")
     parser.add_argument("--from-file", action="store_true", help="report the file's controller")
     parser.add_argument("--evaluations", type=int, default=600)
+    parser.add_argument("--second-order-lead", action="store_true",
+                        help="start the redesign from a second-order lead_lag instead")
     args = parser.parse_args(argv)
     model = load_model(MODEL_FILE)
     rig = rig_plant.linear_rig(model)
@@ -275,6 +317,9 @@ def main(argv=None):
           f"k_x = {rig.negative_stiffness:.4g} N/m, amplifier {rig.amplifier_bandwidth:.0f} Hz, "
           f"lines {', '.join(rig.line_names)}")
     design = file_design(model) if args.from_file else dict(DESIGN)
+    if args.second_order_lead and "lead_zero_damping" not in design:
+        design = dict(list(design.items())[:6] + [("lead_zero_damping", 0.7), ("lead_pole_damping", 0.7)]
+                      + list(design.items())[6:])
     if args.tune:
         design = rounded(tune(rig, design, args.evaluations))
     report(rig, design)

@@ -49,15 +49,15 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import casadi
 import numpy as np
 
-from codegen.assembly import assemble, assemble_model
+from codegen.assembly import assemble_model
 from codegen.errors import InputError
-from codegen.forces import (BaseKinematics, Context, ForceElement, Output, Parameter,
-                            StationMotion, check_element_result)
+from codegen.forces import (BaseKinematics, Context, ForceElement, Parameter, StationMotion,
+                            check_element_result)
 from codegen.reduction import modal_basis, project, reduction_stiffness
 from codegen.stations import Station
 

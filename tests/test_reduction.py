@@ -1,7 +1,6 @@
 """Pseudo-modal reduction (codegen.reduction, eq. 2.5 - 2.10) against the full FE model."""
 
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np

@@ -229,7 +229,10 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
 
 def plot(data: xr.Dataset, path):
     if data.attrs.get("kind") == "base_rotation":
-        return floquet.plot_map(data, "largest_multiplier", path, level=1.0,
-                                title=f"largest Floquet multiplier, harmonic {data.attrs['axis']}")
+        # f ln|mu| (1/s) rather than |mu|: |mu| = exp(alpha / f) of a stable loop tends to 1
+        # as f grows, which hides the tongues; the growth rate is period-independent
+        return floquet.plot_map(data, "growth_rate", path, level=0.0,
+                                title=f"Floquet growth rate f ln|mu| (1/s), harmonic "
+                                      f"{data.attrs['axis']} (> 0: unstable)")
     return floquet.plot_map(data, "spectral_abscissa", path, level=0.0,
                             title="closed-loop spectral abscissa (1/s)")

@@ -238,3 +238,22 @@ def test_initial_state_from_station_displacements():
     assert x[-1] == 0.7
     with pytest.raises(InputError):
         system.initial_state(displacement={"nowhere": (0.0, 0.0)})
+
+
+def test_bad_elements_give_one_line_input_errors():
+    model = jeffcott()
+    cases = [
+        # a bearing beyond the shaft end
+        dict(extra_elements=[LinearBearing("far", 0.9, 1e5, 1e5)]),
+        # two elements with the same name
+        dict(extra_elements=[LinearBearing("left", 0.1, 1e5, 1e5)]),
+        # a shared (absolute) parameter declared twice with different defaults
+        dict(extra_elements=[LinearBearing("a", 0.1, 1e5, 1e5, prefix=""),
+                             LinearBearing("b", 0.2, 2e5, 1e5, prefix="")]),
+    ]
+    for options in cases:
+        with pytest.raises(InputError) as error:
+            build_system(model, n_modes=6, **options)
+        message = str(error.value)
+        assert "\n" not in message and "expected" in message
+        assert message.startswith(str(model.file))

@@ -135,3 +135,25 @@ def test_sigterm_writes_partial_results(tmp_path):
     ds = read_netcdf(out)
     assert ds.attrs["status"] == "partial"
     assert 0 < float(ds["time"][-1]) < 3000.0
+
+
+def test_parameter_variants_share_one_build(tmp_path, monkeypatch):
+    """Design quantities are entries of p: a scenario that changes only values (speed, base
+    level, bearing damping) reuses the compiled library of the first. (A bearing *stiffness*
+    enters the reduction basis of codegen.rhs, so it is structure there.)"""
+    from simulate.run import run_scenario
+
+    monkeypatch.setenv("ONBOARD_CACHE_DIR", str(tmp_path / "fresh-cache"))
+    first = write_scenario(tmp_path, SINE.format(duration="5 ms", step="0.1 ms"), "a.toml")
+    body = SINE.format(duration="5 ms", step="0.1 ms").replace("3000 rpm", "4500 rpm") \
+        .replace('"2 m/s^2"', '"7 m/s^2"') + \
+        '[overrides]\n"linear_bearings.left.damping_z" = "350 N s/m"\n'
+    second = write_scenario(tmp_path, body, "b.toml")
+    a = run_scenario(first)
+    b = run_scenario(second)
+    assert not a.cache_hit and b.cache_hit
+    assert a.dataset.attrs["model_structure_hash"] == b.dataset.attrs["model_structure_hash"]
+    np.testing.assert_allclose(b.dataset["speed"].values, 4500.0, rtol=1e-12)
+    t = b.dataset["time"].values
+    np.testing.assert_allclose(b.dataset["base_acceleration"].sel(base_axis="z").values,
+                               -7.0 * np.sin(2 * math.pi * 40 * t), atol=1e-12)

@@ -232,7 +232,6 @@ def plot(data: xr.Dataset, path):
         # f ln|mu| (1/s) rather than |mu|: |mu| = exp(alpha / f) of a stable loop tends to 1
         # as f grows, which hides the tongues; the growth rate is period-independent
         return floquet.plot_map(data, "growth_rate", path, level=0.0,
-                                title=f"Floquet growth rate f ln|mu| (1/s), harmonic "
-                                      f"{data.attrs['axis']} (> 0: unstable)")
+                                title=f"growth rate f ln|mu| (1/s), {data.attrs['axis']}")
     return floquet.plot_map(data, "spectral_abscissa", path, level=0.0,
                             title="closed-loop spectral abscissa (1/s)")

@@ -311,8 +311,7 @@ def base_rotation_map(monodromy: Monodromy, frequencies, amplitudes, parameters,
     return data
 
 
-def _abscissa_point(monodromy=None, state_matrix=None, names=(), parameters=(), indices=(),
-                    **point):
+def _abscissa_point(state_matrix=None, names=(), parameters=(), indices=(), **point):
     p = np.array(parameters, dtype=float)
     for name, index in zip(names, indices):
         p[index] = point[name]

@@ -229,3 +229,49 @@ def test_file_controller_stiffness_and_sensitivity(model, linear):
     f = np.sort(f[(f >= 1.0) & (f <= 5000.0)])
     s = closed_loop_transfer(2j * np.pi * f, a, b, c)
     assert np.abs(np.einsum("kii->ki", s)).max() < 3.0
+
+
+# ---- the engine ----------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def engine_systems(model):
+    """Compiled-model systems (codegen.rhs) of the file, without and with gravity, on the
+    same reduction basis as rig_plant (8e5 N/m per AMB)."""
+    from codegen.rhs import build_system
+    basis = {a.name: rig_plant.BASIS_STIFFNESS for a in model.ambs}
+    return {gravity: build_system(dataclasses.replace(model, gravity=gravity),
+                                  amb_reduction_stiffness=basis)
+            for gravity in (False, True)}
+
+
+def test_engine_linearisation_equals_the_design_plant(model, linear, engine_systems):
+    # Oracle: rig_plant assembles the closed loop by hand (python-control realisation,
+    # eq. 2.18 with Table 4.3 constants); design.linearise differentiates the engine's
+    # CasADi right-hand side (nonlinear eq. 2.17, symbolic controller realisation). Without
+    # gravity the equilibrium is centred with I_W = 0, so both are the same linear system:
+    # equal eigenvalues (realisation-invariant) to 1e-6 relative.
+    from design.linearise import linearise
+    speed = 9500 * RPM
+    lin = linearise(engine_systems[False], speed=speed)
+    engine = np.linalg.eigvals(lin.state_matrix)
+    a, _, _ = rig_plant.closed_loop(linear, model.controllers["augmented_pid"], speed)
+    plant = np.linalg.eigvals(a)
+    assert len(engine) == len(plant)
+    for lam in plant:
+        assert np.min(np.abs(engine - lam)) < 1e-6 * max(abs(lam), 1.0)
+
+
+@pytest.mark.parametrize("rpm", [0.0, 9500.0])
+def test_engine_closed_loop_under_gravity_is_stable(engine_systems, rpm):
+    # The compiled model with gravity, linearised at its levitated equilibrium (static
+    # currents I_W carry the weight, k_x grows by (I0^2 + I_W^2)/I0^2): stable, and the
+    # static currents stay inside the [0, 3] A coil range around the 1 A bias (|I_W| < 1 A).
+    # Oracle for the currents: a rigid rotor's weight shared by two bearings on 45/135 deg
+    # lines, |I_W| = m g / 2 cos(45 deg) / |k_i| = 0.21 A on average (6.45 kg), within 30 %
+    # at each bearing (the centre of mass is not mid-span).
+    from design.linearise import linearise
+    lin = linearise(engine_systems[True], speed=rpm * RPM)
+    assert np.linalg.eigvals(lin.state_matrix).real.max() < 0.0
+    expected = 6.453 * 9.80665 / 2 * math.cos(math.pi / 4) / 104.8
+    for line, current in lin.static_currents.items():
+        assert abs(abs(current) / expected - 1.0) < 0.3, (line, current)

@@ -177,7 +177,7 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
     report = sensitivity_module.sensitivity_report(f, s_of, names=lin.lines)
     report["mimo_max_singular_value"] = ("frequency",
                                          sensitivity_module.sensitivity_mimo(2j * np.pi * f, a, b, c))
-    stiffness = []
+    stiffness, per_line = [], {}
     for line in lin.lines:
         amb_name, line_name = line.split(".", 1)
         amb_object, controller = _controller(model, line_name, overrides)
@@ -193,6 +193,14 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
         data.attrs.update({"current_stiffness": k_i, "negative_stiffness": k_x,
                            "static_current": static})
         stiffness.append(data.expand_dims(line=[line]))
+        running = abs(speed_rpm) / 60.0   # Hz, the 1X frequency
+        if running > 0:
+            at_speed = sensitivity_module.equivalent_stiffness_damping(
+                [running], tf, k_i, k_x, amplifier)
+            per_line[line] = {"stiffness_at_1x_N_per_m": float(at_speed["stiffness"][0]),
+                              "damping_at_1x_N_s_per_m": float(at_speed["damping"][0])}
+        per_line.setdefault(line, {}).update({"current_stiffness_N_per_A": k_i,
+                                              "negative_stiffness_N_per_m": k_x})
     stiffness = xr.concat(stiffness, dim="line", combine_attrs="drop")
     summary = {
         "model": str(model_path), "speed_rpm": float(speed_rpm),
@@ -200,7 +208,8 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
                          "peak_db": float(report["peak_db"][j]),
                          "peak_frequency_hz": float(report["peak_frequency"][j]),
                          "zone": str(report["zone"].values[j]),
-                         "static_current_A": lin.static_currents.get(line, 0.0)}
+                         "static_current_A": lin.static_currents.get(line, 0.0),
+                         **per_line.get(line, {})}
                   for j, line in enumerate(lin.lines)},
         "mimo_peak": float(np.max(report["mimo_max_singular_value"].values)),
         "mimo_zone": sensitivity_module.iso_zone(

@@ -121,6 +121,15 @@ def test_sensitivity_command_json_and_zone(tmp_path):
     assert max(peaks) == pytest.approx(min(peaks), rel=1e-6)
     # the largest singular value of the MIMO sensitivity bounds each SISO one from above
     assert doc["mimo_peak"] >= max(peaks) * (1 - 1e-9)
+    # equivalent stiffness and damping at 1X (Figure 2.13): closed form of the PD line
+    k_i, k_x = stiffnesses(path)
+    code, out, err = run_cli("sensitivity", path, "--speed", 6000, "--json")
+    line = json.loads(out)["lines"]["left.left_45"]
+    w = 2 * math.pi * 100.0   # 6000 rpm
+    h = (-k_i * (KP + KD * 1j * w / (1 + 1j * w / (2 * math.pi * FD)))
+         / (1 + 1j * w / (2 * math.pi * FA)) - k_x)
+    assert line["stiffness_at_1x_N_per_m"] == pytest.approx(h.real, rel=1e-10)
+    assert line["damping_at_1x_N_s_per_m"] == pytest.approx(h.imag / w, rel=1e-10)
 
 
 def test_stability_map_command_controller_map_matches_the_analytic_abscissa(tmp_path):

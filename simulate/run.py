@@ -248,20 +248,58 @@ def scenario_parameters(scenario, system) -> dict:
     return values
 
 
+def parameters_in_use(system) -> set:
+    """Names of the parameters that the compiled rhs or outputs actually read (found with
+    ``casadi.symvar``, so a parameter used only in a condition, e.g. a shutdown time, counts).
+    A parameter listed in p but not read (e.g. a sampling delay whose Pade order was fixed at
+    build time) is structure."""
+    import casadi
+
+    inputs = system.rhs.sx_in()
+    expressions = list(system.rhs.call(inputs))
+    out_inputs = system.outputs.sx_in()
+    expressions += list(system.outputs.call(inputs[:3] + [inputs[3]]
+                                            if out_inputs[3].numel() == inputs[3].numel()
+                                            else out_inputs))
+    used = set()
+    for expression in expressions:
+        used |= {v.name() for v in casadi.symvar(expression)}
+    return {name for j, name in enumerate(system.parameter_names)
+            if inputs[3][j].name() in used}
+
+
 def build_scenario_system(scenario):
-    """The :class:`codegen.rhs.System` of a scenario (model with overrides, base motion,
-    and the force elements/stations a scenario kind adds through ``options``: an options
-    object may define ``force_elements(model)`` and ``extra_stations(model)``, the plug-in
-    point of the touchdown-bearing scenarios)."""
+    """The :class:`codegen.rhs.System` of a scenario.
+
+    The system is built from the model file's nominal values and the scenario's overrides
+    act through p, so that every variant of a study shares one compiled library (the
+    pseudo-modal basis is then the nominal model's, like the seed's basis at a nominal
+    bearing stiffness). Only when an override names a model quantity that the built system
+    does not read from p (structure: geometry, a sampling delay, ...) is the system rebuilt
+    from the overridden model.
+
+    Plug-in point of the touchdown-bearing scenarios: a kind's ``options`` object may define
+    ``force_elements(model)`` and ``extra_stations(model)``.
+    """
     from codegen.rhs import build_system
 
-    model = scenario.model_with_overrides()
     options = scenario.options
-    elements = list(options.force_elements(model)) if hasattr(options, "force_elements") else []
-    stations = list(options.extra_stations(model)) if hasattr(options, "extra_stations") else []
-    base = _BaseMotionParameters(scenario.base_motion)
-    return build_system(model, extra_elements=elements, base_motion=base,
-                        extra_stations=stations)
+
+    def build(model):
+        elements = list(options.force_elements(model)) if hasattr(options, "force_elements") else []
+        stations = list(options.extra_stations(model)) if hasattr(options, "extra_stations") else []
+        return build_system(model, extra_elements=elements,
+                            base_motion=_BaseMotionParameters(scenario.base_motion),
+                            extra_stations=stations)
+
+    system = build(scenario.model)
+    model_names = set(scenario.model.parameters())
+    overridden = [name for name in scenario.overrides if name in model_names]
+    if overridden:
+        in_p = parameters_in_use(system)
+        if any(name not in in_p for name in overridden):
+            system = build(scenario.model_with_overrides())
+    return system
 
 
 def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | None = None):

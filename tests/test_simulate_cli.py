@@ -157,3 +157,39 @@ def test_parameter_variants_share_one_build(tmp_path, monkeypatch):
     t = b.dataset["time"].values
     np.testing.assert_allclose(b.dataset["base_acceleration"].sel(base_axis="z").values,
                                -7.0 * np.sin(2 * math.pi * 40 * t), atol=1e-12)
+
+
+def test_overrides_through_p_equal_a_rebuilt_model(tmp_path):
+    """A bearing-stiffness override applied through p (nominal basis, shared build) gives the
+    response of the model rebuilt with that stiffness: the rigid rotor keeps all its DOFs,
+    so both bases span the same space and only the integration error differs (rtol 1e-10,
+    compared at 1e-6 of the peak displacement)."""
+    from codegen.rhs import build_system
+    from simulate.integrate import SolverSettings
+    from simulate.run import build_scenario_system, run_scenario, run_system, scenario_parameters
+    from simulate.scenario import load_scenario
+
+    body = SINE.format(duration="20 ms", step="0.1 ms") + \
+        '[solver]\nrtol = 1e-10\natol = 1e-16\n' + \
+        '[overrides]\n"linear_bearings.left.stiffness_z" = "3e6 N/m"\n'
+    path = write_scenario(tmp_path, body)
+    scenario = load_scenario(path)
+    shared = build_scenario_system(scenario)
+    nominal = build_system(scenario.model, base_motion=shared_base(scenario))
+    assert shared.structure_key == nominal.structure_key  # no rebuild for a value in p
+    via_p = run_scenario(path)
+    rebuilt_system = build_system(scenario.model_with_overrides(),
+                                  base_motion=shared_base(scenario))
+    assert rebuilt_system.structure_key != nominal.structure_key
+    rebuilt = run_system(rebuilt_system, scenario.output_times,
+                         parameters=scenario_parameters(scenario, rebuilt_system),
+                         settings=SolverSettings(rtol=1e-10, atol=1e-16))
+    a = via_p.dataset["displacement"].values
+    b = rebuilt.dataset["displacement"].values
+    assert np.max(np.abs(b)) > 1e-8
+    np.testing.assert_allclose(a, b, atol=1e-6 * np.max(np.abs(b)))
+
+
+def shared_base(scenario):
+    from simulate.run import _BaseMotionParameters
+    return _BaseMotionParameters(scenario.base_motion)

@@ -139,15 +139,15 @@ def test_sigterm_writes_partial_results(tmp_path):
 
 def test_parameter_variants_share_one_build(tmp_path, monkeypatch):
     """Design quantities are entries of p: a scenario that changes only values (speed, base
-    level, bearing damping) reuses the compiled library of the first. (A bearing *stiffness*
-    enters the reduction basis of codegen.rhs, so it is structure there.)"""
+    level, bearing stiffness and damping) reuses the compiled library of the first."""
     from simulate.run import run_scenario
 
     monkeypatch.setenv("ONBOARD_CACHE_DIR", str(tmp_path / "fresh-cache"))
     first = write_scenario(tmp_path, SINE.format(duration="5 ms", step="0.1 ms"), "a.toml")
     body = SINE.format(duration="5 ms", step="0.1 ms").replace("3000 rpm", "4500 rpm") \
         .replace('"2 m/s^2"', '"7 m/s^2"') + \
-        '[overrides]\n"linear_bearings.left.damping_z" = "350 N s/m"\n'
+        '[overrides]\n"linear_bearings.left.damping_z" = "350 N s/m"\n' \
+        '"linear_bearings.right.stiffness_x" = "2e6 N/m"\n'
     second = write_scenario(tmp_path, body, "b.toml")
     a = run_scenario(first)
     b = run_scenario(second)

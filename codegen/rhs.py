@@ -5,13 +5,15 @@ reduces it (:mod:`codegen.reduction`), turns the model's bearings into force ele
 (:mod:`codegen.forces`) and writes
 
     rhs(t, x, u, p) -> xdot,   jacobian(t, x, u, p) -> d xdot / dx,
-    outputs(t, x, u, p) -> (displacement, speed, base_acceleration, <element outputs>...)
+    outputs(t, x, u, p) -> (displacement, speed, spin_angle, base_acceleration, gravity,
+                            <element outputs>...)
 
 as SX Functions (fast to evaluate and to generate C from).
 
 State layout ``x``
     ``q`` (n modal coordinates), ``q_dot`` (n), every force element's states in element
-    order (``NAME.state``), and the spin angle (rad) last.
+    order (``NAME.state``), with ``gravity_follows_base`` the base orientation quaternion
+    (``base_orientation.w, .x, .y, .z``), and the spin angle (rad) last.
 Parameter layout ``p``
     the model's parameter fields (``Model.parameters()`` names such as
     ``"unbalances.disc.mass_radius"``, ``"reduction.damping_ratio"``), the force elements'
@@ -118,6 +120,34 @@ def speed_profile(t, speed, speed_final, rate, start=0.0):
     inside = casadi.logic_and(casadi.logic_and(raw > low, raw < high), t > start)
     omega_dot = casadi.if_else(inside, rate, 0.0)
     return omega, omega_dot
+
+
+def quaternion_rate(quaternion, angular_velocity):
+    """d/dt of the unit quaternion (w, x, y, z) of the base orientation (R -> Galilean) for
+    the base angular velocity (omega_x, omega_y, omega_z) expressed in R:
+    q' = 1/2 q (x) (0, omega) (rad/s)."""
+    w, a, b, c = (quaternion[i] for i in range(4))
+    ox, oy, oz = angular_velocity
+    return [0.5 * (-a * ox - b * oy - c * oz),
+            0.5 * (w * ox + b * oz - c * oy),
+            0.5 * (w * oy + c * ox - a * oz),
+            0.5 * (w * oz + a * oy - b * ox)]
+
+
+def base_gravity(quaternion, gravity):
+    """Gravity (m/s^2) in the base frame R of a base whose orientation relative to the
+    Galilean frame is the quaternion (w, x, y, z) (level, identity, at t = 0), gravity along
+    -z of the Galilean frame: g_R = -g (third row of the rotation matrix), the quaternion
+    normalised on the fly so that integration drift of its norm does not scale g.
+
+    The seed keeps F_g fixed in R (eq. 2.4); with ``gravity_follows_base`` the engine
+    integrates the orientation instead, which matters when the base turns by more than a few
+    degrees (a rolling ship: sin 10 deg = 17 % of g sideways). Seed-like runs keep it off."""
+    w, a, b, c = (quaternion[i] for i in range(4))
+    norm = w * w + a * a + b * b + c * c
+    return (-gravity * 2.0 * (a * c - w * b) / norm,
+            -gravity * 2.0 * (b * c + w * a) / norm,
+            -gravity * (1.0 - 2.0 * (a * a + b * b) / norm))
 
 
 # ------------------------------------------------------------------------------------------
@@ -307,7 +337,7 @@ class System:
 def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
           extra_stations=(), reduction_supports=None, model_parameters=None,
           damping_ratio: float = 0.0, gravity: float = 0.0, structure_extra: str = "",
-          elements_api=None) -> System:
+          elements_api=None, gravity_follows_base: bool = False) -> System:
     """Build a :class:`System` from an :class:`codegen.assembly.AssembledRotor`.
 
     ``elements``: force elements; ``n_modes``: modes kept (default: all); ``base_motion``:
@@ -316,7 +346,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     ``assembled.unbalance_vectors``); ``extra_stations``: Stations whose displacement is
     output; ``reduction_supports``: (position, k_x, k_z) list for the basis (default: the
     elements' ``static_stiffness()``); ``model_parameters``: {name: default} of the model
-    (parameter prefixes of unbalances and modal damping follow the model's names).
+    (parameter prefixes of unbalances and modal damping follow the model's names);
+    ``gravity_follows_base``: see :func:`base_gravity` (adds four orientation states).
     """
     if elements_api is None:
         from derivation import elements as elements_api  # noqa: WPS433
@@ -389,7 +420,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     # symbols -------------------------------------------------------------------------
     element_states = [(e, s) for e in elements for s in e.states()]
     n_element_states = len(element_states)
-    nx = 2 * n + n_element_states + 1
+    n_orientation = 4 if gravity_follows_base else 0
+    nx = 2 * n + n_element_states + n_orientation + 1
     t = casadi.SX.sym("t")
     x = casadi.SX.sym("x", nx)
     u = casadi.SX.sym("u", 0)
@@ -401,9 +433,16 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     omega, omega_dot = speed_profile(t, P["speed"], P["speed_final"], P["speed_ramp_rate"],
                                      P["speed_ramp_start"])
     base = base_motion.kinematics(t, P)
+    if gravity_follows_base:
+        orientation = x[nx - 1 - n_orientation:nx - 1]
+        gravity_vector = base_gravity(orientation, P["gravity"])
+        orientation_rate = quaternion_rate(orientation, base.angular_velocity)
+    else:
+        gravity_vector = (0.0, 0.0, -P["gravity"])
+        orientation_rate = []
     symbols = dict(zip(KINEMATIC_NAMES, (
         *base.translation, *base.velocity, *base.acceleration, *base.angular_velocity,
-        *base.angular_acceleration, omega, omega_dot, spin, 0.0, 0.0, -P["gravity"])))
+        *base.angular_acceleration, omega, omega_dot, spin, *gravity_vector)))
     matrix_terms, vector_terms = derivation_terms(elements_api, symbols)
 
     # modal forces ----------------------------------------------------------------------
@@ -491,7 +530,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
         q_ddot = force  # mass-normalised modes: M_psi = I up to round-off (~1e-15)
     else:
         q_ddot = casadi.mtimes(_dm(np.linalg.inv(basis.mass)), force)
-    x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives], omega)
+    x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives],
+                           *orientation_rate, omega)
     rhs = casadi.Function("rhs", [t, x, u, p], [x_dot], ["t", "x", "u", "p"], ["xdot"])
 
     # outputs ---------------------------------------------------------------------------
@@ -507,6 +547,9 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                          "m/s^2")]
     values = [displacement, omega, spin, casadi.vertcat(*[casadi.SX(a) for a in
                                                           base.acceleration])]
+    layout.append(OutputSpec("gravity", ("base_axis",), {"base_axis": ["x", "y", "z"]},
+                             "m/s^2"))
+    values.append(casadi.vertcat(*[casadi.SX(g) for g in gravity_vector]))
     for name, spec in output_specs.items():
         layout.append(spec)
         values.append(casadi.vertcat(*[casadi.SX(v) for v in element_outputs[name]]))
@@ -521,10 +564,15 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
         state_names.append(f"{e.name}.{s.name}")
         state_units.append(s.unit)
         initial.append(s.initial)
+    if gravity_follows_base:
+        state_names += [f"base_orientation.{c}" for c in ("w", "x", "y", "z")]
+        state_units += ["1"] * 4
+        initial += [1.0, 0.0, 0.0, 0.0]  # level base at t = 0
     state_names.append("spin_angle")
     state_units.append("rad")
     initial.append(0.0)
     key_parts = [structure_extra, f"n_modes={n}", f"n_dof={assembled.n_dof}",
+                 f"gravity_follows_base={gravity_follows_base}",
                  base_motion.structure_key() if hasattr(base_motion, "structure_key")
                  else repr(base_motion),
                  *[e.structure_key() for e in elements],
@@ -560,7 +608,8 @@ def model_elements(model, amb_reduction_stiffness: dict | None = None,
 
 def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
                  extra_stations=(), reduction_supports=None, amb_reduction_stiffness=None,
-                 current_smoothing: float = 0.0, **assembly_options) -> System:
+                 current_smoothing: float = 0.0, gravity_follows_base: bool = False,
+                 **assembly_options) -> System:
     """Build the :class:`System` of a model (see the module docstring).
 
     ``extra_elements``: more force elements (e.g. TDBs); ``base_motion``: base-motion terms
@@ -570,7 +619,9 @@ def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
     elements' static stiffness in the reduction basis; ``amb_reduction_stiffness``:
     {AMB name: N/m} for the basis (default: each AMB's static closed-loop stiffness
     -k_i K_P - k_x per line); ``current_smoothing`` (A): rounding width of the coil-current
-    clip (0: hard clip); ``assembly_options``: see :func:`codegen.assembly.assemble`.
+    clip (0: hard clip); ``gravity_follows_base``: integrate the base orientation and turn
+    gravity with it (:func:`base_gravity`; default off, as in the seed);
+    ``assembly_options``: see :func:`codegen.assembly.assemble`.
     """
     elements = model_elements(model, amb_reduction_stiffness, current_smoothing)
     elements += list(extra_elements)
@@ -589,7 +640,8 @@ def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
                      unbalances=model.unbalances, extra_stations=stations,
                      reduction_supports=reduction_supports,
                      model_parameters=model_parameters, damping_ratio=damping,
-                     gravity=gravity, structure_extra=model.structure_hash())
+                     gravity=gravity, structure_extra=model.structure_hash(),
+                     gravity_follows_base=gravity_follows_base)
     except InputError as error:
         if error.file is None and model.file:
             raise InputError(model.file, error.field, error.value, error.expected) from None

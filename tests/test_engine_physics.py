@@ -494,3 +494,41 @@ def test_base_rotation_stiffens_by_centrifugal_tension_and_softens_the_rotating_
     assert added > 0.05 * rest[0] ** 2  # a real stiffening, not round-off
     assert w_u == pytest.approx(math.sqrt(rest[0] ** 2 + added), rel=5e-3)
     assert (w_u**2 - w_z**2) == pytest.approx(omega**2, rel=1e-3)
+
+
+def test_gravity_turns_with_a_rolling_base_when_asked():
+    # oracle (Galilean frame): the support turns about the horizontal rotor axis y through
+    # the bearing centres, the springs are isotropic, so in the Galilean frame the rotor
+    # simply hangs at m g / (2k) below the axis; seen from the base this offset turns at
+    # -omega_y: d_R = (m / 2k) g_R(t) with g_R = g (sin omega_y t, -cos omega_y t) in
+    # (x, z). Corrections: the springs' damping on the relative velocity tilts the offset by
+    # c_total omega_y / (2k) = 4e-4 rad and the centrifugal term changes it by
+    # m omega_y^2 / 2k ~ 6e-6. Tolerance 2e-3 of the offset; measured 4.0e-4 (the damping
+    # tilt). With the seed's fixed-in-R gravity (the default) the offset stays vertical
+    # instead (measured 6e-6).
+    model = dataclasses.replace(load_model(MODELS / "rigid_rotor_on_springs.toml"),
+                                gravity=True)
+    base = BaseMotion((Constant("roll", "omega_y", 0.0),))
+    omega_y = 2.0
+    m, k, g = rotor_mass(0.05, 0.2), 1e6, 9.80665
+    times = np.linspace(0.0, 1.0, 11)
+    offsets = {}
+    for follows in (True, False):
+        system = build_system(model, base_motion=base, n_modes=8, gravity_follows_base=follows)
+        p = system.parameter_vector({"roll.value": omega_y})
+        states = simulate(system, p, system.initial_state(), times)
+        d = outputs_at(system, "displacement", times, states, p)
+        stations = system.output_layout[0].coords["station"]
+        offsets[follows] = 0.5 * (d[:, 2 * stations.index("left"):2 * stations.index("left") + 2]
+                                  + d[:, 2 * stations.index("right"):
+                                      2 * stations.index("right") + 2])
+        if follows:
+            gravity = outputs_at(system, "gravity", times, states, p)
+            np.testing.assert_allclose(gravity[:, 0], g * np.sin(omega_y * times), atol=1e-9)
+            np.testing.assert_allclose(gravity[:, 2], -g * np.cos(omega_y * times), atol=1e-9)
+    late = times >= 0.3  # transients (decay 65 1/s) are gone
+    scale = m * g / (2 * k)
+    expected = scale * np.column_stack([np.sin(omega_y * times), -np.cos(omega_y * times)])
+    np.testing.assert_allclose(offsets[True][late], expected[late], rtol=0, atol=2e-3 * scale)
+    fixed = scale * np.column_stack([np.zeros_like(times), -np.ones_like(times)])
+    np.testing.assert_allclose(offsets[False][late], fixed[late], rtol=0, atol=2e-3 * scale)

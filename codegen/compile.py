@@ -7,7 +7,9 @@ the library on disk (:mod:`codegen.cache`) and loads every Function back with
 ``casadi.external``.
 
 The cache key is the caller's structure key, a hash of the serialised Functions, the onboard
-and CasADi versions, the compiler (path and ``--version``), the flags and the extra sources.
+and CasADi versions, the compiler (path and ``--version``), the CPU model, the flags and the
+extra sources. The compile time (C generation and compiler, s) is reported in the returned
+:class:`CompiledLibrary` and recorded in the entry's manifest.
 Numbers that a study varies must be inputs ``p`` of the Functions, so one library serves a
 sweep; anything else in the Functions is structure and changes the key.
 
@@ -16,7 +18,8 @@ they are, evaluated by CasADi's virtual machine, with a ``warnings.warn`` once p
 
 :func:`compile_system` is the form the integrator uses: ``rhs(t, x, u, p) -> xdot`` and
 ``outputs(t, x, u, p) -> (y_1, ..., y_m)`` are wrapped into dense ``onboard_rhs``,
-``onboard_out`` (all outputs stacked column-major into one vector) and the Jacobian
+``onboard_out`` (all outputs stacked into one vector, each flattened column-major, which
+for the builder's column outputs is their C order), optionally the state Jacobian
 ``jac_onboard_rhs`` (for CVODES), compiled with the driver into one library.
 """
 

@@ -40,7 +40,8 @@ and F_c of eq. 2.4, is a *force element*. An element is a Python object (subclas
     stations (:class:`StationMotion`: x, z, theta, phi and their rates, relative to the base,
     expressed in the base frame R, m and rad), the time t, the spin speed Omega, its rate and
     the spin angle, the base kinematics (translations, their rates, angular velocity and its
-    rate, all in R), the element's own state vector and a mapping parameter name -> symbol.
+    rate, all in R), the gravity vector in R, the element's own state vector and a mapping
+    parameter name -> symbol.
     It returns an :class:`ElementResult`: the force on the rotor at each station
     (:class:`StationForce`: fx, fz in N along x and z of R, optional moments mx about x and mz
     about z in N m), the time derivatives of its states (same order as ``states()``) and the
@@ -197,6 +198,9 @@ class Context:
     stations: Mapping[str, StationMotion]
     states: Any                  # the element's own state vector (SX column) or list
     parameters: Mapping[str, Any]
+    #: gravity vector in R (m/s^2): (0, 0, -g) with the p entry ``gravity``, or turned with
+    #: the base when the system is built with ``gravity_follows_base``
+    gravity: tuple = (0.0, 0.0, 0.0)
 
 
 @dataclass

@@ -500,7 +500,7 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
         local = {prm.name: P[e.full_parameter_name(prm.name)] for prm in e.parameters()}
         ctx = Context(t=t, speed=omega, speed_rate=omega_dot, spin_angle=spin, base=base,
                       stations={s.name: motions[s.name] for s in e.stations()},
-                      states=own, parameters=local)
+                      states=own, parameters=local, gravity=tuple(gravity_vector))
         result = e.evaluate(ctx)
         check_element_result(e, result)
         for station, f in result.forces.items():

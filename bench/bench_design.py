@@ -80,14 +80,22 @@ def bench_speedup(points=400):
                                   steps=spec.steps, method="magnus4")
     limit_blas_threads(1)   # a fair serial baseline: one core (the workers use 1 thread each)
     args = (monodromy, spec.frequencies, spec.amplitudes, [0.0, 0.0], 0, 1)
-    serial_data, serial, _ = timed(floquet.base_rotation_map, *args, scheduler="serial",
-                                   progress=False)
+    import resource
+
+    serial_data, serial, serial_cpu = timed(floquet.base_rotation_map, *args,
+                                            scheduler="serial", progress=False)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     parallel_data, parallel, _ = timed(floquet.base_rotation_map, *args, workers=2,
                                        progress=False)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    workers_cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     same = np.array_equal(serial_data["largest_multiplier"].values,
                           parallel_data["largest_multiplier"].values)
     print(f"sweep executor, {points} Floquet points: serial {serial:.2f} s, 2 processes "
-          f"{parallel:.2f} s, speed-up {serial / parallel:.2f}; identical results: {same}")
+          f"{parallel:.2f} s, speed-up {serial / parallel:.2f}; identical results: {same}; "
+          f"CPU: serial {serial_cpu:.2f} s, workers {workers_cpu:.2f} s (the ideal speed-up "
+          f"on two free cores is 2 x serial CPU / workers CPU = "
+          f"{2 * serial_cpu / max(workers_cpu, 1e-9):.2f})")
     return serial / parallel
 
 

@@ -151,7 +151,7 @@ def test_project_fe_agrees_with_the_independent_textbook_fe():
     # Oracle: examples/academic_rig/independent_fe.py, a separate implementation of the
     # Timoshenko element (Friswell et al. 2010) with the stacks as distributed mass. The two
     # differ in the stacks (rigid pieces at sub-interval centres in codegen.assembly vs a
-    # consistent distributed mass): tolerance 0.5 % (measured 0.2 % on bending 4).
+    # consistent distributed mass): tolerance 0.5 % (measured 0.195 % on bending 4).
     layout = rig_geometry.build(**FITTED)
     for speed in (0.0, 15000 * RPM):
         a, fa, _ = rig_modes.project_frequencies(layout, speed)

@@ -144,6 +144,12 @@ def lateral_rows(rig: LinearRig, positions, n_states: int):
     return np.array(xr), np.array(zr)
 
 
+def to_si_length(value):
+    """A TOML length ("35.15 mm" or metres) in m, through the project's units."""
+    from codegen.units import to_si
+    return to_si(value, "length")
+
+
 def amplifier_transfer(rig: LinearRig):
     import control
     w = 2.0 * math.pi * rig.amplifier_bandwidth

@@ -263,6 +263,31 @@ def file_design(model):
     return d
 
 
+def harmonic_response(rig, controller, frequency=20.0, acceleration=0.1 * 9.80665,
+                      spin_speed=0.0, positions=None):
+    """Linear vertical response (m, amplitude) at ``positions`` to a vertical base
+    acceleration ``acceleration`` (m/s^2) at ``frequency`` (Hz), no contact, no gravity.
+
+    In the base frame the rotor feels the inertial load -M r_z z0'' (r_z: rigid translation
+    along z, w = 1 at every node; seed eq. 2.4 base-motion term F_bm_z0_ddot for a pure
+    translation), projected on the modes."""
+    positions = positions or {}
+    a, _, _ = rig_plant.closed_loop(rig, controller, spin_speed)
+    n = rig.basis.n_modes
+    M = rig.assembled.matrices["M"]
+    r_z = np.zeros(M.shape[0])
+    r_z[1::4] = 1.0
+    force = -rig.basis.modes.T @ (M @ r_z)
+    b = np.zeros(a.shape[0])
+    b[n:2 * n] = np.linalg.solve(rig.basis.mass, force)
+    x = np.linalg.solve(2j * np.pi * frequency * np.eye(a.shape[0]) - a, b * acceleration)
+    out = {}
+    for name, y in positions.items():
+        T = rig.assembled.interpolation(y) @ rig.basis.modes
+        out[name] = abs(T[1] @ x[:n])
+    return out
+
+
 def report(rig, design):
     controller = controller_of(design)
     print("design: " + ", ".join(f"{k} = {v:.4g}" for k, v in design.items()))
@@ -299,6 +324,15 @@ def report(rig, design):
         print(f"sensitivity at {rpm:.0f} rpm: " + "; ".join(
             f"{n} {p:.2f} ({20 * np.log10(p):.1f} dB) at {fp:.0f} Hz, zone {iso_zone(p)}"
             for n, p, fp in peaks))
+    model = rig.model
+    stations = {"sensor DE": model.sensor("DE").position, "sensor NDE": model.sensor("NDE").position,
+                "AMB DE": model.ambs[0].position, "AMB NDE": model.ambs[1].position}
+    for name, table in model.tdb_tables.items():
+        stations[f"TDB {name}"] = float(rig_plant.to_si_length(table["position"]))
+    for level in (0.1, 0.3, 0.5):
+        r = harmonic_response(rig, controller, 20.0, level * 9.80665, 0.0, stations)
+        print(f"linear response to {level} G at 20 Hz, standstill (um): " + ", ".join(
+            f"{k} {1e6 * v:.1f}" for k, v in r.items()))
     return m
 
 

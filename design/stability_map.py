@@ -163,21 +163,21 @@ def _linearizer(model_path: str):
     return _CACHE[model_path]
 
 
-def _controller_point(model_path, speed, overrides, x_name, y_name, **point):
-    from .modal import spectral_abscissa
-
+def _controller_point(model_path, speed, overrides, names, **point):
     _, system, linearizer = _linearizer(model_path)
     values = dict(overrides)
-    values[x_name] = point["x"]
-    values[y_name] = point["y"]
+    for short, full in names.items():
+        values[full] = point[short]
     lin = linearizer.linearise(values, speed=speed)
     lam = np.linalg.eigvals(lin.state_matrix)
     return {"spectral_abscissa": float(np.max(lam.real)),
             "min_damping_ratio": float(np.min(-lam.real / np.maximum(np.abs(lam), 1e-300)))}
 
 
-def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=None) -> xr.Dataset:
-    """Evaluate a specification (see the module docstring)."""
+def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=None,
+        resume: bool = False) -> xr.Dataset:
+    """Evaluate a specification (see the module docstring). With ``output`` the sweep is
+    checkpointed there and ``resume=True`` continues a partial file."""
     from . import sweep
     from .study import load
 
@@ -195,7 +195,7 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
         data = floquet.base_rotation_map(monodromy, spec.frequencies, spec.amplitudes, [0.0, 0.0],
                                          frequency_index=0, amplitude_index=1,
                                          scheduler=scheduler, workers=workers,
-                                         progress=progress, output=None)
+                                         progress=progress, output=output, resume=resume)
         data.attrs.update({"axis": f"omega_{spec.axis}", "max_rate": rate,
                            "method": spec.method, "steps": spec.steps if spec.method ==
                            "magnus4" else -1, "courant": spec.courant,
@@ -204,15 +204,16 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
         _, system, _ = load(spec.model)
         for name in list(spec.overrides) + [spec.x.parameter, spec.y.parameter]:
             system.parameter_index(name)
+        x_short, y_short = spec.x.parameter.split(".")[-1], spec.y.parameter.split(".")[-1]
+        if x_short == y_short:
+            x_short, y_short = spec.x.parameter, spec.y.parameter
         data = sweep.run_sweep(
-            _controller_point, {"x": spec.x.values, "y": spec.y.values},
+            _controller_point, {x_short: spec.x.values, y_short: spec.y.values},
             fixed={"model_path": str(spec.model), "speed": spec.speed,
-                   "overrides": spec.overrides, "x_name": spec.x.parameter,
-                   "y_name": spec.y.parameter},
-            scheduler=scheduler, workers=workers, progress=progress,
-            description="spectral abscissa map")
-        data = data.rename({"x": spec.x.parameter.split(".")[-1],
-                            "y": spec.y.parameter.split(".")[-1]})
+                   "overrides": spec.overrides,
+                   "names": {x_short: spec.x.parameter, y_short: spec.y.parameter}},
+            scheduler=scheduler, workers=workers, progress=progress, output=output,
+            resume=resume, description="spectral abscissa map")
         data["stable"] = data["spectral_abscissa"] < 0.0
         data.attrs.update({"x_parameter": spec.x.parameter, "y_parameter": spec.y.parameter})
     data.attrs.update({"model": str(spec.model), "spec": str(spec.file), "kind": spec.kind,

@@ -165,9 +165,10 @@ class _Results:
         self.done[:] = done
         self.errors[:] = np.asarray(data["error"].values, dtype=object).ravel()
         self.errors[~done] = ""
-        for key in data.data_vars:
-            if key in ("done", "error"):
-                continue
+        listed = data.attrs.get("sweep_outputs")
+        names = [k for k in str(listed).split(",") if k] if listed is not None else \
+            [k for k in data.data_vars if k not in ("done", "error")]
+        for key in names:
             array = data[key].values.reshape((self.size,) + data[key].shape[len(self.dims):])
             self.values[key] = np.asarray(array, dtype=float).copy()
 
@@ -184,6 +185,7 @@ class _Results:
         variables["error"] = (tuple(self.dims), self.errors.astype(str).reshape(self.shape))
         variables["done"] = (tuple(self.dims), self.done.reshape(self.shape))
         data = xr.Dataset(variables, coords=coords, attrs=attrs)
+        data.attrs["sweep_outputs"] = ",".join(self.values)
         data.attrs["failed_points"] = int(np.sum(self.errors != ""))
         data.attrs["done_points"] = int(np.sum(self.done))
         return data

@@ -166,6 +166,18 @@ y = {{ parameter = "controllers.pd.derivative_gain", start = -1.0, stop = 6.0, p
             assert abscissa[i, j] == pytest.approx(expected, rel=1e-6, abs=1e-2), (kp, kd)
     # the grid holds unstable points (K_D < 0 or K_P too low), where the check is sharp
     assert np.sum(abscissa > 1.0) >= 3
+    # --resume: forget one row of the file, resume, get the same map back
+    from design import sweep
+    partial = sweep.read(tmp_path / "map.nc")
+    partial["done"][0, :] = False
+    partial["spectral_abscissa"][0, :] = np.nan
+    partial["done"] = partial["done"].astype("int8")
+    partial.to_netcdf(tmp_path / "map.nc")
+    code, out, err = run_cli("stability-map", spec, "--scheduler", "serial", "--no-progress",
+                             "--out", tmp_path / "map.nc", "--resume")
+    assert code == 0, err
+    with xr.open_dataset(tmp_path / "map.nc") as data:
+        np.testing.assert_array_equal(data["spectral_abscissa"].values, abscissa)
 
 
 def test_stability_map_command_base_rotation_at_zero_amplitude(tmp_path):

@@ -18,6 +18,8 @@ def add_arguments(parser):
                         help="'serial', or a Dask scheduler address tcp://host:port "
                              "(default: local processes)")
     parser.add_argument("--workers", type=int, default=None, help="local processes")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue a partial --out file (points already done are kept)")
     parser.add_argument("--no-progress", action="store_true")
 
 
@@ -28,7 +30,8 @@ def run(args) -> int:
 
     spec = stability_map.load_spec(args.spec)
     data = stability_map.run(spec, scheduler=args.scheduler, workers=args.workers,
-                             progress=not args.no_progress, output=args.out)
+                             progress=not args.no_progress, output=args.out,
+                             resume=args.resume)
     failed = int(data.attrs.get("failed_points", 0))
     if spec.kind == "base_rotation":
         mu = data["largest_multiplier"].values

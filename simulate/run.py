@@ -93,15 +93,15 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                settings: SolverSettings | None = None, u_table=None, progress=None,
                compiled=None, attributes: dict | None = None, out=None,
                chunk_wall_time: float = 0.25, first_chunk_duration: float = 1e-3,
-               include_states: bool = False) -> RunResult:
+               include_states: bool = True) -> RunResult:
     """Integrate a built system through the output times ``t_out`` (s) and make the Dataset.
 
     ``parameters``: overrides {name: SI value} of the system's parameter defaults;
     ``x0``: initial state (default: the system's); ``compiled``: (functions, library) from
     :func:`compile_model_system` to reuse one build; ``out``: netCDF path written at the end
     (also after an interruption or a divergence). ``include_states`` writes the whole state
-    history (variable ``state``); by default only ``final_state`` (the state at the last
-    output, to restart from) is written, the history being large (49 states x 10 kHz).
+    history (variable ``state``, dims time x state_name); without it only ``final_state``
+    (the state at the last output, to restart from) is written.
     """
     settings = settings or SolverSettings()
     t_out = np.asarray(t_out, dtype=float).ravel()
@@ -302,9 +302,11 @@ def build_scenario_system(scenario):
     return system
 
 
-def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | None = None):
+def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | None = None,
+                 include_states: bool = False):
     """Load a scenario file, build, compile, integrate and return the :class:`RunResult`
-    (written to ``out`` if given)."""
+    (written to ``out`` if given). The state history is left out of the results by default
+    (49 states at 10 kHz are 3.9 MB per simulated second); ``final_state`` is always there."""
     from .scenario import load_scenario
 
     scenario = load_scenario(path)
@@ -322,7 +324,7 @@ def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | No
                        "model_file_hash": file_hash(scenario.model_file)})
     result = run_system(system, scenario.output_times, parameters=parameters,
                         settings=settings, progress=progress, compiled=compiled,
-                        attributes=attributes, out=out)
+                        attributes=attributes, out=out, include_states=include_states)
     result.scenario = scenario
     result.system = system
     return result

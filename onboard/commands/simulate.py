@@ -1,4 +1,5 @@
-"""``onboard simulate SCENARIO.toml [--out FILE.nc] [--plots DIR] [--progress/--no-progress]``
+"""``onboard simulate SCENARIO.toml [--out FILE.nc] [--plots DIR] [--progress/--no-progress]
+[--states]``
 
 Runs a scenario file: model -> compiled right-hand side (cached) -> chunked integration ->
 netCDF results (default: ``<scenario name>.nc`` in the current directory) and optional plots.
@@ -23,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plots", metavar="DIR", help="write the standard plots into DIR")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="progress bar (default: only on a terminal)")
+    parser.add_argument("--states", action="store_true",
+                        help="also write the whole state history (variable 'state')")
 
 
 def run(args) -> int:
@@ -33,7 +36,8 @@ def run(args) -> int:
     if not scenario.is_file():
         raise InputError(None, "scenario", str(scenario), "an existing scenario file")
     out = Path(args.out) if args.out else Path.cwd() / (scenario.stem + ".nc")
-    result = run_scenario(scenario, out=out, progress=args.progress)
+    result = run_scenario(scenario, out=out, progress=args.progress,
+                          include_states=args.states)
     ds = result.dataset
     summary = (f"{result.status}: {ds.sizes.get('time', 0)} samples to "
                f"t = {float(ds['time'][-1]) if ds.sizes.get('time', 0) else 0.0:.6g} s, "

@@ -112,8 +112,10 @@ speed = "0 rpm"
     assert float(-ds["displacement"].sel(station="amb.DE", axis="z").min()) > 0.3e-3
 
 
-def test_sigterm_writes_partial_results(tmp_path):
-    """A long run killed with SIGTERM writes the samples computed so far, marked partial."""
+@pytest.mark.parametrize("signal_number", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_writes_partial_results(tmp_path, signal_number):
+    """A long run stopped with SIGTERM or Ctrl-C (SIGINT) writes the samples computed so
+    far, marked partial, and exits 130."""
     scenario = write_scenario(tmp_path, SINE.format(duration="3000 s", step="5 ms"))
     out = tmp_path / "partial.nc"
     env = dict(os.environ)
@@ -129,7 +131,7 @@ def test_sigterm_writes_partial_results(tmp_path):
             break
         seen += chunk
     time.sleep(1.0)
-    process.send_signal(signal.SIGTERM)
+    process.send_signal(signal_number)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130, err[-500:]
     ds = read_netcdf(out)

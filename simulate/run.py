@@ -6,8 +6,8 @@ does the whole chain from a scenario file (:mod:`simulate.scenario`).
 
 The integration goes in chunks of output times; the chunk length adapts so that one chunk
 takes about ``chunk_wall_time`` seconds of wall time (0.25 s), which bounds the delay of a
-progress update and of Ctrl-C: a KeyboardInterrupt or SIGTERM between or during chunks ends
-the run, and what was computed so far is returned (and written) with status ``partial``. A
+progress update and of Ctrl-C: Ctrl-C or SIGTERM during a run ends it after the chunk in
+flight, and what was computed so far is returned (and written) with status ``partial``. A
 diverging run (non-finite state, a state beyond its limit, a collapsing step) stops at the
 time and state component that blew up: status ``diverged`` with a one-line message.
 """
@@ -35,10 +35,6 @@ from .results import build_dataset, write_netcdf
 
 #: |x_i| beyond this (SI units) stops a scenario run as diverged
 DEFAULT_STATE_LIMIT = 1e6
-
-
-class Terminated(KeyboardInterrupt):
-    """Raised by the SIGTERM handler so that the run ends like a Ctrl-C (partial results)."""
 
 
 @dataclass
@@ -69,18 +65,26 @@ def file_hash(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-class _SigtermAsInterrupt:
+class _StopRequests:
+    """During a run, SIGINT (Ctrl-C) and SIGTERM set a flag that the chunk loop checks after
+    each chunk, so the chunk in flight is kept; a second Ctrl-C interrupts at once. Only the
+    main thread can install handlers; elsewhere KeyboardInterrupt is caught as before."""
+
     def __enter__(self):
-        self.previous = None
+        self.requested = False
+        self.previous = {}
         if threading.current_thread() is threading.main_thread():
             def handler(signum, frame):
-                raise Terminated()
-            self.previous = signal.signal(signal.SIGTERM, handler)
+                if self.requested and signum == signal.SIGINT:
+                    raise KeyboardInterrupt()
+                self.requested = True
+            for number in (signal.SIGINT, signal.SIGTERM):
+                self.previous[number] = signal.signal(number, handler)
         return self
 
     def __exit__(self, *exc):
-        if self.previous is not None:
-            signal.signal(signal.SIGTERM, self.previous)
+        for number, previous in self.previous.items():
+            signal.signal(number, previous)
         return False
 
 
@@ -125,7 +129,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
     start = time.perf_counter()
     index = 0
     duration = float(t_out[-1] - t_out[0])
-    with Progress(duration, progress) as bar, _SigtermAsInterrupt():
+    with Progress(duration, progress) as bar, _StopRequests() as stop:
         try:
             while index < t_out.size:
                 chunk = integrator.advance(t_out[index:index + per_chunk])
@@ -142,6 +146,9 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                     _, x_stop = integrator.current_state
                     message = divergence_message(chunk, system.state_names, x_stop,
                                                  settings.state_limit)
+                    break
+                if stop.requested:
+                    status, message = "partial", "interrupted (Ctrl-C or SIGTERM)"
                     break
                 # aim at chunk_wall_time per chunk (bounded growth, at least one output)
                 if chunk.wall_time > 0:

@@ -47,7 +47,8 @@ class SolverSettings:
     """Integrator settings (SI: times in s).
 
     rtol, atol : relative and absolute tolerances of the adaptive methods (error per step,
-        RMS norm over the states of e_i / (atol + rtol |x_i|)).
+        RMS norm over the states of e_i / (atol_i + rtol |x_i|)); atol is a number or one
+        number per state (states of different units: m, A, N, rad/s).
     step : fixed step of ``rk4`` / ``rk5`` in s (the seed used 5 us).
     h_min, h_max : bounds of the adaptive step in s.
     max_steps : steps allowed in one chunk.
@@ -66,18 +67,23 @@ class SolverSettings:
     def __post_init__(self):
         if self.method not in METHODS:
             raise InputError(None, "solver.method", self.method, f"one of {', '.join(METHODS)}")
-        for name in ("rtol", "atol", "step", "h_max"):
+        for name in ("rtol", "step", "h_max"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value > 0):
                 raise InputError(None, f"solver.{name}", value, "a positive number")
+        atol = np.asarray(self.atol, dtype=float) if not isinstance(self.atol, str) else None
+        if atol is None or atol.ndim > 1 or not np.all(atol > 0):
+            raise InputError(None, "solver.atol", self.atol,
+                             "a positive number or one positive number per state")
         if not (self.h_min >= 0):
             raise InputError(None, "solver.h_min", self.h_min, "a non-negative number")
 
     def attributes(self) -> dict:
         """Flat, netCDF-friendly description of the settings."""
         out = asdict(self)
-        limit = np.asarray(self.state_limit, dtype=float)
-        out["state_limit"] = float(limit) if limit.ndim == 0 else "per state"
+        for name in ("state_limit", "atol"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            out[name] = float(value) if value.ndim == 0 else [float(v) for v in value]
         return out
 
 
@@ -155,7 +161,7 @@ class _CDriver:
         fn.restype = ctypes.c_int
         fn.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int, _DOUBLE_P,
                        ctypes.c_int, _DOUBLE_P, _DOUBLE_P, ctypes.c_int, _DOUBLE_P, _DOUBLE_P,
-                       _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P]
+                       _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P]
         self.fn = fn
         self.system = system
         self.method = _METHOD_CODE[settings.method]
@@ -165,8 +171,11 @@ class _CDriver:
         self.state[5:5 + nx] = x0
         self.p = np.ascontiguousarray(p, dtype=float)
         self.table = table
-        self.settings = np.array([settings.rtol, settings.atol, settings.step, settings.h_min,
-                                  min(settings.h_max, 1e300), float(settings.max_steps)])
+        self.atol = np.ascontiguousarray(np.broadcast_to(
+            np.asarray(settings.atol, dtype=float), (nx,)).copy())
+        self.settings = np.array([settings.rtol, float(np.min(self.atol)), settings.step,
+                                  settings.h_min, min(settings.h_max, 1e300),
+                                  float(settings.max_steps)])
         self.limit = np.ascontiguousarray(np.broadcast_to(
             np.asarray(settings.state_limit, dtype=float), (nx,)).copy())
 
@@ -180,7 +189,7 @@ class _CDriver:
         start = time.perf_counter()
         status = self.fn(self.method, nx, self.system.nu, ny, _ptr(self.p),
                          len(self.table.t), _ptr(self.table.t), _ptr(self.table.u),
-                         n, _ptr(t_out), _ptr(self.settings), _ptr(self.limit),
+                         n, _ptr(t_out), _ptr(self.settings), _ptr(self.atol), _ptr(self.limit),
                          _ptr(self.state), _ptr(x_out), _ptr(y_out), _ptr(info))
         wall = time.perf_counter() - start
         done = int(info[0])
@@ -225,6 +234,7 @@ class _PythonDriver:
         self.K = np.zeros((7, system.nx))
         self.t_old, self.x_old = self.t, self.x.copy()
         self.limit = np.broadcast_to(np.asarray(settings.state_limit, dtype=float), (system.nx,))
+        self.atol = np.broadcast_to(np.asarray(settings.atol, dtype=float), (system.nx,))
         self.n_rhs = 0
 
     def f(self, t, x):
@@ -260,7 +270,7 @@ class _PythonDriver:
                     return self._chunk(t_out, xs, ys, status, steps, rejected, bad, t_bad, start)
                 self.K[0] = self.f(self.t, self.x)
                 if self.h <= 0:
-                    sc = s.atol + s.rtol * np.abs(self.x)
+                    sc = self.atol + s.rtol * np.abs(self.x)
                     d0 = np.sqrt(np.mean((self.x / sc) ** 2))
                     d1 = np.sqrt(np.mean((self.K[0] / sc) ** 2))
                     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
@@ -285,7 +295,7 @@ class _PythonDriver:
                         K[i] = self.f(t + _C[i] * h, x + h * (np.array(_A[i]) @ K[:i]))
                     xn = x + h * (_B[:6] @ K[:6])
                     K[6] = self.f(t + h, xn)
-                    scaled = h * (_E @ K) / (s.atol + s.rtol * np.maximum(np.abs(x), np.abs(xn)))
+                    scaled = h * (_E @ K) / (self.atol + s.rtol * np.maximum(np.abs(x), np.abs(xn)))
                     err = float(np.sqrt(np.mean(scaled ** 2)))
                     if not (np.isfinite(err) and err <= 1.0):
                         rejected += 1
@@ -407,7 +417,9 @@ class _CvodesDriver:
         xs[:head] = self.x
         status, bad, t_bad, steps = 0, -1, math.nan, 0
         if len(grid):
-            opts = {"abstol": self.s.atol, "reltol": self.s.rtol, "max_num_steps": 10 ** 9,
+            # CVODES takes one absolute tolerance here: the smallest of a per-state atol
+            opts = {"abstol": float(np.min(np.asarray(self.s.atol, dtype=float))),
+                    "reltol": self.s.rtol, "max_num_steps": 10 ** 9,
                     "newton_scheme": "direct", "linear_solver": "csparse"}
             if math.isfinite(self.s.h_max):
                 opts["max_step_size"] = self.s.h_max

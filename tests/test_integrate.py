@@ -288,3 +288,27 @@ def test_python_fallback_interpolates_inputs_like_the_driver():
     ref = scipy.integrate.solve_ivp(lambda s, y: [g(s) - y[0]], (0, 0.5), [0.0], t_eval=times,
                                     rtol=1e-12, atol=1e-14, max_step=1e-3)
     np.testing.assert_allclose(compiled.x[:, 0], ref.y[0], atol=1e-8)
+
+
+def test_per_state_absolute_tolerance():
+    """atol per state: [a, a, a] is the scalar a exactly; a loose atol on a tiny, fast state
+    (amplitude 2e-7, forced at 5000 rad/s, where only atol controls its error) saves steps
+    while the oscillator keeps its closed-form accuracy (cos w t within 1e-6 at rtol 1e-8)."""
+    t, x, u, p = (casadi.SX.sym("t"), casadi.SX.sym("x", 3), casadi.SX.sym("u", 0),
+                  casadi.SX.sym("p", 1))
+    rhs = casadi.Function("mixed", [t, x, u, p],
+                          [casadi.vertcat(x[1], -p[0] * x[0], -50.0 * x[2] + 1e-3 * casadi.cos(5000 * t))],
+                          ["t", "x", "u", "p"], ["xdot"])
+    system, library = cg.compile_system(rhs, None, "test-atol")
+    times = np.linspace(0, 0.1, 201)
+    w2 = (2 * math.pi * 20) ** 2
+    scalar = integrate(system, library, times, [1, 0, 0], [w2], SolverSettings(rtol=1e-8, atol=1e-14))
+    same = integrate(system, library, times, [1, 0, 0], [w2],
+                     SolverSettings(rtol=1e-8, atol=[1e-14, 1e-14, 1e-14]))
+    np.testing.assert_array_equal(scalar.x, same.x)
+    loose = integrate(system, library, times, [1, 0, 0], [w2],
+                      SolverSettings(rtol=1e-8, atol=[1e-14, 1e-14, 1e-3]))
+    assert loose.n_steps < scalar.n_steps
+    np.testing.assert_allclose(loose.x[:, 0], np.cos(math.sqrt(w2) * times), atol=1e-6)
+    with pytest.raises(Exception):
+        SolverSettings(atol=[1e-9, -1.0])

@@ -163,7 +163,8 @@ static int first_bad(int nx, const double* x, const double* limit, int* why) {
 ONBOARD_EXPORT int onboard_state_size(int nx) { return DS_HEADER + 9 * nx; }
 
 /* Integrate through the output times t_out[0..n_out-1] (ascending, >= current time).
- * settings: [rtol, atol, h_fixed, h_min, h_max, max_steps]
+ * settings: [rtol, atol (unused when atol_v is given), h_fixed, h_min, h_max, max_steps]
+ * atol_v: absolute tolerance per state (nx values), or NULL for the scalar settings[1].
  * state: driver state buffer (onboard_state_size(nx) doubles); on first call the caller sets
  *        state[DS_T] = t0, x = x0, h = 0 (automatic first step), have_step = 0.
  * x_out: n_out * nx, y_out: n_out * ny (row per output time).
@@ -172,8 +173,8 @@ ONBOARD_EXPORT int onboard_state_size(int nx) { return DS_HEADER + 9 * nx; }
 ONBOARD_EXPORT int onboard_integrate(
     int method, int nx, int nu, int ny, const double* p,
     int n_table, const double* t_table, const double* u_table,
-    int n_out, const double* t_out, const double* settings, const double* x_limit,
-    double* state, double* x_out, double* y_out, double* info) {
+    int n_out, const double* t_out, const double* settings, const double* atol_v,
+    const double* x_limit, double* state, double* x_out, double* y_out, double* info) {
   problem_t P;
   double rtol = settings[0], atol = settings[1], h_fixed = settings[2];
   double h_min = settings[3], h_max = settings[4];
@@ -210,7 +211,7 @@ ONBOARD_EXPORT int onboard_integrate(
       if (h <= 0.0) { /* automatic first step (Hairer, Norsett & Wanner I, II.4) */
         double d0 = 0, d1 = 0, d2 = 0, h0, h1, sc;
         for (i = 0; i < nx; ++i) {
-          sc = atol + rtol * fabs(x[i]);
+          sc = (atol_v ? atol_v[i] : atol) + rtol * fabs(x[i]);
           d0 += (x[i] / sc) * (x[i] / sc); d1 += (k[0][i] / sc) * (k[0][i] / sc);
         }
         d0 = sqrt(d0 / nx); d1 = sqrt(d1 / nx);
@@ -219,7 +220,7 @@ ONBOARD_EXPORT int onboard_integrate(
         for (i = 0; i < nx; ++i) xn[i] = x[i] + h0 * k[0][i];
         if (f_eval(&P, t + h0, xn, k[1])) { status = ST_EVAL; goto done_dp; }
         for (i = 0; i < nx; ++i) {
-          sc = atol + rtol * fabs(x[i]);
+          sc = (atol_v ? atol_v[i] : atol) + rtol * fabs(x[i]);
           d2 += ((k[1][i] - k[0][i]) / sc) * ((k[1][i] - k[0][i]) / sc);
         }
         d2 = sqrt(d2 / nx) / h0;
@@ -255,7 +256,7 @@ ONBOARD_EXPORT int onboard_integrate(
         if (f_eval(&P, t + h, xn, k[6])) { status = ST_EVAL; goto done_dp; }
         for (i = 0; i < nx; ++i) {
           double e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
-          double sc = atol + rtol * fmax(fabs(x[i]), fabs(xn[i]));
+          double sc = (atol_v ? atol_v[i] : atol) + rtol * fmax(fabs(x[i]), fabs(xn[i]));
           tmp[i] = e / sc;
           err += tmp[i] * tmp[i];
         }

@@ -217,10 +217,20 @@ def rounded(design):
     return {k: float(f"{v:.3g}") for k, v in design.items()}
 
 
-def controller_toml(design) -> str:
+def controller_toml(design, figures=None) -> str:
     d = design
+    summary = []
+    if figures is not None:
+        band = figures["stiffness_band"]
+        summary = [f"# measured by tune_pid.py: |H(20 Hz)| = {figures['dip']:.3g} N/m; Re H = "
+                   f"{band.min():.3g} - {band.max():.3g} N/m over {STIFFNESS_BAND[0]:g} - "
+                   f"{STIFFNESS_BAND[1]:g} Hz;",
+                   f"# peak |S| = {figures['s_peak']:.2f} (ISO 14839-3 zone {iso_zone(figures['s_peak'])}); "
+                   f"stable 0 - 12 600 rpm (max Re {figures['abscissa']:.3g} 1/s); zeta >= "
+                   f"{figures['rigid_zeta']:.3f} below {RIGID_LIMIT:g} Hz, >= {figures['bending_zeta']:.4f} above"]
     return "\n".join([
-        "# CONTROLLER_BEGIN (written by examples/academic_rig/tune_pid.py; the seed gives no numbers)",
+        "# CONTROLLER_BEGIN (written by examples/academic_rig/tune_pid.py; the seed gives no numbers)"]
+        + summary + [
         "[controllers.augmented_pid]          # identical on the four lines (seed 4.1.2)",
         f'proportional_gain = "{d["proportional_gain"]:.6g} A/m"',
         f'integral_gain = "{d["integral_gain"]:.6g} A/(m s)"',
@@ -242,10 +252,10 @@ def controller_toml(design) -> str:
         "# CONTROLLER_END"])
 
 
-def write_controller(design, path=MODEL_FILE):
+def write_controller(design, figures=None, path=MODEL_FILE):
     text = open(path).read()
-    new = re.sub(r"# CONTROLLER_BEGIN.*?# CONTROLLER_END", controller_toml(design), text,
-                 flags=re.S)
+    new = re.sub(r"# CONTROLLER_BEGIN.*?# CONTROLLER_END",
+                 lambda _: controller_toml(design, figures), text, flags=re.S)
     open(path, "w").write(new)
 
 
@@ -356,9 +366,9 @@ def main(argv=None):
                       + list(design.items())[6:])
     if args.tune:
         design = rounded(tune(rig, design, args.evaluations))
-    report(rig, design)
+    figures = report(rig, design)
     if args.write:
-        write_controller(design)
+        write_controller(design, figures)
         print(f"written to {MODEL_FILE}")
     return 0
 

@@ -160,18 +160,30 @@ def report(layout, label):
     return worst
 
 
+def _part(section, layout):
+    d = section["outer_diameter"]
+    if abs(d - rg.JOURNAL_DIAMETER) < 1e-9:
+        return "TDB journal (34.8 mm, bored)"
+    if abs(d - layout.parameters["lamination_core_diameter"]) < 1e-9:
+        return "core under the lamination stack (bored)"
+    if abs(d - rg.END_MAIN_DIAMETER) < 1e-9:
+        return "50 mm main diameter (bored)"
+    return "central part 25 mm"
+
+
 def toml_tables(layout):
-    """The [[shaft.sections]], disc, stack and station lines of model.toml."""
+    """The [[shaft.sections]] tables of model.toml (as committed), then the stack tables and
+    the stations as comments."""
     lines = []
     y = 0.0
     for s in layout.sections:
-        comment = f"y = {1e3 * y:.2f} .. {1e3 * (y + s['length']):.2f} mm"
-        lines += ["[[shaft.sections]]" + " " * 10 + f"# {comment}",
+        y1 = y + s["length"]
+        lines += [f"[[shaft.sections]]   # y = {1e3 * y:.2f} .. {1e3 * y1:.2f} mm: {_part(s, layout)}",
                   f'outer_diameter = "{1e3 * s["outer_diameter"]:.2f} mm"',
                   f'inner_diameter = "{1e3 * s["inner_diameter"]:.2f} mm"',
                   f'length = "{1e3 * s["length"]:.4f} mm"',
                   f"elements = {s['elements']}", 'material = "steel"', ""]
-        y += s["length"]
+        y = y1
     for a in layout.added_masses:
         lines += [f"[added_masses.{a['name']}]",
                   f'start = "{1e3 * a["start"]:.4f} mm"', f'end = "{1e3 * a["end"]:.4f} mm"',

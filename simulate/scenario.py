@@ -264,9 +264,47 @@ def _quantity(file, table, key, kind, path, default=None, positive=False, nonneg
     return value
 
 
-def override_value(value, *, file=None, field_name="overrides") -> float:
-    """An override in SI (:func:`codegen.units.to_base_si`: a plain number, or a string with a
-    unit converted to base SI units; Hz stays 1/s, the unit of the model's frequency fields)."""
+#: last component of a model parameter name -> quantity kind of codegen.units (checked
+#: dimension, rpm -> Hz for frequencies); e.g. "controllers.DE.filters.0.pole_frequency"
+_PARAMETER_KINDS = {
+    "amplifier_bandwidth": "frequency", "bias_current": "current", "current_max": "current",
+    "current_min": "current", "weight_current": "current", "sampling_delay": "time",
+    "shutdown_time": "time", "shutdown_decay": "time",
+    "proportional_gain": "proportional_gain", "integral_gain": "integral_gain",
+    "derivative_gain": "derivative_gain", "derivative_filter_frequency": "frequency",
+    "frequency": "frequency", "zero_frequency": "frequency", "pole_frequency": "frequency",
+    "damping_ratio": "dimensionless", "zero_damping": "dimensionless",
+    "pole_damping": "dimensionless", "depth_damping": "dimensionless",
+    "stiffness_x": "stiffness", "stiffness_z": "stiffness", "damping_x": "damping",
+    "damping_z": "damping", "mass_radius": "mass_radius", "phase": "angle",
+}
+
+#: SI unit strings of base-motion parameters -> quantity kind
+_UNIT_KINDS = {"m/s**2": "acceleration", "m/s^2": "acceleration", "Hz": "frequency",
+               "rad": "angle", "s": "time", "m": "length", "m/s": "velocity",
+               "rad/s": "angular_speed", "rad/s**2": "angular_acceleration",
+               "rad/s^2": "angular_acceleration", "1": "dimensionless", "": "dimensionless"}
+
+
+def override_kind(name: str, unit: str | None = None) -> str | None:
+    """The quantity kind of an override: from the base-motion parameter's ``unit``, else from
+    the last component of a model parameter name; None when unknown (``tdb.*``)."""
+    if unit is not None and unit in _UNIT_KINDS:
+        return _UNIT_KINDS[unit]
+    return _PARAMETER_KINDS.get(name.rsplit(".", 1)[-1])
+
+
+def override_value(value, *, file=None, field_name="overrides", kind: str | None = None) -> float:
+    """An override in SI. With a known ``kind`` the value is converted and its dimension
+    checked like the model file's own field (:func:`codegen.units.to_si`: "18000 rpm" for a
+    frequency is 300 Hz, "17 kg" for a mass_radius is an error). Without one (``tdb.*``):
+    :func:`codegen.units.to_base_si` (base SI units; Hz stays 1/s).
+
+    Replaces the first wave's to_base_si for every override: base units accepted any
+    dimension and turned "18000 rpm" for a filter frequency into 1885 (rad/s) instead of
+    300 Hz (found by tests/test_reliability_fuzz.py)."""
+    if kind is not None:
+        return to_si(value, kind, file=file, field=field_name)
     return to_base_si(value, file=file, field=field_name)
 
 
@@ -405,7 +443,8 @@ def _overrides(file, data, model, base_motion) -> dict[str, float]:
     t = data.get("overrides", {})
     if not isinstance(t, dict):
         raise InputError(file, "overrides", t, "a table of \"parameter.name\" = value")
-    known = set(model.parameters()) | {name for name, _, _ in base_motion.parameters()}
+    motion_units = {item.name: item.unit for item in base_motion.parameters()}
+    known = set(model.parameters()) | set(motion_units)
     out = {}
     flat = _flatten(t)
     for key, value in flat.items():
@@ -413,7 +452,8 @@ def _overrides(file, data, model, base_motion) -> dict[str, float]:
         if key not in known and not key.startswith("tdb."):
             raise InputError(file, where, value, "a parameter of the model or of the base motion, e.g. "
                              + ", ".join(sorted(known)[:4]) + ", ...")
-        out[key] = override_value(value, file=file, field_name=where)
+        kind = None if key.startswith("tdb.") else override_kind(key, motion_units.get(key))
+        out[key] = override_value(value, file=file, field_name=where, kind=kind)
     return out
 
 

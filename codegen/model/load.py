@@ -221,6 +221,7 @@ def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "")
     bearings = tuple(_linear_bearing(r, bname, t, p, position)
                      for bname, t, p in r.named_tables(data, "linear_bearings"))
     tdb_tables = {tname: MappingProxyType(dict(t)) for tname, t, p in r.named_tables(data, "tdb")}
+    _check_tdbs(r, tdb_tables, ambs, inside)
     reduction = _reduction(r, data, shaft)
 
     used = {line.controller for amb in ambs for line in amb.action_lines}
@@ -235,6 +236,36 @@ def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "")
         sensors=tuple(sensors), ambs=ambs, controllers=MappingProxyType(controllers),
         linear_bearings=bearings, tdb_tables=MappingProxyType(tdb_tables), reduction=reduction,
         gravity=gravity)
+
+
+def _check_tdbs(r: _Reader, tables, ambs, inside) -> None:
+    """Validate the ``[tdb.NAME]`` tables at load time (codegen.tdb.config, one-line errors
+    for every scenario that uses the model, not only the TDB kinds) and check the geometry
+    that makes a touchdown bearing a touchdown bearing: it sits on the shaft, and the rotor
+    meets it before it meets an electromagnet. The radial travel to contact at the TDB,
+    clearance + |misalignment| (m), must be smaller than the smallest nominal air gap g0 of
+    the AMBs (eq. 2.17). Comparing at different axial stations ignores the tilt of the
+    rotor; a TDB clearance of about half the air gap is the usual design rule, so a
+    margin this crude is still a necessary condition."""
+    if not tables:
+        return
+    from codegen.tdb.config import parse_tdb
+
+    gaps = [(amb.electromagnet.air_gap, amb.name) for amb in ambs]
+    for name, table in tables.items():
+        config = parse_tdb(name, table, r.file)
+        where = f"tdb.{name}"
+        inside(config.position, f"{where}.position", table.get("position"))
+        if not gaps:
+            continue
+        gap, amb_name = min(gaps)
+        travel = config["clearance"] + math.hypot(config.values.get("misalignment_x", 0.0),
+                                                  config.values.get("misalignment_z", 0.0))
+        if not travel < gap:
+            raise r.error(f"{where}.clearance", table.get("clearance"),
+                          f"a clearance (+ misalignment, {travel * 1e6:.4g} um) smaller than "
+                          f"the AMB air gap ({amb_name}: {gap * 1e6:.4g} um), so the rotor "
+                          "lands on the TDB before it touches a pole")
 
 
 def _materials(r: _Reader, data: dict) -> dict[str, schema.Material]:

@@ -27,8 +27,8 @@ gains restore (:mod:`codegen.amb`).
 
 States per line: the controller's (2 for the filtered PID plus the filters' and the Pade
 orders), then the amplifier output i_c. Parameters: the model's ``ambs.NAME.*`` fields
-(bias_current, current_min, current_max, amplifier_bandwidth, sampling_delay,
-weight_current), ``ambs.NAME.shutdown_time`` (s, default 1e9: never) and
+(bias_current, current_min, current_max, amplifier_bandwidth; sampling_delay only with a
+Pade section, weight_current only for the linear law), ``ambs.NAME.shutdown_time`` (s, default 1e9: never) and
 ``ambs.NAME.shutdown_decay`` (s, default 0: currents cut), and the controllers'
 ``controllers.C.*`` fields (shared by every line that uses controller C). Outputs:
 ``control_current`` (action_line, A: the amplifier output i_c), ``requested_current``
@@ -99,10 +99,16 @@ class AMBElement(ForceElement):
                Parameter(self._p("current_min"), a.current_min, "A"),
                Parameter(self._p("current_max"), a.current_max, "A"),
                Parameter(self._p("amplifier_bandwidth"), a.amplifier_bandwidth, "Hz"),
-               Parameter(self._p("sampling_delay"), a.sampling_delay, "s"),
-               Parameter(self._p("weight_current"), a.weight_current, "A"),
                Parameter(self._p("shutdown_time"), NEVER, "s"),
                Parameter(self._p("shutdown_decay"), 0.0, "s")]
+        # only what evaluate() reads is in p (an entry that changes nothing would be a
+        # silent default): the delay only through its Pade section, the weight current
+        # I_W only in k_x of the linear law (eq. 2.20; the nonlinear law 2.17 carries the
+        # weight with the currents the controller asks for)
+        if a.delay_pade_order > 0:
+            out.append(Parameter(self._p("sampling_delay"), a.sampling_delay, "s"))
+        if a.force_law == LINEAR:
+            out.append(Parameter(self._p("weight_current"), a.weight_current, "A"))
         seen = set()
         for line in a.action_lines:
             name = line.controller
@@ -176,7 +182,8 @@ class AMBElement(ForceElement):
         off = amb_physics.shutdown_factor(ctx.t, P[self._p("shutdown_time")],
                                           casadi.fmax(P[self._p("shutdown_decay")], 1e-12))
         bias = off * P[self._p("bias_current")]
-        weight = off * P[self._p("weight_current")]
+        weight = off * P[self._p("weight_current")] if a.force_law == LINEAR else 0.0
+        delay = P[self._p("sampling_delay")] if a.delay_pade_order > 0 else None
         fx = fz = 0.0
         derivatives = []
         outputs = {name: [] for name in ("control_current", "requested_current",
@@ -194,7 +201,7 @@ class AMBElement(ForceElement):
                       controller_module.controller_parameters(self.controllers[line.name])}
             ss = controller_module.symbolic_state_space(
                 self.controllers[line.name], values,
-                extra_sections=self._delay_sections(P[self._p("sampling_delay")]))
+                extra_sections=self._delay_sections(delay))
             if order:
                 derivatives += list(casadi.vertsplit(casadi.mtimes(ss.A, xc) + ss.B * signal))
                 requested = (casadi.mtimes(ss.C, xc) + ss.D * signal)[0]

@@ -345,7 +345,9 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
 
 #: axial load families: name -> (line load integral over [a, b] per rho A, point load per m)
 #: "rotation": centrifugal load of omega_x^2 + omega_z^2, q = rho A y (N/m per (rad/s)^2);
-#: "axial_acceleration": inertial load of the base acceleration y0_ddot, q = -rho A
+#: "axial_acceleration": inertial load per unit a = a_Oy - g_y (the axial acceleration of
+#: the base origin, Coriolis and centripetal parts included, minus gravity along y;
+#: codegen.rhs multiplies by -axial_load_factors(...)["axial"]), q = -rho A
 TENSION_FAMILIES = {
     "rotation": (lambda a, b: 0.5 * (b * b - a * a), lambda y: y),
     "axial_acceleration": (lambda a, b: -(b - a), lambda y: -1.0),

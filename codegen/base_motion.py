@@ -16,7 +16,9 @@ motion use omega and its rate). :class:`BaseMotion` sums the items into a
 Everything is built from arithmetic, ``if_else``, ``floor`` and CasADi interpolants, so t
 may be a CasADi SX/MX symbol (compiled right-hand side) or a float / numpy array. Amplitudes,
 frequencies, phases, durations, periods, start times and accelerogram scales are parameters:
-:meth:`parameters` lists them as ``(name, default, unit)`` with names ``ITEM.FIELD`` and
+:meth:`parameters` lists them as :class:`codegen.forces.Parameter` (name, default, unit), the
+same form as the force elements' (they also unpack as ``name, default, unit``), with names
+``ITEM.FIELD`` and
 ``evaluate(t, values)`` reads them from ``values`` (name -> symbol or float), falling back to
 the defaults; numbers of pulses and the recorded samples are structure.
 """
@@ -34,6 +36,7 @@ import casadi
 import numpy as np
 
 from codegen.errors import InputError
+from codegen.forces import Parameter
 from codegen.units import STANDARD_GRAVITY, parse_unit, to_si
 
 TRANSLATIONS = ("x0", "y0", "z0")
@@ -72,6 +75,16 @@ def _check_component(component, file=None, field="component"):
         raise InputError(file, field, component, "one of: " + ", ".join(COMPONENTS))
 
 
+@dataclass(frozen=True)
+class MotionParameter(Parameter):
+    """A base-motion entry of p: a :class:`codegen.forces.Parameter` (``.name``, ``.default``,
+    ``.unit``) that also unpacks as ``name, default, unit``, the tuple form older callers
+    (simulate.scenario, design.base_rotation) use."""
+
+    def __iter__(self):
+        return iter((self.name, self.default, self.unit))
+
+
 class Motion:
     """Base class: one motion item acting on one component (or several, accelerograms)."""
 
@@ -81,8 +94,8 @@ class Motion:
         """{field: (default, unit)} of the item's parameters."""
         return {}
 
-    def parameters(self) -> list[tuple[str, float, str]]:
-        return [(f"{self.name}.{key}", value, unit)
+    def parameters(self) -> list[MotionParameter]:
+        return [MotionParameter(f"{self.name}.{key}", float(value), unit)
                 for key, (value, unit) in self.parameter_defaults().items()]
 
     def _values(self, values: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -105,13 +118,22 @@ class Motion:
 def ramp_envelope(tau, ramp_time):
     """C2 ramp r(tau) from 0 (tau <= 0) to 1 (tau >= ramp_time): the quintic
     r = s^3 (10 - 15 s + 6 s^2), s = tau / T, whose first and second derivatives vanish at both
-    ends, so the base acceleration of a ramped sine stays continuous. Returns (r, r', r'')."""
-    s = _fmin(_fmax(tau / ramp_time, 0.0), 1.0)
+    ends, so the base acceleration of a ramped sine stays continuous. Returns (r, r', r'').
+
+    ramp_time is a parameter of p (a symbol): a sweep may set it to 0, which is a step,
+    r = 1 for tau >= 0 (= the unramped sine), never a division by zero (the quotients are
+    taken with a denominator guarded by if_else / where, so no NaN or inf appears even in the
+    branch that is not selected)."""
+    positive = ramp_time > 0.0
+    safe_time = _if_else(positive, ramp_time, 1.0 + 0.0 * ramp_time)
+    step = _if_else(tau >= 0.0, 1.0 + 0.0 * tau, 0.0 * tau)
+    s = _fmin(_fmax(tau / safe_time, 0.0), 1.0)
+    s = _if_else(positive, s, step)
     inside = (tau > 0.0) * (tau < ramp_time) if not _symbolic(tau, ramp_time) else \
         casadi.logic_and(tau > 0.0, tau < ramp_time)
     r = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
-    dr = _if_else(inside, 30.0 * s**2 * (1.0 - s) ** 2 / ramp_time, 0.0 * s)
-    ddr = _if_else(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / ramp_time**2, 0.0 * s)
+    dr = _if_else(inside, 30.0 * s**2 * (1.0 - s) ** 2 / safe_time, 0.0 * s)
+    ddr = _if_else(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / safe_time**2, 0.0 * s)
     return r, dr, ddr
 
 
@@ -518,7 +540,7 @@ class BaseMotion:
 
     items: tuple[Motion, ...] = ()
 
-    def parameters(self) -> list[tuple[str, float, str]]:
+    def parameters(self) -> list[MotionParameter]:
         out = []
         for item in self.items:
             out += item.parameters()

@@ -249,7 +249,24 @@ class System:
     station_rows: dict = field(default_factory=dict)  # name -> (4, n) modal rows
     elements: list = field(default_factory=list)
     symbols: tuple = ()   # (t, x, u, p, xdot) SX, for the Jacobian and for part B
+    #: model parameter fields that are not in p (structure: a rebuild changes them)
+    model_values: dict = field(default_factory=dict)
     _jacobian: Any = None
+    _parameters_read: Any = None
+
+    def parameters_read(self) -> frozenset:
+        """Names of the entries of p that the rhs or the outputs read (``casadi.symvar`` of
+        their expressions, so a parameter used only in a condition, e.g. a shutdown time,
+        counts). Built for every p entry by construction; computed once."""
+        if self._parameters_read is None:
+            t, x, u, p, x_dot = self.symbols
+            expressions = [x_dot] + list(self.outputs.call([t, x, u, p]))
+            used = set()
+            for expression in expressions:
+                used |= {v.name() for v in casadi.symvar(expression)}
+            self._parameters_read = frozenset(
+                name for j, name in enumerate(self.parameter_names) if p[j].name() in used)
+        return self._parameters_read
 
     @property
     def jacobian(self) -> casadi.Function:
@@ -407,15 +424,15 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                       "unbalance")
         add_parameter(f"unbalances.{ub.name}.phase", float(ub.phase), "rad", "unbalance")
     for prm in base_motion.parameters():
-        if not isinstance(prm, Parameter):  # codegen.base_motion gives (name, default, unit)
-            prm = Parameter(*prm)
         add_parameter(prm.name, prm.default, prm.unit, "base motion")
     for e in elements:
         for prm in e.parameters():
             add_parameter(e.full_parameter_name(prm.name), prm.default, prm.unit, e.name)
-    for name, default in (model_parameters or {}).items():
-        if name not in index:  # model fields no element reads: kept for studies' bookkeeping
-            add_parameter(name, default, "", "model")
+    # model fields that no element declares (e.g. a sampling delay without a Pade section,
+    # the weight current of a nonlinear AMB) are *not* put in p: an entry of p that changes
+    # nothing would be a silent default. They are structure (see System.model_values).
+    model_values = {name: float(value) for name, value in (model_parameters or {}).items()
+                    if name not in index}
 
     # symbols -------------------------------------------------------------------------
     element_states = [(e, s) for e in elements for s in e.states()]
@@ -587,7 +604,8 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                   parameter_defaults=np.array([prm.default for prm in parameters]),
                   parameter_units=[prm.unit for prm in parameters], output_layout=layout,
                   structure_key=structure_key, n_modes=n, assembled=assembled, basis=basis,
-                  stations=stations, station_rows=rows, elements=elements)
+                  stations=stations, station_rows=rows, elements=elements,
+                  model_values=model_values)
 
 
 def model_elements(model, amb_reduction_stiffness: dict | None = None,

@@ -93,6 +93,23 @@ def compile_model_system(system, flags=None):
     return compile_system(system.rhs, system.outputs, system.structure_key, flags=flags)
 
 
+def _refuse_unread(system, p):
+    """An override of a p entry that neither the rhs nor the outputs read changes nothing:
+    refuse it (one line) instead of running with a silent default."""
+    if not hasattr(system, "parameters_read"):
+        return
+    changed = [name for name, value, default in
+               zip(system.parameter_names, p, system.parameter_defaults) if value != default]
+    if not changed:
+        return
+    read = system.parameters_read()
+    for name in changed:
+        if name not in read:
+            raise InputError(None, f"parameters.{name}", float(p[system.parameter_index(name)]),
+                             "a parameter the built system reads (this one changes nothing; "
+                             "it is structure or unused)")
+
+
 def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                settings: SolverSettings | None = None, u_table=None, progress=None,
                compiled=None, attributes: dict | None = None, out=None,
@@ -119,6 +136,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
         vector[[i for i, n in enumerate(system.state_names) if n == "spin_angle"]] = math.inf
         settings = dataclasses.replace(settings, state_limit=vector)
     p = system.parameter_vector(parameters or {})
+    _refuse_unread(system, p)
     x0 = system.state_initial.copy() if x0 is None else np.asarray(x0, dtype=float)
     integrator = Integrator(functions, library, settings, t_out[0], x0, p, u_table)
     ts, xs, ys = [], [], []
@@ -191,88 +209,38 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
 
 
 # ------------------------------------------------------------------------------ scenarios
-class _BaseMotionParameters:
-    """Presents a :class:`codegen.base_motion.BaseMotion` to the rhs builder: its
-    ``parameters()`` (name, default, unit) tuples as :class:`codegen.forces.Parameter`."""
-
-    def __init__(self, motion):
-        self.motion = motion
-
-    def parameters(self):
-        from codegen.forces import Parameter
-        out = []
-        for item in self.motion.parameters():
-            out.append(item if isinstance(item, Parameter) else Parameter(*item))
-        return out
-
-    def kinematics(self, t, parameters):
-        return self.motion.kinematics(t, parameters)
-
-    def structure_key(self) -> str:
-        if hasattr(self.motion, "structure_key"):
-            return self.motion.structure_key()
-        # the items' own keys (numbers of pulses, ramps, records), never parameter values
-        parts = [item.structure_key() if hasattr(item, "structure_key")
-                 else f"{type(item).__name__}:{getattr(item, 'name', '')}"
-                 for item in getattr(self.motion, "items", ())]
-        return "BaseMotion[" + "|".join(parts) + "]"
-
-
 def scenario_parameters(scenario, system) -> dict:
-    """Parameter overrides {name: SI value} of a scenario for a built system: speed profile,
-    AMB shutdown and the scenario's [overrides] (names unknown to the system are skipped only
-    when they belong to a later issue's elements, ``tdb.*``)."""
+    """Parameter overrides {name: SI value} of a scenario for a built system: what
+    :meth:`simulate.scenario.Scenario.parameter_values` sets (speed profile, AMB shutdown,
+    [overrides]), checked against the system. A model quantity that is not in p (structure:
+    :func:`build_scenario_system` rebuilt the model with it, so the built system already
+    holds the value) is left out; any other name the system does not read is an error (it
+    would change nothing: a silent default)."""
     names = set(system.parameter_names)
+    model_values = getattr(system, "model_values", {}) or {}
     values: dict[str, float] = {}
-    speed = scenario.speed
-    if speed.profile == "constant":
-        values.update(speed=speed.initial, speed_final=speed.initial, speed_ramp_rate=0.0)
-    else:
-        if speed.start_time != 0.0:
-            if "speed_ramp_start" not in names:
-                raise InputError(scenario.file, "speed.start_time", speed.start_time,
-                                 "0 s (the engine ramps from t = 0)")
-            values["speed_ramp_start"] = speed.start_time
-        values.update(speed=speed.initial, speed_final=speed.maximum,
-                      speed_ramp_rate=speed.rate)
-    shutdown = scenario.amb_shutdown
-    if shutdown is not None:
-        ambs = shutdown.ambs or tuple(a.name for a in scenario.model.ambs)
-        for name in ambs:
-            for field_name, value in (("shutdown_time", shutdown.time),
-                                      ("shutdown_decay", shutdown.decay_time)):
-                full = f"ambs.{name}.{field_name}"
-                if full not in names:
-                    raise InputError(scenario.file, "amb_shutdown.ambs", name,
-                                     f"an AMB of the model with parameter {full}")
-                values[full] = value
-    for name, value in scenario.overrides.items():
+    for name, value in scenario.parameter_values().items():
         if name in names:
             values[name] = float(value)
-        elif not name.startswith("tdb."):
-            raise InputError(scenario.file, f"overrides.{name}", value,
-                             "a parameter name of the built model")
+            continue
+        if name in model_values and abs(model_values[name] - float(value)) <= \
+                1e-12 * max(1.0, abs(float(value))):
+            continue  # structure, applied by the rebuild
+        if name == "speed_ramp_start":
+            raise InputError(scenario.file, "speed.start_time", value,
+                             "0 s (the engine ramps from t = 0)")
+        if name.startswith("ambs."):
+            raise InputError(scenario.file, "amb_shutdown.ambs", name.split(".")[1],
+                             f"an AMB of the model with parameter {name}")
+        raise InputError(scenario.file, f"overrides.{name}", value,
+                         "a parameter name of the built model (one of its p entries)")
     return values
 
 
 def parameters_in_use(system) -> set:
-    """Names of the parameters that the compiled rhs or outputs actually read (found with
-    ``casadi.symvar``, so a parameter used only in a condition, e.g. a shutdown time, counts).
-    A parameter listed in p but not read (e.g. a sampling delay whose Pade order was fixed at
-    build time) is structure."""
-    import casadi
-
-    inputs = system.rhs.sx_in()
-    expressions = list(system.rhs.call(inputs))
-    out_inputs = system.outputs.sx_in()
-    expressions += list(system.outputs.call(inputs[:3] + [inputs[3]]
-                                            if out_inputs[3].numel() == inputs[3].numel()
-                                            else out_inputs))
-    used = set()
-    for expression in expressions:
-        used |= {v.name() for v in casadi.symvar(expression)}
-    return {name for j, name in enumerate(system.parameter_names)
-            if inputs[3][j].name() in used}
+    """Names of the parameters that the compiled rhs or outputs actually read
+    (:meth:`codegen.rhs.System.parameters_read`)."""
+    return set(system.parameters_read())
 
 
 def build_scenario_system(scenario):
@@ -295,15 +263,16 @@ def build_scenario_system(scenario):
     def build(model):
         elements = list(options.force_elements(model)) if hasattr(options, "force_elements") else []
         stations = list(options.extra_stations(model)) if hasattr(options, "extra_stations") else []
-        return build_system(model, extra_elements=elements,
-                            base_motion=_BaseMotionParameters(scenario.base_motion),
-                            extra_stations=stations)
+        return build_system(model, extra_elements=elements, base_motion=scenario.base_motion,
+                            extra_stations=stations,
+                            gravity_follows_base=bool(getattr(scenario, "gravity_follows_base",
+                                                              False)))
 
     system = build(scenario.model)
     model_names = set(scenario.model.parameters())
     overridden = [name for name in scenario.overrides if name in model_names]
     if overridden:
-        in_p = parameters_in_use(system)
+        in_p = system.parameters_read()
         if any(name not in in_p for name in overridden):
             system = build(scenario.model_with_overrides())
     return system

@@ -229,3 +229,45 @@ def test_symbolic_sine_is_finite_at_the_start():
         defaults = [d for _, d, _ in sine.parameters()]
         for time in (-1.0, 0.0, 1e-9, 0.3):
             assert all(np.isfinite(float(v)) for v in f(time, *defaults))
+
+
+def test_parameters_are_parameter_objects_in_one_form():
+    # one form for force elements and base motion: codegen.forces.Parameter (.name, .default,
+    # .unit), which also unpacks as (name, default, unit) for older callers
+    from codegen.forces import Parameter
+    motion = BaseMotion((Sine("s", "z0", G, 20.0, ramp_time=0.5),
+                         ShockTrain("k", "z0", "half_sine", 3 * G, 0.02, 2, 0.5)))
+    params = motion.parameters()
+    assert all(isinstance(p, Parameter) for p in params)
+    by_name = {p.name: p for p in params}
+    assert by_name["s.amplitude"].default == G and by_name["s.amplitude"].unit == "m/s**2"
+    assert by_name["k.duration"].default == 0.02 and by_name["k.duration"].unit == "s"
+    assert [tuple(p) for p in params] == [(p.name, p.default, p.unit) for p in params]
+    assert motion.structure_key().startswith("BaseMotion[")
+
+
+def test_ramp_time_zero_in_p_is_a_step_not_a_division_by_zero():
+    # oracle: with ramp_time -> 0 the quintic ramp tends to the unit step at tau = 0, so a
+    # ramped sine whose ramp_time parameter is set to 0 must equal the unramped sine exactly
+    # (same expression after the guard) and stay finite (no 0/0 in the unselected branch)
+    import casadi
+    from codegen.base_motion import ramp_envelope
+    t = casadi.SX.sym("t")
+    T = casadi.SX.sym("T")
+    r, dr, ddr = ramp_envelope(t - 0.1, T)
+    f = casadi.Function("f", [t, T], [r, dr, ddr])
+    for time in (0.0, 0.1, 0.2, 1.0):
+        values = [float(v) for v in f(time, 0.0)]
+        assert all(math.isfinite(v) for v in values)
+        assert values == [1.0 if time >= 0.1 else 0.0, 0.0, 0.0]
+    # and for a positive ramp time it is still the quintic s^3 (10 - 15 s + 6 s^2)
+    s = 0.3
+    assert float(f(0.1 + s * 0.5, 0.5)[0]) == pytest.approx(s**3 * (10 - 15 * s + 6 * s**2),
+                                                            rel=1e-14)
+    ramped = Sine("s", "z0", G, 20.0, ramp_time=0.5)
+    plain = Sine("s", "z0", G, 20.0)
+    times = np.linspace(0.0, 0.3, 31)
+    a = ramped.contributions(times, {"s.ramp_time": 0.0})["z0"]
+    b = plain.contributions(times)["z0"]
+    for u, v in zip(a, b):
+        np.testing.assert_allclose(u, v, rtol=0, atol=1e-12)

@@ -257,3 +257,73 @@ def test_bad_elements_give_one_line_input_errors():
         message = str(error.value)
         assert "\n" not in message and "expected" in message
         assert message.startswith(str(model.file))
+
+
+def _linear_amb_model(**amb_changes):
+    model = load_model(MODELS / "benchmark_amb_rotor.toml")
+    return dataclasses.replace(model, ambs=tuple(
+        dataclasses.replace(a, force_law="linear", **amb_changes) for a in model.ambs))
+
+
+@pytest.mark.parametrize("variant", ["nonlinear", "linear", "linear_delay", "jeffcott"])
+def test_every_parameter_in_p_is_read(variant, amb_system):
+    # an entry of p that changes nothing would be a silent default: every entry must appear
+    # in the rhs or outputs expressions (casadi.symvar), and no name may appear twice (the
+    # controller's filter fields once each, e.g. filters.0.zero_frequency, never also a
+    # filters.0.frequency of the model file's spelling)
+    system = {"nonlinear": lambda: amb_system,
+              "linear": lambda: build_system(_linear_amb_model()),
+              "linear_delay": lambda: build_system(_linear_amb_model(
+                  sampling_delay=1e-4, delay_pade_order=1)),
+              "jeffcott": lambda: build_system(jeffcott(), n_modes=6)}[variant]()
+    names = system.parameter_names
+    assert len(names) == len(set(names))
+    assert set(names) == set(system.parameters_read())
+    amb_names = [n for n in names if n.startswith("ambs.DE.")]
+    if variant == "nonlinear":
+        # eq. 2.17 takes the coil currents: no weight current, no delay without a Pade order
+        assert "ambs.DE.weight_current" not in amb_names
+        assert "ambs.DE.sampling_delay" not in amb_names
+        assert system.model_values["ambs.DE.weight_current"] == 0.0
+    if variant == "linear":
+        assert "ambs.DE.weight_current" in amb_names  # k_x of eq. 2.20 reads I_W
+    if variant == "linear_delay":
+        assert "ambs.DE.sampling_delay" in amb_names
+    if variant != "jeffcott":
+        filters = [n for n in names if ".filters." in n]
+        fields = {n.split(".filters.")[1] for n in filters}
+        assert fields == {"0.zero_frequency", "0.pole_frequency", "0.zero_damping",
+                          "0.pole_damping", "1.frequency", "1.damping_ratio"}
+
+
+def test_weight_current_of_linear_law_enters_negative_stiffness():
+    # oracle (eq. 2.20): k_x is proportional to I0^2 + I_W^2, so with I_W = I0 the negative
+    # stiffness doubles: the force at a displaced rotor with zero control current doubles
+    from codegen import amb as amb_physics
+    system = build_system(_linear_amb_model())
+    x = system.initial_state(q=np.full(system.n_modes, 1e-6))
+    f0 = output(system, "amb_force", 0.0, x, system.parameter_vector())
+    f1 = output(system, "amb_force", 0.0, x, system.parameter_vector(
+        {"ambs.DE.weight_current": 1.0, "ambs.NDE.weight_current": 1.0}))
+    np.testing.assert_allclose(f1, 2.0 * f0, rtol=1e-12)
+    assert np.max(np.abs(f0)) > 0
+
+
+def test_run_system_refuses_an_override_that_changes_nothing():
+    # a custom element that declares a parameter and never reads it: overriding it must be
+    # an error (one line), while the default value passes
+    from codegen.forces import Parameter
+    from simulate.run import run_system
+
+    class Idle(LinearBearing):
+        def parameters(self):
+            return super().parameters() + [Parameter("unused", 1.0, "1")]
+
+    system = build_system(jeffcott(gravity=False),
+                          extra_elements=[Idle("idle", 0.1, 1e5, 1e5)], n_modes=4)
+    assert "idle.unused" in system.parameter_names
+    assert "idle.unused" not in system.parameters_read()
+    run_system(system, [0.0, 1e-4], parameters={"idle.unused": 1.0})
+    with pytest.raises(InputError) as error:
+        run_system(system, [0.0, 1e-4], parameters={"idle.unused": 2.0})
+    assert "idle.unused" in str(error.value) and "\n" not in str(error.value)

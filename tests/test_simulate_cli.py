@@ -193,5 +193,4 @@ def test_overrides_through_p_equal_a_rebuilt_model(tmp_path):
 
 
 def shared_base(scenario):
-    from simulate.run import _BaseMotionParameters
-    return _BaseMotionParameters(scenario.base_motion)
+    return scenario.base_motion

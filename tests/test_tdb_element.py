@@ -175,3 +175,32 @@ def test_spinning_drop_on_non_rotating_tdbs_whirls_backward(system, speed):
         first = x[np.argmax(np.abs(x) > 20e-6)]
         assert np.sign(first) == np.sign(speed)
         assert np.sign(np.sum(load * x)) == np.sign(speed)
+
+
+def test_four_dof_races_take_gravity_from_the_context():
+    """The races' apparent acceleration is ctx.gravity - base acceleration (in R), not a
+    p entry of their own: out of contact, with the races at the housing centre (no ribbon,
+    bearing or contact force), d(inner_z_dot)/dt = g_z - a_z and d(inner_x_dot)/dt =
+    g_x - a_x exactly (a base turned so that gravity has an x part, and a base accelerating)."""
+    import casadi
+    from codegen.forces import BaseKinematics, Context, StationMotion
+    from codegen.tdb.config import parse_tdb
+    from codegen.tdb.element import TdbElement
+    table = {"position": 0.0, **{k.strip(): v.strip().strip('"') for k, v in
+                                 (line.split("=", 1) for line in FOUR_DOF.strip().splitlines())}}
+    for key in ("contact_stiffness", "restitution"):
+        table[key] = float(table[key])
+    element = TdbElement(parse_tdb("DE", table))
+    assert "gravity" not in [p.name for p in element.parameters()]
+    states = [s.initial for s in element.states()]
+    params = {p.name: p.default for p in element.parameters()}
+    gravity = (1.5, 0.0, -9.7)
+    base = BaseKinematics(acceleration=(0.25, 0.0, 2.0))
+    ctx = Context(t=0.0, speed=0.0, speed_rate=0.0, spin_angle=0.0, base=base,
+                  stations={"tdb.DE": StationMotion(0, 0, 0, 0, 0, 0, 0, 0)},
+                  states=casadi.DM(states), parameters=params, gravity=gravity)
+    rates = [float(r) for r in element.evaluate(ctx).state_derivatives]
+    names = [s.name for s in element.states()]
+    for axis, g, a in (("x", 1.5, 0.25), ("z", -9.7, 2.0)):
+        for race in ("inner", "outer"):
+            assert rates[names.index(f"{race}_{axis}_dot")] == pytest.approx(g - a, rel=1e-12)

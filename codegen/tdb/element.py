@@ -16,8 +16,9 @@ sliding velocity, plus the optional tangential viscous term (``tangential_dampin
 Every law has the spin state ``race_speed`` (Omega_tdb, rad/s, eq. 2.69).
 
 Parameters are absolute names ``tdb.NAME.<field>`` of :mod:`codegen.tdb.config` (all numeric
-fields: clearance, misalignments, stiffnesses, friction, inertia, ...), plus the engine's
-``gravity`` for the four-DOF races. Outputs (dims ``("tdb",)``, label NAME):
+fields: clearance, misalignments, stiffnesses, friction, inertia, ...); the four-DOF races
+take gravity from the context (``ctx.gravity``, the engine's ``gravity`` entry of p in R).
+Outputs (dims ``("tdb",)``, label NAME):
 ``contact_force_normal`` (N, >= 0), ``contact_force_tangential`` (N, on the rotor along t,
 signed), ``penetration`` (m), ``tdb_speed`` (rpm), ``friction_coefficient`` (-, signed).
 """
@@ -62,6 +63,8 @@ class TdbElement(ForceElement):
     def __init__(self, config: TdbConfig, gravity: float = 9.80665):
         super().__init__(f"tdb.{config.name}", prefix="")
         self.config = config
+        # informational only (callers pass the model's g): the races read ctx.gravity, so
+        # that a sweep of the engine's p entry "gravity" reaches them
         self.gravity = float(gravity)
         self._fields = [k for k in config.values if k not in ("position", "initial_speed")]
 
@@ -86,11 +89,7 @@ class TdbElement(ForceElement):
         return states
 
     def parameters(self):
-        params = [Parameter(self._p(k), float(self.config[k]), _unit(k)) for k in self._fields]
-        if self.config.law == "four_dof":
-            params.append(Parameter("gravity", self.gravity, "m/s^2",
-                                    "gravity along -z of the base"))
-        return params
+        return [Parameter(self._p(k), float(self.config[k]), _unit(k)) for k in self._fields]
 
     def outputs(self):
         coords = {"tdb": (self.config.name,)}
@@ -112,11 +111,15 @@ class TdbElement(ForceElement):
         states = [ctx.states[i] for i in range(len(self.states()))]
         race_speed = states[-1]
         if c.law == "four_dof":
+            # apparent acceleration of the base frame on the races: the gravity vector in R
+            # (ctx.gravity: the engine's p entry "gravity", turned with the base when the
+            # system is built with gravity_follows_base) minus the base acceleration
             ax, _, az = ctx.base.acceleration
-            g = ctx.parameters["gravity"]
+            gx, _, gz = ctx.gravity
             r = fd.four_dof(m.x, m.z, m.x_dot, m.z_dot, ctx.speed, race_speed, states[:-1], p,
                             friction_law=c.friction_law, ribbon_model=c.ribbon_model,
-                            bearing_model=c.bearing_model, gravity_x=-ax, gravity_z=-g - az)
+                            bearing_model=c.bearing_model, gravity_x=gx - ax,
+                            gravity_z=gz - az)
             fx, fz = r["force"]
             rates = list(r["state_rates"]) + [r["race_acceleration"]]
             f_n, f_t, pen, mu = (r["normal_force"], r["tangential_force"], r["penetration"],

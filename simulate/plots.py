@@ -6,13 +6,21 @@
 ``linearity_map``    seed Figure 2.10: the relative deviation of the linear AMB law (eq. 2.18)
                      from the nonlinear one (eq. 2.17) over displacement x control current,
                      the 10 % limit as a contour, and the simulated trajectory on it;
-``save_all``         the standard set for a run, written as PNG files into a directory.
+``tdb_orbits``       touchdown bearings (issue 4): the rotor orbit at each TDB plane inside
+                     its clearance circle, centred at the misalignment offsets;
+``tdb_normal_loads``  contact normal force of each TDB against time;
+``tdb_speeds``       TDB inner-race speed with the rotor speed (and the rolling-without-
+                     slip limit Omega R_r / R_ir) against time;
+``force_deflection`` normal force against penetration (the contact's hysteresis loops);
+``save_all``         the standard set for a run, written as PNG files into a directory
+                     (with the TDB set when the results hold TDB outputs).
 
 Every function returns the ``matplotlib.figure.Figure`` and writes it when ``path`` is given.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -200,12 +208,191 @@ def action_line_displacement(dataset, station: str, angle: float):
     return math.sin(angle) * data.sel(axis="x").values + math.cos(angle) * data.sel(axis="z").values
 
 
+# ---- touchdown bearings (issue 4, item 6) -----------------------------------------------
+
+#: results variables of the TDB force element (codegen.tdb.element)
+TDB_VARIABLES = ("contact_force_normal", "penetration", "tdb_speed")
+
+
+def has_tdb_outputs(dataset) -> bool:
+    """True when the results hold the TDB outputs (dimension ``tdb``) and samples."""
+    return ("tdb" in dataset.dims and all(v in dataset for v in TDB_VARIABLES)
+            and dataset.sizes.get("time", 0) > 0)
+
+
+def _run_parameters(dataset) -> dict:
+    """The p values of the run ({name: SI value}), from the results' ``parameters``
+    attribute (JSON, written by simulate.run), or {}."""
+    raw = dataset.attrs.get("parameters")
+    if isinstance(raw, dict):
+        return raw
+    try:
+        return json.loads(raw) if raw else {}
+    except (TypeError, ValueError):
+        return {}
+
+
+def tdb_geometry(dataset, model=None) -> dict:
+    """{TDB name: (clearance, centre_x, centre_z)} (m): the values the run used (the
+    ``tdb.NAME.clearance`` / ``misalignment_x`` / ``misalignment_z`` entries of p in the
+    results' attributes), else the model's ``[tdb.NAME]`` tables."""
+    names = [str(n) for n in dataset["tdb"].values]
+    values = _run_parameters(dataset)
+    configs = {}
+    if model is not None and getattr(model, "tdb_tables", None):
+        from codegen.tdb.config import parse_tdbs
+        configs = {c.name: c for c in parse_tdbs(model.tdb_tables, model.file)}
+    out = {}
+    for name in names:
+        found = []
+        for field in ("clearance", "misalignment_x", "misalignment_z"):
+            key = f"tdb.{name}.{field}"
+            if key in values:
+                found.append(float(values[key]))
+            elif name in configs:
+                found.append(float(configs[name][field]))
+        if len(found) == 3:
+            out[name] = tuple(found)
+    return out
+
+
+def _tdb_station(dataset, name):
+    stations = [str(s) for s in dataset["station"].values] if "station" in dataset.coords else []
+    for candidate in (f"tdb.{name}", name):
+        if candidate in stations:
+            return candidate
+    return None
+
+
+def tdb_orbits(dataset, geometry: dict | None = None, path=None, model=None):
+    """Rotor orbit (z against x, um) at each TDB plane inside its clearance circle of radius
+    delta_0 centred at the misalignment offsets (x, z) (eq. 2.70 - 2.72). ``geometry``:
+    {name: (clearance, centre_x, centre_z)} (m), default :func:`tdb_geometry`. One panel
+    per TDB; the samples in contact (normal force > 0) are drawn in red."""
+    geometry = geometry if geometry is not None else tdb_geometry(dataset, model)
+    names = [str(n) for n in dataset["tdb"].values]
+    fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.6), squeeze=False)
+    for ax, name in zip(axes[0], names):
+        station = _tdb_station(dataset, name)
+        if station is not None:
+            data = dataset["displacement"].sel(station=station)
+            x = data.sel(axis="x").values * _LENGTH_SCALE
+            z = data.sel(axis="z").values * _LENGTH_SCALE
+            ax.plot(x, z, lw=0.6, color="C0", label="orbit")
+            contact = dataset["contact_force_normal"].sel(tdb=name).values > 0.0
+            if np.any(contact):
+                ax.plot(np.where(contact, x, np.nan), np.where(contact, z, np.nan), lw=0.9,
+                        color="C3", label="in contact")
+            ax.plot(x[0], z[0], "o", ms=4, color="k", label="start")
+        if name in geometry:
+            clearance, cx, cz = geometry[name]
+            angle = np.linspace(0, 2 * math.pi, 361)
+            ax.plot((cx + clearance * np.cos(angle)) * _LENGTH_SCALE,
+                    (cz + clearance * np.sin(angle)) * _LENGTH_SCALE, "k--", lw=1,
+                    label="clearance")
+            ax.plot(cx * _LENGTH_SCALE, cz * _LENGTH_SCALE, "k+", ms=8, label="TDB centre")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x (um)")
+        ax.set_ylabel("z (um)")
+        ax.set_title(f"orbit at TDB {name}")
+        ax.legend(fontsize=6, loc="upper right")
+        ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def tdb_normal_loads(dataset, path=None):
+    """Contact normal force (N) of each TDB against time (s); the peak is in the legend."""
+    t = dataset["time"].values
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for name in dataset["tdb"].values:
+        f = dataset["contact_force_normal"].sel(tdb=name).values
+        ax.plot(t, f, lw=0.8, label=f"{name} (peak {np.max(f):.4g} N)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("normal load (N)")
+    ax.set_title("TDB normal loads")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def tdb_speeds(dataset, path=None, geometry_radii: dict | None = None):
+    """TDB inner-race speed (rpm) of each TDB and the rotor speed (rpm) against time (s).
+    ``geometry_radii`` {name: (rotor_radius, inner_race_radius)} (m), default from the run's
+    p entries, adds the rolling-without-slip limit Omega R_r / R_ir (eq. 2.74 with v_s = 0,
+    no whirl) the race tends to under friction."""
+    t = dataset["time"].values
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    rotor = None
+    if "speed" in dataset:
+        rotor = dataset["speed"].values
+        unit = dataset["speed"].attrs.get("units", "rpm")
+        if unit == "rad/s":
+            rotor = rotor * 30.0 / math.pi
+        ax.plot(t, rotor, "k-", lw=1.0, label="rotor")
+    values = _run_parameters(dataset)
+    for i, name in enumerate(dataset["tdb"].values):
+        name = str(name)
+        ax.plot(t, dataset["tdb_speed"].sel(tdb=name).values, lw=0.9, color=f"C{i}",
+                label=f"TDB {name}")
+        radii = (geometry_radii or {}).get(name)
+        if radii is None and f"tdb.{name}.rotor_radius" in values \
+                and f"tdb.{name}.inner_race_radius" in values:
+            radii = (values[f"tdb.{name}.rotor_radius"], values[f"tdb.{name}.inner_race_radius"])
+        if radii is not None and rotor is not None:
+            ax.plot(t, rotor * radii[0] / radii[1], ls=":", lw=0.9, color=f"C{i}",
+                    label=f"rolling limit {name}")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("speed (rpm)")
+    ax.set_title("TDB speed and rotor speed")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def force_deflection(dataset, path=None):
+    """Normal force (N) against penetration (um) of each TDB, the contact's force-deflection
+    loops (their area is the energy the contact dissipates per cycle). Only the samples with
+    penetration > 0 are drawn (outside, the force is 0 by construction)."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for name in dataset["tdb"].values:
+        pen = dataset["penetration"].sel(tdb=name).values
+        f = dataset["contact_force_normal"].sel(tdb=name).values
+        inside = pen > 0.0
+        ax.plot(np.where(inside, pen, np.nan) * _LENGTH_SCALE, np.where(inside, f, np.nan),
+                lw=0.8, label=f"{name}")
+    ax.set_xlabel("penetration (um)")
+    ax.set_ylabel("normal force (N)")
+    ax.set_title("TDB force-deflection")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def save_tdb(dataset, directory, model=None) -> list:
+    """The TDB figures (orbits, normal loads, speeds, force-deflection) into ``directory``;
+    [] when the results hold no TDB outputs."""
+    if not has_tdb_outputs(dataset):
+        return []
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, make in (("tdb_orbits.png", lambda p: tdb_orbits(dataset, path=p, model=model)),
+                       ("tdb_normal_loads.png", lambda p: tdb_normal_loads(dataset, path=p)),
+                       ("tdb_speeds.png", lambda p: tdb_speeds(dataset, path=p)),
+                       ("tdb_force_deflection.png", lambda p: force_deflection(dataset, path=p))):
+        fig = make(directory / name)
+        plt.close(fig)
+        written.append(directory / name)
+    return written
+
+
 def save_all(dataset, directory, model=None, clearances: dict | None = None) -> list:
     """Write the standard figures of a run into ``directory``; returns the file paths.
 
     ``model`` (a :class:`codegen.model.schema.Model`) enables the linearity maps (one per AMB
     action line whose control current is in the results); ``clearances`` {station: m} adds
-    the clearance circles to the orbits.
+    the clearance circles to the orbits. Results with TDB outputs also get
+    :func:`save_tdb`'s figures.
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -242,6 +429,7 @@ def save_all(dataset, directory, model=None, clearances: dict | None = None) -> 
                                     title=f"magnetic linearity, action line {label}")
                 plt.close(fig)
                 written.append(path)
+    written += save_tdb(dataset, directory, model)
     return written
 
 

@@ -87,7 +87,11 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
         return None
     if scenario.amb_shutdown is not None and scenario.amb_shutdown.time <= 0.0:
         return None
-    system = system or build_scenario_system(scenario)
+    if system is None:
+        # levitated means inside the TDB clearances: no contact, so the TDB elements a kind
+        # adds (their states and smoothed laws, NaN-prone at rest) are left out
+        import dataclasses
+        system = build_scenario_system(dataclasses.replace(scenario, options=None))
     parameters = scenario_parameters(scenario, system)
     speed = scenario.speed
     if speed.profile == "constant":

@@ -1,0 +1,121 @@
+"""Constraints of a design problem, each as g <= 0 (dimensionless).
+
+Linear (closed loop linearised about the equilibrium under gravity, :mod:`design.linearise`,
+at each speed of the grid, unbalance off):
+
+* stability and damping: eigenvalues lambda of A(Omega); the damping ratio of an oscillatory
+  mode is zeta = -Re(lambda)/|lambda|; g = zeta_min - min zeta (a mode with Re > 0 has
+  zeta < 0, so the damping constraint also flags instability); the spectral abscissa
+  max Re(lambda) is reported;
+* ISO 14839-3 zone A: per action line j, S_j(jw) = 1 + c_j (jw I - A)^-1 b_j (loop broken
+  at the controller input of line j, the others closed, as :mod:`design.sensitivity`),
+  evaluated here through the eigen-decomposition A = V diag(lambda) V^-1:
+  S_j(jw) = 1 + sum_k (c_j v_k)(w_k b_j)/(jw - lambda_k), on a log frequency grid;
+  g = max_j,w |S_j| / S_max - 1.
+
+Transient (from the load-case simulations, over each load case's window):
+
+* current saturation: the amplifier output i_c of every line within the coils' range,
+  |i_c| <= min(I0 - i_min, i_max - I0) (coil currents I0 -/+ i_c, :mod:`codegen.amb`);
+  g = max |i_c| / limit - 1;
+* AMB load capacity: |f_amb| <= F_cap with F_cap = |eq. 2.17| at the centre with one coil at
+  i_max and the other at i_min; g = max |f_amb| / F_cap - 1;
+* TDB static capacity: f_n <= C_s (``tdb.NAME.static_capacity``); g = max f_n / C_s - 1.
+
+Derivatives for the gradient solver: the linear constraints' smooth surrogates (smooth min
+of zeta, smooth max of |S| by log-sum-exp) are differentiated by finite differences of this
+cheap linear analysis (see :mod:`design.optimise.transient_gradient`), not by perturbation
+theory: repeated eigenvalues of the symmetric rotor at standstill make eigenvalue
+derivatives ill-defined there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from codegen import amb as amb_physics
+
+from .objectives import log_sum_exp
+
+
+def oscillatory_damping(eigenvalues, relative_imaginary: float = 1e-6):
+    """(damping ratios, frequencies Hz) of the oscillatory eigenvalues (Im > 0 of each pair)."""
+    lam = np.asarray(eigenvalues, dtype=complex)
+    keep = lam.imag > relative_imaginary * np.abs(lam)
+    lam = lam[keep]
+    return -lam.real / np.abs(lam), lam.imag / (2 * np.pi)
+
+
+def spectral_summary(state_matrix, min_frequency: float = 0.0) -> dict:
+    """Spectral abscissa (1/s), least damping ratio and its frequency (Hz) of A."""
+    lam = np.linalg.eigvals(np.asarray(state_matrix, dtype=float))
+    zeta, freq = oscillatory_damping(lam)
+    keep = freq >= min_frequency
+    zeta, freq = zeta[keep], freq[keep]
+    k = int(np.argmin(zeta)) if zeta.size else None
+    return {"spectral_abscissa": float(np.max(lam.real)),
+            "min_damping_ratio": float(zeta[k]) if k is not None else 1.0,
+            "min_damping_frequency_hz": float(freq[k]) if k is not None else float("nan"),
+            "eigenvalues": lam, "damping_ratios": zeta}
+
+
+def damping_constraint(summaries, min_damping_ratio: float, smooth: float | None = None) -> float:
+    """g = zeta_min - min over speeds and modes of zeta (<= 0 when satisfied). With
+    ``smooth`` (sharpness), the min is the log-sum-exp soft min over all modes, in units of
+    zeta_min (a lower bound of the true min: the constraint stays conservative)."""
+    values = np.concatenate([s["damping_ratios"] for s in summaries] +
+                            [np.array([1.0])])
+    if smooth is None:
+        least = float(np.min(values))
+    else:
+        scale = max(min_damping_ratio, 1e-3)
+        least = -log_sum_exp(-values, smooth, scale)
+    return float(min_damping_ratio - least)
+
+
+def sensitivity_functions(state_matrix, inputs, rows, frequencies):
+    """|S_j(j 2 pi f)| (frequency, line) via the eigen-decomposition of A (module docstring)."""
+    a = np.asarray(state_matrix, dtype=float)
+    b = np.asarray(inputs, dtype=float)
+    c = np.asarray(rows, dtype=float)
+    lam, v = np.linalg.eig(a)
+    w = np.linalg.solve(v, b)            # V^-1 B (n, lines)
+    cv = c @ v                           # C V (lines, n)
+    s = 2j * np.pi * np.asarray(frequencies, dtype=float)
+    resolvent = 1.0 / (s[:, None] - lam[None, :])            # (f, n)
+    residues = cv * w.T                                       # (lines, n): c_j v_k w_k b_j
+    return np.abs(1.0 + resolvent @ residues.T)               # (f, lines)
+
+
+def sensitivity_peak(state_matrix, inputs, rows, frequencies) -> tuple[float, float, int]:
+    """(peak |S|, its frequency Hz, line index) over a frequency grid."""
+    mag = sensitivity_functions(state_matrix, inputs, rows, frequencies)
+    k, j = np.unravel_index(int(np.argmax(mag)), mag.shape)
+    return float(mag[k, j]), float(np.asarray(frequencies)[k]), int(j)
+
+
+def sensitivity_constraint(peaks, max_sensitivity: float) -> float:
+    """g = max peak / S_max - 1."""
+    return float(max(peaks) / max_sensitivity - 1.0)
+
+
+def current_headroom(bias_current: float, current_min: float, current_max: float) -> float:
+    """Largest |i_c| (A) with both coil currents I0 -/+ i_c inside [i_min, i_max]."""
+    return float(min(bias_current - current_min, current_max - bias_current))
+
+
+def saturation_constraint(control_current, headroom: float) -> float:
+    return float(np.max(np.abs(control_current)) / headroom - 1.0)
+
+
+def amb_capacity(electromagnet, current_min: float, current_max: float) -> float:
+    """F_cap (N): |eq. 2.17| at the centre with one coil at i_max, the other at i_min."""
+    return float(abs(amb_physics.coil_force(electromagnet, current_min, current_max, 0.0)))
+
+
+def amb_capacity_constraint(amb_force, capacity: float) -> float:
+    return float(np.max(np.abs(amb_force)) / capacity - 1.0)
+
+
+def tdb_capacity_constraint(normal_force, static_capacity: float) -> float:
+    return float(np.max(normal_force) / static_capacity - 1.0)

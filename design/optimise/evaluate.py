@@ -1,0 +1,265 @@
+"""Evaluation of a design point: the compiled transient load cases and the linear analysis.
+
+:class:`Evaluator` builds, once per problem (per process), for each load case the scenario's
+system and compiled library (one build serves every design: the decision variables are
+entries of p) and, for the linear constraints, the model's system without TDBs with its
+:class:`design.linearise.Linearizer`. ``evaluate(values)`` with values {variable: physical
+value} returns every objective term, the weighted total and every constraint g (<= 0).
+
+The TDB clearance ratio r (TDB radial clearance / AMB nominal air gap g0) sets
+``tdb.NAME.clearance = r g0`` with g0 of the AMB nearest to the TDB; the misalignments of the
+model file are kept.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from codegen.errors import InputError
+
+from . import constraints as cons
+from .objectives import missing_target, true_value
+from .problem import CLEARANCE_RATIO, Problem
+
+#: objective name -> output names needed
+_NEEDED = ("displacement", "contact_force_normal", "control_current", "amb_force")
+
+
+class Evaluator:
+    def __init__(self, problem: Problem, *, linear: bool = True):
+        from codegen.compile import compile_system
+        from codegen.model.load import load_model
+        from codegen.rhs import build_system
+        from codegen.tdb.config import parse_tdbs
+        from design.linearise import Linearizer
+        from simulate.run import build_scenario_system, scenario_parameters
+        from simulate.scenario import load_scenario
+
+        self.problem = problem
+        self.model = load_model(problem.model)
+        self.cases = {}
+        for case in problem.load_cases:
+            scenario = load_scenario(case.scenario)
+            if scenario.model_file and str(scenario.model_file) != str(problem.model):
+                from pathlib import Path
+                if Path(scenario.model_file).resolve() != Path(problem.model).resolve():
+                    raise InputError(problem.file, f"load_cases.{case.name}.scenario",
+                                     str(case.scenario), f"a scenario of the problem's model {problem.model}")
+            system = build_scenario_system(scenario)
+            settings = scenario.solver.settings()
+            settings = dataclasses.replace(settings, state_limit=1e6)
+            compiled = compile_system(system.rhs, system.outputs, system.structure_key)
+            base = scenario_parameters(scenario, system)
+            dt = float(np.median(np.diff(scenario.output_times)))
+            times = np.arange(0.0, case.end + 0.5 * dt, dt)
+            coords = {spec.name: spec.coords for spec in system.output_layout}
+            self.cases[case.name] = dict(scenario=scenario, system=system, compiled=compiled,
+                                         base=base, settings=settings, times=times,
+                                         coords=coords)
+        for k, obj in enumerate(problem.objectives):
+            why = missing_target(obj, self.cases[obj.load_case]["coords"])
+            if why:
+                raise InputError(problem.file, f"objectives.{k}.{'tdb' if obj.kind == 'peak_contact_load' else 'station'}",
+                                 obj.target, why)
+        self.tdbs = parse_tdbs(self.model.tdb_tables, self.model.file) if self.model.tdb_tables else []
+        self.air_gap = {}
+        for t in self.tdbs:
+            if not self.model.ambs:
+                break
+            nearest = min(self.model.ambs, key=lambda a: abs(a.position - t.position))
+            self.air_gap[t.name] = nearest.electromagnet.air_gap
+        known = set().union(*[set(c["system"].parameter_names) for c in self.cases.values()])
+        for k, v in enumerate(problem.variables):
+            if v.name == CLEARANCE_RATIO:
+                if not self.tdbs or not self.model.ambs:
+                    raise InputError(problem.file, f"variables.{k}.name", v.name,
+                                     "a model with TDBs and AMBs (clearance ratio)")
+            elif v.name not in known:
+                raise InputError(problem.file, f"variables.{k}.name", v.name,
+                                 "a parameter of the built system (System.parameter_names)")
+        self.linear = None
+        if linear:
+            system = build_system(self.model)
+            self.linear = dict(system=system, linearizer=Linearizer(system))
+        # AMB limits per action line (for saturation / capacity)
+        self.lines = []
+        for a in self.model.ambs:
+            for line in a.action_lines:
+                self.lines.append((a, line))
+
+    # ------------------------------------------------------------------ design -> p
+    def overrides(self, values: dict) -> dict:
+        """{parameter name: SI value} of a design (clearance ratio expanded)."""
+        out = {}
+        for name, value in values.items():
+            if name == CLEARANCE_RATIO:
+                for t in self.tdbs:
+                    out[f"tdb.{t.name}.clearance"] = float(value) * self.air_gap[t.name]
+            else:
+                out[name] = float(value)
+        return out
+
+    def case_parameters(self, case_name: str, values: dict) -> dict:
+        c = self.cases[case_name]
+        names = set(c["system"].parameter_names)
+        params = dict(c["base"])
+        params.update({k: v for k, v in self.overrides(values).items() if k in names})
+        return params
+
+    def _limit(self, amb, name, overrides):
+        return overrides.get(f"ambs.{amb.name}.{name}", getattr(amb, name))
+
+    # ------------------------------------------------------------------ transient
+    def simulate(self, case_name: str, values: dict, *, times=None):
+        from simulate.run import run_system
+        c = self.cases[case_name]
+        return run_system(c["system"], c["times"] if times is None else times,
+                          parameters=self.case_parameters(case_name, values),
+                          settings=c["settings"], compiled=c["compiled"], progress=False,
+                          include_states=False)
+
+    def window_series(self, case, result) -> dict:
+        system = self.cases[case.name]["system"]
+        t = result.t
+        keep = (t >= case.window[0] - 1e-12) & (t <= case.window[1] + 1e-12)
+        series = {"coords": self.cases[case.name]["coords"], "time": t[keep]}
+        for name in _NEEDED:
+            if name in result.dataset:
+                series[name] = np.asarray(result.dataset[name].values)[keep]
+        return series
+
+    def transient(self, values: dict) -> tuple[dict, dict, dict]:
+        """(objective values, transient constraints, series per load case)."""
+        problem = self.problem
+        overrides = self.overrides(values)
+        series, status = {}, {}
+        for case in problem.load_cases:
+            result = self.simulate(case.name, values)
+            status[case.name] = result.status
+            if result.status != "completed":
+                series[case.name] = None
+                continue
+            series[case.name] = self.window_series(case, result)
+        objectives, g = {}, {}
+        for obj in problem.objectives:
+            s = series[obj.load_case]
+            objectives[obj.label] = math.inf if s is None else true_value(obj, s)
+        for case in problem.load_cases:
+            s = series[case.name]
+            c = problem.constraints
+            if c.current_saturation:
+                values_g = []
+                for j, (amb, line) in enumerate(self.lines):
+                    headroom = cons.current_headroom(self._limit(amb, "bias_current", overrides),
+                                                     self._limit(amb, "current_min", overrides),
+                                                     self._limit(amb, "current_max", overrides))
+                    values_g.append(math.inf if s is None else
+                                    cons.saturation_constraint(s["control_current"][:, j], headroom))
+                g[f"current_saturation.{case.name}"] = max(values_g) if values_g else -1.0
+            if c.amb_load_capacity:
+                values_g = []
+                for j, (amb, line) in enumerate(self.lines):
+                    cap = cons.amb_capacity(amb.electromagnet, self._limit(amb, "current_min", overrides),
+                                            self._limit(amb, "current_max", overrides))
+                    values_g.append(math.inf if s is None else
+                                    cons.amb_capacity_constraint(s["amb_force"][:, j], cap))
+                g[f"amb_load_capacity.{case.name}"] = max(values_g) if values_g else -1.0
+            if c.tdb_static_capacity and s is not None and "contact_force_normal" in s:
+                tdbs = list(s["coords"]["contact_force_normal"]["tdb"])
+                system = self.cases[case.name]["system"]
+                params = self.case_parameters(case.name, values)
+                worst = -1.0
+                for j, name in enumerate(tdbs):
+                    key = f"tdb.{name}.static_capacity"
+                    cap = params.get(key, system.parameter_defaults[system.parameter_names.index(key)])
+                    worst = max(worst, cons.tdb_capacity_constraint(s["contact_force_normal"][:, j], cap))
+                g[f"tdb_static_capacity.{case.name}"] = worst
+            elif c.tdb_static_capacity and s is None:
+                g[f"tdb_static_capacity.{case.name}"] = math.inf
+        return objectives, g, {"series": series, "status": status}
+
+    # ------------------------------------------------------------------ linear
+    def linearisations(self, values: dict):
+        lin = self.linear["linearizer"]
+        names = set(self.linear["system"].parameter_names)
+        overrides = {k: v for k, v in self.overrides(values).items() if k in names}
+        out = []
+        x0 = None
+        for speed in self.problem.constraints.speeds:
+            l = lin.linearise(overrides, speed=speed, x0=x0)
+            x0 = l.equilibrium
+            out.append(l)
+        return out
+
+    def linear_constraints(self, values: dict, smooth: float | None = None) -> tuple[dict, dict]:
+        """(constraints g, details) of stability/damping and zone A over the speed grid."""
+        c = self.problem.constraints
+        f0, f1, n = c.sensitivity_frequencies
+        frequencies = np.geomspace(f0, f1, n)
+        g, details = {}, {"speeds_rpm": [s * 60 / (2 * math.pi) for s in c.speeds]}
+        try:
+            lins = self.linearisations(values)
+        except Exception as error:  # no equilibrium: as bad as unstable
+            details["error"] = " ".join(str(error).split())
+            if c.min_damping_ratio is not None:
+                g["min_damping_ratio"] = math.inf
+            if c.max_sensitivity is not None:
+                g["sensitivity_peak"] = math.inf
+            return g, details
+        summaries = [cons.spectral_summary(l.state_matrix) for l in lins]
+        details["spectral_abscissa"] = max(s["spectral_abscissa"] for s in summaries)
+        details["min_damping_ratio"] = min(s["min_damping_ratio"] for s in summaries)
+        if c.min_damping_ratio is not None:
+            g["min_damping_ratio"] = cons.damping_constraint(summaries, c.min_damping_ratio, smooth)
+        if c.max_sensitivity is not None:
+            peaks, where = [], []
+            for speed, l in zip(c.speeds, lins):
+                mag = cons.sensitivity_functions(l.state_matrix, l.disturbance_inputs,
+                                                 l.measured_rows, frequencies)
+                if smooth is None:
+                    peaks.append(float(np.max(mag)))
+                else:
+                    from .objectives import log_sum_exp
+                    peaks.append(log_sum_exp(mag.ravel(), smooth, 1.0))
+                k, j = np.unravel_index(int(np.argmax(mag)), mag.shape)
+                where.append((float(np.max(mag)), float(frequencies[k]), l.lines[j],
+                              speed * 60 / (2 * math.pi)))
+            g["sensitivity_peak"] = cons.sensitivity_constraint(peaks, c.max_sensitivity)
+            worst = max(where)
+            details.update(sensitivity_peak=worst[0], sensitivity_frequency_hz=worst[1],
+                           sensitivity_line=worst[2], sensitivity_speed_rpm=worst[3])
+        return g, details
+
+    # ------------------------------------------------------------------ all
+    def total(self, objectives: dict) -> float:
+        total = 0.0
+        for obj in self.problem.objectives:
+            case = self.problem.load_case(obj.load_case)
+            total += case.weight * obj.weight * objectives[obj.label] / obj.reference
+        return total
+
+    def evaluate(self, values: dict) -> dict:
+        start = time.perf_counter()
+        objectives, g, extra = self.transient(values)
+        g_lin, details = self.linear_constraints(values) if self.linear else ({}, {})
+        g.update(g_lin)
+        result = {"objective": self.total(objectives), "objectives": objectives,
+                  "constraints": g, "details": details, "status": extra["status"],
+                  "wall_time": time.perf_counter() - start}
+        return result
+
+
+def penalised(result: dict, penalty: float, enforced=None) -> float:
+    """Objective + penalty * sum max(0, g)^2 (the global search's merit function); a
+    non-finite value (diverged load case) gives 1e12. ``enforced(name) -> bool`` selects the
+    constraints that count (default: all)."""
+    value = result["objective"]
+    excess = [max(0.0, g) for name, g in result["constraints"].items()
+              if enforced is None or enforced(name)]
+    if not math.isfinite(value) or not all(math.isfinite(e) for e in excess):
+        return 1e12
+    return float(value + penalty * sum(e * e for e in excess))

@@ -1,0 +1,157 @@
+"""Derivative-free global search: scipy's differential evolution (fixed seed) on the unit
+cube of the decision variables, each generation's population evaluated in parallel on the
+sweep executor (:func:`design.sweep.run_sweep`: local processes forked from the process that
+built the evaluator (so the compiled load cases are not rebuilt per generation) by default,
+a Dask scheduler address or Client, or "serial").
+
+Merit = weighted objective + penalty * sum max(0, g)^2 over the enforced constraints
+(:func:`design.optimise.evaluate.penalised`). The baseline design is a member of the first
+population (scipy's ``x0``), so the result is never worse than the baseline in merit.
+Deterministic: same seed, same population, same order of results whatever the executor.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .evaluate import Evaluator, penalised
+from .problem import load_problem
+
+_EVALUATORS: dict = {}
+
+
+def evaluator_for(problem_file: str) -> Evaluator:
+    """One Evaluator per process and problem file (built on first use, then reused)."""
+    if problem_file not in _EVALUATORS:
+        _EVALUATORS[problem_file] = Evaluator(load_problem(problem_file))
+    return _EVALUATORS[problem_file]
+
+
+def evaluate_point(problem_file: str, **unit) -> dict:
+    """Sweep point function: unit coordinates z0, z1, ... -> flat dict of numbers."""
+    ev = evaluator_for(problem_file)
+    problem = ev.problem
+    z = [unit[f"z{k}"] for k in range(len(problem.variables))]
+    values = problem.physical(z)
+    result = ev.evaluate(values)
+    merit = penalised(result, problem.global_search.penalty, problem.constraints.enforced)
+    out = {"merit": merit, "objective": result["objective"]}
+    out.update({f"objective.{k}": v for k, v in result["objectives"].items()})
+    out.update({f"g.{k}": v for k, v in result["constraints"].items()})
+    return out
+
+
+def _unflatten(row: dict) -> dict:
+    return {"objective": row["objective"],
+            "objectives": {k[len("objective."):]: v for k, v in row.items() if k.startswith("objective.")},
+            "constraints": {k[2:]: v for k, v in row.items() if k.startswith("g.")}}
+
+
+def feasible(result: dict, enforced) -> bool:
+    return all(g <= 0 for name, g in result["constraints"].items() if enforced(name)) and \
+        math.isfinite(result["objective"])
+
+
+def local_client(workers: int):
+    """A local Dask cluster of ``workers`` single-threaded processes (caches survive
+    between generations)."""
+    from dask.distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    return Client(cluster)
+
+
+def global_search(problem, log, *, scheduler=None, workers: int | None = None,
+                  progress=None) -> dict:
+    """Run differential evolution; every evaluation goes to ``log`` (IterationLog).
+    ``scheduler``: None (local process pool of ``workers`` processes, default 2), "serial",
+    a scheduler address or a Client. Returns the best row's design."""
+    from scipy.optimize import differential_evolution
+
+    from design.sweep import run_sweep
+
+    settings = problem.global_search
+    n = len(problem.variables)
+    problem_file = str(problem.file)
+    client, own = scheduler, False
+    n_workers = workers or settings.workers or 2
+    if scheduler is None or scheduler == "processes":
+        # local process pool; the evaluator is built here first, so that the forked workers
+        # inherit it (no rebuild per generation)
+        evaluator_for(problem_file)
+        client = "processes"
+    elif isinstance(scheduler, str) and scheduler.startswith(("tcp://", "tls://", "inproc://")):
+        from dask.distributed import Client
+        client, own = Client(scheduler), True
+    generation = [0]
+
+    def population_merit(x):
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if x.shape[0] != n:
+            x = x.T
+        samples = {f"z{k}": np.clip(x[k], 0.0, 1.0) for k in range(n)}
+        data = run_sweep(evaluate_point, samples=samples, fixed={"problem_file": problem_file},
+                         scheduler=client, workers=n_workers, progress=False,
+                         description="global search")
+        merits = []
+        for s in range(x.shape[1]):
+            row = {name: float(data[name].values[s]) for name in data.data_vars
+                   if name not in ("error", "done")}
+            if not row or not math.isfinite(row.get("merit", math.nan)):
+                row = {"merit": 1e12, "objective": math.inf}
+            result = _unflatten(row)
+            values = problem.physical(x[:, s])
+            log.add("global", generation[0], values, result, row["merit"],
+                    feasible(result, problem.constraints.enforced))
+            merits.append(row["merit"])
+        if progress:
+            best = log.best
+            progress(f"global search: generation {generation[0]}, {len(log.rows)} evaluations, "
+                     f"best merit {best['merit']:.4g}" if best else "global search")
+        generation[0] += 1
+        return np.asarray(merits)
+
+    start = np.clip(problem.unit(baseline_values(problem)), 0.0, 1.0)
+    try:
+        result = differential_evolution(
+            population_merit, bounds=[(0.0, 1.0)] * n, seed=settings.seed,
+            popsize=settings.population, maxiter=settings.generations, tol=settings.tolerance,
+            polish=False, updating="deferred", vectorized=True, x0=start, init="latinhypercube")
+    finally:
+        if own:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return {"unit": list(result.x), "values": problem.physical(result.x), "merit": float(result.fun),
+            "generations": int(result.nit), "evaluations": len(log.rows)}
+
+
+def baseline_values(problem) -> dict:
+    """The design of the model file (and its TDB clearance ratio), or the problem's
+    [initial] values."""
+    ev = _EVALUATORS.get(str(problem.file))
+    values = {}
+    from codegen.model.load import load_model
+    from codegen.tdb.config import parse_tdbs
+    model = ev.model if ev else load_model(problem.model)
+    parameters = model.parameters()
+    tdbs = parse_tdbs(model.tdb_tables, model.file) if model.tdb_tables else []
+    for v in problem.variables:
+        if v.name in problem.initial:
+            values[v.name] = problem.initial[v.name]
+        elif v.name == "tdb_clearance_ratio":
+            ratios = []
+            for t in tdbs:
+                amb = min(model.ambs, key=lambda a: abs(a.position - t.position))
+                ratios.append(t.values["clearance"] / amb.electromagnet.air_gap)
+            values[v.name] = float(np.mean(ratios))
+        elif v.name in parameters:
+            values[v.name] = float(parameters[v.name])
+        else:
+            ev = ev or evaluator_for(str(problem.file))
+            system = next(iter(ev.cases.values()))["system"]
+            values[v.name] = float(system.parameter_defaults[system.parameter_names.index(v.name)])
+    return values

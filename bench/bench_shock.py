@@ -35,7 +35,6 @@ G = 9.80665
 def build(duration: float):
     from codegen.base_motion import BaseMotion, ShockTrain
     from codegen.model import load_model
-    from simulate.run import _BaseMotionParameters
     from codegen.rhs import build_system
 
     model = load_model(MODEL)
@@ -43,7 +42,7 @@ def build(duration: float):
     shocks = ShockTrain("shock", "z0", "half_sine", 3 * G, 0.02, count=n_pulses, period=0.2,
                         start_time=0.3)
     start = time.perf_counter()
-    system = build_system(model, base_motion=_BaseMotionParameters(BaseMotion((shocks,))))
+    system = build_system(model, base_motion=BaseMotion((shocks,)))
     return model, system, time.perf_counter() - start
 
 

@@ -73,8 +73,19 @@ def _is_cyclic(quantity: pint.Quantity) -> bool:
     return "hertz" in names
 
 
+#: what an input file may write: a number, optionally followed by a unit (letters, brackets,
+#: "1/..."); pint alone also evaluates expressions ("2 * 3 mm" = 6 mm, "--1 mm" = +1 mm)
+#: and bare units ("mm" = 1 mm), which in a hand-written file are typos, not quantities
+#: (found by tests/test_reliability_fuzz.py)
+_QUANTITY_TEXT = re.compile(
+    r"^[+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?)"
+    r"(?:\s*(?:[A-Za-z_(%\u00b0\u00b5\u03bc]|1\s*/).*)?$", re.IGNORECASE)
+
+
 @lru_cache(maxsize=4096)
 def _parse_text(text: str) -> pint.Quantity:
+    if not _QUANTITY_TEXT.match(text):
+        raise ValueError(f"not a number with a unit: {text!r}")
     return _REGISTRY.Quantity(_G_TOKEN.sub("standard_gravity", text))
 
 

@@ -48,7 +48,7 @@ units)::
     iterations = 10
     step = "5 us"                       # fixed RK4 step of the differentiable simulation
     surrogate = "log_sum_exp"           # or "p_norm"
-    sharpness = 10.0                    # log-sum-exp: k in units of 1/reference; p-norm: p
+    sharpness = 100.0                   # log-sum-exp: k in units of 1/reference; p-norm: p
 
 Every error is :class:`codegen.errors.InputError` (one line).
 """
@@ -148,7 +148,7 @@ class Gradient:
     iterations: int = 10
     step: float = 5e-6
     surrogate: str = "log_sum_exp"
-    sharpness: float = 10.0
+    sharpness: float = 100.0
 
 
 @dataclass(frozen=True)
@@ -390,7 +390,7 @@ def load_problem(path) -> Problem:
     surrogate = d.get("surrogate", "log_sum_exp")
     if surrogate not in SURROGATES:
         raise InputError(file, "gradient.surrogate", surrogate, "'log_sum_exp' or 'p_norm'")
-    sharpness = _number(file, d, "sharpness", "gradient", default=10.0, positive=True)
+    sharpness = _number(file, d, "sharpness", "gradient", default=100.0, positive=True)
     if surrogate == "p_norm" and sharpness < 1:
         raise InputError(file, "gradient.sharpness", d.get("sharpness"), "p >= 1 for a p-norm")
     gradient = Gradient(iterations=d.get("iterations", 10),

@@ -204,3 +204,59 @@ def test_four_dof_races_take_gravity_from_the_context():
     for axis, g, a in (("x", 1.5, 0.25), ("z", -9.7, 2.0)):
         for race in ("inner", "outer"):
             assert rates[names.index(f"{race}_{axis}_dot")] == pytest.approx(g - a, rel=1e-12)
+
+
+@pytest.mark.parametrize("law", ["contact_law", "hunt_crossley", "kelvin_voigt", "four_dof"])
+def test_jacobian_is_finite_in_and_out_of_contact(law):
+    """The compiled Jacobian (CVODES, design.linearise) must be finite for every law at the
+    centred rotor (no contact: M_1 = z (F/C_s)^y F d_m at F = 0, whose derivative CasADi
+    forms as 0 * inf) and in contact (rotor 10 um into the clearance at the bottom); it must
+    also match central finite differences of the rhs there (relative 1e-5 of the largest
+    entry: the contact law is smooth, the difference step 1e-10 is well inside its 0.1 um
+    smoothing)."""
+    import casadi
+    from codegen.tdb.config import parse_tdb
+    from codegen.tdb.element import TdbElement
+    from codegen.model.load import load_model as load
+    tables = {
+        "contact_law": {"law": "contact_law", "ribbon_stiffness": 3e6, "ribbon_damping": 1e3,
+                        "ribbon_crushing": 2e-5, "bearing_stiffness": 6.1e7,
+                        "static_capacity": 8200.0, "pitch_diameter": 0.0455},
+        "hunt_crossley": {"law": "hunt_crossley", "contact_stiffness": 1e10,
+                          "restitution": 0.6, "impact_velocity": 0.1,
+                          "static_capacity": 8200.0, "pitch_diameter": 0.0455},
+        "kelvin_voigt": {"law": "kelvin_voigt", "contact_stiffness": 3e6,
+                         "contact_damping": 1e3, "static_capacity": 8200.0,
+                         "pitch_diameter": 0.0455},
+    }
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "m.toml"
+        if law == "four_dof":
+            path.write_text(MODEL.format(common=FOUR_DOF + 'static_capacity = "8200 N"\n'
+                                         'pitch_diameter = "45.5 mm"\n'))
+        else:
+            table = "\n".join(f"{k} = {v!r}".replace("'", '"') for k, v in tables[law].items())
+            common = ('clearance = "100 um"\nrotor_radius = "12.5 mm"\n'
+                      'inertia = "1.4e-5 kg m^2"\nfriction_coefficient = 0.2\n' + table)
+            path.write_text(MODEL.format(common=common))
+        model = load(path)
+        sys_ = build_system(model, extra_elements=tdb_elements(model), n_modes=8)
+    p = sys_.parameter_vector({"speed": 300.0})
+    for depth in (None, 10e-6):
+        if depth is None:
+            x = sys_.initial_state()
+        else:
+            z = -(100e-6 + depth)
+            x = sys_.initial_state(displacement={"tdb.DE": (0.0, z), "tdb.NDE": (0.0, z)})
+        jac = np.array(sys_.jacobian(0.0, x, [], p))
+        assert np.all(np.isfinite(jac)), (law, depth)
+        if depth is not None:
+            f = lambda y: np.array(sys_.rhs(0.0, y, [], p)).ravel()
+            h = 1e-10
+            columns = list(range(sys_.n_modes))  # the modal displacements
+            fd = np.column_stack([(f(x + h * np.eye(sys_.nx)[j]) - f(x - h * np.eye(sys_.nx)[j]))
+                                  / (2 * h) for j in columns])
+            scale = np.max(np.abs(jac[:, columns]))
+            np.testing.assert_allclose(jac[:, columns], fd, rtol=0, atol=1e-5 * scale)

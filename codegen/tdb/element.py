@@ -134,8 +134,7 @@ class TdbElement(ForceElement):
             gate = nl.entry_step(kin.penetration, p["entry_smoothing"])
             f_t = fr.tangential_force(f_n, mu, kin.whirl_velocity, p["tangential_damping"], gate)
             fx, fz = contact_force_components(kin, f_n, f_t)
-            resistance = su.resistance_torque(f_n, p["static_capacity"], p["pitch_diameter"],
-                                              p["resistance_z"], p["resistance_y"])
+            resistance = fd.resistance_torque(f_n, p)
             rates = [su.spin_acceleration(race_speed, -f_t * p["inner_race_radius"], resistance,
                                           p["inertia"], p["rotational_damping"],
                                           p["spin_reference_speed"])]

@@ -36,6 +36,21 @@ STATES = ("inner_x", "inner_z", "inner_x_dot", "inner_z_dot",
 DAHL_STATES = ("ribbon_force_x", "ribbon_force_z")
 
 
+#: N: the load below which M_1 is evaluated at this floor. M_1 = z (F/C_s)^y F d_m (eq. 2.63 -
+#: 2.68) is C1 at F = 0 but its derivative, taken by CasADi as y (F/C_s)^(y-1) ... F, is
+#: 0 * inf = NaN there: the Jacobian (CVODES, design.linearise) of a rotor out of contact was
+#: NaN. At the floor M_1 is 1e-21 N m (rig bearing), 1e-16 of its value at the resting load.
+RESISTANCE_LOAD_FLOOR = 1e-9
+
+
+def resistance_torque(normal_force, p):
+    """M_1 (N m) of the TDB for the contact load ``normal_force`` (N), with the load floored at
+    :data:`RESISTANCE_LOAD_FLOOR` so that its derivative is finite out of contact."""
+    return su.resistance_torque(ca.fmax(normal_force, RESISTANCE_LOAD_FLOOR),
+                                p["static_capacity"], p["pitch_diameter"], p["resistance_z"],
+                                p["resistance_y"])
+
+
 def friction_coefficient(sliding_velocity, p, friction_law):
     """Signed mu(v_s) of the configured friction law; p maps parameter names to values."""
     if friction_law == "stribeck":
@@ -109,8 +124,7 @@ def four_dof(rotor_x, rotor_z, rotor_x_dot, rotor_z_dot, speed, race_speed, stat
     axo = (-bx + rx + hfx) / m_o + gravity_x
     azo = (-bz + rz + hfz) / m_o + gravity_z
     state_rates = [vxi, vzi, axi, azi, vxo, vzo, axo, azo] + rates
-    resistance = su.resistance_torque(f_n, p["static_capacity"], p["pitch_diameter"],
-                                      p["resistance_z"], p["resistance_y"])
+    resistance = resistance_torque(f_n, p)
     race_acc = su.spin_acceleration(race_speed, -f_t * p["inner_race_radius"], resistance,
                                     p["inertia"], p["rotational_damping"],
                                     p["spin_reference_speed"])

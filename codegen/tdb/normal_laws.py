@@ -177,3 +177,29 @@ def ribbon_bearing_contact(delta, delta_dot, ribbon_stiffness, ribbon_damping,
     crushed = arctan_step(delta, crush_width, crushing)
     damping = (c_eq + (bearing_damping - c_eq) * crushed) * entry_step(delta, entry_width)
     return positive_part(elastic + damping * delta_dot)
+
+
+def drop_peak_force(mass, drop_height, ribbon_stiffness, bearing_stiffness, crushing,
+                    gravity=9.80665):
+    """Peak normal force (N) of eq. 3.5 without damping when a mass (kg) falls freely from
+    rest through ``drop_height`` (m) onto the contact, gravity (m/s^2) acting throughout.
+
+    Energy balance (design-time hand calculation, floats): at the deepest penetration d the
+    work of gravity m g (h + d) equals the elastic energy of eq. 3.5,
+    U(d) = k_eq d^2 / 2 for d <= delta_rd, else
+    k_eq delta_rd^2 / 2 + k_eq delta_rd (d - delta_rd) + k_brg (d - delta_rd)^2 / 2;
+    each branch is a quadratic in d. The unsmoothed law: the arctangent step of
+    :func:`ribbon_bearing_elastic` changes the force by at most (k_brg - k_eq) w ln 2 / pi.
+    """
+    m, g, h = float(mass), float(gravity), float(drop_height)
+    k_eq = float(series_stiffness(ribbon_stiffness, bearing_stiffness))
+    k_brg, d_rd = float(bearing_stiffness), float(crushing)
+    weight = m * g
+    depth = (weight + math.sqrt(weight * weight + 2.0 * k_eq * weight * h)) / k_eq
+    if depth <= d_rd:
+        return k_eq * depth
+    crushed_force = k_eq * d_rd
+    energy = weight * (h + d_rd) - 0.5 * k_eq * d_rd * d_rd     # kinetic energy at d_rd
+    b = crushed_force - weight
+    extra = (-b + math.sqrt(b * b + 2.0 * k_brg * energy)) / k_brg
+    return crushed_force + k_brg * extra

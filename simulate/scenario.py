@@ -354,6 +354,12 @@ def load_scenario(path) -> Scenario:
     items = data.get("base_motion", [])
     if not isinstance(items, list):
         raise InputError(file, "base_motion", items, "an array of [[base_motion]] tables")
+    for i, t in enumerate(items):
+        # codegen.base_motion reads the record "<missing>" when the key is absent and then
+        # names that non-file in its error; catch it here (found by the fuzz)
+        if isinstance(t, dict) and t.get("type") == "accelerogram" and "file" not in t:
+            raise InputError(file, f"base_motion[{i}].file", "<missing>",
+                             "a CSV file name (relative to the scenario)")
     motions = tuple(motion_from_table(t, file=file, path=f"base_motion[{i}]", base_dir=base_dir, index=i)
                     for i, t in enumerate(items))
     names = [m.name for m in motions]

@@ -286,12 +286,25 @@ def _bearing_from_geometry(table, values, file, where):
     if not isinstance(table, Mapping):
         raise InputError(file, where, table, "a table of ball-bearing fields")
     g = _read(table, _BALL_BEARING, file, where)
+    if not g["ball_diameter"] < g["pitch_diameter"]:
+        # the inner-race contact sits at (d_m - D cos(alpha)) / 2 from the axis: a ball
+        # larger than the pitch diameter has no inner race (found by the fuzz, which got a
+        # math domain error from the curvature sums of eq. 2.25)
+        raise InputError(file, f"{where}.ball_diameter", table.get("ball_diameter"),
+                         f"a ball diameter below the pitch diameter ({g['pitch_diameter']:g} m)")
     bearing = bb.BallBearing(
         ball_diameter=g["ball_diameter"], pitch_diameter=g["pitch_diameter"],
         balls=int(g["balls"]), race_modulus=g["race_modulus"], race_poisson=g["race_poisson"],
         ball_modulus=g["ball_modulus"], ball_poisson=g["ball_poisson"],
         inner_conformity=g["inner_conformity"], outer_conformity=g["outer_conformity"])
-    k_brg = bearing.linearised_stiffness(g["operating_load"], g["method"])
+    try:
+        k_brg = bearing.linearised_stiffness(g["operating_load"], g["method"])
+    except (ValueError, ZeroDivisionError, OverflowError, FloatingPointError) as error:
+        raise InputError(file, where, f"{type(error).__name__}: {error}",
+                         "a ball-bearing geometry the Hertz formulas accept (eq. 2.22 - 2.52)") from None
+    if not (math.isfinite(k_brg) and k_brg > 0.0):
+        raise InputError(file, where, f"k_brg = {k_brg!r} N/m",
+                         "a ball-bearing geometry giving a finite positive stiffness (eq. 2.22 - 2.52)")
     if math.isnan(values.get("bearing_stiffness", math.nan)):
         values["bearing_stiffness"] = k_brg
     if math.isnan(values.get("bearing_damping", math.nan)):

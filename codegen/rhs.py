@@ -549,6 +549,11 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
         q_ddot = casadi.mtimes(_dm(np.linalg.inv(basis.mass)), force)
     x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives],
                            *orientation_rate, omega)
+    # common subexpressions merged (casadi.cse): the force elements build some terms twice
+    # (e.g. a TDB's entry step in its normal and tangential laws); the same operations on the
+    # same operands, so the values are unchanged (bench/RESULTS.md: -10 % instructions and
+    # -40 % divisions with two TDBs)
+    x_dot = casadi.cse(x_dot)
     rhs = casadi.Function("rhs", [t, x, u, p], [x_dot], ["t", "x", "u", "p"], ["xdot"])
 
     # outputs ---------------------------------------------------------------------------
@@ -570,6 +575,7 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     for name, spec in output_specs.items():
         layout.append(spec)
         values.append(casadi.vertcat(*[casadi.SX(v) for v in element_outputs[name]]))
+    values = [casadi.cse(v) for v in values]
     outputs = casadi.Function("outputs", [t, x, u, p], values, ["t", "x", "u", "p"],
                               [spec.name for spec in layout])
 

@@ -194,3 +194,70 @@ def test_overrides_through_p_equal_a_rebuilt_model(tmp_path):
 
 def shared_base(scenario):
     return scenario.base_motion
+
+
+# ---- touchdown-bearing scenarios (issue 4 item 7) -------------------------------------
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+TDB_SCENARIOS = {"drop_at_rest.toml": "rotor_drop", "drop_at_speed.toml": "rotor_drop",
+                 "drop_base_motion.toml": "drop_base_motion",
+                 "shock_contact_amb_on.toml": "base_motion_contact"}
+
+
+@pytest.mark.parametrize("name", sorted(TDB_SCENARIOS))
+def test_tdb_example_scenarios_load_with_their_kinds(name):
+    # the kinds registered by codegen.tdb.scenarios load from files; the built system has
+    # both TDBs (their race-speed states and p entries) and every scenario value reaches p
+    from simulate.run import build_scenario_system, scenario_parameters
+    from simulate.scenario import load_scenario
+
+    scenario = load_scenario(EXAMPLES / "scenarios" / name)
+    assert scenario.kind == TDB_SCENARIOS[name]
+    system = build_scenario_system(scenario)
+    for tdb in ("DE", "NDE"):
+        assert f"tdb.{tdb}.race_speed" in system.state_names
+        assert f"tdb.{tdb}.clearance" in system.parameter_names
+    values = scenario_parameters(scenario, system)
+    if scenario.amb_shutdown is not None:
+        assert values["ambs.DE.shutdown_time"] == scenario.amb_shutdown.time
+    else:
+        assert not any("shutdown" in k for k in values)
+    assert set(values) <= set(system.parameters_read())
+
+
+def test_drop_through_the_cli_writes_the_tdb_plots(tmp_path, capsys):
+    """A short drop at rest of the TDB example model through ``onboard simulate --plots``:
+    the TDB figures are written, the normal loads are never negative (no traction) and the
+    first contact comes when a free fall from the state at t_off reaches the bottom of the
+    DE clearance circle: t = (v + sqrt(v^2 + 2 g d)) / g for the drop height d and the
+    downward speed v at t_off (0.3 ms, 6 output samples: the flexible rotor's gravity sag,
+    released at t_off, moves the journal relative to the rigid free fall; measured 0.15 ms
+    early)."""
+    source = (EXAMPLES / "scenarios" / "drop_at_rest.toml").read_text()
+    body = source.replace('"../models/benchmark_amb_rotor_tdb.toml"',
+                          f'"{(EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml").as_posix()}"')
+    body = body.replace('duration = "0.6 s"', 'duration = "0.1 s"').replace(
+        'time = "0.2 s"', 'time = "0.05 s"')
+    scenario = tmp_path / "drop.toml"
+    scenario.write_text(body)
+    out = tmp_path / "drop.nc"
+    code = main(["simulate", str(scenario), "--out", str(out), "--plots",
+                 str(tmp_path / "plots"), "--no-progress"])
+    assert code == 0, capsys.readouterr().err
+    names = {p.name for p in (tmp_path / "plots").iterdir()}
+    assert {"tdb_orbits.png", "tdb_normal_loads.png", "tdb_speeds.png",
+            "tdb_force_deflection.png"} <= names
+    ds = read_netcdf(out)
+    load = ds["contact_force_normal"]
+    assert float(load.min()) >= 0.0 and float(load.max()) > 50.0
+    t = ds["time"].values
+    z = ds["displacement"].sel(station="tdb.DE", axis="z").values
+    i_off = int(np.searchsorted(t, 0.05))
+    v = -(z[i_off + 1] - z[i_off - 1]) / (t[i_off + 1] - t[i_off - 1])
+    params = __import__("json").loads(ds.attrs["parameters"])
+    bottom = params["tdb.DE.misalignment_z"] - params["tdb.DE.clearance"]
+    depth = z[i_off] - bottom
+    g = 9.80665
+    expected = 0.05 + (v + math.sqrt(v * v + 2 * g * depth)) / g
+    first = t[np.argmax(load.sel(tdb="DE").values > 0)]
+    print(f"first contact at {first:.5f} s, free fall gives {expected:.5f} s")
+    assert abs(first - expected) < 3e-4, (first, expected)

@@ -55,26 +55,10 @@ def build(case: str, duration: float):
     return model, system, time.perf_counter() - start
 
 
-def state_scaled_atol(system, displacement: float, current: float = 1e-6,
-                      speed: float = 1e-3) -> np.ndarray:
-    """Absolute tolerance per state in the states' own units: ``displacement`` (m) on the
-    modal coordinates (times sqrt of the modal mass 1 kg: mass-normalised modes) and the
-    controller states (m), the same divided by 1 ms on the modal velocities, ``current`` (A)
-    on the amplifier outputs, ``speed`` (rad/s) on the TDB race speeds and the spin angle
-    (rad). The scalar default treats 1e-9 rad/s of race speed like 1e-9 m of displacement."""
-    atol = np.empty(system.nx)
-    for i, name in enumerate(system.state_names):
-        if name.startswith("q_dot."):
-            atol[i] = displacement / 1e-3
-        elif name.startswith("q.") or ".controller." in name:
-            atol[i] = displacement
-        elif name.endswith("control_current"):
-            atol[i] = current
-        elif name.endswith("race_speed") or name == "spin_angle":
-            atol[i] = speed
-        else:
-            atol[i] = displacement
-    return atol
+def state_scaled_atol(system, displacement: float) -> np.ndarray:
+    """Per-state absolute tolerance (:func:`simulate.run.state_tolerances`)."""
+    from simulate.run import state_tolerances
+    return state_tolerances(system, displacement)
 
 
 def main(argv=None) -> int:

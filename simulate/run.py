@@ -93,6 +93,35 @@ def compile_model_system(system, flags=None):
     return compile_system(system.rhs, system.outputs, system.structure_key, flags=flags)
 
 
+def state_tolerances(system, displacement: float = 1e-8, current: float = 1e-6,
+                     speed: float = 1e-3, force: float = 1e-4) -> np.ndarray:
+    """Absolute tolerance per state, in each state's own unit (for
+    :class:`simulate.integrate.SolverSettings` ``atol``): ``displacement`` (m) on the modal
+    coordinates (mass-normalised modes: m kg^0.5, i.e. m for 1 kg of modal mass), the
+    controller states (m) and any other length state (TDB races); ``displacement`` / 1 ms
+    on the modal velocities; ``current`` (A) on the amplifier outputs; ``speed`` (rad/s) on
+    the TDB race speeds and on the spin angle (rad); ``force`` (N) on force states (the
+    generalised Dahl ribbon). A scalar atol treats 1e-9 rad/s of race
+    speed like 1e-9 m of displacement. Measured on the shock benchmark with TDB contact
+    (bench/RESULTS.md): at rtol 1e-3 this form (displacement 1e-8 m) costs what the scalar
+    atol 1e-7 costs and cuts the peak contact-force error from 0.7 % to 0.09 %."""
+    atol = np.empty(system.nx)
+    for i, name in enumerate(system.state_names):
+        if name.startswith("q_dot."):
+            atol[i] = displacement / 1e-3
+        elif name.endswith("control_current"):
+            atol[i] = current
+        elif name.endswith("race_speed") or name == "spin_angle":
+            atol[i] = speed
+        elif name.endswith("_dot"):
+            atol[i] = displacement / 1e-3
+        elif "force" in name:          # Dahl ribbon forces (N)
+            atol[i] = force
+        else:
+            atol[i] = displacement
+    return atol
+
+
 def _refuse_unread(system, p):
     """An override of a p entry that neither the rhs nor the outputs read changes nothing:
     refuse it (one line) instead of running with a silent default."""

@@ -260,3 +260,19 @@ def test_jacobian_is_finite_in_and_out_of_contact(law):
                                   / (2 * h) for j in columns])
             scale = np.max(np.abs(jac[:, columns]))
             np.testing.assert_allclose(jac[:, columns], fd, rtol=0, atol=1e-5 * scale)
+
+
+def test_state_tolerances_follow_the_state_units(tmp_path):
+    # each state gets the absolute tolerance of its unit: m on positions, m/s on rates
+    # (displacement / 1 ms), A on currents, rad/s on race speeds, N on the Dahl forces
+    from simulate.run import state_tolerances
+    path = tmp_path / "four_dof.toml"
+    path.write_text(MODEL.format(common=FOUR_DOF))
+    model = load_model(path)
+    sys_ = build_system(model, extra_elements=tdb_elements(model), n_modes=4)
+    atol = dict(zip(sys_.state_names, state_tolerances(sys_, 1e-8)))
+    assert atol["q.0"] == 1e-8 and atol["q_dot.3"] == pytest.approx(1e-5)
+    assert atol["tdb.DE.inner_z"] == 1e-8 and atol["tdb.DE.outer_x_dot"] == pytest.approx(1e-5)
+    assert atol["tdb.NDE.race_speed"] == 1e-3 and atol["spin_angle"] == 1e-3
+    assert atol["tdb.DE.ribbon_force_z"] == 1e-4
+    assert set(atol) == set(sys_.state_names)

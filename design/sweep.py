@@ -16,7 +16,11 @@ the grid as coordinates:
   order), so every executor gives the same Dataset;
 - with ``output=FILE.nc`` the Dataset is written to netCDF (and checkpointed every
   ``checkpoint_seconds`` while running); ``resume=True`` reads a partial file and evaluates
-  only the points not yet done.
+  only the points not yet done;
+- Ctrl-C (SIGINT) and SIGTERM stop the sweep: pending points are cancelled, running local
+  workers are terminated, everything finished so far is written with the attribute
+  ``status = "partial"`` (``"completed"`` when every point is done) and KeyboardInterrupt is
+  raised to the caller (the command line exits 130). Resume from the file.
 
 ``function`` returns a number, or a dict of numbers / numpy arrays of fixed shape. For the
 process pool and Dask it must be picklable (a module-level function, a functools.partial of
@@ -28,6 +32,8 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import signal
+import threading
 import time
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -207,6 +213,48 @@ def read(path) -> xr.Dataset:
     return data
 
 
+class _TerminateAsInterrupt:
+    """In the main thread, SIGTERM raises KeyboardInterrupt like Ctrl-C, so that one code path
+    writes the partial results (the default action of SIGTERM kills the process without
+    running ``finally`` blocks)."""
+
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            def handler(signum, frame):
+                raise KeyboardInterrupt(f"signal {signum}")
+            self.previous = signal.signal(signal.SIGTERM, handler)
+        return self
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False
+
+
+def _worker_init(blas_threads: int) -> None:
+    """Local pool workers: Ctrl-C of the terminal (sent to the whole process group) is the
+    main process's to handle, and SIGTERM (inherited as KeyboardInterrupt through fork)
+    ends a worker at once when the main process stops the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    limit_blas_threads(blas_threads)
+
+
+def _stop_pool(pool) -> None:
+    """Cancel the pending chunks and terminate the running workers of a process pool (their
+    points are not done; a resume evaluates them)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        try:
+            process.terminate()
+        except Exception:  # pragma: no cover - already gone
+            pass
+    for process in processes:
+        process.join(timeout=5)
+
+
 def _chunks(items, size):
     for start in range(0, len(items), size):
         yield items[start:start + size]
@@ -281,37 +329,55 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
         if bar is not None:
             bar.update(len(chunk_result))
         if path is not None and time.monotonic() - last_write > checkpoint_seconds:
-            _write(results.dataset(coords, base_attrs), path)
+            _write(results.dataset(coords, dict(base_attrs, status="partial")), path)
             last_write = time.monotonic()
 
+    interrupted = False
     try:
-        if not chunks:
-            pass
-        elif kind == "serial" or (kind == "processes" and n_workers == 1):
-            for chunk in chunks:
-                consume(_evaluate_chunk(function, fixed, chunk))
-        elif kind == "processes":
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-            with ProcessPoolExecutor(max_workers=n_workers, initializer=limit_blas_threads,
-                                     initargs=(blas_threads,)) as pool:
-                futures = [pool.submit(_evaluate_chunk, function, fixed, c) for c in chunks]
-                for future in as_completed(futures):
-                    consume(future.result())
-        else:
-            from dask.distributed import Client, as_completed
-            client = kind if not isinstance(kind, str) else Client(kind)
-            try:
-                futures = [client.submit(_evaluate_chunk, function, fixed, c, pure=False)
-                           for c in chunks]
-                for future in as_completed(futures):
-                    consume(future.result())
-            finally:
-                if isinstance(kind, str):
-                    client.close()
+        with _TerminateAsInterrupt():
+            if not chunks:
+                pass
+            elif kind == "serial" or (kind == "processes" and n_workers == 1):
+                for chunk in chunks:
+                    consume(_evaluate_chunk(function, fixed, chunk))
+            elif kind == "processes":
+                from concurrent.futures import ProcessPoolExecutor, as_completed
+                pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
+                                           initargs=(blas_threads,))
+                try:
+                    futures = [pool.submit(_evaluate_chunk, function, fixed, c) for c in chunks]
+                    for future in as_completed(futures):
+                        consume(future.result())
+                except BaseException:
+                    _stop_pool(pool)
+                    raise
+                pool.shutdown(wait=True)
+            else:
+                from dask.distributed import Client, as_completed
+                client = kind if not isinstance(kind, str) else Client(kind)
+                futures = []
+                try:
+                    futures = [client.submit(_evaluate_chunk, function, fixed, c, pure=False)
+                               for c in chunks]
+                    for future in as_completed(futures):
+                        consume(future.result())
+                except BaseException:
+                    client.cancel(futures)
+                    raise
+                finally:
+                    if isinstance(kind, str):
+                        client.close()
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
         if bar is not None:
             bar.close()
-        data = results.dataset(coords, base_attrs)
+        attributes = dict(base_attrs)
+        attributes["status"] = "completed" if bool(results.done.all()) else "partial"
+        if interrupted:
+            attributes["message"] = "interrupted (Ctrl-C or SIGTERM); resume=True continues"
+        data = results.dataset(coords, attributes)
         if path is not None:
             _write(data, path)
     return data

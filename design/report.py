@@ -109,8 +109,10 @@ def plan(full: bool = False, harmonic_levels=None, shock_levels=None) -> list[Ru
                     duration=None if full else 2.5, output_step=2e-5, start_time=1.0, keep=True))
     if full:
         for rpm in (3000, 6000, 9500):
+            # 71 - 100 s simulated: a 0.5 ms output grid keeps the results near 100 MB (the
+            # loads of these runs are then sampled coarsely; they are not in the acceptance)
             runs.append(Run(f"harmonic_{rpm}rpm_1.1G", "harmonic_speed", f"harmonic_{rpm}rpm.toml",
-                            level=1.1, start_time=1.0, keep=rpm == 9500))
+                            level=1.1, start_time=1.0, output_step=5e-4, keep=rpm == 9500))
     return runs
 
 
@@ -295,7 +297,7 @@ def lever_rule_loads(model, rotor) -> dict:
             a: weight * (y[b] - centre) / span, b: weight * (centre - y[a]) / span}
 
 
-def drop_hand_calculation(model) -> dict:
+def drop_hand_calculation(model, rotor=None) -> dict:
     """Peak TDB load of the drop at rest by an energy balance (undamped, closed form,
     :func:`codegen.tdb.normal_laws.drop_peak_force`) for a rigid rotor whose weight each TDB
     carries by the lever rule, from the levitated centre (z = 0 at the TDB) to the bottom of
@@ -303,7 +305,8 @@ def drop_hand_calculation(model) -> dict:
     from codegen.tdb.config import parse_tdb
     from codegen.tdb.normal_laws import drop_peak_force
 
-    _, rotor = table_4_1(model)
+    if rotor is None:
+        _, rotor = table_4_1(model)
     lever = lever_rule_loads(model, rotor)
     g = model.gravity_acceleration if model.gravity else G
     out = {}
@@ -332,7 +335,7 @@ def static_figures(model_file) -> dict:
             "negative_stiffness": float(amb_laws.negative_stiffness(ambs[0].electromagnet,
                                                                     ambs[0].bias_current)),
             "lever_rule": lever_rule_loads(model, rotor),
-            "drop_hand": drop_hand_calculation(model)}
+            "drop_hand": drop_hand_calculation(model, rotor)}
 
 
 # ---------------------------------------------------------------------------- acceptance
@@ -471,9 +474,11 @@ def _fmt(value, digits=1):
 
 
 def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
-    """Write ``academic_rig.md`` and its PNG figures into ``out_dir``; returns the .md path."""
+    """Write ``academic_rig.md`` (``academic_rig_full.md`` for the full study) and its PNG
+    figures (``<stem>_figures/``) into ``out_dir``; returns the .md path."""
     out_dir = Path(out_dir)
-    fig_dir = out_dir / "academic_rig_figures"
+    stem = "academic_rig_full" if results.full else "academic_rig"
+    fig_dir = out_dir / f"{stem}_figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     figures = make_figures(results, fig_dir, dpi=dpi)
     m, s = results.metrics, results.static
@@ -579,7 +584,7 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
         lines.append("")
     if figures:
         lines += ["## Figures", ""]
-        lines += [f"![{title}](academic_rig_figures/{path.name})" + "  \n" + f"*{title}*" + "\n"
+        lines += [f"![{title}]({fig_dir.name}/{path.name})" + "  \n" + f"*{title}*" + "\n"
                   for title, path in figures]
     lines += ["## Runs", "", "| run | scenario | overrides | simulated (s) | wall (s) | status |",
               "|---|---|---|---|---|---|"]
@@ -589,7 +594,7 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
                      f"{m[r.name]['duration']:.2f} | {results.wall_times[r.name]:.1f} | "
                      f"{results.statuses[r.name]} |")
     lines.append("")
-    path = out_dir / "academic_rig.md"
+    path = out_dir / f"{stem}.md"
     path.write_text("\n".join(lines))
     return path
 

@@ -89,9 +89,13 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
         return None
     if system is None:
         # levitated means inside the TDB clearances: no contact, so the TDB elements a kind
-        # adds (their states and smoothed laws, NaN-prone at rest) are left out
+        # adds (their states and smoothed laws, NaN-prone at rest) and their overrides
+        # (tdb.*) are left out
         import dataclasses
-        system = build_scenario_system(dataclasses.replace(scenario, options=None))
+        from types import MappingProxyType
+        scenario = dataclasses.replace(scenario, options=None, overrides=MappingProxyType(
+            {k: v for k, v in scenario.overrides.items() if not k.startswith("tdb.")}))
+        system = build_scenario_system(scenario)
     parameters = scenario_parameters(scenario, system)
     speed = scenario.speed
     if speed.profile == "constant":

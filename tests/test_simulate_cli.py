@@ -261,3 +261,25 @@ def test_drop_through_the_cli_writes_the_tdb_plots(tmp_path, capsys):
     first = t[np.argmax(load.sel(tdb="DE").values > 0)]
     print(f"first contact at {first:.5f} s, free fall gives {expected:.5f} s")
     assert abs(first - expected) < 3e-4, (first, expected)
+
+
+def test_scenario_gravity_follows_base_reaches_the_builder(tmp_path):
+    # build_scenario_system passes a scenario's gravity_follows_base to build_system (the
+    # base orientation quaternion states appear); the scenario-file key itself belongs to
+    # simulate/scenario.py, so the flag is set here on a Scenario subclass
+    import dataclasses
+    from simulate.run import build_scenario_system
+    from simulate.scenario import Scenario, load_scenario
+
+    @dataclasses.dataclass(frozen=True)
+    class Following(Scenario):
+        gravity_follows_base: bool = False
+
+    scenario = load_scenario(write_scenario(tmp_path, SINE.format(duration="10 ms",
+                                                                  step="1 ms")))
+    fields = {f.name: getattr(scenario, f.name) for f in dataclasses.fields(Scenario)}
+    plain = build_scenario_system(scenario)
+    turned = build_scenario_system(Following(**fields, gravity_follows_base=True))
+    assert "base_orientation.w" not in plain.state_names
+    assert turned.state_names[-5:-1] == [f"base_orientation.{c}" for c in "wxyz"]
+    assert turned.structure_key != plain.structure_key

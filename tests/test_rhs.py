@@ -327,3 +327,24 @@ def test_run_system_refuses_an_override_that_changes_nothing():
     with pytest.raises(InputError) as error:
         run_system(system, [0.0, 1e-4], parameters={"idle.unused": 2.0})
     assert "idle.unused" in str(error.value) and "\n" not in str(error.value)
+
+
+def test_axial_tension_coefficient_is_gravity_minus_the_full_axial_acceleration():
+    # oracle (first principles, written here with numpy cross products): the axial
+    # acceleration of the base origin expressed in R is the y component of
+    # a_O = r'' + 2 w x r' + w' x r + w x (w x r) (r, r', r'' the translation of O and its
+    # rates in R, w the base angular velocity in R); the axial line load of the tension
+    # family is mu (g_y - a_Oy), and the rhs multiplies the family (per unit a_Oy - g_y)
+    # by -(g_y - a_Oy). Random kinematics, relative 1e-12.
+    from codegen.rhs import GEOMETRIC_COEFFICIENTS, KINEMATIC_NAMES
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        r, r_dot, r_ddot, w, w_dot = (rng.normal(size=3) for _ in range(5))
+        g = rng.normal(size=3)
+        a_o = r_ddot + 2 * np.cross(w, r_dot) + np.cross(w_dot, r) + np.cross(w, np.cross(w, r))
+        values = dict(zip(KINEMATIC_NAMES, (*r, *r_dot, *r_ddot, *w, *w_dot, 100.0, 0.0, 0.3,
+                                            *g)))
+        coefficient = GEOMETRIC_COEFFICIENTS["axial_acceleration"](values)
+        assert float(coefficient) == pytest.approx(a_o[1] - g[1], rel=1e-12)
+        rotation = GEOMETRIC_COEFFICIENTS["rotation"](values)
+        assert float(rotation) == pytest.approx(w[0] ** 2 + w[2] ** 2, rel=1e-12)

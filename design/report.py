@@ -170,7 +170,7 @@ def run_metrics(ds, start_time: float = 0.0) -> dict:
     peak_load_<tdb>: max normal load (N) from ``start_time`` on and its time (the lift-off
     of the rotor from its initial centred state, before the currents carry the weight, is
     not part of a test: the NDE journal touches at about 5 ms with about 20 N); resting_load_<tdb>: mean normal load
-    over the last 0.1 s; coil_current_min/max (A) over the run; tdb_speed_max (rpm);
+    over the last 0.1 s; coil_current_min/max (A) from ``start_time`` on; tdb_speed_max (rpm);
     contact_fraction_<tdb>: share of the samples after ``start_time`` in contact;
     late_contact_<tdb>: share in contact over the last 10 % of the run.
     """
@@ -192,7 +192,7 @@ def run_metrics(ds, start_time: float = 0.0) -> dict:
         out[f"contact_fraction_{tdb}"] = float(np.mean(f[after] > CONTACT_THRESHOLD))
         out[f"late_contact_{tdb}"] = float(np.mean(f[late] > CONTACT_THRESHOLD))
         out[f"tdb_speed_max_{tdb}"] = float(np.max(np.abs(ds["tdb_speed"].sel(tdb=tdb).values)))
-    currents = ds["coil_current"].values
+    currents = ds["coil_current"].values[after]
     out["coil_current_min"] = float(np.min(currents))
     out["coil_current_max"] = float(np.max(currents))
     return out
@@ -679,7 +679,11 @@ def make_figures(results: StudyResults, fig_dir: Path, dpi: int = 80) -> list:
         for ax, name in zip(axes[0], current_runs):
             d = ds[name]
             t = d["time"].values
-            w = t >= t[-1] - 0.5
+            if name.startswith("shock"):   # around the first shock
+                start = next(r.start_time for r in results.runs if r.name == name)
+                w = (t >= start - 0.02) & (t <= start + 0.3)
+            else:
+                w = t >= t[-1] - 0.5
             for line in d["action_line"].values[:2]:
                 for coil in d["coil"].values:
                     ax.plot(t[w], d["coil_current"].sel(action_line=line, coil=coil).values[w],
@@ -688,7 +692,8 @@ def make_figures(results: StudyResults, fig_dir: Path, dpi: int = 80) -> list:
             ax.axhline(3, color="k", lw=0.5)
             ax.set(xlabel="time (s)", ylabel="coil current (A)", title=name)
             ax.legend(fontsize=6)
-        save(fig, "currents.png", "Coil currents, last 0.5 s (limits 0 and 3 A)")
+        save(fig, "currents.png", "Coil currents of the DE lines: harmonic, last 0.5 s; shocks, "
+             "the first shock (limits 0 and 3 A)")
     orbit_runs = [n for n in ds if n != "drop_at_rest"]
     if orbit_runs and results.static is not None:
         from codegen.model import load_model

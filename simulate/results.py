@@ -41,6 +41,23 @@ def _onboard_version() -> str:
         return "unknown"
 
 
+def software_versions() -> dict:
+    """Versions of what produced the numbers (recorded in every results file, attribute
+    ``versions``): Python, onboard, CasADi, numpy, scipy, xarray, netCDF4, pint, machine."""
+    import platform
+    import sys
+
+    out = {"python": sys.version.split()[0], "onboard": _onboard_version(),
+           "casadi": casadi.__version__, "numpy": np.__version__, "xarray": xr.__version__,
+           "platform": platform.platform(), "machine": platform.machine()}
+    for name in ("scipy", "netCDF4", "pint"):
+        try:
+            out[name] = __import__(name).__version__
+        except Exception:  # pragma: no cover - optional in this writer
+            out[name] = "unknown"
+    return out
+
+
 def _spec_fields(spec):
     if isinstance(spec, dict):
         return spec["name"], tuple(spec.get("dims", ())), dict(spec.get("coords", {})), \
@@ -109,6 +126,7 @@ def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=
         "status": status,
         "onboard_version": _onboard_version(),
         "casadi_version": casadi.__version__,
+        "versions": json.dumps(software_versions(), sort_keys=True),
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
     }
     if conversions:

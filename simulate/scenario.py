@@ -458,9 +458,24 @@ def _overrides(file, data, model, base_motion) -> dict[str, float]:
         if key not in known and not key.startswith("tdb."):
             raise InputError(file, where, value, "a parameter of the model or of the base motion, e.g. "
                              + ", ".join(sorted(known)[:4]) + ", ...")
-        kind = None if key.startswith("tdb.") else override_kind(key, motion_units.get(key))
+        if key.startswith("tdb."):
+            kind = _tdb_override_kind(model, key)
+        else:
+            kind = override_kind(key, motion_units.get(key))
         out[key] = override_value(value, file=file, field_name=where, kind=kind)
     return out
+
+
+def _tdb_override_kind(model, key: str) -> str | None:
+    """Kind of an override ``tdb.NAME.FIELD`` from the TDB's law in the model file (its unit
+    was not checked before: "5 kg" for a clearance went through as 5 m)."""
+    from codegen.tdb.config import field_kind
+
+    parts = key.split(".")
+    table = model.tdb_tables.get(parts[1]) if len(parts) == 3 else None
+    if table is None:
+        return None
+    return field_kind(table.get("law", "contact_law"), parts[2])
 
 
 def _flatten(table, prefix=""):

@@ -324,3 +324,17 @@ def test_accelerogram_without_file_names_the_field(tmp_path):
     scenario.write_text(dumps(data))
     code, out, err = check(scenario)
     assert code == 2 and f"{scenario}: base_motion[0].file = <missing>" in err, err
+
+
+def test_tdb_override_with_a_wrong_dimension_is_refused(tmp_path):
+    """Regression: tdb.* overrides went through base units unchecked ('5 kg' as 5 m)."""
+    scenario = tmp_path / "drop.toml"
+    scenario.write_text(f'kind = "rotor_drop"\nmodel = "{(EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml").as_posix()}"\n'
+                        'duration = "10 ms"\noutput_step = "1 ms"\n[speed]\nprofile = "constant"\n'
+                        'speed = "0 rpm"\n[amb_shutdown]\ntime = "1 ms"\n'
+                        '[overrides]\n"tdb.DE.clearance" = "5 kg"\n')
+    code, out, err = check(scenario)
+    assert code == 2 and "overrides.tdb.DE.clearance = 5 kg" in err, err
+    scenario.write_text(scenario.read_text().replace('"5 kg"', '"90 um"'))
+    code, out, err = check(scenario)
+    assert code == 0, err

@@ -321,6 +321,18 @@ def _bearing_from_geometry(table, values, file, where):
             ball_mass, g["ball_diameter"], g["pitch_diameter"], int(g["balls"]))
 
 
+def field_kind(law: str, key: str) -> str | None:
+    """The codegen.units quantity kind of field ``key`` of a TDB with contact ``law``
+    (None for choices, plain-number fields and unknown keys). Scenario overrides
+    ``tdb.NAME.KEY`` are converted and dimension-checked with it."""
+    from codegen.units import KINDS
+
+    spec = _LAW_FIELDS.get(law, {}).get(key) or _COMMON.get(key)
+    if spec is None or spec[0] not in KINDS:
+        return None
+    return spec[0]
+
+
 def parse_tdbs(tables: Mapping[str, Mapping[str, Any]], file=None) -> list[TdbConfig]:
     """All ``[tdb.NAME]`` tables of a model, in file order."""
     return [parse_tdb(name, table, file) for name, table in tables.items()]

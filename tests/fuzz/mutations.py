@@ -138,10 +138,8 @@ def _last_key(path):
 
 
 def _checked(path) -> bool:
-    """False for leaves the loaders pass on without a type (tdb.* overrides are
-    validated by the TDB element; free text)."""
-    text = dotted(path)
-    return not (text.startswith("overrides.tdb.") or _last_key(path) in ("description",))
+    """False for leaves the loaders take as free text."""
+    return _last_key(path) not in ("description",)
 
 
 def _same_dimension(unit_a: str, unit_b: str) -> bool:

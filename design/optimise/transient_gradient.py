@@ -191,10 +191,11 @@ class TransientObjective:
         self.objective_expression = total
         inputs = [self.z] + [self.x0[n] for n in self.cases]
         self.function = casadi.Function("J", inputs, [total, casadi.gradient(total, self.z)])
+        self.value_function = casadi.Function("J_value", inputs, [total])
         self.terms_function = casadi.Function("terms", inputs, list(self.terms.values()))
         self.g_names = list(g_terms)
         g = casadi.vertcat(*g_terms.values()) if g_terms else casadi.MX(0, 1)
-        self.g_function = casadi.Function("g_transient", inputs, [g, casadi.jacobian(g, self.z)])
+        self.g_function = casadi.Function("g_transient", inputs, [g])
         self.g_expression = g
 
     def _samples(self, kind, target, tr, y, rows):
@@ -296,10 +297,11 @@ def gradient_solve(evaluator, start_values: dict, log=None, *, iterations: int |
                                  ("sensitivity_peak", problem.constraints.max_sensitivity is not None)) if on]
     callback = _LinearConstraints(evaluator, lin_names, 50.0) if lin_names else None
     z = objective.z
-    f = objective.function(z, *[casadi.DM(s) for s in states])[0]
+    # the NLP differentiates these value-only Functions itself (reverse AD for f)
+    f = objective.value_function(z, *[casadi.DM(s) for s in states])
     g_parts = []
     if objective.g_names:
-        g_parts.append(objective.g_function(z, *[casadi.DM(s) for s in states])[0])
+        g_parts.append(objective.g_function(z, *[casadi.DM(s) for s in states]))
     if callback is not None:
         g_parts.append(callback(z))
     g = casadi.vertcat(*g_parts) if g_parts else casadi.MX(0, 1)

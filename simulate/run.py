@@ -122,6 +122,39 @@ def state_tolerances(system, displacement: float = 1e-8, current: float = 1e-6,
     return atol
 
 
+def levitated_state(system, p, *, t: float = 0.0, tolerance: float = 1e-9,
+                    max_iterations: int = 40) -> np.ndarray:
+    """The static equilibrium of the levitated rotor (x, SI): Newton on rhs(t, x, p) = 0 over
+    every state except the spin angle and the TDB states (``tdb.*``: out of contact they
+    carry no force; they keep their initial values), at zero spin speed (the unbalance load
+    Omega^2 m r vanishes; gravity and the AMB currents that carry it remain). Without it a
+    run starts from the undeflected rotor with zero currents and the AMBs catch it from a
+    fall, a transient that reaches the TDBs of the example rotor (34 N at the NDE TDB).
+    Raises InputError when Newton does not converge (e.g. a controller without integral
+    action cannot make every state rate zero under gravity: then no equilibrium is used)."""
+    p = np.array(p, dtype=float)
+    for name in ("speed", "speed_final", "speed_ramp_rate"):
+        if name in system.parameter_names:
+            p[system.parameter_index(name)] = 0.0
+    keep = [i for i, name in enumerate(system.state_names)
+            if name != "spin_angle" and not name.startswith("tdb.")]
+    x = system.state_initial.copy()
+    scale, residual = None, math.inf
+    for _ in range(max_iterations):
+        f = np.array(system.rhs(t, x, [], p)).ravel()[keep]
+        residual = float(np.max(np.abs(f)))
+        scale = max(residual, 1.0) if scale is None else scale
+        if residual <= tolerance * scale:
+            return x
+        jac = np.array(system.jacobian(t, x, [], p))[np.ix_(keep, keep)]
+        try:
+            x[keep] -= np.linalg.solve(jac, f)
+        except np.linalg.LinAlgError:
+            x[keep] -= np.linalg.lstsq(jac, f, rcond=None)[0]
+    raise InputError(None, "initial_state", f"max |rhs| = {residual:.3g}",
+                     "a levitated static equilibrium (Newton did not converge)")
+
+
 def _refuse_unread(system, p):
     """An override of a p entry that neither the rhs nor the outputs read changes nothing:
     refuse it (one line) instead of running with a silent default."""
@@ -307,10 +340,21 @@ def build_scenario_system(scenario):
     return system
 
 
+def _starts_levitated(scenario) -> bool:
+    """A scenario whose kind adds force elements (the TDB kinds) on a model with AMBs that
+    are not shut down at t = 0 starts from :func:`levitated_state`: contact must come from
+    the scenario (a shutdown, base motion), not from the AMBs catching the rotor at t = 0.
+    Other scenarios keep the undeflected start (their figures in bench/ and the rig notes)."""
+    if not hasattr(scenario.options, "force_elements") or not scenario.model.ambs:
+        return False
+    shutdown = scenario.amb_shutdown
+    return shutdown is None or shutdown.time > 0.0
+
+
 def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | None = None,
                  include_states: bool = False):
     """Load a scenario file, build, compile, integrate and return the :class:`RunResult`
-    (written to ``out`` if given). The state history is left out of the results by default
+    (written to ``out`` if given). TDB scenarios start levitated (:func:`_starts_levitated`). The state history is left out of the results by default
     (49 states at 10 kHz are 3.9 MB per simulated second); ``final_state`` is always there."""
     from .scenario import load_scenario
 
@@ -327,7 +371,11 @@ def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | No
     attributes = dict(scenario.attributes())
     attributes.update({"scenario": text, "scenario_name": scenario.name,
                        "model_file_hash": file_hash(scenario.model_file)})
-    result = run_system(system, scenario.output_times, parameters=parameters,
+    x0 = None
+    if _starts_levitated(scenario):
+        x0 = levitated_state(system, system.parameter_vector(parameters))
+        attributes["initial_state"] = "levitated static equilibrium (simulate.run.levitated_state)"
+    result = run_system(system, scenario.output_times, parameters=parameters, x0=x0,
                         settings=settings, progress=progress, compiled=compiled,
                         attributes=attributes, out=out, include_states=include_states)
     result.scenario = scenario

@@ -283,3 +283,40 @@ def test_scenario_gravity_follows_base_reaches_the_builder(tmp_path):
     assert "base_orientation.w" not in plain.state_names
     assert turned.state_names[-5:-1] == [f"base_orientation.{c}" for c in "wxyz"]
     assert turned.structure_key != plain.structure_key
+
+
+def test_levitated_state_carries_the_weight_and_tdb_scenarios_start_there(tmp_path):
+    """simulate.run.levitated_state: every rate is zero (1e-9 of the first residual) and the
+    AMB forces carry the rotor's weight, sum of f cos(beta) over the action lines = m g with
+    m the assembled rotor mass, within 0.1 %: the balance holds in the reduced space, and the
+    10 pseudo-modes do not span the rigid translation exactly (measured 8e-4 at 10 modes,
+    7e-5 at 20, 3e-5 at 40); the TDB drop scenarios start from it, so there is no contact
+    before the shutdown."""
+    from simulate.run import levitated_state, run_scenario, build_scenario_system, \
+        scenario_parameters
+    from simulate.scenario import load_scenario
+
+    scenario = load_scenario(EXAMPLES / "scenarios" / "drop_at_rest.toml")
+    system = build_scenario_system(scenario)
+    p = system.parameter_vector(scenario_parameters(scenario, system))
+    x = levitated_state(system, p)
+    names = [spec.name for spec in system.output_layout]
+    outputs = system.outputs(0.0, x, [], p)
+    force = np.array(outputs[names.index("amb_force")]).ravel()
+    lines = [line for amb in scenario.model.ambs for line in amb.action_lines]
+    vertical = sum(f * math.cos(line.angle) for f, line in zip(force, lines))
+    weight = system.assembled.total_mass * 9.80665
+    assert vertical == pytest.approx(weight, rel=1e-3)
+    rates = np.array(system.rhs(0.0, x, [], p)).ravel()[:-1]
+    assert np.max(np.abs(rates)) < 1e-6
+    body = (EXAMPLES / "scenarios" / "drop_at_rest.toml").read_text().replace(
+        '"../models/benchmark_amb_rotor_tdb.toml"',
+        f'"{(EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml").as_posix()}"').replace(
+        'duration = "0.6 s"', 'duration = "0.08 s"').replace('time = "0.2 s"', 'time = "0.05 s"')
+    path = tmp_path / "drop.toml"
+    path.write_text(body)
+    ds = run_scenario(path).dataset
+    before = ds.contact_force_normal.where(ds.time < 0.05, drop=True)
+    assert float(before.max()) == 0.0
+    assert float(ds.contact_force_normal.max()) > 50.0
+    assert "levitated" in ds.attrs["initial_state"]

@@ -73,25 +73,52 @@ def damping_constraint(summaries, min_damping_ratio: float, smooth: float | None
     return float(min_damping_ratio - least)
 
 
+class ModalSensitivity:
+    """|S_j(j 2 pi f)| of every line from one eigen-decomposition (module docstring)."""
+
+    def __init__(self, state_matrix, inputs, rows):
+        a = np.asarray(state_matrix, dtype=float)
+        lam, v = np.linalg.eig(a)
+        w = np.linalg.solve(v, np.asarray(inputs, dtype=float))     # V^-1 B (n, lines)
+        cv = np.asarray(rows, dtype=float) @ v                      # C V (lines, n)
+        self.eigenvalues = lam
+        self.residues = cv * w.T                                    # c_j v_k w_k b_j
+
+    def __call__(self, frequencies):
+        s = 2j * np.pi * np.atleast_1d(np.asarray(frequencies, dtype=float))
+        return np.abs(1.0 + (1.0 / (s[:, None] - self.eigenvalues[None, :])) @ self.residues.T)
+
+    def peaks(self, frequencies):
+        """[(peak |S_j|, frequency Hz)] per line: grid maximum, then a bounded scalar
+        refinement in log f between its grid neighbours."""
+        from scipy.optimize import minimize_scalar
+        f = np.asarray(frequencies, dtype=float)
+        mag = self(f)
+        out = []
+        for j in range(mag.shape[1]):
+            k = int(np.argmax(mag[:, j]))
+            best, best_f = float(mag[k, j]), float(f[k])
+            lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
+            if hi > lo:
+                r = minimize_scalar(lambda lf: -float(self(np.exp(lf))[0, j]),
+                                    bounds=(np.log(lo), np.log(hi)), method="bounded",
+                                    options={"xatol": 1e-10})
+                if -r.fun > best:
+                    best, best_f = float(-r.fun), float(np.exp(r.x))
+            out.append((best, best_f))
+        return out
+
+
 def sensitivity_functions(state_matrix, inputs, rows, frequencies):
     """|S_j(j 2 pi f)| (frequency, line) via the eigen-decomposition of A (module docstring)."""
-    a = np.asarray(state_matrix, dtype=float)
-    b = np.asarray(inputs, dtype=float)
-    c = np.asarray(rows, dtype=float)
-    lam, v = np.linalg.eig(a)
-    w = np.linalg.solve(v, b)            # V^-1 B (n, lines)
-    cv = c @ v                           # C V (lines, n)
-    s = 2j * np.pi * np.asarray(frequencies, dtype=float)
-    resolvent = 1.0 / (s[:, None] - lam[None, :])            # (f, n)
-    residues = cv * w.T                                       # (lines, n): c_j v_k w_k b_j
-    return np.abs(1.0 + resolvent @ residues.T)               # (f, lines)
+    return ModalSensitivity(state_matrix, inputs, rows)(frequencies)
 
 
 def sensitivity_peak(state_matrix, inputs, rows, frequencies) -> tuple[float, float, int]:
-    """(peak |S|, its frequency Hz, line index) over a frequency grid."""
-    mag = sensitivity_functions(state_matrix, inputs, rows, frequencies)
-    k, j = np.unravel_index(int(np.argmax(mag)), mag.shape)
-    return float(mag[k, j]), float(np.asarray(frequencies)[k]), int(j)
+    """(peak |S|, its frequency Hz, line index) over all lines, refined between grid points."""
+    peaks = ModalSensitivity(state_matrix, inputs, rows).peaks(frequencies)
+    j = int(np.argmax([p for p, _ in peaks]))
+    return peaks[j][0], peaks[j][1], j
 
 
 def sensitivity_constraint(peaks, max_sensitivity: float) -> float:

@@ -218,16 +218,20 @@ class Evaluator:
         if c.max_sensitivity is not None:
             peaks, where = [], []
             for speed, l in zip(c.speeds, lins):
-                mag = cons.sensitivity_functions(l.state_matrix, l.disturbance_inputs,
-                                                 l.measured_rows, frequencies)
+                modal = cons.ModalSensitivity(l.state_matrix, l.disturbance_inputs, l.measured_rows)
                 if smooth is None:
-                    peaks.append(float(np.max(mag)))
+                    line_peaks = modal.peaks(frequencies)
+                    j = int(np.argmax([p for p, _ in line_peaks]))
+                    peaks.append(line_peaks[j][0])
+                    where.append((line_peaks[j][0], line_peaks[j][1], l.lines[j],
+                                  speed * 60 / (2 * math.pi)))
                 else:
                     from .objectives import log_sum_exp
+                    mag = modal(frequencies)
                     peaks.append(log_sum_exp(mag.ravel(), smooth, 1.0))
-                k, j = np.unravel_index(int(np.argmax(mag)), mag.shape)
-                where.append((float(np.max(mag)), float(frequencies[k]), l.lines[j],
-                              speed * 60 / (2 * math.pi)))
+                    k, j = np.unravel_index(int(np.argmax(mag)), mag.shape)
+                    where.append((float(np.max(mag)), float(frequencies[k]), l.lines[j],
+                                  speed * 60 / (2 * math.pi)))
             g["sensitivity_peak"] = cons.sensitivity_constraint(peaks, c.max_sensitivity)
             worst = max(where)
             details.update(sensitivity_peak=worst[0], sensitivity_frequency_hz=worst[1],

@@ -10,7 +10,7 @@ law, Stribeck friction and spin-up):
            the TDBs (the clearance is 108 / 98 um);
 ``drop``   rotor at rest, AMBs cut at 0.2 s, the rotor falls onto the TDBs and settles.
 
-For each case: a fixed-step RK4 reference at 1 us (checked against 0.5 us), then each
+Both start from the levitated static equilibrium. For each case: a fixed-step RK4 reference at 1 us (checked against 0.5 us), then each
 candidate setting with the wall and CPU time per simulated second (best of ``--repeat``), the
 numbers of steps and rejected steps, the error of the peak AMB force and of the peak TDB
 normal force against the reference. Target (issue 3/4): <= 0.05 s per simulated second with
@@ -89,7 +89,10 @@ def main(argv=None) -> int:
         overrides = {"speed": 9500 * 2 * math.pi / 60} if case == "shock" else \
             {"ambs.DE.shutdown_time": 0.2, "ambs.NDE.shutdown_time": 0.2}
         p = system.parameter_vector(overrides)
-        x0 = system.state_initial
+        # levitated static equilibrium, as the TDB scenarios (simulate.run.levitated_state):
+        # from the undeflected state the AMBs' catch transient would touch the NDE TDB
+        from simulate.run import levitated_state
+        x0 = levitated_state(system, p)
         output_step = 1e-4 if case == "shock" else 5e-5
         t_out = np.arange(0.0, args.duration + 0.5 * output_step, output_step)
         names = [spec.name for spec in system.output_layout]

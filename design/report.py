@@ -8,10 +8,11 @@ per scenario. Levels of a test series are parameter overrides of one compiled bu
 
 Two plans (:func:`plan`):
 
-- fast (default, about a minute on one core): the drop at rest; the harmonic 20 Hz standstill
+- fast (default, about 40 s on one core): the drop at rest; the harmonic 20 Hz standstill
   series at the seed's six levels with the seed's 5 s per level; the shock series at 9 500
   rpm with the first three of the ten shocks per level; AMBs off under 1.1 G for 1 s after
-  the 0.5 s ramp;
+  the 0.5 s ramp; and a diagnosis of the contact loads: the drop, the 3.1 G shocks and the
+  AMBs-off test again with the rotor kept rigid (4 modes, one more build);
 - full (``--full``): the seed's durations (ten shocks, AMBs off 3 s under 1.1 G) plus the
   harmonic 1.1 G runs at 3 000, 6 000 and 9 500 rpm of the scenario files.
 
@@ -87,6 +88,7 @@ class Run:
     level: float | None = None         # G
     start_time: float = 0.0            # s, from which displacement maxima count
     keep: bool = False                 # keep the Dataset (figures)
+    modes: int | None = None           # modes kept (None: the model file's); a diagnosis
 
 
 def plan(full: bool = False, harmonic_levels=None, shock_levels=None) -> list[Run]:
@@ -107,6 +109,15 @@ def plan(full: bool = False, harmonic_levels=None, shock_levels=None) -> list[Ru
                         keep=level == max(shock_levels)))
     runs.append(Run("amb_off_1.1G", "amb_off", "amb_off_harmonic.toml",
                     duration=None if full else 2.5, output_step=2e-5, start_time=1.0, keep=True))
+    # diagnosis of the contact loads (docs/validation/drop_investigation.md): the same file
+    # with the rotor kept rigid (4 modes: rigid-body translations and tilts)
+    runs += [Run("rigid_drop_at_rest", "rigid", "drop_at_rest.toml", output_step=1e-5,
+                 start_time=0.9, modes=4),
+             Run("rigid_shock_9500rpm_3.1G", "rigid", "shock_9500rpm.toml",
+                 {"shocks.peak": 3.1 * G}, duration=1.0 + shocks - 0.1 if not full else None,
+                 level=3.1, start_time=1.0, output_step=5e-5, modes=4),
+             Run("rigid_amb_off_1.1G", "rigid", "amb_off_harmonic.toml",
+                 duration=None if full else 2.5, output_step=2e-5, start_time=1.0, modes=4)]
     if full:
         for rpm in (3000, 6000, 9500):
             # 71 - 100 s simulated: a 0.5 ms output grid keeps the results near 100 MB (the
@@ -123,14 +134,21 @@ class _Builds:
     def __init__(self):
         self._cache = {}
 
-    def get(self, path: Path):
+    def get(self, path: Path, modes: int | None = None):
+        import dataclasses
+
         from codegen.compile import compile_system
         from simulate.run import build_scenario_system, scenario_parameters
         from simulate.scenario import load_scenario
 
-        key = str(path)
+        key = (str(path), modes)
         if key not in self._cache:
             scenario = load_scenario(path)
+            if modes is not None:
+                model = scenario.model
+                reduction = dataclasses.replace(model.reduction, modes=int(modes))
+                scenario = dataclasses.replace(
+                    scenario, model=dataclasses.replace(model, reduction=reduction))
             system = build_scenario_system(scenario)
             settings = scenario.solver.settings()
             compiled = compile_system(system.rhs, system.outputs, system.structure_key,
@@ -148,7 +166,7 @@ def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
 
     builds = builds or _Builds()
     scenario, system, parameters, settings, compiled = builds.get(
-        Path(rig_dir) / "scenarios" / run.scenario)
+        Path(rig_dir) / "scenarios" / run.scenario, run.modes)
     if np.all(np.asarray(settings.state_limit) == math.inf):
         settings = dataclasses.replace(settings, state_limit=DEFAULT_STATE_LIMIT)
     duration = scenario.duration if run.duration is None else run.duration
@@ -356,10 +374,10 @@ REASONS = {
     "table_4_3": "electromagnet data of Table 4.2",
     "drop_peak": ("rotor flexibility: the TDB journals at the rotor ends stop on the crushed "
                   "ribbon while the 2.1 kg disc on the 25 mm shaft keeps moving in bending 1 "
-                  "(200 Hz); a rigid rotor (4 modes) gives about 590 N, the lever-rule hand "
-                  "calculation above; the TDB axial positions are not in the seed and move "
-                  "the peak from 200 N (extremities) to 370 N (160 / 580 mm) "
-                  "(docs/validation/drop_investigation.md)"),
+                  "(200 Hz): the same file kept rigid gives the order of the lever-rule hand "
+                  "calculation (diagnosis table below); the TDB axial positions, which the seed "
+                  "does not give, moved the peak from 198 N (extremities) to 366 N (160 / 580 "
+                  "mm) in the investigation (docs/validation/drop_investigation.md)"),
     "resting": ("geometry: the reconstructed centre of mass is 21 mm on the NDE side of the "
                 "TDB mid-span, so the lever rule gives unequal shares; the engine's resting "
                 "loads equal the lever rule (the seed's '30 N each' is half the weight)"),
@@ -369,10 +387,10 @@ REASONS = {
                               "(docs/academic_rig_reconstruction.md 3.5)"),
     "shock_displacement": ("same DE/NDE split as the harmonic tests below contact; above it "
                            "the rebound height depends on the contact loads"),
-    "shock_load": ("contact loads: rotor flexibility and TDB positions as for the drop; the "
-                   "ends see a fraction of the rotor's mass during a contact"),
-    "amb_off": ("contact loads: rotor flexibility and TDB positions as for the drop "
-                "(docs/validation/drop_investigation.md)"),
+    "shock_load": ("contact loads: rotor flexibility as for the drop (the same file kept "
+                   "rigid: diagnosis table below; docs/validation/drop_investigation.md)"),
+    "amb_off": ("contact loads: rotor flexibility as for the drop (the same file kept rigid: "
+                "diagnosis table below; docs/validation/drop_investigation.md)"),
     "currents": "coil current limits reached",
     "dry_whip": "sustained contact at the end of a run at speed",
 }
@@ -531,6 +549,25 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
                          f"({h['NDE']['mass']:.2f} kg, {1e6 * h['NDE']['drop_height']:.1f} um) | |")
         lines += ["", "The gap between the hand calculation and the engine is the rotor's "
                   "flexibility (see [drop_investigation.md](drop_investigation.md)).", ""]
+    rigid = [r for r in results.runs if r.group == "rigid"]
+    if rigid:
+        pairs = {"rigid_drop_at_rest": ("drop_at_rest", "drop at rest", "about 370 at DE"),
+                 "rigid_shock_9500rpm_3.1G": ("shock_9500rpm_3.1G", "shock 3.1 G, 9 500 rpm",
+                                              "582 / 312"),
+                 "rigid_amb_off_1.1G": ("amb_off_1.1G", "AMBs off, 1.1 G", "about 1 500")}
+        lines += ["## Diagnosis: the same file with the rotor kept rigid (4 modes)", "",
+                  "Peak TDB normal loads DE / NDE (N). The contact law is the file's; only the "
+                  "number of modes kept changes (the file's reduction is converged: "
+                  "[drop_investigation.md](drop_investigation.md)).", "",
+                  "| test | flexible (model file) | rigid (4 modes) | seed |", "|---|---|---|---|"]
+        for r in rigid:
+            flexible, label, seed = pairs.get(r.name, (None, r.name, "-"))
+            a = m.get(flexible)
+            b = m[r.name]
+            left = "-" if a is None else f"{a['peak_load_DE']:.1f} / {a['peak_load_NDE']:.1f}"
+            lines.append(f"| {label} | {left} | {b['peak_load_DE']:.1f} / "
+                         f"{b['peak_load_NDE']:.1f} | {seed} |")
+        lines.append("")
     for group, title, seed_keys in (
             ("harmonic_0rpm", "Harmonic 20 Hz, standstill (Table 4.8, numerical rows)",
              ("harmonic_levels", "harmonic_displacement_DE", "harmonic_displacement_NDE",

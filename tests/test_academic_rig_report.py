@@ -136,3 +136,15 @@ def test_cli_rejects_a_directory_without_a_model(tmp_path, capsys):
     assert main(["report", str(tmp_path), "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "model.toml" in err
+
+
+def test_rigid_diagnosis_runs_change_only_the_modes_kept():
+    # The diagnosis runs keep 4 modes instead of the file's 16: 2 x 12 fewer modal states
+    # (displacement and velocity per mode), every parameter the same.
+    builds = report._Builds()
+    path = RIG / "scenarios" / "drop_at_rest.toml"
+    _, flexible, p_flexible, _, _ = builds.get(path)
+    _, rigid, p_rigid, _, _ = builds.get(path, modes=4)
+    assert flexible.nx - rigid.nx == 2 * (16 - 4)
+    assert p_flexible == p_rigid
+    assert list(flexible.parameter_names) == list(rigid.parameter_names)

@@ -1,0 +1,97 @@
+"""The transient objective's AD gradient (adjoint through the RK4 mapaccum window) against
+central finite differences of the same function, on a short window of the rig's 3.1 G shock
+with TDB contact; and the differentiable RK4 path against the compiled dopri5 simulation."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from design.optimise.evaluate import Evaluator
+from design.optimise.global_search import baseline_values
+from design.optimise.problem import load_problem
+from design.optimise.transient_gradient import TransientObjective
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBLEM = f'''
+model = "{ROOT / 'examples/academic_rig/model.toml'}"
+[[variables]]
+name = "controllers.augmented_pid.proportional_gain"
+lower = "1500 A/m"
+upper = "6000 A/m"
+scale = "log"
+[[variables]]
+name = "controllers.augmented_pid.derivative_gain"
+lower = "0.7 A s/m"
+upper = "4 A s/m"
+scale = "log"
+[[variables]]
+name = "tdb_clearance_ratio"
+lower = 0.2
+upper = 0.5
+[[load_cases]]
+name = "shock"
+scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
+end = "1.03 s"
+window = ["0.995 s", "1.03 s"]
+[[objectives]]
+kind = "peak_contact_load"
+load_case = "shock"
+tdb = "DE"
+reference = "100 N"
+[[objectives]]
+kind = "control_effort"
+load_case = "shock"
+weight = 0.1
+reference = "1 A"
+[constraints]
+speeds = ["0 rpm", "0 rpm"]
+speed_points = 1
+[gradient]
+sharpness = 200.0
+'''
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    path = tmp_path_factory.mktemp("grad") / "problem.toml"
+    path.write_text(PROBLEM)
+    problem = load_problem(path)
+    evaluator = Evaluator(problem, linear=False)
+    objective = TransientObjective(evaluator)
+    values = baseline_values(problem)
+    values["tdb_clearance_ratio"] = 0.3
+    states = objective.start_states(values)
+    return problem, evaluator, objective, values, states
+
+
+def test_gradient_against_central_differences(setup):
+    """Relative error below 1e-4 per component (issue 7). Central differences with
+    h = 1e-6 in the unit cube: truncation ~ h^2 J''' and rounding ~ 1e-16 J / h are both
+    below 1e-6 relative here (measured: h = 1e-5, 1e-6, 1e-7 agree with AD to 5e-5, 5e-7, 5e-8)."""
+    problem, _, objective, values, states = setup
+    z = np.array(problem.unit(values))
+    j, grad = objective(z, states)
+    assert np.all(np.abs(grad) > 1e-3)      # every variable matters in this window
+    h = 1e-6
+    for k in range(z.size):
+        e = np.zeros_like(z)
+        e[k] = h
+        value = lambda point: float(objective.value_function(point, *states))
+        fd = (value(z + e) - value(z - e)) / (2 * h)
+        assert abs(fd - grad[k]) / abs(grad[k]) < 1e-4, (k, fd, grad[k])
+
+
+def test_rk4_window_against_compiled_dopri5(setup):
+    """The differentiable path (RK4, 5 us, from the dopri5 state at the window start) and the
+    compiled dopri5 run (rtol 1e-7) give the same peak DE load within 3 %: the LSE surrogate
+    (sharpness 200 on 100 N: at most ln(7000)/200 x 100 N = 4.4 N above the RK4 peak, less
+    because few samples are near the peak) plus the two integrators' difference."""
+    problem, evaluator, objective, values, states = setup
+    z = np.array(problem.unit(values))
+    surrogate = float(objective.terms_function(z, *states)[0])
+    exact = evaluator.transient(values)[0]["peak_contact_load.shock.DE"]
+    assert exact > 20.0                      # there is contact in the window
+    assert surrogate >= exact * 0.99
+    assert surrogate == pytest.approx(exact, rel=0.03)

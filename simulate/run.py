@@ -104,7 +104,7 @@ def state_tolerances(system, displacement: float = 1e-8, current: float = 1e-6,
     generalised Dahl ribbon). A scalar atol treats 1e-9 rad/s of race
     speed like 1e-9 m of displacement. Measured on the shock benchmark with TDB contact
     (bench/RESULTS.md): at rtol 1e-3 this form (displacement 1e-8 m) costs what the scalar
-    atol 1e-7 costs and cuts the peak contact-force error from 0.7 % to 0.09 %."""
+    atol 1e-7 costs, with peak-force errors of 0.08 % (AMB) and 0.09 % (contact)."""
     atol = np.empty(system.nx)
     for i, name in enumerate(system.state_names):
         if name.startswith("q_dot."):
@@ -130,8 +130,8 @@ def levitated_state(system, p, *, t: float = 0.0, tolerance: float = 1e-9,
     Omega^2 m r vanishes; gravity and the AMB currents that carry it remain). Without it a
     run starts from the undeflected rotor with zero currents and the AMBs catch it from a
     fall, a transient that reaches the TDBs of the example rotor (34 N at the NDE TDB).
-    Raises InputError when Newton does not converge (e.g. a controller without integral
-    action cannot make every state rate zero under gravity: then no equilibrium is used)."""
+    Raises InputError (one line) when Newton does not converge, e.g. AMBs that cannot carry
+    the weight within their current limits."""
     p = np.array(p, dtype=float)
     for name in ("speed", "speed_final", "speed_ramp_rate"):
         if name in system.parameter_names:

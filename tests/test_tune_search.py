@@ -1,0 +1,70 @@
+"""Differential evolution on the sweep executor: the same problem gives the same answer
+twice (fixed seed), on one process and on two forked worker processes; the baseline is in
+the first population, so the best merit is never above the baseline's."""
+
+from pathlib import Path
+
+import pytest
+
+from design.optimise.global_search import baseline_values, evaluator_for, global_search
+from design.optimise.log import IterationLog
+from design.optimise.evaluate import penalised
+from design.optimise.problem import load_problem
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBLEM = f'''
+model = "{ROOT / 'examples/academic_rig/model.toml'}"
+[[variables]]
+name = "controllers.augmented_pid.proportional_gain"
+lower = "2000 A/m"
+upper = "4000 A/m"
+scale = "log"
+[[variables]]
+name = "tdb_clearance_ratio"
+lower = 0.2
+upper = 0.5
+[[load_cases]]
+name = "shock"
+scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
+end = "1.03 s"
+window = ["0.995 s", "1.03 s"]
+[[objectives]]
+kind = "peak_contact_load"
+load_case = "shock"
+tdb = "DE"
+reference = "100 N"
+[constraints]
+speeds = ["9500 rpm", "9500 rpm"]
+speed_points = 1
+current_saturation = "report"
+[global_search]
+seed = 7
+population = 3
+generations = 1
+'''
+
+
+def test_same_answer_twice(tmp_path):
+    path = tmp_path / "problem.toml"
+    path.write_text(PROBLEM)
+    problem = load_problem(path)
+    runs = []
+    for scheduler in ("serial", None):          # None: two forked local processes
+        log = IterationLog(problem, tmp_path / f"log_{scheduler}.csv")
+        result = global_search(problem, log, scheduler=scheduler, workers=2)
+        log.close()
+        runs.append((result, [row["merit"] for row in log.rows]))
+    (first, merits_1), (second, merits_2) = runs
+    assert first["unit"] == second["unit"]
+    assert first["merit"] == second["merit"]
+    assert merits_1 == merits_2                  # every evaluation, in order
+    assert len(merits_1) == 2 * 3 * 2            # 2 generations (initial + 1) x popsize x n
+    # the baseline design (model file) is evaluated in the first population
+    evaluator = evaluator_for(str(problem.file))
+    base = baseline_values(problem)
+    base["tdb_clearance_ratio"] = min(max(base["tdb_clearance_ratio"], 0.2), 0.5)
+    base_merit = penalised(evaluator.evaluate(base), problem.global_search.penalty,
+                           problem.constraints.enforced)
+    assert first["merit"] <= base_merit + 1e-12
+    assert (tmp_path / "log_serial.csv").read_text().count("\n") == len(merits_1) + 1

@@ -288,6 +288,9 @@ def scenario_parameters(scenario, system) -> dict:
         if name in model_values and abs(model_values[name] - float(value)) <= \
                 1e-12 * max(1.0, abs(float(value))):
             continue  # structure, applied by the rebuild
+        if name in scenario.overrides:
+            raise InputError(scenario.file, f"overrides.{name}", value,
+                             "a parameter name of the built model (one of its p entries)")
         if name == "speed_ramp_start":
             raise InputError(scenario.file, "speed.start_time", value,
                              "0 s (the engine ramps from t = 0)")

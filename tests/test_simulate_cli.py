@@ -320,3 +320,15 @@ def test_levitated_state_carries_the_weight_and_tdb_scenarios_start_there(tmp_pa
     assert float(before.max()) == 0.0
     assert float(ds.contact_force_normal.max()) > 50.0
     assert "levitated" in ds.attrs["initial_state"]
+
+
+def test_override_of_a_tdb_the_system_lacks_is_an_error(tmp_path, capsys):
+    # "tdb.*" overrides pass the scenario loader unchecked (the TDB elements come with the
+    # kind); on a system without that TDB the value would change nothing: one-line error
+    body = SINE.format(duration="5 ms", step="1 ms") + \
+        '[overrides]\n"tdb.DE.clearance" = "100 um"\n'
+    code = main(["simulate", str(write_scenario(tmp_path, body)), "--out",
+                 str(tmp_path / "r.nc"), "--no-progress", "--no-stability-check"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "overrides.tdb.DE.clearance" in err and len(err.strip().splitlines()) == 1

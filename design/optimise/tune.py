@@ -1,0 +1,100 @@
+"""The whole tuning run behind ``onboard tune``: baseline, global search, gradient solver,
+tuned model file, report. Ctrl-C during a solver keeps the log and writes the best design so
+far (model file and report)."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+from .evaluate import penalised
+from .global_search import baseline_values, evaluator_for, feasible, global_search
+from .log import IterationLog
+from .model_writer import write_tuned_model
+from .problem import CLEARANCE_RATIO, load_problem
+from .report import write_report
+
+
+def model_overrides(evaluator, values: dict) -> tuple[dict, dict]:
+    """({dotted model-file name: SI value}, {name: unit}) of a design."""
+    system = next(iter(evaluator.cases.values()))["system"]
+    units = dict(zip(system.parameter_names, system.parameter_units))
+    overrides = evaluator.overrides(values)
+    return overrides, {k: units.get(k, "1") for k in overrides}
+
+
+def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_on=True,
+         gradient_on=True, figures=True, progress=print) -> dict:
+    start = time.perf_counter()
+    problem = load_problem(problem_path)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    evaluator = evaluator_for(str(problem.file))
+    log = IterationLog(problem, out / "iterations.csv")
+    enforced = problem.constraints.enforced
+    penalty = problem.global_search.penalty
+
+    baseline = baseline_values(problem)
+    base_result = evaluator.evaluate(baseline)
+    log.add("baseline", 0, baseline, base_result, penalised(base_result, penalty, enforced),
+            feasible(base_result, enforced))
+    progress(f"baseline: objective {base_result['objective']:.4g}, "
+             + ", ".join(f"{k} {v:.4g}" for k, v in base_result["objectives"].items()))
+    timings, interrupted, solver_info = {}, False, {}
+    try:
+        if global_search_on and problem.global_search.generations >= 0:
+            t0 = time.perf_counter()
+            solver_info["global"] = global_search(problem, log, scheduler=scheduler,
+                                                  workers=workers, progress=progress)
+            timings["global_search_s"] = time.perf_counter() - t0
+        if gradient_on and problem.gradient.iterations > 0:
+            from .transient_gradient import gradient_solve
+            t0 = time.perf_counter()
+            start_values = log.best["values"] if log.best and log.best["solver"] != "baseline" else {
+                v.name: min(max(baseline[v.name], v.lower), v.upper) for v in problem.variables}
+            solver_info["gradient"] = {k: v for k, v in gradient_solve(
+                evaluator, start_values, log, progress=progress).items() if k != "result"}
+            timings["gradient_s"] = time.perf_counter() - t0
+    except KeyboardInterrupt:
+        interrupted = True
+        progress("interrupted: writing the best design so far")
+    best = log.best
+    tuned_values, tuned_result = best["values"], best["result"]
+    overrides, units = model_overrides(evaluator, tuned_values)
+    note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
+            + (" - run interrupted" if interrupted else ""))
+    tuned_model = write_tuned_model(problem.model, overrides, units,
+                                    out / f"{Path(problem.model).stem}_tuned.toml", note)
+    log.close()
+    timings["total_s"] = time.perf_counter() - start
+    notes = [note, "timings: " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items())]
+    if "gradient" in solver_info:
+        g = solver_info["gradient"]
+        notes.append(f"gradient solver (IPOPT, AD through {g['steps_per_window']} RK4 steps): "
+                     f"{g['status']}, {g['iterations']} iterations, surrogate {g['surrogate']:.4g}, "
+                     f"{g['solve_time']:.1f} s")
+    report = write_report(out, problem, evaluator, {"baseline": base_result, "tuned": tuned_result},
+                          {"baseline": baseline, "tuned": tuned_values},
+                          {"baseline": problem.model, "tuned": tuned_model}, log=log,
+                          notes=notes, figures=figures)
+    summary = {"baseline": {"values": baseline, "objectives": base_result["objectives"],
+                            "constraints": base_result["constraints"], "details": base_result["details"]},
+               "tuned": {"values": tuned_values, "objectives": tuned_result["objectives"],
+                         "constraints": tuned_result["constraints"], "details": tuned_result["details"],
+                         "solver": best["solver"], "merit": best["merit"],
+                         "feasible": feasible(tuned_result, enforced)},
+               "evaluations": len(log.rows), "interrupted": interrupted, "timings": timings,
+               "solvers": solver_info, "model": str(tuned_model), "report": str(report),
+               "log": str(out / "iterations.csv")}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
+    progress(f"tuned ({best['solver']}): objective {tuned_result['objective']:.4g}; wrote {tuned_model}, {report}")
+    return summary
+
+
+def _json_default(value):
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return str(value)

@@ -1,0 +1,36 @@
+"""``onboard tune PROBLEM.toml [--out DIR] [--scheduler ADDR] [--workers N]``.
+
+Tunes the design variables of a design problem file (docs/optimisation.md): evaluates the
+baseline, runs the global search (differential evolution on the sweep executor) and the
+gradient solver (IPOPT through the differentiable transient), and writes to DIR the iteration
+log (iterations.csv), the tuned model file, report.md with figures, and summary.json.
+Ctrl-C keeps the log and writes the best design found so far.
+"""
+
+from __future__ import annotations
+
+NAME = "tune"
+HELP = "tune controller and TDB clearance against contact-load objectives (design problem file)"
+
+
+def add_arguments(parser):
+    parser.add_argument("problem", help="design problem TOML file")
+    parser.add_argument("--out", default="tune_out", metavar="DIR",
+                        help="output directory (default ./tune_out)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDR",
+                        help="Dask scheduler address tcp://host:port, or 'serial' "
+                             "(default: local processes)")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="local worker processes (default: the problem's, else 2)")
+    parser.add_argument("--no-global", action="store_true", help="skip the global search")
+    parser.add_argument("--no-gradient", action="store_true", help="skip the gradient solver")
+    parser.add_argument("--no-figures", action="store_true", help="report without figures")
+
+
+def run(args) -> int:
+    from design.optimise.tune import tune
+
+    summary = tune(args.problem, args.out, scheduler=args.scheduler, workers=args.workers,
+                   global_search_on=not args.no_global, gradient_on=not args.no_gradient,
+                   figures=not args.no_figures)
+    return 130 if summary["interrupted"] else 0

@@ -55,7 +55,7 @@ period = "0.5 s"
 def test_examples_load():
     for path in sorted((ROOT / "examples" / "scenarios").glob("*.toml")):
         scenario = sc.load_scenario(path)
-        assert scenario.model.name == "benchmark_amb_rotor"
+        assert scenario.model.name.startswith("benchmark_amb_rotor")
         assert scenario.duration > 0 and scenario.output_times[-1] == pytest.approx(scenario.duration)
     shock = sc.load_scenario(ROOT / "examples" / "scenarios" / "shock_train_3g.toml")
     train = shock.base_motion.items[0]

@@ -37,6 +37,7 @@ units)::
     min_damping_ratio = 0.001
     max_sensitivity = 3.0               # ISO 14839-3 zone A
     current_saturation = true           # true (enforced), "report" or false
+    report = ["current_saturation.shock"]   # per load case: computed, not enforced
     amb_load_capacity = true
     tdb_static_capacity = true
 
@@ -129,8 +130,10 @@ class Constraints:
     reported: tuple = ()              # constraint kinds computed and reported, not enforced
 
     def enforced(self, constraint_name: str) -> bool:
-        """Whether a constraint (``kind`` or ``kind.load_case``) enters the penalty / NLP."""
-        return constraint_name.split(".")[0] not in self.reported
+        """Whether a constraint (``kind`` or ``kind.load_case``) enters the penalty / NLP:
+        not when its kind or its full name is listed as reported."""
+        return constraint_name.split(".")[0] not in self.reported and \
+            constraint_name not in self.reported
 
 
 @dataclass(frozen=True)
@@ -326,7 +329,7 @@ def load_problem(path) -> Problem:
         raise InputError(file, "constraints", c, "a [constraints] table")
     _keys(file, c, ("speeds", "speed_points", "min_damping_ratio", "max_sensitivity",
                     "current_saturation", "amb_load_capacity", "tdb_static_capacity",
-                    "sensitivity_frequencies"), "constraints")
+                    "sensitivity_frequencies", "report"), "constraints")
     speeds = c.get("speeds", ["0 rpm", "0 rpm"])
     if not isinstance(speeds, list) or len(speeds) != 2:
         raise InputError(file, "constraints.speeds", speeds, "[lowest, highest] speeds, e.g. ['0 rpm', '9500 rpm']")
@@ -345,6 +348,12 @@ def load_problem(path) -> Problem:
                              "true (enforced), 'report' (computed, not enforced) or false")
         if c.get(key) == "report":
             reported.append(key)
+    extra = c.get("report", [])
+    if not isinstance(extra, list) or not all(isinstance(n, str) for n in extra):
+        raise InputError(file, "constraints.report", extra,
+                         "a list of constraint names computed but not enforced, e.g. "
+                         "['current_saturation.shock']")
+    reported += extra
     zeta = c.get("min_damping_ratio", 0.001)
     if zeta is not False and not (isinstance(zeta, (int, float)) and not isinstance(zeta, bool) and 0 <= zeta < 1):
         raise InputError(file, "constraints.min_damping_ratio", zeta, "a damping ratio in [0, 1) or false")

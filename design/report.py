@@ -600,6 +600,10 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
                 f"{x['tdb_speed_max_DE']:.0f} / {x['tdb_speed_max_NDE']:.0f} | "
                 f"{x['duration']:.1f} s |")
         lines.append("")
+        saturated = [r.level for r in runs if m[r.name]["coil_current_min"] <= 1e-3
+                     or m[r.name]["coil_current_max"] >= 3.0 - 1e-3]
+        lines += [("A coil current reaches a limit (0 or 3 A) from " f"{min(saturated):g} G on."
+                   if saturated else "No coil current reaches its limits (0, 3 A)."), ""]
     if "amb_off_1.1G" in m:
         a = m["amb_off_1.1G"]
         lines += ["## AMBs off, rotor on its TDBs, 1.1 G 20 Hz (seed 4.6.1)", "",

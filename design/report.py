@@ -162,7 +162,7 @@ def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
     """Integrate one run; returns (Dataset, wall time s, status)."""
     import dataclasses
 
-    from simulate.run import DEFAULT_STATE_LIMIT, run_system
+    from simulate.run import DEFAULT_STATE_LIMIT, _starts_levitated, levitated_state, run_system
 
     builds = builds or _Builds()
     scenario, system, parameters, settings, compiled = builds.get(
@@ -176,8 +176,12 @@ def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
     p = dict(parameters)
     p.update(run.overrides)
     start = time.perf_counter()
-    result = run_system(system, t_out, parameters=p, settings=settings, compiled=compiled,
-                        include_states=False, attributes={"scenario_name": run.name})
+    # like onboard simulate: TDB scenarios start from the levitated static equilibrium
+    x0 = levitated_state(system, system.parameter_vector(p)) if _starts_levitated(scenario) \
+        else None
+    result = run_system(system, t_out, parameters=p, x0=x0, settings=settings,
+                        compiled=compiled, include_states=False,
+                        attributes={"scenario_name": run.name})
     return result.dataset, time.perf_counter() - start, result.status
 
 
@@ -185,9 +189,9 @@ def run_metrics(ds, start_time: float = 0.0) -> dict:
     """Figures of one run, computed from its Dataset (SI units, loads in N, speeds in rpm).
 
     max_z_<plane>: max |z| (m) at sensor.DE / sensor.NDE / tdb.* from ``start_time`` on;
-    peak_load_<tdb>: max normal load (N) from ``start_time`` on and its time (the lift-off
-    of the rotor from its initial centred state, before the currents carry the weight, is
-    not part of a test: the NDE journal touches at about 5 ms with about 20 N); resting_load_<tdb>: mean normal load
+    peak_load_<tdb>: max normal load (N) from ``start_time`` on and its time (runs start from
+    the levitated equilibrium, :func:`simulate.run.levitated_state`; counting from the test's
+    start also keeps any settling out); resting_load_<tdb>: mean normal load
     over the last 0.1 s; coil_current_min/max (A) from ``start_time`` on; tdb_speed_max (rpm);
     contact_fraction_<tdb>: share of the samples after ``start_time`` in contact;
     late_contact_<tdb>: share in contact over the last 10 % of the run.

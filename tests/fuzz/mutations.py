@@ -214,7 +214,12 @@ def generic_mutation(draw, data: dict, protect=()):
         put(data, path, new)
         must = _checked(path)
         return data, Mutation(kind, path, must, dotted(path) if must else None, f"{old!r} -> {new!r}")
-    factor = draw(st.sampled_from((1e-6, 1e-3, 1e3, 1e6)))
+    if isinstance(old, int):
+        # integers are counts (elements, modes, turns, balls): x 1e3 would make a valid but
+        # huge mesh that takes minutes to build, which tests the machine, not the loader
+        factor = draw(st.sampled_from((1e-6, 1e-3)))
+    else:
+        factor = draw(st.sampled_from((1e-6, 1e-3, 1e3, 1e6)))
     put(data, path, written(number * factor))
     return data, Mutation("scale", path, False, None, f"{old!r} x {factor:g}")
 

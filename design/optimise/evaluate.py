@@ -258,7 +258,9 @@ class Evaluator:
 
 
 def penalised(result: dict, penalty: float, enforced=None) -> float:
-    """Objective + penalty * sum max(0, g)^2 (the global search's merit function); a
+    """Objective + penalty * sum (e + e^2), e = max(0, g) (the global search's merit
+    function: the linear term makes a small violation, e.g. |S| = 3.2 against 3, cost
+    penalty * 0.07 rather than the negligible penalty * 0.004 of a pure quadratic); a
     non-finite value (diverged load case) gives 1e12. ``enforced(name) -> bool`` selects the
     constraints that count (default: all)."""
     value = result["objective"]
@@ -266,4 +268,4 @@ def penalised(result: dict, penalty: float, enforced=None) -> float:
               if enforced is None or enforced(name)]
     if not math.isfinite(value) or not all(math.isfinite(e) for e in excess):
         return 1e12
-    return float(value + penalty * sum(e * e for e in excess))
+    return float(value + penalty * sum(e + e * e for e in excess))

@@ -53,7 +53,9 @@ def budget(name: str) -> int:
 
 
 def fuzz_settings(name: str):
-    return settings(max_examples=budget(name), deadline=None, derandomize=False,
+    # no example database: the fuzz writes nothing into the work tree and every run draws
+    # new cases (a failure prints its falsifying example, which is enough to replay it)
+    return settings(max_examples=budget(name), deadline=None, database=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                            HealthCheck.filter_too_much])
 

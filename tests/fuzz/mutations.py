@@ -29,11 +29,13 @@ REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 
 #: fields that must be > 0 wherever they appear (last component of the dotted path); a
-#: zero or negative value there is an input error, never a valid file
+#: zero or negative value there is an input error, never a valid file (iron_path_length = 0
+#: is an ideal iron path, valid: listed here by the first version of this file, the fuzz
+#: itself found the mistake)
 POSITIVE_KEYS = frozenset({
     "density", "young_modulus", "shear_modulus", "outer_diameter", "length", "elements",
     "thickness", "mass", "pole_area", "turns", "air_gap", "relative_permeability",
-    "iron_path_length", "amplifier_bandwidth", "derivative_filter_frequency", "duration",
+    "amplifier_bandwidth", "derivative_filter_frequency", "duration",
     "output_step", "clearance", "rotor_radius", "modes", "zero_frequency", "pole_frequency",
     "step", "max_step", "ball_diameter", "pitch_diameter", "balls", "race_modulus",
     "ball_modulus", "count", "period",

@@ -321,7 +321,7 @@ def load_scenario(path) -> Scenario:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(file, "<syntax>", str(exc), "valid TOML") from None
     kind_name = data.get("kind", "<missing>")
-    if kind_name not in KINDS:
+    if not isinstance(kind_name, str) or kind_name not in KINDS:  # a list is unhashable (fuzz)
         raise InputError(file, "kind", kind_name, "a scenario kind, one of: " + ", ".join(KINDS))
     kind = KINDS[kind_name]
     _keys(file, data, TOP_KEYS + (kind_name,), "")

@@ -340,3 +340,15 @@ def test_tdb_override_with_a_wrong_dimension_is_refused(tmp_path):
     scenario.write_text(scenario.read_text().replace('"5 kg"', '"90 um"'))
     code, out, err = check(scenario)
     assert code == 0, err
+
+
+@pytest.mark.parametrize("kind", [[], {"x": 1}, 3, True])
+def test_scenario_kind_of_a_wrong_type_is_one_line(tmp_path, kind):
+    """Regression (full fuzz run): kind = [] raised TypeError (unhashable) in the registry
+    lookup."""
+    data = absolute_scenario(EXAMPLES / "scenarios" / "drop_at_rest.toml")
+    data["kind"] = kind
+    scenario = tmp_path / "scenario.toml"
+    scenario.write_text(dumps(data))
+    code, out, err = check(scenario)
+    assert code == 2 and f"{scenario}: kind = " in err, err

@@ -61,7 +61,9 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
         interrupted = True
         progress("interrupted: writing the best design so far")
     best = log.best
-    tuned_values, tuned_result = best["values"], best["result"]
+    tuned_values = best["values"]
+    # the global search logs flat rows; evaluate the best design in full (details included)
+    tuned_result = best["result"] if "details" in best["result"] else evaluator.evaluate(tuned_values)
     overrides, units = model_overrides(evaluator, tuned_values)
     note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
             + (" - run interrupted" if interrupted else ""))

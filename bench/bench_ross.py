@@ -1,0 +1,432 @@
+"""ROSS speed comparison of issue 3: the benchmark rotor with linear bearings, onboard vs ROSS.
+
+One command, run from the repository root in onboard's environment:
+
+    bash bench/ross_env.sh            # once: ROSS in its own venv (/tmp/rossenv)
+    python3 bench/bench_ross.py [--duration 1.0] [--repeat 3] [--ross-python PYTHON]
+
+What it does
+------------
+1. Builds a linear variant of ``examples/models/benchmark_amb_rotor.toml`` (written to a temp
+   directory, the example file is not touched): the same 40 Timoshenko elements, sections,
+   material, disc and unbalance; the two AMBs replaced by isotropic linear bearings at the AMB
+   planes with the equivalent stiffness and damping of onboard's controller chain (augmented
+   PID, lead-lag, low-pass, 2 kHz amplifier; ``codegen.controller.equivalent_stiffness_damping``,
+   k = Re(-k_i G(jw)) - k_x, c = Im(-k_i G(jw)) / w) at the running speed 9500 rpm; gravity off;
+   modal damping 0 (ROSS's shaft elements have none). The lamination stacks and the coupling hub
+   are lumped on the nearest FE node (mass, polar inertia, diametral inertia plus m d^2) so that
+   both codes see exactly the same point inertias at nodes (ROSS's DiskElement sits on a node).
+2. Exports the assembled geometry (element lengths, diameters, E, G, rho, point inertias, bearing
+   coefficients) to JSON; the ROSS worker (this file with ``--ross-worker``, run by the venv's
+   Python) builds ``ross.Rotor`` from it: ShaftElement (Timoshenko: shear, rotary inertia,
+   gyroscopic, Cowper's shear coefficient, as onboard), DiskElement, BearingElement.
+3. Load case: 9500 rpm constant from rest, the model's unbalance (32 g mm at the disc) and a
+   train of 3 G vertical half-sine base shocks of 20 ms every 0.2 s from 0.3 s (the issue-3
+   shock benchmark without gravity); outputs at 10 kHz. In ROSS (relative coordinates, base
+   translating only) the shock enters as the inertial load -M r a_base(t) (r: unit vertical
+   translations) and the unbalance as m_u r_u Omega^2 (cos, sin)(Omega t) at the disc node;
+   onboard takes both from its own base-motion and unbalance terms (derivation/elements.py).
+   Axes: onboard (u along x, w along z up, spin about +y) <-> ROSS (y, x, spin about +z):
+   ROSS x = onboard z (vertical), ROSS y = onboard x, both right-handed with a positive spin.
+4. ROSS: ``Rotor.run_time_response`` (default method: scipy.signal.lsim on the full
+   246-DOF first-order system: exact for a force linear between samples). onboard: the
+   compiled dopri5 on 10 modes (the benchmark's reduction) and on more modes, best CPU time of
+   ``--repeat``. Both single-threaded (OMP/OPENBLAS/MKL_NUM_THREADS=1).
+5. Accuracy: max |onboard - ROSS| over the whole trace of the displacements at the disc, the
+   AMB (bearing) planes and the sensors, divided by the peak |ROSS| displacement there.
+
+No assertion: the figures go into bench/RESULTS.md (section "ROSS comparison").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = ROOT / "examples" / "models" / "benchmark_amb_rotor.toml"
+G = 9.80665
+SPEED_RPM = 9500.0
+SHOCK_START, SHOCK_PERIOD, SHOCK_DURATION, SHOCK_PEAK = 0.3, 0.2, 0.02, 3 * G
+OUTPUT_STEP = 1e-4
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                    "NUMEXPR_NUM_THREADS")
+
+
+# --------------------------------------------------------------------------------------------
+# onboard side
+# --------------------------------------------------------------------------------------------
+
+def _equivalent_bearing(model, omega):
+    """(k N/m, c N s/m) per AMB at ``omega`` rad/s from onboard's controller chain."""
+    from codegen.amb import current_stiffness, negative_stiffness
+    from codegen.controller import equivalent_stiffness_damping
+
+    out = {}
+    for amb in model.ambs:
+        magnet = amb.electromagnet
+        lines = amb.action_lines
+        values = []
+        for line in lines:
+            controller = model.controllers[line.controller]
+            k_i = float(current_stiffness(magnet, amb.bias_current))
+            k_x = float(negative_stiffness(magnet, amb.bias_current))
+            k, c = equivalent_stiffness_damping(controller, k_i, k_x, omega,
+                                                amplifier_bandwidth=amb.amplifier_bandwidth)
+            values.append((float(k[0]), float(c[0]), k_i, k_x))
+        if max(abs(v[0] - values[0][0]) for v in values) > 1e-9 * abs(values[0][0]):
+            raise RuntimeError(f"AMB {amb.name}: action lines differ, not isotropic")
+        out[amb.name] = dict(position=amb.position, stiffness=values[0][0],
+                             damping=values[0][1], current_stiffness=values[0][2],
+                             negative_stiffness=values[0][3])
+    return out
+
+
+def _lumped_points(model, nodes):
+    """Added masses of ``model`` (split as onboard does) lumped on the nearest node of
+    ``nodes``: {node index: [mass, diametral inertia, polar inertia]}."""
+    from codegen.assembly import split_added_mass
+
+    lumped: dict[int, list] = {}
+    for a in model.added_masses:
+        for piece in split_added_mass(a.name, a.start, a.end, a.mass, a.diametral_inertia,
+                                      a.polar_inertia, nodes):
+            i = int(np.argmin(np.abs(nodes - piece.position)))
+            d = piece.position - nodes[i]
+            entry = lumped.setdefault(i, [0.0, 0.0, 0.0])
+            entry[0] += piece.mass
+            entry[1] += piece.diametral_inertia + piece.mass * d * d
+            entry[2] += piece.polar_inertia
+    return lumped
+
+
+def linear_variant_text(model, bearings, nodes) -> str:
+    """TOML of the linear variant: the benchmark file up to its electromagnets, with the
+    added masses replaced by node-lumped point inertias and linear bearings for the AMBs."""
+    text = MODEL.read_text()
+    head = text[:text.index("[electromagnets.")]
+    start = head.index("[added_masses.")
+    end = head.index("[unbalances.")
+    head = head[:start] + head[end:]
+    head = head.replace("gravity = true", "gravity = false")
+    head = head.replace("damping_ratio = 0.002", "damping_ratio = 0.0")
+    head = head.replace('name = "benchmark_amb_rotor"', 'name = "benchmark_linear_bearings"')
+    lines = [head, ""]
+    for i, (mass, diametral, polar) in sorted(_lumped_points(model, nodes).items()):
+        lines += [f"[added_masses.lumped_node_{i}]",
+                  f'position = "{float(nodes[i])!r} m"', f'mass = "{float(mass)!r} kg"',
+                  f'diametral_inertia = "{float(diametral)!r} kg m^2"',
+                  f'polar_inertia = "{float(polar)!r} kg m^2"', ""]
+    for name, b in bearings.items():
+        lines += [f"[linear_bearings.{name}]", f'position = "{float(b["position"])!r} m"',
+                  f'stiffness = "{b["stiffness"]!r} N/m"',
+                  f'damping = "{b["damping"]!r} N s/m"', ""]
+    return "\n".join(lines)
+
+
+def _shock_motion(duration):
+    from codegen.base_motion import BaseMotion, ShockTrain
+
+    count = max(1, int((duration - SHOCK_START) / SHOCK_PERIOD) + 1)
+    return BaseMotion((ShockTrain("shock", "z0", "half_sine", SHOCK_PEAK, SHOCK_DURATION,
+                                  count=count, period=SHOCK_PERIOD,
+                                  start_time=SHOCK_START),))
+
+
+def onboard_setup(workdir: Path, duration: float):
+    from codegen.assembly import assemble_model
+    from codegen.model import load_model
+
+    original = load_model(MODEL)
+    omega = SPEED_RPM * 2 * math.pi / 60
+    bearings = _equivalent_bearing(original, omega)
+    # the plain 40-element mesh (no nodes inserted at the stack ends)
+    base_nodes = assemble_model(original, insert_nodes=False).node_positions
+    variant_file = workdir / "benchmark_linear_bearings.toml"
+    variant_file.write_text(linear_variant_text(original, bearings, base_nodes))
+    model = load_model(variant_file)
+    rotor = assemble_model(model)
+    if len(rotor.elements) != 40:
+        raise RuntimeError(f"linear variant has {len(rotor.elements)} elements, not 40")
+    nodes = rotor.node_positions
+    unbalance = model.unbalances[0]
+
+    def node_of(y):
+        i = int(np.argmin(np.abs(nodes - y)))
+        if abs(nodes[i] - y) > 1e-9:
+            raise RuntimeError(f"position {y} m is not on a node")
+        return i
+
+    geometry = dict(
+        elements=[dict(length=s.length, outer_diameter=s.outer_diameter,
+                       inner_diameter=s.inner_diameter, density=s.density,
+                       young_modulus=s.young_modulus, shear_modulus=s.shear_modulus,
+                       shear_coefficient=s.shear_coefficient) for s in rotor.elements],
+        points=[dict(name=p.name, node=node_of(p.position), mass=p.mass,
+                     diametral_inertia=p.diametral_inertia, polar_inertia=p.polar_inertia)
+                for p in rotor.points],
+        bearings=[dict(name=name, node=node_of(b["position"]), stiffness=b["stiffness"],
+                       damping=b["damping"]) for name, b in bearings.items()],
+        unbalance=dict(node=node_of(unbalance.position), mass_radius=unbalance.mass_radius,
+                       phase=unbalance.phase),
+        speed=omega, node_positions=list(map(float, nodes)))
+    return original, model, rotor, bearings, geometry, node_of
+
+
+def extra_stations(model, rotor):
+    """{name: position (m)} of the stations output besides sensors and bearings."""
+    nodes = rotor.node_positions
+    return {"disc": float(model.discs[0].position), "end_DE": float(nodes[0]),
+            "midspan": float(nodes[len(nodes) // 2]), "end_NDE": float(nodes[-1])}
+
+
+def run_onboard(model, rotor, duration, repeat, modes, settings_list):
+    os.environ.setdefault("ONBOARD_CACHE_DIR", tempfile.mkdtemp(prefix="onboard-ross-cache-"))
+    from codegen.compile import compile_system
+    from codegen.rhs import build_system
+    from codegen.stations import Station
+    from simulate.integrate import SolverSettings, integrate
+
+    start = time.perf_counter()
+    stations = [Station(name, y) for name, y in extra_stations(model, rotor).items()]
+    system = build_system(model, base_motion=_shock_motion(duration), n_modes=modes,
+                          extra_stations=stations)
+    build_time = time.perf_counter() - start
+    start = time.perf_counter()
+    functions, library = compile_system(system.rhs, system.outputs, system.structure_key)
+    compile_time = time.perf_counter() - start
+    p = system.parameter_vector({"speed": SPEED_RPM * 2 * math.pi / 60})
+    x0 = np.zeros_like(system.state_initial)
+    t_out = np.arange(0.0, duration + 0.5 * OUTPUT_STEP, OUTPUT_STEP)
+    layout = {spec.name: spec for spec in system.output_layout}
+    names = [spec.name for spec in system.output_layout]
+    sizes = [spec.size for spec in system.output_layout]
+
+    def block(name):
+        offset = int(np.sum(sizes[:names.index(name)]))
+        return offset, sizes[names.index(name)]
+
+    results = []
+    for options in settings_list:
+        settings = SolverSettings(method="dopri5", **options)
+        best_wall, best_cpu, sol = math.inf, math.inf, None
+        for _ in range(repeat):
+            w0, c0 = time.perf_counter(), time.process_time()
+            sol = integrate(functions, library, t_out, x0, p, settings, chunk_outputs=2000)
+            best_wall = min(best_wall, time.perf_counter() - w0)
+            best_cpu = min(best_cpu, time.process_time() - c0)
+        if sol.status != "completed":
+            raise RuntimeError(f"onboard {options}: {sol.status} {sol.message}")
+        offset, size = block("displacement")
+        stations = layout["displacement"].coords["station"]
+        disp = sol.y[:, offset:offset + size].reshape(len(t_out), len(stations), 2)
+        offset, size = block("base_acceleration")
+        base = sol.y[:, offset:offset + size]
+        results.append(dict(options=options, wall=best_wall, cpu=best_cpu, steps=sol.n_steps,
+                            rejected=sol.n_rejected, displacement=disp, stations=stations,
+                            base_acceleration=base))
+    return dict(system=system, build=build_time, compile=compile_time, t=t_out,
+                results=results)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=1.0, help="simulated time (s)")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--ross-python", default="/tmp/rossenv/bin/python",
+                        help="Python of the ROSS venv (bench/ross_env.sh)")
+    parser.add_argument("--ross-worker", nargs=2, metavar=("GEOMETRY_JSON", "OUT_NPZ"),
+                        help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    for name in THREAD_VARIABLES:
+        os.environ[name] = "1"
+    if args.ross_worker:
+        return ross_worker(*args.ross_worker, repeat=args.repeat)
+
+    import platform
+    from codegen.compile import cpu_identity
+
+    workdir = Path(tempfile.mkdtemp(prefix="onboard-ross-"))
+    original, model, rotor, bearings, geometry, node_of = onboard_setup(workdir, args.duration)
+    print(f"machine: {cpu_identity()}, {os.cpu_count()} cpus, load {os.getloadavg()[0]:.2f}, "
+          f"python {platform.python_version()}, one thread")
+    print(f"linear variant: {workdir / 'benchmark_linear_bearings.toml'}: "
+          f"{len(rotor.elements)} elements, {len(rotor.node_positions)} nodes, "
+          f"mass {rotor.total_mass:.4f} kg")
+    for name, b in bearings.items():
+        print(f"bearing {name} at {b['position'] * 1e3:.2f} mm: k_i {b['current_stiffness']:.2f}"
+              f" N/A, k_x {b['negative_stiffness']:.4g} N/m -> equivalent stiffness "
+              f"{b['stiffness']:.5g} N/m, damping {b['damping']:.5g} N s/m at "
+              f"{SPEED_RPM:.0f} rpm")
+
+    # ---- onboard runs -----------------------------------------------------------------------
+    settings_list = [dict(rtol=1e-3, atol=1e-8), dict(rtol=1e-4, atol=1e-9),
+                     dict(rtol=1e-6, atol=1e-11)]
+    onboard = {}
+    for modes in (10, 20):
+        onboard[modes] = run_onboard(model, rotor, args.duration, args.repeat, modes,
+                                     settings_list)
+        o = onboard[modes]
+        print(f"onboard {modes} modes: nx = {o['system'].nx}, build {o['build']:.2f} s, "
+              f"compile {o['compile']:.2f} s")
+    t = onboard[10]["t"]
+    base = onboard[10]["results"][0]["base_acceleration"][:, 2]
+    geometry["time"] = list(map(float, t))
+    geometry["base_acceleration_vertical"] = list(map(float, base))
+    count = max(1, int((args.duration - SHOCK_START) / SHOCK_PERIOD) + 1)
+    geometry["shock"] = dict(count=count, start_time=SHOCK_START, period=SHOCK_PERIOD,
+                             duration=SHOCK_DURATION, peak=SHOCK_PEAK)
+    geometry_file = workdir / "geometry.json"
+    geometry_file.write_text(json.dumps(geometry))
+
+    # ---- ROSS run ---------------------------------------------------------------------------
+    out_file = workdir / "ross.npz"
+    env = dict(os.environ)
+    start = time.perf_counter()
+    done = subprocess.run([args.ross_python, str(Path(__file__).resolve()), "--repeat",
+                           str(args.repeat), "--ross-worker", str(geometry_file),
+                           str(out_file)], env=env, cwd=str(workdir), capture_output=True,
+                          text=True)
+    if done.returncode != 0:
+        print(done.stdout[-3000:])
+        print(done.stderr[-3000:])
+        return 1
+    print("ROSS worker: " + " | ".join(line for line in done.stdout.splitlines()
+                                       if line.startswith("ross")))
+    ross = np.load(out_file)
+    ross_wall, ross_cpu = float(ross["wall"]), float(ross["cpu"])
+    ross_nodes = [int(n) for n in ross["nodes"]]
+    ross_disp = ross["displacement"]  # (time, node, [x, y]) = (time, node, [z, x]) onboard
+
+    # ---- comparison -------------------------------------------------------------------------
+    stations = onboard[10]["results"][0]["stations"]
+    positions = extra_stations(model, rotor)
+    positions.update({f"sensor.{s.name}": s.position for s in model.sensors})
+    positions.update({b["name"]: rotor.node_positions[b["node"]] for b in geometry["bearings"]})
+    print(f"ROSS {ross['version']}: {int(ross['ndof'])} DOFs, build {float(ross['build']):.2f}"
+          f" s, run_time_response wall {ross_wall:.3f} s, CPU {ross_cpu:.3f} s for "
+          f"{args.duration:g} s simulated ({ross_cpu / args.duration:.3f} CPU s/s)")
+    print(f"stations compared: {list(stations)}")
+    print(f"{'modes':>5s} {'settings':24s} {'steps':>7s} {'CPU s/s':>9s} {'wall s/s':>9s} "
+          f"{'max err/peak %':>14s} {'worst station':>14s} {'ROSS/onboard CPU':>17s}")
+    for modes, o in onboard.items():
+        for r in o["results"]:
+            worst, worst_name = 0.0, ""
+            for j, name in enumerate(stations):
+                k = ross_nodes.index(node_of(positions[name]))
+                ours = r["displacement"][:, j, :]  # (x, z)
+                theirs = np.stack([ross_disp[:, k, 1], ross_disp[:, k, 0]], axis=1)
+                err = float(np.max(np.abs(ours - theirs))) / float(np.max(np.abs(theirs)))
+                if err > worst:
+                    worst, worst_name = err, name
+            text = ", ".join(f"{k}={v:g}" for k, v in r["options"].items())
+            print(f"{modes:5d} {text:24s} {r['steps']:7d} {r['cpu'] / args.duration:9.4f} "
+                  f"{r['wall'] / args.duration:9.4f} {100 * worst:14.3f} {worst_name:>14s} "
+                  f"{ross_cpu / r['cpu']:17.1f}")
+    peak = float(np.max(np.abs(ross_disp)))
+    print(f"peak |displacement| (ROSS, all nodes) {peak * 1e6:.3f} um; ROSS itself, output "
+          f"step {OUTPUT_STEP * 1e6:g} us against {OUTPUT_STEP * 5e5:g} us (force linear "
+          f"between samples): max difference / peak {100 * float(ross['self_error']):.4f} % "
+          f"(the {OUTPUT_STEP * 5e5:g} us run: CPU {float(ross['cpu_half']):.3f} s)")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# ROSS side (runs in the ROSS venv; imports nothing from onboard)
+# --------------------------------------------------------------------------------------------
+
+def ross_worker(geometry_json, out_npz, repeat=1) -> int:
+    import warnings
+
+    warnings.filterwarnings("ignore")
+    start = time.perf_counter()
+    import ross as rs  # noqa: WPS433
+    import_time = time.perf_counter() - start
+    geometry = json.loads(Path(geometry_json).read_text())
+    start = time.perf_counter()
+    materials = {}
+    shafts = []
+    for i, e in enumerate(geometry["elements"]):
+        key = (e["density"], e["young_modulus"], e["shear_modulus"])
+        if key not in materials:
+            materials[key] = rs.Material(name=f"steel_{len(materials)}", rho=e["density"],
+                                         E=e["young_modulus"], G_s=e["shear_modulus"])
+        shaft = rs.ShaftElement(L=e["length"], idl=e["inner_diameter"],
+                                odl=e["outer_diameter"], material=materials[key], n=i,
+                                shear_effects=True, rotary_inertia=True, gyroscopic=True,
+                                shear_method_calc="cowper")
+        if abs(shaft.kappa - e["shear_coefficient"]) > 1e-12:
+            raise RuntimeError(f"element {i}: ROSS kappa {shaft.kappa} vs onboard "
+                               f"{e['shear_coefficient']}")
+        shafts.append(shaft)
+    disks = [rs.DiskElement(n=p["node"], m=p["mass"], Id=p["diametral_inertia"],
+                            Ip=p["polar_inertia"], tag=p["name"]) for p in geometry["points"]]
+    bearings = [rs.BearingElement(n=b["node"], kxx=b["stiffness"], cxx=b["damping"],
+                                  tag=b["name"]) for b in geometry["bearings"]]
+    rotor = rs.Rotor(shafts, disks, bearings)
+    build_time = time.perf_counter() - start
+
+    t = np.asarray(geometry["time"])
+    omega = geometry["speed"]
+    ndof, per_node = rotor.ndof, rotor.number_dof
+    inertial = rotor.M() @ np.where(np.arange(ndof) % per_node == 0, 1.0, 0.0)
+
+    def forces(times, base_vertical):
+        """Force history (len(times), ndof): base shock -M r a(t) (r = 1 on the vertical
+        ROSS-x translations) plus the unbalance m_u r_u Omega^2 (cos, sin)(Omega t + eta)
+        (onboard's phase eta is measured from +z, i.e. ROSS +x; forward spin)."""
+        F = -np.outer(base_vertical, inertial)
+        u = geometry["unbalance"]
+        angle = omega * times + u["phase"]
+        F[:, per_node * u["node"] + 0] += u["mass_radius"] * omega**2 * np.cos(angle)
+        F[:, per_node * u["node"] + 1] += u["mass_radius"] * omega**2 * np.sin(angle)
+        return F
+
+    F = forces(t, np.asarray(geometry["base_acceleration_vertical"]))
+    best_wall, best_cpu, response = math.inf, math.inf, None
+    for _ in range(repeat):
+        w0, c0 = time.perf_counter(), time.process_time()
+        response = rotor.run_time_response(omega, F, t)
+        best_wall = min(best_wall, time.perf_counter() - w0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    yout = np.asarray(response.yout)
+    # ROSS's own discretisation error: the same run on half the output step, with the base
+    # acceleration evaluated in closed form (half-sine pulses, as onboard's ShockTrain)
+    t_half = np.linspace(t[0], t[-1], 2 * t.size - 1)
+    a_half = np.zeros_like(t_half)
+    for k in range(geometry["shock"]["count"]):
+        t0 = geometry["shock"]["start_time"] + k * geometry["shock"]["period"]
+        inside = (t_half >= t0) & (t_half <= t0 + geometry["shock"]["duration"])
+        a_half[inside] = geometry["shock"]["peak"] * np.sin(
+            math.pi * (t_half[inside] - t0) / geometry["shock"]["duration"])
+    c0 = time.process_time()
+    half = np.asarray(rotor.run_time_response(omega, forces(t_half, a_half), t_half).yout)
+    cpu_half = time.process_time() - c0
+    lateral = np.sort(np.concatenate([np.arange(0, ndof, per_node),
+                                      np.arange(1, ndof, per_node)]))
+    self_error = float(np.max(np.abs(half[::2][:, lateral] - yout[:, lateral]))
+                       / np.max(np.abs(yout[:, lateral])))
+    nodes = sorted({p["node"] for p in geometry["points"]} | {b["node"] for b in
+                                                                geometry["bearings"]}
+                   | set(range(0, len(geometry["node_positions"]))))
+    displacement = np.stack([yout[:, [per_node * n, per_node * n + 1]] for n in nodes], axis=1)
+    print(f"ross {rs.__version__}: import {import_time:.2f} s, build {build_time:.2f} s, "
+          f"ndof {ndof} ({per_node} per node), best of {repeat}: wall {best_wall:.3f} s, "
+          f"CPU {best_cpu:.3f} s")
+    np.savez(out_npz, displacement=displacement, nodes=np.array(nodes), wall=best_wall,
+             cpu=best_cpu, build=build_time, ndof=ndof, version=rs.__version__,
+             self_error=self_error, cpu_half=cpu_half)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -68,6 +68,33 @@ STABILITY_ABSOLUTE = 1e-6
 STABILITY_RELATIVE = 1e-10
 
 
+def _without_tdb(scenario):
+    import dataclasses
+    from types import MappingProxyType
+    return dataclasses.replace(scenario, options=None, overrides=MappingProxyType(
+        {k: v for k, v in scenario.overrides.items() if not k.startswith("tdb.")}))
+
+
+def levitated_system(scenario):
+    """The scenario's system without the TDB elements a kind adds (levitated means inside
+    the clearances: no contact; their states and smoothed laws are NaN-prone in Newton's
+    iterations) and without their overrides (tdb.*). A mass matrix that the modal reduction
+    cannot factor (numpy LinAlgError: masses or inertias 1e16 apart, typically a unit typo
+    such as "50 km" for "50 mm") is an input error of the model file, one line."""
+    import numpy as np
+
+    from codegen.errors import InputError
+    from simulate.run import build_scenario_system
+
+    try:
+        return build_scenario_system(_without_tdb(scenario))
+    except np.linalg.LinAlgError as error:
+        raise InputError(scenario.model.file, "model", " ".join(str(error).split())[:60],
+                         "mass and stiffness matrices the FE assembly and modal reduction can "
+                         "factor (masses, inertias and dimensions within 1e15 of each other: "
+                         "a unit typo?)") from None
+
+
 def check_stability(scenario, system=None, speeds_count: int = 5):
     """Linearised stability of the levitated rotor of a scenario (design.linearise).
 
@@ -80,22 +107,16 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
 
     from codegen.errors import InputError
     from design.linearise import Linearizer
-    from simulate.run import build_scenario_system, scenario_parameters
+    from simulate.run import scenario_parameters
 
     model = scenario.model
+    if system is None:
+        system = levitated_system(scenario)
+        scenario = _without_tdb(scenario)
     if not model.ambs:
         return None
     if scenario.amb_shutdown is not None and scenario.amb_shutdown.time <= 0.0:
         return None
-    if system is None:
-        # levitated means inside the TDB clearances: no contact, so the TDB elements a kind
-        # adds (their states and smoothed laws, NaN-prone at rest) and their overrides
-        # (tdb.*) are left out
-        import dataclasses
-        from types import MappingProxyType
-        scenario = dataclasses.replace(scenario, options=None, overrides=MappingProxyType(
-            {k: v for k, v in scenario.overrides.items() if not k.startswith("tdb.")}))
-        system = build_scenario_system(scenario)
     parameters = scenario_parameters(scenario, system)
     speed = scenario.speed
     if speed.profile == "constant":
@@ -149,7 +170,11 @@ def _simulate_preflight(args) -> int | None:
     if not path.is_file():
         raise InputError(None, "scenario", str(path), "an existing scenario file")
     scenario = load_scenario(path)
-    problem = None if getattr(args, "no_stability_check", False) else check_stability(scenario)
+    if getattr(args, "no_stability_check", False):
+        levitated_system(scenario)  # --check still builds: assembly and reduction errors
+        problem = None
+    else:
+        problem = check_stability(scenario)
     if check:
         if problem is not None:
             raise problem

@@ -352,3 +352,16 @@ def test_scenario_kind_of_a_wrong_type_is_one_line(tmp_path, kind):
     scenario.write_text(dumps(data))
     code, out, err = check(scenario)
     assert code == 2 and f"{scenario}: kind = " in err, err
+
+
+def test_mass_matrix_the_reduction_cannot_factor_is_one_line(tmp_path):
+    """Regression (full fuzz run): a lamination stack of 50 km outer diameter (a unit typo)
+    made the modal reduction's eigensolver raise LinAlgError (mass matrix not numerically
+    positive definite): now one line naming the model file, exit 2."""
+    data = load(EXAMPLES / "models" / "benchmark_amb_rotor.toml")
+    data["added_masses"]["DE_lamination_stack"]["outer_diameter"] = "50 km"
+    model = tmp_path / "model.toml"
+    model.write_text(dumps(data))
+    code, out, err = check(scenario_for(model, tmp_path))
+    assert code == 2 and err.startswith(f"onboard simulate: error: {model}: model = "), err
+    assert len(err.strip().splitlines()) == 1

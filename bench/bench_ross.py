@@ -244,13 +244,16 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--ross-python", default="/tmp/rossenv/bin/python",
                         help="Python of the ROSS venv (bench/ross_env.sh)")
+    parser.add_argument("--newmark-full", action="store_true",
+                        help="also time ROSS's Newmark on the full model (slow: one run)")
     parser.add_argument("--ross-worker", nargs=2, metavar=("GEOMETRY_JSON", "OUT_NPZ"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     for name in THREAD_VARIABLES:
         os.environ[name] = "1"
     if args.ross_worker:
-        return ross_worker(*args.ross_worker, repeat=args.repeat)
+        return ross_worker(*args.ross_worker, repeat=args.repeat,
+                           newmark_full=args.newmark_full)
 
     import platform
     from codegen.compile import cpu_identity
@@ -294,7 +297,8 @@ def main(argv=None) -> int:
     start = time.perf_counter()
     done = subprocess.run([args.ross_python, str(Path(__file__).resolve()), "--repeat",
                            str(args.repeat), "--ross-worker", str(geometry_file),
-                           str(out_file)], env=env, cwd=str(workdir), capture_output=True,
+                           str(out_file)] + (["--newmark-full"] if args.newmark_full else []),
+                          env=env, cwd=str(workdir), capture_output=True,
                           text=True)
     if done.returncode != 0:
         print(done.stdout[-3000:])
@@ -332,6 +336,11 @@ def main(argv=None) -> int:
             print(f"{modes:5d} {text:24s} {r['steps']:7d} {r['cpu'] / args.duration:9.4f} "
                   f"{r['wall'] / args.duration:9.4f} {100 * worst:14.3f} {worst_name:>14s} "
                   f"{ross_cpu / r['cpu']:17.1f}")
+    for name, wall, cpu, err in zip(ross["extra_names"], ross["extra_wall"], ross["extra_cpu"],
+                                    ross["extra_error"]):
+        print(f"ROSS {str(name):29s} CPU s/s {float(cpu) / args.duration:8.4f} wall s/s "
+              f"{float(wall) / args.duration:8.4f} max err/peak against lsim "
+              f"{100 * float(err):.3f} %")
     peak = float(np.max(np.abs(ross_disp)))
     print(f"peak |displacement| (ROSS, all nodes) {peak * 1e6:.3f} um; ROSS itself, output "
           f"step {OUTPUT_STEP * 1e6:g} us against {OUTPUT_STEP * 5e5:g} us (force linear "
@@ -344,7 +353,7 @@ def main(argv=None) -> int:
 # ROSS side (runs in the ROSS venv; imports nothing from onboard)
 # --------------------------------------------------------------------------------------------
 
-def ross_worker(geometry_json, out_npz, repeat=1) -> int:
+def ross_worker(geometry_json, out_npz, repeat=1, newmark_full=False) -> int:
     import warnings
 
     warnings.filterwarnings("ignore")
@@ -419,12 +428,43 @@ def ross_worker(geometry_json, out_npz, repeat=1) -> int:
                                                                 geometry["bearings"]}
                    | set(range(0, len(geometry["node_positions"]))))
     displacement = np.stack([yout[:, [per_node * n, per_node * n + 1]] for n in nodes], axis=1)
+
+    def worst_node_error(other):
+        """max over nodes of max |other - lsim| / max |lsim| on that node (both axes)."""
+        return max(float(np.max(np.abs(other[:, [per_node * n, per_node * n + 1]]
+                                       - yout[:, [per_node * n, per_node * n + 1]]))
+                         / np.max(np.abs(yout[:, [per_node * n, per_node * n + 1]])))
+                   for n in nodes)
+
+    # ROSS's Newmark (average acceleration, Newton iterations, Python loop per step) at the
+    # output step: on ROSS's pseudo-modal reduction (10 modes, as onboard) and, optionally,
+    # on the full model (about 60 CPU s per simulated second here: one run only)
+    newmark_runs = [("newmark, pseudomodal 10 modes", lambda: dict(
+        method="newmark", model_reduction={"num_modes": 10}), repeat)]
+    if newmark_full:
+        newmark_runs.append(("newmark, full model", lambda: dict(method="newmark"), 1))
+    extra_names, extra_wall, extra_cpu, extra_error = [], [], [], []
+    for name, options, count in newmark_runs:
+        wall, cpu = math.inf, math.inf
+        for _ in range(count):
+            w0, c0 = time.perf_counter(), time.process_time()
+            other = np.asarray(rotor.run_time_response(omega, F, t, **options()).yout)
+            wall = min(wall, time.perf_counter() - w0)
+            cpu = min(cpu, time.process_time() - c0)
+        extra_names.append(name)
+        extra_wall.append(wall)
+        extra_cpu.append(cpu)
+        extra_error.append(worst_node_error(other))
+        print(f"ross {name}: best of {count}: wall {wall:.3f} s, CPU {cpu:.3f} s, "
+              f"max err/peak against lsim {100 * extra_error[-1]:.3f} %")
     print(f"ross {rs.__version__}: import {import_time:.2f} s, build {build_time:.2f} s, "
           f"ndof {ndof} ({per_node} per node), best of {repeat}: wall {best_wall:.3f} s, "
           f"CPU {best_cpu:.3f} s")
     np.savez(out_npz, displacement=displacement, nodes=np.array(nodes), wall=best_wall,
              cpu=best_cpu, build=build_time, ndof=ndof, version=rs.__version__,
-             self_error=self_error, cpu_half=cpu_half)
+             self_error=self_error, cpu_half=cpu_half, extra_names=np.array(extra_names),
+             extra_wall=np.array(extra_wall), extra_cpu=np.array(extra_cpu),
+             extra_error=np.array(extra_error))
     return 0
 
 

@@ -18,6 +18,9 @@ tests below in proportion to their weights. The full job (docs/reliability.md)::
     ONBOARD_FUZZ_EXAMPLES=2000 python3 -m pytest -q -p no:cacheprovider \
         tests/test_reliability_fuzz.py --hypothesis-show-statistics
 
+(``ONBOARD_FUZZ_LOG=FILE`` appends one JSON line per case: mutation kind, must_fail, exit
+code, error line.)
+
 The CLI is called in-process (``onboard.cli.main``) for speed; test_subprocess_* run the
 installed ``onboard`` executable on a few cases.
 """
@@ -87,8 +90,20 @@ def check(scenario: Path):
     return code, out.getvalue(), err.getvalue()
 
 
+CENSUS = os.environ.get("ONBOARD_FUZZ_LOG")  # optional: one JSON line per case (docs figures)
+
+
+def _census(mutation, code, err):
+    if CENSUS:
+        import json
+        with open(CENSUS, "a") as handle:
+            handle.write(json.dumps({"kind": mutation.kind.split(" ")[0], "must_fail": mutation.must_fail,
+                                     "exit": code, "line": err.strip()[:200]}) + "\n")
+
+
 def assert_clear(code, out, err, mutation: Mutation, files):
     """The property of the module docstring."""
+    _census(mutation, code, err)
     assert "Traceback" not in err + out, f"{mutation}: traceback\n{err}"
     assert code in (0, 2), f"{mutation}: exit {code}: {err.strip()}"
     if mutation.must_fail:

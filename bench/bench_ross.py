@@ -338,9 +338,11 @@ def main(argv=None) -> int:
                   f"{ross_cpu / r['cpu']:17.1f}")
     for name, wall, cpu, err in zip(ross["extra_names"], ross["extra_wall"], ross["extra_cpu"],
                                     ross["extra_error"]):
+        fastest = min(r["cpu"] for r in onboard[10]["results"])
         print(f"ROSS {str(name):29s} CPU s/s {float(cpu) / args.duration:8.4f} wall s/s "
               f"{float(wall) / args.duration:8.4f} max err/peak against lsim "
-              f"{100 * float(err):.3f} %")
+              f"{100 * float(err):.3f} %; ROSS / fastest onboard 10-mode CPU "
+              f"{float(cpu) / fastest:.1f}")
     peak = float(np.max(np.abs(ross_disp)))
     print(f"peak |displacement| (ROSS, all nodes) {peak * 1e6:.3f} um; ROSS itself, output "
           f"step {OUTPUT_STEP * 1e6:g} us against {OUTPUT_STEP * 5e5:g} us (force linear "
@@ -445,17 +447,19 @@ def ross_worker(geometry_json, out_npz, repeat=1, newmark_full=False) -> int:
         newmark_runs.append(("newmark, full model", lambda: dict(method="newmark"), 1))
     extra_names, extra_wall, extra_cpu, extra_error = [], [], [], []
     for name, options, count in newmark_runs:
-        wall, cpu = math.inf, math.inf
+        wall, cpu, cpus = math.inf, math.inf, []
         for _ in range(count):
             w0, c0 = time.perf_counter(), time.process_time()
             other = np.asarray(rotor.run_time_response(omega, F, t, **options()).yout)
             wall = min(wall, time.perf_counter() - w0)
-            cpu = min(cpu, time.process_time() - c0)
+            cpus.append(time.process_time() - c0)
+            cpu = min(cpu, cpus[-1])
         extra_names.append(name)
         extra_wall.append(wall)
         extra_cpu.append(cpu)
         extra_error.append(worst_node_error(other))
-        print(f"ross {name}: best of {count}: wall {wall:.3f} s, CPU {cpu:.3f} s, "
+        print(f"ross {name}: CPU of each run {', '.join(f'{c:.3f}' for c in cpus)} s; "
+              f"best of {count}: wall {wall:.3f} s, CPU {cpu:.3f} s, "
               f"max err/peak against lsim {100 * extra_error[-1]:.3f} %")
     print(f"ross {rs.__version__}: import {import_time:.2f} s, build {build_time:.2f} s, "
           f"ndof {ndof} ({per_node} per node), best of {repeat}: wall {best_wall:.3f} s, "

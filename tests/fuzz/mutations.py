@@ -37,7 +37,7 @@ POSITIVE_KEYS = frozenset({
     "thickness", "mass", "pole_area", "turns", "air_gap", "relative_permeability",
     "amplifier_bandwidth", "derivative_filter_frequency", "duration",
     "output_step", "clearance", "rotor_radius", "modes", "zero_frequency", "pole_frequency",
-    "step", "max_step", "ball_diameter", "pitch_diameter", "balls", "race_modulus",
+    "step", "max_step", "ball_diameter", "balls", "race_modulus",
     "ball_modulus", "count", "period",
 })
 
@@ -206,7 +206,11 @@ def generic_mutation(draw, data: dict, protect=()):
     if kind == "sign":
         value = draw(st.sampled_from((0.0, -abs(number) if number else -1.0)))
         put(data, path, written(value))
-        must = _last_key(path) in POSITIVE_KEYS and _checked(path) and not isinstance(path[-1], int)
+        # pitch_diameter: positive in a [ball_bearing] table, 0 = "no resistance torque" in
+        # the [tdb] table itself (codegen/tdb/config.py)
+        positive = _last_key(path) in POSITIVE_KEYS or (
+            _last_key(path) == "pitch_diameter" and "ball_bearing" in path)
+        must = positive and _checked(path) and not isinstance(path[-1], int)
         return data, Mutation(kind, path, must, dotted(path) if must else None,
                               f"{old!r} -> {get(data, path)!r}")
     if kind == "nonfinite":
@@ -277,12 +281,16 @@ def physics_mutation(draw, data: dict):
         data[section][name]["position"] = text
         return data, Mutation(target, (section, name, "position"), True,
                               f"{section}.{name}.position", f"{text} outside [{start:g}, {end:g}] m")
-    # unstable controller: net stiffness -k_i K_P - k_x < 0 when K_P < k_x / |k_i|, and
-    # k_x / |k_i| = I0 / (g0 + L / (2 mu_r)) for the differential pair of eq. 2.17 - 2.19
-    # (ratio of the two derivatives of I^2 / (L / mu_r + 2 g)^2); half of the smallest such
-    # gain of the model's AMBs is certainly unstable (a static divergence: with any D and I
-    # action, a negative stiffness term in the characteristic polynomial of the rigid mode
-    # fails the Routh-Hurwitz condition)
+    # unstable controller: without integral action the static stiffness of a bearing is
+    # -k_i K_P G(0) - k_x with G(0) = 1 the DC gain of the low-pass / lead-lag / notch
+    # filters; it is negative when K_P < k_x / |k_i|, and k_x / |k_i| = I0 / (g0 + L / (2 mu_r))
+    # for the differential pair of eq. 2.17 - 2.19 (ratio of the two derivatives of
+    # I^2 / (L / mu_r + 2 g)^2). With K_P below half the smallest such ratio at every AMB the
+    # static stiffness matrix is negative definite: the constant term of the characteristic
+    # polynomial changes sign, a real positive eigenvalue (static divergence). The integral
+    # gain is set to zero: with it, the filters' phase lead near DC adds K_I (tau_zero -
+    # tau_pole) to the effective K_P (the academic rig's 20 Hz lead adds ~3800 A/m), so K_P
+    # alone decides nothing (found by the full fuzz run, which had K_P alone)
     bound = math.inf
     for amb in data["ambs"].values():
         magnet = _electromagnet(data, amb)
@@ -294,7 +302,9 @@ def physics_mutation(draw, data: dict):
     name = draw(st.sampled_from(sorted(data["controllers"])))
     gain = draw(st.floats(-3.0 * bound, 0.5 * bound))
     value = f"{gain!r} A/m"
-    data["controllers"][name]["proportional_gain"] = value
+    for controller in data["controllers"].values():   # all lines: every AMB is negative
+        controller["proportional_gain"] = value
+        controller["integral_gain"] = 0.0
     return data, Mutation(target, ("controllers", name, "proportional_gain"), True, "controllers",
                           f"K_P = {value}, k_x/|k_i| = {bound:g} A/m")
 

@@ -339,7 +339,7 @@ def main(argv=None) -> int:
     for name, wall, cpu, err in zip(ross["extra_names"], ross["extra_wall"], ross["extra_cpu"],
                                     ross["extra_error"]):
         fastest = min(r["cpu"] for r in onboard[10]["results"])
-        print(f"ROSS {str(name):29s} CPU s/s {float(cpu) / args.duration:8.4f} wall s/s "
+        print(f"ROSS {str(name):31s} CPU s/s {float(cpu) / args.duration:8.4f} wall s/s "
               f"{float(wall) / args.duration:8.4f} max err/peak against lsim "
               f"{100 * float(err):.3f} %; ROSS / fastest onboard 10-mode CPU "
               f"{float(cpu) / fastest:.1f}")
@@ -412,15 +412,21 @@ def ross_worker(geometry_json, out_npz, repeat=1, newmark_full=False) -> int:
     yout = np.asarray(response.yout)
     # ROSS's own discretisation error: the same run on half the output step, with the base
     # acceleration evaluated in closed form (half-sine pulses, as onboard's ShockTrain)
-    t_half = np.linspace(t[0], t[-1], 2 * t.size - 1)
-    a_half = np.zeros_like(t_half)
-    for k in range(geometry["shock"]["count"]):
-        t0 = geometry["shock"]["start_time"] + k * geometry["shock"]["period"]
-        inside = (t_half >= t0) & (t_half <= t0 + geometry["shock"]["duration"])
-        a_half[inside] = geometry["shock"]["peak"] * np.sin(
-            math.pi * (t_half[inside] - t0) / geometry["shock"]["duration"])
+    def refined(factor):
+        """Times with ``factor`` samples per output step and their force history, with the
+        base acceleration in closed form (half-sine pulses, as onboard's ShockTrain)."""
+        times = np.linspace(t[0], t[-1], factor * (t.size - 1) + 1)
+        accel = np.zeros_like(times)
+        for k in range(geometry["shock"]["count"]):
+            t0 = geometry["shock"]["start_time"] + k * geometry["shock"]["period"]
+            inside = (times >= t0) & (times <= t0 + geometry["shock"]["duration"])
+            accel[inside] = geometry["shock"]["peak"] * np.sin(
+                math.pi * (times[inside] - t0) / geometry["shock"]["duration"])
+        return times, forces(times, accel)
+
+    t_half, F_half = refined(2)
     c0 = time.process_time()
-    half = np.asarray(rotor.run_time_response(omega, forces(t_half, a_half), t_half).yout)
+    half = np.asarray(rotor.run_time_response(omega, F_half, t_half).yout)
     cpu_half = time.process_time() - c0
     lateral = np.sort(np.concatenate([np.arange(0, ndof, per_node),
                                       np.arange(1, ndof, per_node)]))
@@ -441,16 +447,21 @@ def ross_worker(geometry_json, out_npz, repeat=1, newmark_full=False) -> int:
     # ROSS's Newmark (average acceleration, Newton iterations, Python loop per step) at the
     # output step: on ROSS's pseudo-modal reduction (10 modes, as onboard) and, optionally,
     # on the full model (about 60 CPU s per simulated second here: one run only)
-    newmark_runs = [("newmark, pseudomodal 10 modes", lambda: dict(
-        method="newmark", model_reduction={"num_modes": 10}), repeat)]
+    # and on 1/2 and 1/4 of the step (50, 25 us; compared at the 100 us samples)
+    newmark_runs = [(f"newmark, pseudomodal 10, {100 // refine} us", lambda: dict(
+        method="newmark", model_reduction={"num_modes": 10}), repeat, refine)
+        for refine in (1, 2, 4)]
     if newmark_full:
-        newmark_runs.append(("newmark, full model", lambda: dict(method="newmark"), 1))
+        newmark_runs.append(("newmark, full model, 100 us", lambda: dict(method="newmark"),
+                             1, 1))
     extra_names, extra_wall, extra_cpu, extra_error = [], [], [], []
-    for name, options, count in newmark_runs:
+    for name, options, count, refine in newmark_runs:
         wall, cpu, cpus = math.inf, math.inf, []
+        times, load = (t, F) if refine == 1 else refined(refine)
         for _ in range(count):
             w0, c0 = time.perf_counter(), time.process_time()
-            other = np.asarray(rotor.run_time_response(omega, F, t, **options()).yout)
+            other = np.asarray(rotor.run_time_response(omega, load, times,
+                                                       **options()).yout)[::refine]
             wall = min(wall, time.perf_counter() - w0)
             cpus.append(time.process_time() - c0)
             cpu = min(cpu, cpus[-1])

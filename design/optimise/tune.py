@@ -43,13 +43,24 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     progress(f"baseline: objective {base_result['objective']:.4g}, "
              + ", ".join(f"{k} {v:.4g}" for k, v in base_result["objectives"].items()))
     timings, interrupted, solver_info = {}, False, {}
+    # Ctrl-C: remember it (CasADi turns a KeyboardInterrupt inside IPOPT's callbacks into a
+    # stopped solve, so the exception alone does not always reach this frame)
+    import signal
+    import threading
+    requested = {"stop": False}
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        def on_interrupt(signum, frame):
+            requested["stop"] = True
+            raise KeyboardInterrupt()
+        previous = signal.signal(signal.SIGINT, on_interrupt)
     try:
         if global_search_on and problem.global_search.generations >= 0:
             t0 = time.perf_counter()
             solver_info["global"] = global_search(problem, log, scheduler=scheduler,
                                                   workers=workers, progress=progress)
             timings["global_search_s"] = time.perf_counter() - t0
-        if gradient_on and problem.gradient.iterations > 0:
+        if gradient_on and problem.gradient.iterations > 0 and not requested["stop"]:
             from .transient_gradient import gradient_solve
             t0 = time.perf_counter()
             start_values = log.best["values"] if log.best and log.best["solver"] != "baseline" else {
@@ -59,6 +70,11 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
             timings["gradient_s"] = time.perf_counter() - t0
     except KeyboardInterrupt:
         interrupted = True
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    interrupted = interrupted or requested["stop"]
+    if interrupted:
         progress("interrupted: writing the best design so far")
     best = log.best
     tuned_values = best["values"]

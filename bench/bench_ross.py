@@ -31,7 +31,10 @@ What it does
 4. ROSS: ``Rotor.run_time_response`` (default method: scipy.signal.lsim on the full
    246-DOF first-order system: exact for a force linear between samples). onboard: the
    compiled dopri5 on 10 modes (the benchmark's reduction) and on more modes, best CPU time of
-   ``--repeat``. Both single-threaded (OMP/OPENBLAS/MKL_NUM_THREADS=1).
+   ``--repeat``. Both single-threaded (OMP/OPENBLAS/MKL_NUM_THREADS=1). Also ROSS's
+   Newmark (``method="newmark"``, numba-compiled; its first call compiles) on ROSS's own
+   pseudo-modal reduction to 10 modes at 100, 50 and 25 us, and with ``--newmark-full`` on
+   the full model at 100 us (one run), each against the lsim reference.
 5. Accuracy: max |onboard - ROSS| over the whole trace of the displacements at the disc, the
    AMB (bearing) planes and the sensors, divided by the peak |ROSS| displacement there.
 

@@ -119,3 +119,25 @@ def test_resistance_torque_and_its_sign():
         omega = np.array(F(x0=start)["xf"]).ravel()
         assert np.all(omega * np.sign(start) > -1e-9)
         assert abs(omega[-1]) < 1.0
+
+
+def test_resistance_torque_derivative_finite_near_zero_load():
+    """d M_1/dF by CasADi AD is finite at F = 0 (out of contact: 0, the true one-sided
+    derivative) and equals central finite differences of the printed form
+    z (F/C_s)^y F d_m just above 0. Closed form of the derivative: (1 + y) z (F/C_s)^y d_m.
+    Tolerance: central differences with step h = F/1000 have relative truncation error
+    ~ (y (y - 1)/6) (h/F)^2 ~ 1e-8 here; 1e-6 leaves room for rounding."""
+    f = ca.SX.sym("f")
+    grad = ca.Function("g", [f], [ca.jacobian(su.resistance_torque(f, C_S, D_M), f)])
+    assert np.isfinite(float(grad(0.0))) and float(grad(0.0)) == 0.0
+    assert np.isfinite(float(grad(-3.0))) and float(grad(-3.0)) == 0.0
+
+    def printed(load):
+        return 0.0005 * (load / C_S) ** 0.55 * load * D_M
+
+    for load in (1e-6, 1e-3, 0.1, 10.0):
+        h = load / 1000.0
+        finite_difference = (printed(load + h) - printed(load - h)) / (2 * h)
+        closed = 1.55 * 0.0005 * (load / C_S) ** 0.55 * D_M
+        assert float(grad(load)) == pytest.approx(finite_difference, rel=1e-6)
+        assert float(grad(load)) == pytest.approx(closed, rel=1e-12)

@@ -66,9 +66,15 @@ def static_load_capacity(factor, balls, ball_diameter, contact_angle=0.0):
 
 def resistance_torque(radial_load, static_capacity, pitch_diameter, z=DEEP_GROOVE_Z,
                       y=DEEP_GROOVE_Y):
-    """M_1 = z (F_r/C_s)^y F_r d_m (N m) for a radial deep-groove bearing (eq. 2.63 - 2.68)."""
+    """M_1 = z (F_r/C_s)^y F_r d_m (N m) for a radial deep-groove bearing (eq. 2.63 - 2.68).
+
+    Written as the algebraically identical z F_r^(1+y) d_m / C_s^y with F_r = max(f_n, 0):
+    the printed form's chain rule gives d/dF (F/C_s)^y * F = inf * 0 = NaN at F = 0 (out of
+    contact) in automatic differentiation, while the derivative of F^(1+y) there is 0
+    ((1+y) F^y), which is the true one-sided derivative of the torque.
+    """
     load = ca.fmax(radial_load, 0.0)
-    return z * (load / static_capacity) ** y * load * pitch_diameter
+    return z * load ** (1.0 + y) / static_capacity ** y * pitch_diameter
 
 
 def spin_acceleration(race_speed, drive_torque, resistance, inertia, rotational_damping,

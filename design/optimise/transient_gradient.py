@@ -23,15 +23,12 @@ zone A) are smooth surrogates from the linear analysis, differentiated by forwar
 differences of that cheap analysis (CasADi ``enable_fd`` on a Callback).
 
 Derivative safety. The TDB resistance torque of :mod:`codegen.tdb.spin_up` is written as
-z (F/C_s)^y F d_m with F = max(f_n, 0); out of contact F = 0 and the chain rule gives
-inf * 0 = NaN for d/dF (F/C_s)^y (y = 0.55) although the torque's derivative, (1 + y) z
-F^y d_m / C_s^y, is 0 there. The differentiable system is built with the algebraically
-identical z F^(1 + y) d_m / C_s^y (:func:`_resistance_torque`), whose derivative is finite.
+z F^(1 + y) d_m / C_s^y (F = max(f_n, 0)), whose AD derivative out of contact is 0, not the
+NaN (inf * 0) of the printed z (F/C_s)^y F d_m; no swap is needed when building.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time
 
@@ -41,24 +38,6 @@ import numpy as np
 from . import constraints as cons
 from .objectives import radial, smooth_max
 from .problem import CLEARANCE_RATIO
-
-
-def _resistance_torque(radial_load, static_capacity, pitch_diameter, z=0.0005, y=0.55):
-    """M_1 = z F^(1+y) d_m / C_s^y (N m): eq. 2.63 - 2.68 as in codegen.tdb.spin_up, written
-    so that its AD derivative at F = 0 is 0 instead of NaN (module docstring)."""
-    load = casadi.fmax(radial_load, 0.0)
-    return z * load ** (1.0 + y) / static_capacity ** y * pitch_diameter
-
-
-@contextlib.contextmanager
-def derivative_safe_tdb():
-    import codegen.tdb.spin_up as spin_up
-    original = spin_up.resistance_torque
-    spin_up.resistance_torque = _resistance_torque
-    try:
-        yield
-    finally:
-        spin_up.resistance_torque = original
 
 
 def rk4_step_function(system, step: float, output_names) -> casadi.Function:
@@ -92,8 +71,7 @@ class CaseTrajectory:
         problem = evaluator.problem
         self.evaluator, self.case, self.step = evaluator, case, step
         info = evaluator.cases[case.name]
-        with derivative_safe_tdb():
-            self.system = build_scenario_system(info["scenario"])
+        self.system = build_scenario_system(info["scenario"])
         system = self.system
         self.window = case.gradient_window or case.window
         self.n_steps = int(round((self.window[1] - self.window[0]) / step))

@@ -258,6 +258,10 @@ class Controller:
     derivative_gain: float = parameter()  # A s/m: K_D
     derivative_filter_frequency: float = parameter()  # Hz: f_d, corner of the derivative
     filters: tuple[Filter, ...] = ()
+    #: A s^2/m: K_ff, feedforward of the measured base acceleration along the action line
+    #: (housing accelerometer, gravity excluded) added to the requested current; 0 = off
+    #: (codegen.amb_element; seed chapter 5 future work)
+    base_acceleration_gain: float = parameter(default=0.0)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ Layout of a model file (every table is optional unless marked; names are table k
                                   delay_pade_order, weight_current
     [[ambs.NAME.action_lines]]    name, angle (from vertical), controller
     [controllers.NAME]            proportional_gain, integral_gain, derivative_gain,
-                                  derivative_filter_frequency
+                                  derivative_filter_frequency, base_acceleration_gain (A s^2/m, 0)
     [[controllers.NAME.filters]]  kind and its fields (see schema.Filter)
     [linear_bearings.NAME]        position, stiffness | stiffness_x + stiffness_z,
                                   damping | damping_x + damping_z
@@ -42,7 +42,7 @@ from types import MappingProxyType
 
 from codegen.errors import InputError
 from codegen.model import schema
-from codegen.units import to_si
+from codegen.units import to_base_si, to_si
 
 MISSING = "<missing>"
 _POSITION_TOLERANCE = 1e-9  # m: positions this far outside the shaft are rounding, not errors
@@ -502,7 +502,7 @@ def _controllers(r, data) -> dict[str, schema.Controller]:
     out = {}
     for cname, t, p in r.named_tables(data, "controllers"):
         r.keys(t, ("proportional_gain", "integral_gain", "derivative_gain",
-                   "derivative_filter_frequency", "filters"), p)
+                   "derivative_filter_frequency", "filters", "base_acceleration_gain"), p)
         raw_filters = t.get("filters", [])
         if not isinstance(raw_filters, list):
             raise r.error(f"{p}.filters", raw_filters, "an array of [[controllers.NAME.filters]] tables")
@@ -519,7 +519,12 @@ def _controllers(r, data) -> dict[str, schema.Controller]:
             derivative_gain=r.quantity(t, "derivative_gain", "derivative_gain", p, default=0.0),
             derivative_filter_frequency=r.quantity(t, "derivative_filter_frequency", "frequency", p,
                                                    positive=True),
-            filters=tuple(filters))
+            filters=tuple(filters),
+            # A s^2/m; no unit kind for it in codegen.units: a number (SI) or a quantity
+            # converted to base SI units
+            base_acceleration_gain=(to_base_si(t["base_acceleration_gain"], file=r.file,
+                                               field=f"{p}.base_acceleration_gain")
+                                    if "base_acceleration_gain" in t else 0.0))
     return out
 
 

@@ -10,6 +10,14 @@ Per action line (angle beta from the vertical, unit vector e = (sin beta, cos be
    optionally in series with a [n/n] Pade approximant of the sampling delay (eq. of
    :func:`codegen.amb.pade_coefficients`; model ``delay_pade_order`` > 0), output the
    requested control current i_req (A);
+   plus the base-acceleration feedforward K_ff a_e (controller field
+   ``base_acceleration_gain``, A s^2/m, default 0 = off): a_e = a_P . e, the acceleration of
+   the housing point P at the actuator's axial position y_a, a_P = a_O + alpha x r +
+   omega x (omega x r), r = (0, y_a, 0) in R, what an accelerometer on the housing along the
+   line measures with gravity removed (the static weight is the bias / integral action's
+   job). Closed form: on a rigid rotor the relative motion obeys m_share q'' = f - m_share a,
+   f = k_i i_c + k_x q, so K_ff = m_share / k_i (negative with the seed's k_i < 0) cancels the
+   inertial load up to the amplifier lag (tests/test_feedforward.py);
 3. amplifier: first-order low-pass, di_c/dt = 2 pi f_b (i_req - i_c) (Table 2.1);
 4. coil currents I0 - i_c and I0 + i_c, each clipped to [current_min, current_max]
    (:func:`codegen.amb.coil_currents`), all currents (bias included) multiplied by the
@@ -184,6 +192,7 @@ class AMBElement(ForceElement):
         bias = off * P[self._p("bias_current")]
         weight = off * P[self._p("weight_current")] if a.force_law == LINEAR else 0.0
         delay = P[self._p("sampling_delay")] if a.delay_pade_order > 0 else None
+        housing_x, housing_z = housing_acceleration(ctx.base, a.position)
         fx = fz = 0.0
         derivatives = []
         outputs = {name: [] for name in ("control_current", "requested_current",
@@ -207,6 +216,8 @@ class AMBElement(ForceElement):
                 requested = (casadi.mtimes(ss.C, xc) + ss.D * signal)[0]
             else:
                 requested = (ss.D * signal)[0]
+            feedforward = P[f"controllers.{line.controller}.base_acceleration_gain"]
+            requested = requested + feedforward * (s * housing_x + c * housing_z)
             derivatives.append(amb_physics.amplifier_rate(
                 current, requested, P[self._p("amplifier_bandwidth")]))
             control = off * current
@@ -229,6 +240,18 @@ class AMBElement(ForceElement):
             outputs["amb_displacement"].append(gap_displacement)
         return ElementResult(forces={self.actuator_station: StationForce(fx, fz)},
                              state_derivatives=derivatives, outputs=outputs)
+
+
+def housing_acceleration(base, axial_position):
+    """(a_x, a_z) (m/s^2, in R) of the base point (0, y, 0): a_O + alpha x r + omega x
+    (omega x r) with r = (0, y, 0), from :class:`codegen.forces.BaseKinematics`; the radial
+    components an accelerometer fixed to the housing at axial position y (m) measures
+    (gravity excluded)."""
+    ax, _, az = base.acceleration
+    wx, wy, wz = base.angular_velocity
+    alx, _, alz = base.angular_acceleration
+    y = axial_position
+    return ax - alz * y + wx * wy * y, az + alx * y + wz * wy * y
 
 
 def amb_elements(model, reduction_stiffness: dict | None = None,

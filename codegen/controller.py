@@ -41,7 +41,8 @@ TWO_PI = 2.0 * math.pi
 _UNITS = {"proportional_gain": "A/m", "integral_gain": "A/(m*s)", "derivative_gain": "A*s/m",
           "derivative_filter_frequency": "Hz", "frequency": "Hz", "zero_frequency": "Hz",
           "pole_frequency": "Hz", "damping_ratio": "1", "depth_damping": "1",
-          "zero_damping": "1", "pole_damping": "1", "numerator": "1", "denominator": "1"}
+          "zero_damping": "1", "pole_damping": "1", "numerator": "1", "denominator": "1",
+          "base_acceleration_gain": "A*s^2/m"}
 
 
 def _filter_fields(flt: Filter) -> tuple[str, ...]:
@@ -51,11 +52,12 @@ def _filter_fields(flt: Filter) -> tuple[str, ...]:
 def controller_parameters(controller: Controller) -> list[tuple[str, float, str]]:
     """[(name, default, unit)] of the parameters the controller's realisation reads, e.g.
     ``("proportional_gain", 6850.0, "A/m")``, ``("filters.1.frequency", 3000.0, "Hz")``,
-    ``("filters.2.numerator.0", 1.0, "1")``. Names match :meth:`Model.parameters` after the
+    ``("filters.2.numerator.0", 1.0, "1")``, ``("base_acceleration_gain", 0.0, "A*s^2/m")``
+    (the feedforward gain, read by :mod:`codegen.amb_element`, not part of C(s)). Names match :meth:`Model.parameters` after the
     ``controllers.NAME.`` prefix."""
     out = [(name, float(getattr(controller, name)), _UNITS[name])
            for name in ("proportional_gain", "integral_gain", "derivative_gain",
-                        "derivative_filter_frequency")]
+                        "derivative_filter_frequency", "base_acceleration_gain")]
     for i, flt in enumerate(controller.filters):
         for name in _filter_fields(flt):
             value = getattr(flt, name)

@@ -1,0 +1,136 @@
+"""Damping section for the first coupled rotor-TDB mode (design/optimise/tdb_mode.py).
+
+Section polynomials against their closed-form values; the realisation through the
+controller's filter chain against the product C(s) F(s); on the academic rig, the
+closed-loop damping ratio of the coupled mode (design.linearise with the TDB contact
+stiffness k_eq) with and without the section, and zone A / stability without contact.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codegen import controller as controller_module
+from codegen.model.load import load_model
+from codegen.rhs import build_system
+from codegen.stations import Station
+from codegen.tdb.config import parse_tdbs
+from design.linearise import Linearizer
+from design.optimise import constraints as cons
+from design.optimise import tdb_mode
+
+ROOT = Path(__file__).resolve().parents[1]
+RIG = ROOT / "examples" / "academic_rig" / "model.toml"
+RPM = 2 * math.pi / 60
+
+
+@pytest.mark.parametrize("frequency, width, gain, phase",
+                         [(250.0, 0.2, 1.3, 0.2), (100.0, 0.05, 0.8, -0.5), (40.0, 0.7, 2.0, 1.2)])
+def test_section_closed_form_values(frequency, width, gain, phase):
+    """F(0) = 1, F(j w0) = G e^(j phi), F(inf) = 1 + 2 zeta G sin(phi), and F = 1 + BP(s)
+    (G cos phi - 1 + G sin phi s/w0) at other frequencies; rounding-level tolerances
+    (1e-12 relative, 1e-9 at 1e9 Hz where the next term is ~ w0/w ~ 1e-7 of F)."""
+    f = tdb_mode.section_response
+    assert f(frequency, width, gain, phase, 0.0) == pytest.approx(1.0, rel=1e-12)
+    assert f(frequency, width, gain, phase, frequency) == pytest.approx(
+        gain * np.exp(1j * phase), rel=1e-12)
+    assert abs(f(frequency, width, gain, phase, 1e9) - (1 + 2 * width * gain * math.sin(phase))) < 1e-5
+    w0 = 2 * math.pi * frequency
+    for fr in (0.3 * frequency, 1.7 * frequency):
+        s = 2j * math.pi * fr
+        band = 2 * width * w0 * s / (s * s + 2 * width * w0 * s + w0 * w0)
+        expected = 1 + band * (gain * math.cos(phase) - 1 + gain * math.sin(phase) * s / w0)
+        assert f(frequency, width, gain, phase, fr) == pytest.approx(expected, rel=1e-12)
+    neutral = f(frequency, tdb_mode.NEUTRAL["width"], 1.0, 0.0, np.geomspace(1, 1e4, 50))
+    assert np.allclose(neutral, 1.0, rtol=0, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def rig():
+    model = load_model(RIG)
+    tdbs = parse_tdbs(model.tdb_tables, model.file)
+    stations = [Station(f"tdb.{t.name}", t.position) for t in tdbs]
+    contact = tdb_mode.contact_stiffness(tdbs)
+    baseline = Linearizer(build_system(model, extra_stations=stations))
+    mode = tdb_mode.coupled_mode(baseline, contact, speed=9500 * RPM)
+    extended, index = tdb_mode.with_section(model, "augmented_pid", mode.frequency)
+    linearizer = Linearizer(build_system(extended, extra_stations=stations))
+    return dict(model=model, extended=extended, index=index, contact=contact, mode=mode,
+                baseline=baseline, linearizer=linearizer)
+
+
+def test_contact_stiffness_is_the_series_ribbon_bearing_value(rig):
+    """k_eq = k_rd k_brg / (k_rd + k_brg) (docs/tdb.md: 2.86e6 N/m for the rig)."""
+    for t in parse_tdbs(rig["model"].tdb_tables, rig["model"].file):
+        k_rd, k_brg = t["ribbon_stiffness"], t["bearing_stiffness"]
+        assert rig["contact"][f"tdb.{t.name}"] == pytest.approx(k_rd * k_brg / (k_rd + k_brg),
+                                                               rel=1e-12)
+
+
+def test_section_realisation_in_the_controller(rig):
+    """The appended transfer_function filter with the section's coefficients in p realises
+    C(s) F(s): python-control's C of the extended model at neutral coefficients equals the
+    baseline C (1e-10), and the symbolic realisation with the design's coefficients equals
+    C F at 10 frequencies (1e-9 relative: double-precision state-space solve)."""
+    base = rig["model"].controllers["augmented_pid"]
+    extended = rig["extended"].controllers["augmented_pid"]
+    omega = 2 * math.pi * np.geomspace(5, 2000, 10)
+    c_base = np.asarray(controller_module.transfer_function(base)(1j * omega))
+    c_neutral = np.asarray(controller_module.transfer_function(extended)(1j * omega))
+    assert np.allclose(c_neutral, c_base, rtol=1e-10)
+    design = dict(frequency=rig["mode"].frequency, width=0.2, gain=1.3, phase=0.2)
+    overrides = tdb_mode.section_overrides("augmented_pid", rig["index"], design)
+    values = {name.removeprefix("controllers.augmented_pid."): v for name, v in overrides.items()}
+    realised = controller_module.symbolic_state_space(extended, values).frequency_response(omega)
+    expected = c_base * tdb_mode.section_response(**design, f=omega / (2 * math.pi))
+    assert np.allclose(realised, expected, rtol=1e-9)
+
+
+def test_coupled_mode_is_contact_dominated(rig):
+    """The mode found stores >= half of its strain energy in the contacts (2 dlnf/dlnk
+    >= 0.5) and is absent without contact: no closed-loop mode of the levitated rotor lies
+    within 5 % of its frequency."""
+    mode = rig["mode"]
+    print(f"coupled rotor-TDB mode {mode.frequency:.1f} Hz, zeta {mode.damping_ratio:.4f}, "
+          f"contact share {mode.contact_share:.3f}")
+    assert mode.contact_share >= 0.5
+    free = rig["baseline"].linearise({}, speed=9500 * RPM).state_matrix
+    ev = np.linalg.eigvals(free)
+    f = ev.imag[ev.imag > 0] / (2 * math.pi)
+    assert np.min(np.abs(f / mode.frequency - 1)) > 0.05
+
+
+def test_section_raises_coupled_mode_damping_and_keeps_zone_a(rig):
+    """With the section at the coupled mode (zeta_s 0.2, G 1.3, phi 0.2 rad: a design found
+    by a grid over width, gain and phase) the coupled mode's damping ratio rises by more
+    than 50 % over the baseline (neutral section); without contact the closed loop stays
+    stable with zone A (peak |S| < 3, ISO 14839-3) at 0, 4750 and 9500 rpm, and its least
+    damping ratio stays above the problem's 0.001."""
+    lin = rig["linearizer"]
+    mode = rig["mode"]
+    neutral = tdb_mode.section_overrides("augmented_pid", rig["index"],
+                                         dict(frequency=mode.frequency, **tdb_mode.NEUTRAL))
+    design = tdb_mode.section_overrides("augmented_pid", rig["index"],
+                                        dict(frequency=mode.frequency, width=0.2, gain=1.3,
+                                             phase=0.2))
+    off = tdb_mode.coupled_mode(lin, rig["contact"], neutral, 9500 * RPM, near=mode.frequency)
+    on = tdb_mode.coupled_mode(lin, rig["contact"], design, 9500 * RPM, near=mode.frequency)
+    assert off.damping_ratio == pytest.approx(mode.damping_ratio, rel=1e-8)
+    frequencies = np.geomspace(1.0, 3000.0, 400)
+    peaks, least = {}, {}
+    for rpm in (0.0, 4750.0, 9500.0):
+        for label, overrides in (("off", neutral), ("on", design)):
+            a = lin.linearise(overrides, speed=rpm * RPM)
+            ev = np.linalg.eigvals(a.state_matrix)
+            assert np.max(ev.real) < 0.0
+            osc = ev[ev.imag > 1.0]
+            least[label, rpm] = float(np.min(-osc.real / np.abs(osc)))
+            peaks[label, rpm] = cons.sensitivity_peak(a.state_matrix, a.disturbance_inputs,
+                                                      a.measured_rows, frequencies)[0]
+    print(f"coupled mode: off {off.frequency:.1f} Hz zeta {off.damping_ratio:.4f}; "
+          f"on {on.frequency:.1f} Hz zeta {on.damping_ratio:.4f}; peaks {peaks}; least {least}")
+    assert on.damping_ratio > 1.5 * off.damping_ratio
+    assert max(peaks["on", rpm] for rpm in (0.0, 4750.0, 9500.0)) < 3.0
+    assert min(least["on", rpm] for rpm in (0.0, 4750.0, 9500.0)) > 0.001

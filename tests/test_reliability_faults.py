@@ -6,12 +6,12 @@ Two provoked faults:
   examples/models/benchmark_amb_rotor_tdb.toml is dropped (AMBs cut at 1 ms) onto TDBs whose
   ribbon and bearing stiffness are 1e13 N/m (series 5e12 N/m). With about 3 kg per bearing,
   omega = sqrt(5e12 / 3) = 1.3e6 rad/s and h omega = 6.5 at h = 5 us, beyond RK4's stability
-  limit on the imaginary axis (|h lambda| <= 2.83): the run must blow up at the first contact.
-  Oracle for the time: the rotor cannot reach the NDE TDB (vertical gap
-  sqrt(c^2 - m_x^2) - m_z = sqrt(98^2 - 11^2) - 21 = 76.4 um) sooner than a free fall from
-  t = 0, sqrt(2 x 76.4e-6 / 9.81) = 3.95 ms (the AMBs only hold it up), nor later than a free
-  fall from the cut at 1 ms plus 0.5 ms (the smaller DE gap 87.7 um falls in 4.23 ms). With the
-  nominal stiffness (series 2.9e6 N/m, h omega = 0.005) the same run completes.
+  limit on the imaginary axis (|h lambda| <= 2.83); with the nominal stiffness (series
+  2.9e6 N/m, h omega = 0.005) the same run completes. Oracles: the stiffness acts only in
+  contact, so until the nominal run's first contact both runs are bit-identical, and the
+  stiff run cannot blow up before that contact. (A free-fall time is no bound: when the AMB
+  forces vanish the bent, flexible rotor springs back and its overhung ends reach the NDE gap,
+  sqrt(98^2 - 11^2) - 21 = 76.4 um, sooner than a rigid body falling at g would.)
 - a controller that leaves the levitated rotor unstable (K_P = 1000 A/m below
   k_x / |k_i| = 2.2e3 A/m): a one-line warning before the run (onboard.cli.check_stability),
   then the divergence.
@@ -20,7 +20,6 @@ Two provoked faults:
 from __future__ import annotations
 
 import io
-import math
 import re
 from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
@@ -69,7 +68,19 @@ def cli(*args):
     return code, out.getvalue(), err.getvalue()
 
 
-def test_contact_too_stiff_for_the_step_diverges_at_first_contact(tmp_path):
+def test_contact_too_stiff_for_the_step_diverges_after_first_contact(tmp_path):
+    nominal = tmp_path / "nominal_drop.toml"
+    nominal.write_text(DROP)
+    code, stdout, stderr = cli("simulate", str(nominal), "--out", str(tmp_path / "n.nc"),
+                               "--no-progress")
+    assert code == 0, stderr
+    reference = read_netcdf(tmp_path / "n.nc")
+    force = np.abs(reference["contact_force_normal"].values).max(axis=1)
+    assert force.max() > 0
+    contact = int(np.argmax(force > 0))
+    first_contact = float(reference["time"].values[contact])
+    assert 1e-3 < first_contact < 40e-3
+
     scenario = tmp_path / "stiff_drop.toml"
     scenario.write_text(DROP + STIFF)
     out = tmp_path / "stiff.nc"
@@ -80,24 +91,16 @@ def test_contact_too_stiff_for_the_step_diverges_at_first_contact(tmp_path):
     match = DIVERGED.search(lines[0])
     assert match, lines[0]
     t_bad = float(match["t"])
-    free_fall_from_rest = math.sqrt(2 * (math.sqrt(98.0**2 - 11.0**2) - 21.0) * 1e-6 / 9.80665)
-    assert free_fall_from_rest <= t_bad <= 1e-3 + free_fall_from_rest + 0.5e-3, t_bad
+    step = 1e-4  # output step
+    assert first_contact - step <= t_bad < 40e-3, (t_bad, first_contact)
     ds = read_netcdf(out)
     assert ds.attrs["status"] == "diverged" and ds.attrs["message"] in lines[0]
-    assert float(ds["time"][-1]) <= t_bad and ds.sizes["time"] > 0
+    assert 0 < ds.sizes["time"] and float(ds["time"][-1]) <= t_bad
     assert np.all(np.isfinite(ds["displacement"].values))   # what is written is the good part
-
-    nominal = tmp_path / "nominal_drop.toml"
-    nominal.write_text(DROP)
-    code, stdout, stderr = cli("simulate", str(nominal), "--out", str(tmp_path / "n.nc"),
-                               "--no-progress")
-    assert code == 0, stderr
-    ds = read_netcdf(tmp_path / "n.nc")
-    force = np.abs(ds["contact_force_normal"].values).max(axis=1)
-    first_contact = float(ds["time"].values[np.argmax(force > 0)])
-    assert free_fall_from_rest <= first_contact <= 1e-3 + free_fall_from_rest + 0.5e-3
-    # the stiff run blew up at (within two output steps of) the nominal run's first contact
-    assert abs(t_bad - first_contact) <= 2e-4, (t_bad, first_contact)
+    # before the contact the stiffness does nothing: bit-identical to the nominal run
+    n = min(contact, ds.sizes["time"])
+    assert n > 10
+    assert np.array_equal(ds["displacement"].values[:n], reference["displacement"].values[:n])
 
 
 def test_unstable_controller_warns_then_diverges_with_results_written(tmp_path):

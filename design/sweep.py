@@ -216,19 +216,44 @@ def read(path) -> xr.Dataset:
 class _TerminateAsInterrupt:
     """In the main thread, SIGTERM raises KeyboardInterrupt like Ctrl-C, so that one code path
     writes the partial results (the default action of SIGTERM kills the process without
-    running ``finally`` blocks)."""
+    running ``finally`` blocks). While a checkpoint is being written (``writing()``) both
+    signals are deferred to its end: an exception inside the netCDF/HDF5 writer leaves
+    xarray's HDF5 lock held and the final write then waits for it forever (seen as a hung
+    process in tests/test_reliability_interrupt.py)."""
 
     def __enter__(self):
-        self.previous = None
+        self.previous = {}
+        self.busy = False
+        self.pending = False
         if threading.current_thread() is threading.main_thread():
             def handler(signum, frame):
+                if self.busy:
+                    self.pending = True
+                    return
                 raise KeyboardInterrupt(f"signal {signum}")
-            self.previous = signal.signal(signal.SIGTERM, handler)
+            for number in (signal.SIGINT, signal.SIGTERM):
+                self.previous[number] = signal.signal(number, handler)
         return self
 
+    def writing(self):
+        guard = self
+
+        class _Writing:
+            def __enter__(self):
+                guard.busy = True
+
+            def __exit__(self, *exc):
+                guard.busy = False
+                if guard.pending and exc[0] is None:
+                    guard.pending = False
+                    raise KeyboardInterrupt("signal during a checkpoint")
+                return False
+
+        return _Writing()
+
     def __exit__(self, *exc):
-        if self.previous is not None:
-            signal.signal(signal.SIGTERM, self.previous)
+        for number, previous in self.previous.items():
+            signal.signal(number, previous)
         return False
 
 
@@ -322,6 +347,8 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
                    unit="pt", leave=False)
     last_write = time.monotonic()
 
+    signals = _TerminateAsInterrupt()
+
     def consume(chunk_result):
         nonlocal last_write
         for index, ok, value in chunk_result:
@@ -329,12 +356,13 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
         if bar is not None:
             bar.update(len(chunk_result))
         if path is not None and time.monotonic() - last_write > checkpoint_seconds:
-            _write(results.dataset(coords, dict(base_attrs, status="partial")), path)
+            with signals.writing():
+                _write(results.dataset(coords, dict(base_attrs, status="partial")), path)
             last_write = time.monotonic()
 
     interrupted = False
     try:
-        with _TerminateAsInterrupt():
+        with signals:
             if not chunks:
                 pass
             elif kind == "serial" or (kind == "processes" and n_workers == 1):
@@ -379,5 +407,13 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
             attributes["message"] = "interrupted (Ctrl-C or SIGTERM); resume=True continues"
         data = results.dataset(coords, attributes)
         if path is not None:
-            _write(data, path)
+            previous = {}
+            if threading.current_thread() is threading.main_thread():
+                # the last write is not interrupted (a second Ctrl-C waits for it)
+                previous = {n: signal.signal(n, signal.SIG_IGN) for n in (signal.SIGINT, signal.SIGTERM)}
+            try:
+                _write(data, path)
+            finally:
+                for number, handler in previous.items():
+                    signal.signal(number, handler)
     return data

@@ -23,7 +23,7 @@ from codegen.errors import InputError
 
 from . import constraints as cons
 from .objectives import missing_target, true_value
-from .problem import CLEARANCE_RATIO, Problem
+from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Problem
 
 #: objective name -> output names needed
 _NEEDED = ("displacement", "contact_force_normal", "control_current", "amb_force")
@@ -41,6 +41,9 @@ class Evaluator:
 
         self.problem = problem
         self.model = load_model(problem.model)
+        self.section = None
+        if problem.tdb_mode_damping is not None:
+            self._add_section(problem.tdb_mode_damping)
         self.cases = {}
         for case in problem.load_cases:
             scenario = load_scenario(case.scenario)
@@ -49,6 +52,8 @@ class Evaluator:
                 if Path(scenario.model_file).resolve() != Path(problem.model).resolve():
                     raise InputError(problem.file, f"load_cases.{case.name}.scenario",
                                      str(case.scenario), f"a scenario of the problem's model {problem.model}")
+            if self.section is not None:
+                scenario = dataclasses.replace(scenario, model=self.model)
             system = build_scenario_system(scenario)
             settings = scenario.solver.settings()
             settings = dataclasses.replace(settings, state_limit=1e6)
@@ -74,6 +79,8 @@ class Evaluator:
             self.air_gap[t.name] = nearest.electromagnet.air_gap
         known = set().union(*[set(c["system"].parameter_names) for c in self.cases.values()])
         for k, v in enumerate(problem.variables):
+            if v.name.startswith(SECTION_PREFIX):
+                continue  # checked by load_problem; mapped on the section's coefficients
             if v.name == CLEARANCE_RATIO:
                 if not self.tdbs or not self.model.ambs:
                     raise InputError(problem.file, f"variables.{k}.name", v.name,
@@ -91,11 +98,58 @@ class Evaluator:
             for line in a.action_lines:
                 self.lines.append((a, line))
 
+    def _add_section(self, switch):
+        """Append the neutral coupled-mode section to the controller (tdb_mode); its centre
+        defaults to the first coupled rotor-TDB mode of the baseline at the highest speed."""
+        from codegen.rhs import build_system
+        from codegen.stations import Station
+        from codegen.tdb.config import parse_tdbs
+        from design.linearise import Linearizer
+        from . import tdb_mode
+        frequency = switch.frequency
+        mode = None
+        if frequency is None:
+            tdbs = parse_tdbs(self.model.tdb_tables, self.model.file) if self.model.tdb_tables else []
+            if not tdbs:
+                raise InputError(self.problem.file, "tdb_mode_damping", switch.controller,
+                                 "a model with TDBs (or a fixed tdb_mode_damping.frequency)")
+            stations = [Station(f"tdb.{t.name}", t.position) for t in tdbs]
+            linearizer = Linearizer(build_system(self.model, extra_stations=stations))
+            mode = tdb_mode.coupled_mode(linearizer, tdb_mode.contact_stiffness(tdbs),
+                                         speed=max(self.problem.constraints.speeds))
+            frequency = mode.frequency
+        if switch.controller not in self.model.controllers:
+            raise InputError(self.problem.file, "tdb_mode_damping.controller", switch.controller,
+                             f"one of the controllers {sorted(self.model.controllers)}")
+        self.model, index = tdb_mode.with_section(self.model, switch.controller, frequency)
+        self.section = dict(controller=switch.controller, index=index,
+                            fixed=switch.fixed(frequency), baseline_mode=mode)
+
+    def section_values(self, values: dict) -> dict | None:
+        """{field: value} of the section for a design (fixed values for non-variables)."""
+        if self.section is None:
+            return None
+        out = dict(self.section["fixed"])
+        for name, value in values.items():
+            if name.startswith(SECTION_PREFIX):
+                out[name.removeprefix(SECTION_PREFIX)] = value
+        return out
+
+    def section_parameters(self, values: dict) -> dict:
+        """{p name: coefficient} of the section (floats or CasADi expressions)."""
+        from . import tdb_mode
+        if self.section is None:
+            return {}
+        return tdb_mode.section_overrides(self.section["controller"], self.section["index"],
+                                          self.section_values(values))
+
     # ------------------------------------------------------------------ design -> p
     def overrides(self, values: dict) -> dict:
-        """{parameter name: SI value} of a design (clearance ratio expanded)."""
-        out = {}
+        """{parameter name: SI value} of a design (clearance ratio and section expanded)."""
+        out = {k: float(v) for k, v in self.section_parameters(values).items()}
         for name, value in values.items():
+            if name.startswith(SECTION_PREFIX):
+                continue
             if name == CLEARANCE_RATIO:
                 for t in self.tdbs:
                     out[f"tdb.{t.name}.clearance"] = float(value) * self.air_gap[t.name]
@@ -105,7 +159,11 @@ class Evaluator:
 
     def case_parameters(self, case_name: str, values: dict) -> dict:
         c = self.cases[case_name]
-        names = set(c["system"].parameter_names)
+        if "read" not in c:
+            # a design entry this case's system does not read (e.g. the base-acceleration
+            # feedforward in a case without base motion, where it multiplies 0) is left out
+            c["read"] = set(c["system"].parameters_read())
+        names = c["read"]
         params = dict(c["base"])
         params.update({k: v for k, v in self.overrides(values).items() if k in names})
         return params

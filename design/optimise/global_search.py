@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .evaluate import Evaluator, penalised
-from .problem import load_problem
+from .problem import SECTION_PREFIX, load_problem
 
 _EVALUATORS: dict = {}
 
@@ -148,6 +148,15 @@ def baseline_values(problem) -> dict:
                 amb = min(model.ambs, key=lambda a: abs(a.position - t.position))
                 ratios.append(t.values["clearance"] / amb.electromagnet.air_gap)
             values[v.name] = float(np.mean(ratios))
+        elif v.name.startswith(SECTION_PREFIX):
+            # the neutral section (F = 1: the model's controller) at the problem's centre and
+            # width; the centre is the computed coupled mode unless the problem fixes it
+            field_name = v.name.removeprefix(SECTION_PREFIX)
+            if field_name in ("gain", "phase"):
+                values[v.name] = {"gain": 1.0, "phase": 0.0}[field_name]
+            else:
+                ev = ev or evaluator_for(str(problem.file))
+                values[v.name] = float(ev.section["fixed"][field_name])
         elif v.name in parameters:
             values[v.name] = float(parameters[v.name])
         else:

@@ -76,11 +76,21 @@ def set_dotted(data: dict, name: str, value, file=None) -> None:
     node[last] = value
 
 
-def write_tuned_model(model_path, overrides: dict, units: dict, out_path, note: str = "") -> Path:
+def write_tuned_model(model_path, overrides: dict, units: dict, out_path, note: str = "",
+                      append_filters: dict | None = None) -> Path:
     """Copy of ``model_path`` with ``overrides`` {dotted model name: SI value} written in
-    ``units`` {name: unit text}; TDB clearances go to ``tdb.NAME.clearance``."""
+    ``units`` {name: unit text}; TDB clearances go to ``tdb.NAME.clearance``;
+    ``append_filters`` {controller: [filter table]} adds filters (the coupled-mode section)."""
     model_path = Path(model_path)
     data = tomllib.loads(model_path.read_text())
+    for controller, tables in (append_filters or {}).items():
+        try:
+            target = data["controllers"][controller]
+        except KeyError:
+            raise InputError(model_path, f"controllers.{controller}", controller,
+                             "a controller of the model file") from None
+        target.setdefault("filters", [])
+        target["filters"] += [dict(t) for t in tables]
     for name, value in overrides.items():
         unit = units.get(name, "1")
         text = float(value) if unit in ("1", "", None) else f"{float(value):.8g} {unit}"

@@ -17,6 +17,20 @@ units)::
     upper = 0.5
     scale = "linear"
 
+    [[variables]]                       # feedforward of the base acceleration (A s^2/m,
+    name = "controllers.augmented_pid.base_acceleration_gain"   # negative with k_i < 0)
+    lower = -0.03
+    upper = 0.0
+
+    [tdb_mode_damping]                  # optional: phase-lead section on the first coupled
+    controller = "augmented_pid"        # rotor-TDB mode (design.optimise.tdb_mode); fixed
+    width = 0.2                         # values of the fields that are not variables
+    # frequency = "250 Hz"              # default: the coupled mode at the highest speed
+    [[variables]]                       # its fields as variables: tdb_mode_damping.frequency
+    name = "tdb_mode_damping.phase"     # (Hz), .width, .gain (-), .phase (rad)
+    lower = 0.0
+    upper = 0.8
+
     [[load_cases]]
     name = "shock"
     scenario = "academic_rig/scenarios/shock_9500rpm.toml"
@@ -65,6 +79,8 @@ from codegen.errors import InputError
 from codegen.units import to_base_si, to_si
 
 CLEARANCE_RATIO = "tdb_clearance_ratio"
+SECTION_PREFIX = "tdb_mode_damping."          # variables of the coupled-mode section
+SECTION_FIELDS = ("frequency", "width", "gain", "phase")
 OBJECTIVE_KINDS = ("peak_contact_load", "peak_displacement", "control_effort")
 SCALES = ("log", "linear")
 SURROGATES = ("log_sum_exp", "p_norm")
@@ -155,6 +171,24 @@ class Gradient:
 
 
 @dataclass(frozen=True)
+class TdbModeDamping:
+    """Switch for the coupled rotor-TDB mode damping section (:mod:`design.optimise.tdb_mode`)
+    on controller ``controller``: the values of the section's fields that are not decision
+    variables (frequency None: the first coupled mode's, computed at the problem's highest
+    speed)."""
+
+    controller: str
+    frequency: float | None = None   # Hz
+    width: float = 0.3               # damping ratio of the section
+    gain: float = 1.0                # |F| at the centre
+    phase: float = 0.0               # rad, phase lead at the centre
+
+    def fixed(self, frequency_default: float) -> dict:
+        return {"frequency": self.frequency if self.frequency is not None else frequency_default,
+                "width": self.width, "gain": self.gain, "phase": self.phase}
+
+
+@dataclass(frozen=True)
 class Problem:
     file: Path
     model: Path
@@ -165,6 +199,7 @@ class Problem:
     global_search: GlobalSearch = field(default_factory=GlobalSearch)
     gradient: Gradient = field(default_factory=Gradient)
     initial: dict = field(default_factory=dict)   # name -> physical start value (optional)
+    tdb_mode_damping: TdbModeDamping | None = None
 
     def load_case(self, name: str) -> LoadCase:
         for case in self.load_cases:
@@ -229,7 +264,7 @@ def load_problem(path) -> Problem:
         raise InputError(file, "toml", str(error), "valid TOML") from None
     base = file.resolve().parent
     _keys(file, data, ("model", "variables", "load_cases", "objectives", "constraints",
-                       "global_search", "gradient", "initial"), "")
+                       "global_search", "gradient", "initial", "tdb_mode_damping"), "")
     if "model" not in data:
         raise InputError(file, "model", "<missing>", "the path of a model TOML file")
     model = _path(file, base, data["model"], "model")
@@ -255,6 +290,13 @@ def load_problem(path) -> Problem:
             raise InputError(file, f"{p}.upper", t["upper"], f"a value above lower ({lower})")
         if scale == "log" and not lower > 0:
             raise InputError(file, f"{p}.lower", t["lower"], "a positive bound (log scale)")
+        if name.startswith(SECTION_PREFIX):
+            if "tdb_mode_damping" not in data:
+                raise InputError(file, f"{p}.name", name,
+                                 "a [tdb_mode_damping] table switching the section on")
+            if name.removeprefix(SECTION_PREFIX) not in SECTION_FIELDS:
+                raise InputError(file, f"{p}.name", name,
+                                 f"one of {', '.join(SECTION_PREFIX + f for f in SECTION_FIELDS)}")
         if name == CLEARANCE_RATIO and not (0 < lower and upper < 1):
             raise InputError(file, f"{p}.lower", t["lower"],
                              "clearance-ratio bounds inside (0, 1): TDB clearance below the air gap")
@@ -420,5 +462,21 @@ def load_problem(path) -> Problem:
         if not v.lower <= number <= v.upper:
             raise InputError(file, f"initial.{name}", value, f"a value within [{v.lower}, {v.upper}]")
         initial[name] = number
+    section = None
+    if "tdb_mode_damping" in data:
+        t = data["tdb_mode_damping"]
+        if not isinstance(t, dict):
+            raise InputError(file, "tdb_mode_damping", t, "a [tdb_mode_damping] table")
+        _keys(file, t, ("controller",) + SECTION_FIELDS, "tdb_mode_damping")
+        if not isinstance(t.get("controller"), str) or not t["controller"]:
+            raise InputError(file, "tdb_mode_damping.controller", t.get("controller", "<missing>"),
+                             "the name of the controller that gets the section")
+        section = TdbModeDamping(
+            controller=t["controller"],
+            frequency=(_number(file, t, "frequency", "tdb_mode_damping", positive=True,
+                               kind="frequency") if "frequency" in t else None),
+            width=_number(file, t, "width", "tdb_mode_damping", default=0.3, positive=True),
+            gain=_number(file, t, "gain", "tdb_mode_damping", default=1.0, positive=True),
+            phase=_number(file, t, "phase", "tdb_mode_damping", default=0.0, kind="angle"))
     return Problem(file, model, tuple(variables), tuple(load_cases), tuple(objectives),
-                   constraints, search, gradient, initial)
+                   constraints, search, gradient, initial, section)

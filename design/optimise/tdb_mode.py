@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import casadi
 import numpy as np
 
 from codegen.errors import InputError
@@ -44,10 +45,11 @@ TWO_PI = 2.0 * math.pi
 
 def section_polynomials(frequency, width, gain, phase):
     """(numerator, denominator) of F(s) (module docstring), descending powers of s, s in
-    rad/s; frequency in Hz, width a damping ratio, gain (-), phase (rad)."""
+    rad/s; frequency in Hz, width a damping ratio, gain (-), phase (rad). CasADi operations:
+    floats give floats, SX/MX symbols expressions (the gradient solver's p)."""
     w0 = TWO_PI * frequency
-    lead = gain * math.sin(phase)
-    real = gain * math.cos(phase)
+    lead = gain * casadi.sin(phase)
+    real = gain * casadi.cos(phase)
     return ([1.0 + 2.0 * width * lead, 2.0 * width * w0 * real, w0 * w0],
             [1.0, 2.0 * width * w0, w0 * w0])
 
@@ -145,12 +147,13 @@ def with_section(model, controller: str, frequency: float):
 
 
 def section_overrides(controller: str, index: int, values: dict) -> dict:
-    """{p name: coefficient} of the section for {field: value} (fields of :data:`FIELDS`)."""
+    """{p name: coefficient} of the section for {field: value} (fields of :data:`FIELDS`;
+    floats or CasADi expressions)."""
     num, den = section_polynomials(values["frequency"], values["width"], values["gain"],
                                    values["phase"])
     prefix = f"controllers.{controller}.filters.{index}"
-    out = {f"{prefix}.numerator.{k}": float(v) for k, v in enumerate(num)}
-    out.update({f"{prefix}.denominator.{k}": float(v) for k, v in enumerate(den)})
+    out = {f"{prefix}.numerator.{k}": v for k, v in enumerate(num)}
+    out.update({f"{prefix}.denominator.{k}": v for k, v in enumerate(den)})
     return out
 
 

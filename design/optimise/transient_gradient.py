@@ -37,7 +37,7 @@ import numpy as np
 
 from . import constraints as cons
 from .objectives import radial, smooth_max
-from .problem import CLEARANCE_RATIO
+from .problem import CLEARANCE_RATIO, SECTION_PREFIX
 
 
 def rk4_step_function(system, step: float, output_names) -> casadi.Function:
@@ -95,7 +95,11 @@ class CaseTrajectory:
         system = self.system
         p0 = system.parameter_vector(base)
         entries = [casadi.MX(float(v)) for v in p0]
+        for name, value in self.evaluator.section_parameters(values).items():
+            entries[system.parameter_names.index(name)] = value
         for name, value in values.items():
+            if name.startswith(SECTION_PREFIX):
+                continue
             if name == CLEARANCE_RATIO:
                 for t in self.evaluator.tdbs:
                     key = f"tdb.{t.name}.clearance"

@@ -83,8 +83,19 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     overrides, units = model_overrides(evaluator, tuned_values)
     note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
             + (" - run interrupted" if interrupted else ""))
+    append = None
+    if evaluator.section is not None:
+        from .tdb_mode import section_table
+        section = evaluator.section_values(tuned_values)
+        coefficients = set(evaluator.section_parameters(tuned_values))
+        overrides = {k: v for k, v in overrides.items() if k not in coefficients}
+        append = {evaluator.section["controller"]: [section_table(
+            {k: float(v) for k, v in section.items()})]}
+        note += ("\ncoupled rotor-TDB mode section (design.optimise.tdb_mode): "
+                 + ", ".join(f"{k} {float(v):.6g}" for k, v in section.items()))
     tuned_model = write_tuned_model(problem.model, overrides, units,
-                                    out / f"{Path(problem.model).stem}_tuned.toml", note)
+                                    out / f"{Path(problem.model).stem}_tuned.toml", note,
+                                    append_filters=append)
     log.close()
     timings["total_s"] = time.perf_counter() - start
     notes = [note, "timings: " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items())]

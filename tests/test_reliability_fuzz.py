@@ -380,3 +380,21 @@ def test_mass_matrix_the_reduction_cannot_factor_is_one_line(tmp_path):
     code, out, err = check(scenario_for(model, tmp_path))
     assert code == 2 and err.startswith(f"onboard simulate: error: {model}: model = "), err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_internal_error_is_one_line_exit_1_and_debug_shows_it(tmp_path, monkeypatch):
+    """A bug (an exception that is not an InputError) is one stderr line and exit 1, never a
+    traceback; ONBOARD_DEBUG=1 lets it through for the developer."""
+    import onboard.cli as cli_module
+
+    def broken(scenario, system=None, speeds_count=5):
+        raise ZeroDivisionError("float division by zero\nsecond line")
+
+    monkeypatch.setattr(cli_module, "check_stability", broken)
+    scenario = EXAMPLES / "scenarios" / "harmonic_20hz.toml"
+    code, out, err = check(scenario)
+    assert code == 1 and len(err.strip().splitlines()) == 1, err
+    assert "internal error: ZeroDivisionError: float division by zero second line" in err
+    monkeypatch.setenv("ONBOARD_DEBUG", "1")
+    with pytest.raises(ZeroDivisionError):
+        check(scenario)

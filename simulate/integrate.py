@@ -41,6 +41,20 @@ STATUS_TEXT = {0: "ok", 1: "non-finite state", 2: "state beyond its limit",
                3: "step size below h_min", 4: "too many steps in one chunk",
                5: "evaluation of rhs or outputs failed"}
 
+# What to try, per stop status: the fixes a rotordynamics user can act on.
+STATUS_HINT = {
+    1: "check the model with `onboard simulate --check` (an unstable controller or a wrong "
+       "sign makes the rotor run away); for a contact stiffer than the step allows, lower "
+       "[solver] max_step or step, or use method = \"cvodes\"",
+    2: "check the model with `onboard simulate --check` (an unstable controller or a wrong "
+       "sign makes the rotor run away); for a contact stiffer than the step allows, lower "
+       "[solver] max_step or step, or use method = \"cvodes\"",
+    3: "the system is stiff here (hard contact, high modes): use method = \"cvodes\", keep "
+       "fewer modes, or soften the contact smoothing",
+    4: "raise [solver] max_step or use method = \"cvodes\" for a stiff system",
+    5: "a force law was evaluated outside its domain; check the model's fields",
+}
+
 
 @dataclass
 class SolverSettings:
@@ -525,7 +539,9 @@ def divergence_message(chunk: Chunk, state_names=None, state=None, state_limit=N
     text = STATUS_TEXT.get(chunk.status, f"status {chunk.status}")
     names = ", ".join(label(i) for i in bad[:5]) + (f" (+{len(bad) - 5} more)" if len(bad) > 5 else "")
     where = (f" in state {names}" if len(bad) == 1 else f" in states {names}") if bad else ""
-    return f"diverged at t = {chunk.t_bad:.9g} s: {text}{where}"
+    hint = STATUS_HINT.get(chunk.status)
+    return (f"diverged at t = {chunk.t_bad:.9g} s: {text}{where}"
+            + (f"; hint: {hint}" if hint else ""))
 
 
 def integrate(system, library, t_out, x0, p, settings: SolverSettings | None = None, *,

@@ -128,8 +128,6 @@ def test_unstable_controller_warns_then_diverges_with_results_written(tmp_path):
     assert np.nanmax(np.abs(displacement)) > 0.1 * 0.432e-3
 
 
-@pytest.mark.xfail(strict=True, reason="simulate/integrate.py divergence_message gives the time, "
-                   "the cause and the states but no hint of what to change (issue 8 item 2)")
 def test_divergence_message_carries_a_hint(tmp_path):
     scenario = tmp_path / "stiff_drop.toml"
     scenario.write_text(DROP + STIFF)

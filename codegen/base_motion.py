@@ -614,7 +614,7 @@ def motion_from_table(table: dict, *, file=None, path: str = "base_motion[0]",
     if kind == "accelerogram":
         _keys(table, _RECORD_KEYS, file, path)
         record = table.get("file", "<missing>")
-        if not isinstance(record, str):
+        if "file" not in table or not isinstance(record, str):
             raise InputError(file, f"{path}.file", record, "a CSV file name (relative to the scenario)")
         record_path = (base_dir / record) if base_dir is not None else Path(record)
         order = table.get("baseline_order")

@@ -84,7 +84,15 @@ def modal_basis(mass: np.ndarray, stiffness: np.ndarray, n_modes: int,
     K_r = K if reduction_stiffness is None else K + np.asarray(reduction_stiffness, float)
     Ms = 0.5 * (M + M.T)
     Ks = 0.5 * (K_r + K_r.T)
-    values, vectors = scipy.linalg.eigh(Ks, Ms, subset_by_index=[0, n_modes - 1])
+    try:
+        values, vectors = scipy.linalg.eigh(Ks, Ms, subset_by_index=[0, n_modes - 1])
+    except (np.linalg.LinAlgError, ValueError) as error:
+        # e.g. a unit typo that makes one part 1e9 times heavier than the rest, or a DOF
+        # without mass: the generalised eigenproblem needs M positive definite
+        reason = " ".join(str(error).split())[:60]
+        raise InputError(file, "mass and stiffness matrices", f"eigen-solution failed ({reason})",
+                         "a positive-definite, well-conditioned mass matrix: check the shaft "
+                         "sections, discs and added masses for wrong units or zero mass") from None
     vectors = _separate_planes(values, vectors)
     # deterministic signs: largest-magnitude component positive
     for j in range(vectors.shape[1]):

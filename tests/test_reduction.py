@@ -143,3 +143,14 @@ def test_isotropic_rotor_modes_are_split_into_x_and_z_planes():
     assert np.all((share < 1e-8) | (share > 1 - 1e-8))  # eigensolver round-off ~1e-10
     assert np.count_nonzero(share > 0.5) == 4
     np.testing.assert_allclose(psi.T @ M @ psi, np.eye(8), atol=1e-10)
+
+
+def test_mass_matrix_that_is_not_positive_definite_is_an_input_error():
+    """A mass matrix the generalised eigen-solver cannot factor (here a negative mass, as a
+    sign or unit typo gives) is one line naming the model file, not a LinAlgError."""
+    mass = np.diag([2.0, -1.0, 1.0])
+    with pytest.raises(InputError) as info:
+        modal_basis(mass, np.eye(3), 2, file="rotor.toml")
+    message = str(info.value)
+    assert message.startswith("rotor.toml: mass and stiffness matrices")
+    assert "positive-definite" in message and "\n" not in message

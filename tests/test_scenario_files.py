@@ -124,6 +124,19 @@ def test_accelerogram_path_is_relative_to_the_scenario(tmp_path):
     assert [c.name for c in record.channels] == ["z0_ddot", "x0_ddot"]
 
 
+def test_accelerogram_without_file_names_the_field(tmp_path):
+    """A record table without ``file`` is one line naming ``base_motion[0].file`` in the
+    scenario file (it used to look for a CSV called '<missing>')."""
+    text = BASE.split("[[base_motion]]")[0] + \
+        '[[base_motion]]\ntype = "accelerogram"\nname = "quake"\nscale = 0.5\n'
+    path = write(tmp_path, text)
+    with pytest.raises(InputError) as info:
+        sc.load_scenario(path)
+    message = str(info.value)
+    assert "base_motion[0].file = <missing>" in message and str(path) in message
+    assert "\n" not in message
+
+
 def test_tdb_kinds_are_registered():
     for name in ("rotor_drop", "drop_base_motion", "base_motion_contact"):
         assert name in sc.KINDS

@@ -79,20 +79,11 @@ def levitated_system(scenario):
     """The scenario's system without the TDB elements a kind adds (levitated means inside
     the clearances: no contact; their states and smoothed laws are NaN-prone in Newton's
     iterations) and without their overrides (tdb.*). A mass matrix that the modal reduction
-    cannot factor (numpy LinAlgError: masses or inertias 1e16 apart, typically a unit typo
-    such as "50 km" for "50 mm") is an input error of the model file, one line."""
-    import numpy as np
-
-    from codegen.errors import InputError
+    cannot factor (a unit typo such as "50 km" for "50 mm") is reported by the reduction
+    itself as a one-line input error of the model file."""
     from simulate.run import build_scenario_system
 
-    try:
-        return build_scenario_system(_without_tdb(scenario))
-    except np.linalg.LinAlgError as error:
-        raise InputError(scenario.model.file, "model", " ".join(str(error).split())[:60],
-                         "mass and stiffness matrices the FE assembly and modal reduction can "
-                         "factor (masses, inertias and dimensions within 1e15 of each other: "
-                         "a unit typo?)") from None
+    return build_scenario_system(_without_tdb(scenario))
 
 
 def check_stability(scenario, system=None, speeds_count: int = 5):

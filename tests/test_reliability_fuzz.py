@@ -378,7 +378,8 @@ def test_mass_matrix_the_reduction_cannot_factor_is_one_line(tmp_path):
     model = tmp_path / "model.toml"
     model.write_text(dumps(data))
     code, out, err = check(scenario_for(model, tmp_path))
-    assert code == 2 and err.startswith(f"onboard simulate: error: {model}: model = "), err
+    assert code == 2, err
+    assert err.startswith(f"onboard simulate: error: {model}: mass and stiffness matrices = "), err
     assert len(err.strip().splitlines()) == 1
 
 

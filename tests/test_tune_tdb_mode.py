@@ -134,3 +134,66 @@ def test_section_raises_coupled_mode_damping_and_keeps_zone_a(rig):
     assert on.damping_ratio > 1.5 * off.damping_ratio
     assert max(peaks["on", rpm] for rpm in (0.0, 4750.0, 9500.0)) < 3.0
     assert min(least["on", rpm] for rpm in (0.0, 4750.0, 9500.0)) > 0.001
+
+
+def _problem_text(extra_variables: str, section: str) -> str:
+    text = (ROOT / "examples" / "pid_redesign.toml").read_text()
+    start = text.index("[tdb_mode_damping]")
+    end = text.index("# The shocks are 1 s apart")
+    text = text[:start] + section + extra_variables + text[end:]
+    examples = ROOT / "examples"
+    return text.replace('"academic_rig/', f'"{examples}/academic_rig/').replace(
+        '"optimisation/', f'"{examples}/optimisation/')
+
+
+def test_problem_section_switch_and_errors(tmp_path):
+    """[tdb_mode_damping] parses with its fixed values; a section variable without the
+    table, an unknown section field and an unknown key are one-line InputErrors."""
+    from codegen.errors import InputError
+    from design.optimise.problem import load_problem
+
+    def write(text):
+        path = tmp_path / "problem.toml"
+        path.write_text(text)
+        return path
+
+    variable = '[[variables]]\nname = "tdb_mode_damping.phase"\nlower = 0.0\nupper = 0.6\n\n'
+    path = write(_problem_text(variable, '[tdb_mode_damping]\ncontroller = "augmented_pid"\n'
+                                         'width = 0.25\nfrequency = "240 Hz"\nphase = "5 deg"\n\n'))
+    problem = load_problem(path)
+    switch = problem.tdb_mode_damping
+    assert (switch.controller, switch.width, switch.frequency) == ("augmented_pid", 0.25, 240.0)
+    assert switch.phase == pytest.approx(math.radians(5.0), rel=1e-12)
+    assert "tdb_mode_damping.phase" in [v.name for v in problem.variables]
+    for bad_section, bad_variable, field in (
+            ("", variable, "variables.7.name"),
+            ('[tdb_mode_damping]\ncontroller = "augmented_pid"\n\n',
+             variable.replace(".phase", ".colour"), "variables.7.name"),
+            ('[tdb_mode_damping]\ncontroller = "augmented_pid"\nspeed = 3\n\n', "",
+             "tdb_mode_damping.speed")):
+        path.write_text(_problem_text(bad_variable, bad_section))
+        with pytest.raises(InputError) as error:
+            load_problem(path)
+        assert error.value.field == field, str(error.value)
+        assert "\n" not in str(error.value)
+
+
+def test_tuned_model_file_carries_the_section(tmp_path, rig):
+    """write_tuned_model appends the section table; the written file loads and its
+    controller is C(s) F(s) of the design (1e-10 relative)."""
+    from design.optimise.model_writer import write_tuned_model
+    design = dict(frequency=rig["mode"].frequency, width=0.2, gain=1.3, phase=0.2)
+    out = write_tuned_model(RIG, {"controllers.augmented_pid.base_acceleration_gain": -0.03},
+                            {"controllers.augmented_pid.base_acceleration_gain": "A*s^2/m"},
+                            tmp_path / "model_tuned.toml",
+                            append_filters={"augmented_pid": [tdb_mode.section_table(design)]})
+    # the written file refers to no other file; load it where it is
+    tuned = load_model(out)
+    c = tuned.controllers["augmented_pid"]
+    assert c.base_acceleration_gain == pytest.approx(-0.03, rel=1e-12)
+    omega = 2 * math.pi * np.geomspace(5, 2000, 10)
+    base = rig["model"].controllers["augmented_pid"]
+    expected = np.asarray(controller_module.transfer_function(base)(1j * omega)) * \
+        tdb_mode.section_response(**design, f=omega / (2 * math.pi))
+    assert np.allclose(np.asarray(controller_module.transfer_function(c)(1j * omega)), expected,
+                       rtol=1e-10)

@@ -262,6 +262,15 @@ class Controller:
     #: (housing accelerometer, gravity excluded) added to the requested current; 0 = off
     #: (codegen.amb_element; seed chapter 5 future work)
     base_acceleration_gain: float = parameter(default=0.0)
+    #: structure: the feedforward exists (its gain is in p) when the model file gives
+    #: base_acceleration_gain (even 0); absent, the field changes nothing and is not in p
+    base_acceleration_feedforward: bool = False
+
+    def used_fields(self) -> tuple[str, ...]:
+        """Parameter fields the realisation reads (:func:`codegen.controller.controller_parameters`)."""
+        fields = ("proportional_gain", "integral_gain", "derivative_gain",
+                  "derivative_filter_frequency")
+        return fields + (("base_acceleration_gain",) if self.base_acceleration_feedforward else ())
 
 
 @dataclass(frozen=True)
@@ -358,7 +367,7 @@ def _key_of(item) -> str | None:
 
 def _collect(obj, prefix: str, out: dict, parameters: bool) -> None:
     if dataclasses.is_dataclass(obj):
-        used = obj.used_fields() if isinstance(obj, Filter) else None
+        used = obj.used_fields() if isinstance(obj, (Filter, Controller)) else None
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
             path = f"{prefix}{f.name}"

@@ -524,7 +524,8 @@ def _controllers(r, data) -> dict[str, schema.Controller]:
             # converted to base SI units
             base_acceleration_gain=(to_base_si(t["base_acceleration_gain"], file=r.file,
                                                field=f"{p}.base_acceleration_gain")
-                                    if "base_acceleration_gain" in t else 0.0))
+                                    if "base_acceleration_gain" in t else 0.0),
+            base_acceleration_feedforward="base_acceleration_gain" in t)
     return out
 
 

@@ -11,7 +11,8 @@ Per action line (angle beta from the vertical, unit vector e = (sin beta, cos be
    :func:`codegen.amb.pade_coefficients`; model ``delay_pade_order`` > 0), output the
    requested control current i_req (A);
    plus the base-acceleration feedforward K_ff a_e (controller field
-   ``base_acceleration_gain``, A s^2/m, default 0 = off): a_e = a_P . e, the acceleration of
+   ``base_acceleration_gain``, A s^2/m, default 0 = off; in p only when the model file gives
+   the field, structure ``base_acceleration_feedforward``): a_e = a_P . e, the acceleration of
    the housing point P at the actuator's axial position y_a, a_P = a_O + alpha x r +
    omega x (omega x r), r = (0, y_a, 0) in R, what an accelerometer on the housing along the
    line measures with gravity removed (the static weight is the bias / integral action's
@@ -216,8 +217,9 @@ class AMBElement(ForceElement):
                 requested = (casadi.mtimes(ss.C, xc) + ss.D * signal)[0]
             else:
                 requested = (ss.D * signal)[0]
-            feedforward = P[f"controllers.{line.controller}.base_acceleration_gain"]
-            requested = requested + feedforward * (s * housing_x + c * housing_z)
+            if self.controllers[line.name].base_acceleration_feedforward:
+                feedforward = P[f"controllers.{line.controller}.base_acceleration_gain"]
+                requested = requested + feedforward * (s * housing_x + c * housing_z)
             derivatives.append(amb_physics.amplifier_rate(
                 current, requested, P[self._p("amplifier_bandwidth")]))
             control = off * current

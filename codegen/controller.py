@@ -53,11 +53,11 @@ def controller_parameters(controller: Controller) -> list[tuple[str, float, str]
     """[(name, default, unit)] of the parameters the controller's realisation reads, e.g.
     ``("proportional_gain", 6850.0, "A/m")``, ``("filters.1.frequency", 3000.0, "Hz")``,
     ``("filters.2.numerator.0", 1.0, "1")``, ``("base_acceleration_gain", 0.0, "A*s^2/m")``
-    (the feedforward gain, read by :mod:`codegen.amb_element`, not part of C(s)). Names match :meth:`Model.parameters` after the
+    (the feedforward gain, read by :mod:`codegen.amb_element`, not part of C(s); only when
+    ``base_acceleration_feedforward``, i.e. the model file gives the field). Names match :meth:`Model.parameters` after the
     ``controllers.NAME.`` prefix."""
     out = [(name, float(getattr(controller, name)), _UNITS[name])
-           for name in ("proportional_gain", "integral_gain", "derivative_gain",
-                        "derivative_filter_frequency", "base_acceleration_gain")]
+           for name in controller.used_fields()]
     for i, flt in enumerate(controller.filters):
         for name in _filter_fields(flt):
             value = getattr(flt, name)

@@ -42,6 +42,8 @@ class Evaluator:
         self.problem = problem
         self.model = load_model(problem.model)
         self.section = None
+        original_model = self.model
+        self._switch_on_feedforward()
         if problem.tdb_mode_damping is not None:
             self._add_section(problem.tdb_mode_damping)
         self.cases = {}
@@ -52,7 +54,7 @@ class Evaluator:
                 if Path(scenario.model_file).resolve() != Path(problem.model).resolve():
                     raise InputError(problem.file, f"load_cases.{case.name}.scenario",
                                      str(case.scenario), f"a scenario of the problem's model {problem.model}")
-            if self.section is not None:
+            if self.model is not original_model:
                 scenario = dataclasses.replace(scenario, model=self.model)
             system = build_scenario_system(scenario)
             settings = scenario.solver.settings()
@@ -97,6 +99,23 @@ class Evaluator:
         for a in self.model.ambs:
             for line in a.action_lines:
                 self.lines.append((a, line))
+
+    def _switch_on_feedforward(self):
+        """A variable controllers.C.base_acceleration_gain puts the feedforward of
+        controller C in the built systems (structure ``base_acceleration_feedforward``; a
+        model file without the field has no such p entry)."""
+        from types import MappingProxyType
+        controllers = dict(self.model.controllers)
+        changed = False
+        for v in self.problem.variables:
+            parts = v.name.split(".")
+            if len(parts) == 3 and parts[0] == "controllers" and parts[2] == "base_acceleration_gain" \
+                    and parts[1] in controllers and not controllers[parts[1]].base_acceleration_feedforward:
+                controllers[parts[1]] = dataclasses.replace(controllers[parts[1]],
+                                                            base_acceleration_feedforward=True)
+                changed = True
+        if changed:
+            self.model = dataclasses.replace(self.model, controllers=MappingProxyType(controllers))
 
     def _add_section(self, switch):
         """Append the neutral coupled-mode section to the controller (tdb_mode); its centre

@@ -120,3 +120,19 @@ def test_cancelling_gain_reduces_displacement_by_predicted_factor(alpha, frequen
           f"predicted {predicted:.6f}")
     assert gain < 0.0
     assert ratio == pytest.approx(np.full(ratio.shape, predicted), rel=1e-3)
+
+
+def test_absent_field_means_no_feedforward_and_no_p_entry():
+    """A model file without base_acceleration_gain has no feedforward: the gain is neither
+    in p nor in Model.parameters() (an entry that changes nothing would be a silent default);
+    giving the field, even 0, switches the structure on."""
+    from codegen.model import load_model
+    model = load_model(MODELS / "benchmark_amb_rotor.toml")
+    controller = model.controllers["augmented_pid"]
+    assert not controller.base_acceleration_feedforward
+    name = "controllers.augmented_pid.base_acceleration_gain"
+    assert name not in model.parameters()
+    assert name not in build_system(model).parameter_names
+    on = rigid_symmetric_model(0.0)
+    assert on.controllers["augmented_pid"].base_acceleration_feedforward
+    assert name in on.parameters()

@@ -54,6 +54,8 @@ KINDS: dict[str, tuple[str, str, str]] = {
     "proportional_gain": ("A/m", "a proportional gain", "'5000 A/m'"),
     "integral_gain": ("A/(m*s)", "an integral gain", "'1e5 A/(m s)'"),
     "derivative_gain": ("A*s/m", "a derivative gain", "'3 A s/m'"),
+    "feedforward_gain": ("A*s**2/m", "a base-acceleration feedforward gain",
+                         "'-0.02 A s^2/m'"),
     "permeability": ("H/m", "a magnetic permeability", "'1.2566e-6 H/m'"),
     "dimensionless": ("dimensionless", "a plain number", "'0.3'"),
 }

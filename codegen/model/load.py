@@ -42,7 +42,7 @@ from types import MappingProxyType
 
 from codegen.errors import InputError
 from codegen.model import schema
-from codegen.units import to_base_si, to_si
+from codegen.units import to_si
 
 MISSING = "<missing>"
 _POSITION_TOLERANCE = 1e-9  # m: positions this far outside the shaft are rounding, not errors
@@ -520,11 +520,8 @@ def _controllers(r, data) -> dict[str, schema.Controller]:
             derivative_filter_frequency=r.quantity(t, "derivative_filter_frequency", "frequency", p,
                                                    positive=True),
             filters=tuple(filters),
-            # A s^2/m; no unit kind for it in codegen.units: a number (SI) or a quantity
-            # converted to base SI units
-            base_acceleration_gain=(to_base_si(t["base_acceleration_gain"], file=r.file,
-                                               field=f"{p}.base_acceleration_gain")
-                                    if "base_acceleration_gain" in t else 0.0),
+            base_acceleration_gain=r.quantity(t, "base_acceleration_gain", "feedforward_gain", p,
+                                              default=0.0),
             base_acceleration_feedforward="base_acceleration_gain" in t)
     return out
 

@@ -13,7 +13,7 @@ Two provoked faults:
   forces vanish the bent, flexible rotor springs back and its overhung ends reach the NDE gap,
   sqrt(98^2 - 11^2) - 21 = 76.4 um, sooner than a rigid body falling at g would.)
 - a controller that leaves the levitated rotor unstable (K_P = 1000 A/m below
-  k_x / |k_i| = 2.2e3 A/m): a one-line warning before the run (onboard.cli.check_stability),
+  k_x / |k_i| = 2.2e3 A/m): a one-line warning before the run (design.levitation_check.check_stability),
   then the divergence.
 """
 

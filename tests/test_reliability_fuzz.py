@@ -386,12 +386,12 @@ def test_mass_matrix_the_reduction_cannot_factor_is_one_line(tmp_path):
 def test_internal_error_is_one_line_exit_1_and_debug_shows_it(tmp_path, monkeypatch):
     """A bug (an exception that is not an InputError) is one stderr line and exit 1, never a
     traceback; ONBOARD_DEBUG=1 lets it through for the developer."""
-    import onboard.cli as cli_module
+    from design import levitation_check
 
     def broken(scenario, system=None, speeds_count=5):
         raise ZeroDivisionError("float division by zero\nsecond line")
 
-    monkeypatch.setattr(cli_module, "check_stability", broken)
+    monkeypatch.setattr(levitation_check, "check_stability", broken)
     scenario = EXAMPLES / "scenarios" / "harmonic_20hz.toml"
     code, out, err = check(scenario)
     assert code == 1 and len(err.strip().splitlines()) == 1, err

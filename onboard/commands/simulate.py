@@ -6,6 +6,13 @@ netCDF results (default: ``<scenario name>.nc`` in the current directory) and op
 Exit codes: 0 completed; 2 bad input (one line); 3 diverged (one line naming the time and
 the state; the results so far are written, marked ``diverged``); 130 interrupted (Ctrl-C or
 SIGTERM; the results so far are written, marked ``partial``).
+
+Before the run (docs/reliability.md): ``--check`` validates the scenario, its model, its
+records and the stability of the levitated closed loop
+(:func:`design.levitation_check.check_stability`, design.linearise) and stops (exit 0, or
+one line and exit 2); without it an unstable closed loop is a one-line warning on stdout
+before the run, which then stops as ``diverged`` (exit 3) with its results written.
+``--no-stability-check`` skips the linearisation.
 """
 
 from __future__ import annotations
@@ -26,12 +33,49 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="progress bar (default: only on a terminal)")
     parser.add_argument("--states", action="store_true",
                         help="also write the whole state history (variable 'state')")
+    parser.add_argument("--check", action="store_true",
+                        help="only validate the scenario, model, records and the stability "
+                             "of the levitated closed loop; exit 0 or one line and exit 2")
+    parser.add_argument("--no-stability-check", action="store_true",
+                        help="skip the linearised stability check before the run")
+
+
+def preflight(args) -> int | None:
+    """``--check`` / the stability warning before the run (module docstring): an exit code
+    when the command stops here, None when the run goes on."""
+    check = getattr(args, "check", False)
+    if getattr(args, "no_stability_check", False) and not check:
+        return None
+    from codegen.errors import InputError
+    from design import levitation_check
+    from simulate.scenario import load_scenario
+
+    path = Path(args.scenario)
+    if not path.is_file():
+        raise InputError(None, "scenario", str(path), "an existing scenario file")
+    scenario = load_scenario(path)
+    if getattr(args, "no_stability_check", False):
+        levitation_check.levitated_system(scenario)  # --check still builds: assembly, reduction
+        problem = None
+    else:
+        problem = levitation_check.check_stability(scenario)
+    if check:
+        if problem is not None:
+            raise problem
+        print(f"onboard simulate: check passed: {path} (model {scenario.model_file})")
+        return 0
+    if problem is not None:
+        print(f"onboard simulate: warning: {problem}")
+    return None
 
 
 def run(args) -> int:
     from codegen.errors import InputError
     from simulate.run import run_scenario
 
+    code = preflight(args)
+    if code is not None:
+        return code
     scenario = Path(args.scenario)
     if not scenario.is_file():
         raise InputError(None, "scenario", str(scenario), "an existing scenario file")

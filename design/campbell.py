@@ -11,7 +11,7 @@ Speeds are in rad/s inside; ``speed_rpm`` is carried as a coordinate for plots a
 from __future__ import annotations
 
 from collections import Counter
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 import xarray as xr

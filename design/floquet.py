@@ -25,7 +25,6 @@ Both run on :func:`design.sweep.run_sweep` (local processes or Dask).
 from __future__ import annotations
 
 import math
-from typing import Callable, Sequence
 
 import casadi
 import numpy as np

@@ -200,7 +200,6 @@ class Evaluator:
                           include_states=False)
 
     def window_series(self, case, result) -> dict:
-        system = self.cases[case.name]["system"]
         t = result.t
         keep = (t >= case.window[0] - 1e-12) & (t <= case.window[1] + 1e-12)
         series = {"coords": self.cases[case.name]["coords"], "time": t[keep]}

@@ -29,7 +29,6 @@ NaN (inf * 0) of the printed z (F/C_s)^y F d_m; no swap is needed when building.
 
 from __future__ import annotations
 
-import math
 import time
 
 import casadi
@@ -68,7 +67,6 @@ class CaseTrajectory:
     def __init__(self, evaluator, case, step: float):
         from simulate.run import build_scenario_system
 
-        problem = evaluator.problem
         self.evaluator, self.case, self.step = evaluator, case, step
         info = evaluator.cases[case.name]
         self.system = build_scenario_system(info["scenario"])

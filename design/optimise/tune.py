@@ -5,7 +5,6 @@ far (model file and report)."""
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 
@@ -13,7 +12,7 @@ from .evaluate import penalised
 from .global_search import baseline_values, evaluator_for, feasible, global_search
 from .log import IterationLog
 from .model_writer import write_tuned_model
-from .problem import CLEARANCE_RATIO, load_problem
+from .problem import load_problem
 from .report import write_report
 
 

@@ -42,7 +42,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fuzz.mutations import (EXAMPLES, Mutation, csv_mutation, dotted, generic_mutation,
+from fuzz.mutations import (EXAMPLES, Mutation, csv_mutation, generic_mutation,
                             load, physics_mutation, small_record)
 from fuzz.toml_writer import dumps
 from onboard.cli import main

@@ -299,7 +299,6 @@ def test_every_parameter_in_p_is_read(variant, amb_system):
 def test_weight_current_of_linear_law_enters_negative_stiffness():
     # oracle (eq. 2.20): k_x is proportional to I0^2 + I_W^2, so with I_W = I0 the negative
     # stiffness doubles: the force at a displaced rotor with zero control current doubles
-    from codegen import amb as amb_physics
     system = build_system(_linear_amb_model())
     x = system.initial_state(q=np.full(system.n_modes, 1e-6))
     f0 = output(system, "amb_force", 0.0, x, system.parameter_vector())

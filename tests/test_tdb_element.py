@@ -214,9 +214,6 @@ def test_jacobian_is_finite_in_and_out_of_contact(law):
     also match central finite differences of the rhs there (relative 1e-5 of the largest
     entry: the contact law is smooth, the difference step 1e-10 is well inside its 0.1 um
     smoothing)."""
-    import casadi
-    from codegen.tdb.config import parse_tdb
-    from codegen.tdb.element import TdbElement
     from codegen.model.load import load_model as load
     tables = {
         "contact_law": {"law": "contact_law", "ribbon_stiffness": 3e6, "ribbon_damping": 1e3,

@@ -9,7 +9,6 @@ scenario through ``onboard simulate --plots`` and checks the TDB figures are wri
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np

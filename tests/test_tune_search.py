@@ -4,7 +4,6 @@ the first population, so the best merit is never above the baseline's."""
 
 from pathlib import Path
 
-import pytest
 
 from design.optimise.global_search import baseline_values, evaluator_for, global_search
 from design.optimise.log import IterationLog

@@ -32,6 +32,7 @@ import casadi
 import numpy as np
 
 from codegen.errors import InputError
+from simulate.equilibrium import newton_equilibrium
 
 LINE_STATE = re.compile(r"^(?P<line>[^.]+\.[^.]+)\.(controller\.\d+|control_current|delay\.\d+)$")
 
@@ -116,26 +117,10 @@ class Linearizer:
 
     def equilibrium(self, p, x0=None, tolerance: float = 1e-9, max_iterations: int = 40):
         """Newton on rhs(0, x, u, p) = 0 (spin angle excluded); returns (x, max |rhs|)."""
-        system = self.system
-        x = np.array(system.state_initial if x0 is None else x0, dtype=float)
-        u = np.zeros(system.nu)
-        keep = self.keep
-        scale = None
-        residual = np.inf
-        for _ in range(max_iterations):
-            f = np.array(system.rhs(0.0, x, u, p)).ravel()[keep]
-            residual = float(np.max(np.abs(f)))
-            if scale is None:
-                scale = max(residual, 1.0)
-            if residual <= tolerance * scale:
-                break
-            jac = np.array(system.jacobian(0.0, x, u, p))[np.ix_(keep, keep)]
-            try:
-                step = np.linalg.solve(jac, f)
-            except np.linalg.LinAlgError:
-                step = np.linalg.lstsq(jac, f, rcond=None)[0]
-            x[keep] -= step
-        else:
+        x, residual, converged = newton_equilibrium(self.system, p, self.keep, x0=x0,
+                                                    tolerance=tolerance,
+                                                    max_iterations=max_iterations)
+        if not converged:
             raise InputError(None, "equilibrium", f"max |rhs| = {residual:.3g}",
                              "a levitated equilibrium (Newton did not converge)")
         return x, residual

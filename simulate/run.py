@@ -28,6 +28,7 @@ import numpy as np
 from codegen.compile import compile_system
 from codegen.errors import InputError
 
+from .equilibrium import newton_equilibrium
 from .integrate import Integrator, SolverSettings, divergence_message
 from .progress import Progress
 from .results import build_dataset, write_netcdf
@@ -138,19 +139,10 @@ def levitated_state(system, p, *, t: float = 0.0, tolerance: float = 1e-9,
             p[system.parameter_index(name)] = 0.0
     keep = [i for i, name in enumerate(system.state_names)
             if name != "spin_angle" and not name.startswith("tdb.")]
-    x = system.state_initial.copy()
-    scale, residual = None, math.inf
-    for _ in range(max_iterations):
-        f = np.array(system.rhs(t, x, [], p)).ravel()[keep]
-        residual = float(np.max(np.abs(f)))
-        scale = max(residual, 1.0) if scale is None else scale
-        if residual <= tolerance * scale:
-            return x
-        jac = np.array(system.jacobian(t, x, [], p))[np.ix_(keep, keep)]
-        try:
-            x[keep] -= np.linalg.solve(jac, f)
-        except np.linalg.LinAlgError:
-            x[keep] -= np.linalg.lstsq(jac, f, rcond=None)[0]
+    x, residual, converged = newton_equilibrium(system, p, keep, t=t, tolerance=tolerance,
+                                                max_iterations=max_iterations)
+    if converged:
+        return x
     raise InputError(None, "initial_state", f"max |rhs| = {residual:.3g}",
                      "a levitated static equilibrium (Newton did not converge)")
 

@@ -151,7 +151,6 @@ def test_piecewise_linear_integrals_are_exact_for_a_quadratic():
 
 def test_baseline_correction_removes_an_accelerometer_offset(tmp_path):
     amplitude, f, duration = 0.5 * G, 5.0, 20.0
-    w = 2 * math.pi * f
     path = cosine_record(tmp_path, f=f, rate=1000.0, duration=duration, offset_g=0.02)
     raw = read_accelerogram(path)
     corrected = read_accelerogram(path, baseline_order=0)

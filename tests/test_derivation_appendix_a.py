@@ -230,7 +230,9 @@ def test_unbalance_vectors_agree_with_a3_to_a10_in_u_w():
     assert is_zero(found[Wd][0][:2, 0] - mr * sp.Matrix([-c, s]))
     # the monomials beyond A.4 all carry the axial acceleration of the mass
     extra = set(found) - set(seed) - {Wd}
-    y0, z0, x0 = lg.X0[1], lg.X0[2], lg.X0[0]
+    base = tuple(str(coordinate) for coordinate in lg.X0)   # x0, y0, z0 and their rates
+    assert extra
     for mono in extra:
+        assert any(str(symbol).startswith(base) for symbol in mono.free_symbols), mono
         u_w = found[mono][0][:2, 0]
         assert is_zero(u_w), mono   # they act on theta, phi only

@@ -31,6 +31,7 @@ derivatives ill-defined there.
 
 from __future__ import annotations
 
+import casadi
 import numpy as np
 
 from codegen import amb as amb_physics
@@ -126,18 +127,26 @@ def sensitivity_constraint(peaks, max_sensitivity: float) -> float:
     return float(max(peaks) / max_sensitivity - 1.0)
 
 
-def current_headroom(bias_current: float, current_min: float, current_max: float) -> float:
-    """Largest |i_c| (A) with both coil currents I0 -/+ i_c inside [i_min, i_max]."""
-    return float(min(bias_current - current_min, current_max - bias_current))
+def _number_or_symbol(value):
+    return value if isinstance(value, (casadi.SX, casadi.MX)) else float(value)
+
+
+def current_headroom(bias_current, current_min, current_max):
+    """Largest |i_c| (A) with both coil currents I0 -/+ i_c inside [i_min, i_max]. Numbers
+    give a float; CasADi symbols (a limit that is a design variable in the differentiable
+    path, design.optimise.transient_gradient) give an expression."""
+    return _number_or_symbol(casadi.fmin(bias_current - current_min, current_max - bias_current))
 
 
 def saturation_constraint(control_current, headroom: float) -> float:
     return float(np.max(np.abs(control_current)) / headroom - 1.0)
 
 
-def amb_capacity(electromagnet, current_min: float, current_max: float) -> float:
-    """F_cap (N): |eq. 2.17| at the centre with one coil at i_max, the other at i_min."""
-    return float(abs(amb_physics.coil_force(electromagnet, current_min, current_max, 0.0)))
+def amb_capacity(electromagnet, current_min, current_max):
+    """F_cap (N): |eq. 2.17| at the centre with one coil at i_max, the other at i_min
+    (numbers or CasADi symbols, as :func:`current_headroom`)."""
+    return _number_or_symbol(casadi.fabs(
+        amb_physics.coil_force(electromagnet, current_min, current_max, 0.0)))
 
 
 def amb_capacity_constraint(amb_force, capacity: float) -> float:

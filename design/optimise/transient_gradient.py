@@ -199,11 +199,18 @@ class TransientObjective:
         c = problem.constraints
         out = {}
         sharp = problem.gradient.sharpness
+
+        def limit(amb, field):
+            # a current limit that is a design variable is the variable (symbolic in z), as
+            # in Evaluator.transient (Evaluator._limit); else the model's value
+            return values.get(f"ambs.{amb.name}.{field}", getattr(amb, field))
+
         if c.current_saturation and c.enforced(f"current_saturation.{name}") and "control_current" in rows:
             start, size = rows["control_current"]
             worst = []
             for j, (amb, line) in enumerate(ev.lines[:size]):
-                headroom = cons.current_headroom(amb.bias_current, amb.current_min, amb.current_max)
+                bias, low, high = (limit(amb, f) for f in ("bias_current", "current_min", "current_max"))
+                headroom = cons.current_headroom(bias, low, high)
                 worst.append(smooth_max(casadi.vec(casadi.fabs(y[start + j, :])), "log_sum_exp",
                                         sharp, headroom) / headroom - 1.0)
             out[f"current_saturation.{name}"] = smooth_max(casadi.vertcat(*worst), "log_sum_exp", sharp, 1.0)
@@ -211,7 +218,8 @@ class TransientObjective:
             start, size = rows["amb_force"]
             worst = []
             for j, (amb, line) in enumerate(ev.lines[:size]):
-                cap = cons.amb_capacity(amb.electromagnet, amb.current_min, amb.current_max)
+                cap = cons.amb_capacity(amb.electromagnet, limit(amb, "current_min"),
+                                        limit(amb, "current_max"))
                 worst.append(smooth_max(casadi.vec(casadi.fabs(y[start + j, :])), "log_sum_exp",
                                         sharp, cap) / cap - 1.0)
             out[f"amb_load_capacity.{name}"] = smooth_max(casadi.vertcat(*worst), "log_sum_exp", sharp, 1.0)
@@ -220,7 +228,8 @@ class TransientObjective:
             worst = []
             for j, tdb in enumerate(tr.coords["contact_force_normal"]["tdb"]):
                 key = f"tdb.{tdb}.static_capacity"
-                cap = float(tr.system.parameter_defaults[tr.system.parameter_names.index(key)])
+                cap = values.get(key, ev.cases[name]["base"].get(       # as Evaluator.transient
+                    key, float(tr.system.parameter_defaults[tr.system.parameter_names.index(key)])))
                 worst.append(smooth_max(casadi.vec(y[start + j, :]), "log_sum_exp", sharp, cap) / cap - 1.0)
             out[f"tdb_static_capacity.{name}"] = smooth_max(casadi.vertcat(*worst), "log_sum_exp", sharp, 1.0)
         return out

@@ -19,6 +19,13 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
 def bode_plot(models: dict, path) -> Path:
     """|C(j 2 pi f)| and phase of every controller of each model ({label: Model})."""
     from codegen import controller as controller_module
@@ -37,10 +44,7 @@ def bode_plot(models: dict, path) -> Path:
     for ax in (ax1, ax2):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def transient_plot(case, series_by_label: dict, path) -> Path:
@@ -68,10 +72,7 @@ def transient_plot(case, series_by_label: dict, path) -> Path:
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def history_plot(rows, path) -> Path:
@@ -91,10 +92,7 @@ def history_plot(rows, path) -> Path:
     ax.set_ylabel("merit (objective + penalty)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def tradeoff_plot(points, path, label="peak DE contact load (N)") -> Path:
@@ -110,10 +108,7 @@ def tradeoff_plot(points, path, label="peak DE contact load (N)") -> Path:
     ax.set_ylabel(label)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def _fmt(value) -> str:

@@ -221,6 +221,7 @@ class _CDriver:
 _A = [[], [1 / 5], [3 / 40, 9 / 40], [44 / 45, -56 / 15, 32 / 9],
       [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
       [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]]
+_A = [np.array(row) for row in _A]   # once, not at every stage of every step
 _C = [0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1]
 _B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
 _E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
@@ -306,7 +307,7 @@ class _PythonDriver:
                     h = min(self.h, s.h_max)
                     t, x, K = self.t, self.x, self.K
                     for i in range(1, 6):
-                        K[i] = self.f(t + _C[i] * h, x + h * (np.array(_A[i]) @ K[:i]))
+                        K[i] = self.f(t + _C[i] * h, x + h * (_A[i] @ K[:i]))
                     xn = x + h * (_B[:6] @ K[:6])
                     K[6] = self.f(t + h, xn)
                     scaled = h * (_E @ K) / (self.atol + s.rtol * np.maximum(np.abs(x), np.abs(xn)))
@@ -365,7 +366,7 @@ class _PythonDriver:
                             K = np.zeros((6, len(x)))
                             K[0] = self.f(ts, x)
                             for i in range(1, 6):
-                                K[i] = self.f(ts + _C[i] * hs, x + hs * (np.array(_A[i]) @ K[:i]))
+                                K[i] = self.f(ts + _C[i] * hs, x + hs * (_A[i] @ K[:i]))
                             self.x = x + hs * (_B[:6] @ K)
                         steps += 1
                         bad, status = self._bad(self.x)

@@ -410,6 +410,18 @@ def acceptance(results: StudyResults) -> list[dict]:
                      "verdict": "PASS" if ok else "MISS",
                      "reason": "" if ok else REASONS.get(key, "")})
 
+    def add_displacement(kind, group, title, table):
+        """Max DE sensor displacement (um) of a level series against the seed's table."""
+        levels, z = series(results, group, "max_z_sensor.DE", 1e6)
+        ref = _seed_at(levels, SEED[f"{kind}_levels"], SEED[f"{kind}_displacement_DE"])
+        err = z / ref - 1.0
+        bad = [f"{lv:g} G {100 * e:+.0f} %" for lv, e in zip(levels, err)
+               if abs(e) > TOLERANCE[f"{kind}_displacement"]]
+        add(f"{kind}_displacement", f"{title}: max DE displacement within 20 % at every level",
+            "worst " + f"{100 * np.max(np.abs(err)):.0f} %"
+            + (f" ({', '.join(bad)})" if bad else ""), table, not bad)
+        return levels
+
     if s:
         worst = max(abs(_rel(v, r)) for mode, seeds in SEED["table_4_1"].items()
                     for v, r in zip(s["table_4_1"][mode], seeds))
@@ -440,23 +452,9 @@ def acceptance(results: StudyResults) -> list[dict]:
         add("contact_start", "harmonic standstill: contact starts between 0.5 and 0.7 G",
             f"{first:g} G" if touching.size else "no contact", "0.5 - 0.7 G",
             bool(touching.size) and 0.5 - 1e-9 <= first <= 0.7 + 1e-9)
-        _, z = series(results, "harmonic_0rpm", "max_z_sensor.DE", 1e6)
-        ref = _seed_at(levels, SEED["harmonic_levels"], SEED["harmonic_displacement_DE"])
-        err = z / ref - 1.0
-        bad = [f"{lv:g} G {100 * e:+.0f} %" for lv, e in zip(levels, err)
-               if abs(e) > TOLERANCE["harmonic_displacement"]]
-        add("harmonic_displacement", "harmonic standstill: max DE displacement within 20 % "
-            "at every level", "worst " + f"{100 * np.max(np.abs(err)):.0f} %"
-            + (f" ({', '.join(bad)})" if bad else ""), "Table 4.8 Num", not bad)
+        add_displacement("harmonic", "harmonic_0rpm", "harmonic standstill", "Table 4.8 Num")
     if any(r.group == "shock_9500rpm" for r in results.runs):
-        levels, z = series(results, "shock_9500rpm", "max_z_sensor.DE", 1e6)
-        ref = _seed_at(levels, SEED["shock_levels"], SEED["shock_displacement_DE"])
-        err = z / ref - 1.0
-        bad = [f"{lv:g} G {100 * e:+.0f} %" for lv, e in zip(levels, err)
-               if abs(e) > TOLERANCE["shock_displacement"]]
-        add("shock_displacement", "shock 9 500 rpm: max DE displacement within 20 % at every "
-            "level", "worst " + f"{100 * np.max(np.abs(err)):.0f} %"
-            + (f" ({', '.join(bad)})" if bad else ""), "Table 4.10 Num", not bad)
+        levels = add_displacement("shock", "shock_9500rpm", "shock 9 500 rpm", "Table 4.10 Num")
         _, loads = series(results, "shock_9500rpm", "peak_load_DE")
         top = int(np.argmax(levels))
         e = _rel(loads[top], SEED["shock_load_DE"][-1]) if abs(levels[top] - 3.1) < 1e-9 else math.nan

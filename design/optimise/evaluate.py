@@ -215,6 +215,10 @@ class Evaluator:
         series, status = {}, {}
         for case in problem.load_cases:
             result = self.simulate(case.name, values)
+            if result.status == "partial":
+                # simulate.integrate turns Ctrl-C/SIGTERM into a partial solution; here it
+                # must stop the tuning run, not be scored as a failed (infeasible) design
+                raise KeyboardInterrupt(f"load case {case.name}: {result.message}")
             status[case.name] = result.status
             if result.status != "completed":
                 series[case.name] = None

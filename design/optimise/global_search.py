@@ -63,11 +63,19 @@ def local_client(workers: int):
     return Client(cluster)
 
 
+def decision_key(values: dict) -> tuple:
+    """Memo key of a design: its physical decision values, exactly (floats round-trip
+    through the CSV log via repr)."""
+    return tuple(float(values[name]) for name in sorted(values))
+
+
 def global_search(problem, log, *, scheduler=None, workers: int | None = None,
-                  progress=None) -> dict:
+                  progress=None, memo: dict | None = None) -> dict:
     """Run differential evolution; every evaluation goes to ``log`` (IterationLog).
     ``scheduler``: None (local process pool of ``workers`` processes, default 2), "serial",
-    a scheduler address or a Client. Returns the best row's design."""
+    a scheduler address or a Client. ``memo``: {decision_key: flat row} of designs already
+    evaluated (a resumed run's log); those are logged again but not recomputed
+    (``log.reused`` counts them). Returns the best row's design."""
     from scipy.optimize import differential_evolution
 
     from design.sweep import run_sweep
@@ -91,18 +99,29 @@ def global_search(problem, log, *, scheduler=None, workers: int | None = None,
         x = np.atleast_2d(np.asarray(x, dtype=float))
         if x.shape[0] != n:
             x = x.T
-        samples = {f"z{k}": np.clip(x[k], 0.0, 1.0) for k in range(n)}
-        data = run_sweep(evaluate_point, samples=samples, fixed={"problem_file": problem_file},
-                         scheduler=client, workers=n_workers, progress=False,
-                         description="global search")
+        memo_rows = memo if memo is not None else {}
+        points = [problem.physical(x[:, s]) for s in range(x.shape[1])]
+        missing = [s for s in range(x.shape[1]) if decision_key(points[s]) not in memo_rows]
+        computed = {}
+        if missing:
+            samples = {f"z{k}": np.clip(x[k, missing], 0.0, 1.0) for k in range(n)}
+            data = run_sweep(evaluate_point, samples=samples, fixed={"problem_file": problem_file},
+                             scheduler=client, workers=n_workers, progress=False,
+                             description="global search")
+            for j, s in enumerate(missing):
+                computed[s] = {name: float(data[name].values[j]) for name in data.data_vars
+                               if name not in ("error", "done")}
         merits = []
         for s in range(x.shape[1]):
-            row = {name: float(data[name].values[s]) for name in data.data_vars
-                   if name not in ("error", "done")}
+            if s in computed:
+                row = computed[s]
+            else:
+                row = dict(memo_rows[decision_key(points[s])])
+                log.reused = getattr(log, "reused", 0) + 1
             if not row or not math.isfinite(row.get("merit", math.nan)):
                 row = {"merit": 1e12, "objective": math.inf}
             result = _unflatten(row)
-            values = problem.physical(x[:, s])
+            values = points[s]
             log.add("global", generation[0], values, result, row["merit"],
                     feasible(result, problem.constraints.enforced))
             merits.append(row["merit"])

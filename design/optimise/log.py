@@ -17,6 +17,8 @@ class IterationLog:
         self._file = None
         self._writer = None
         self._columns = None
+        #: evaluations taken from a resumed run's log instead of recomputed
+        self.reused = 0
 
     def _open(self, row):
         if self.path is None or self._writer is not None:
@@ -49,3 +51,26 @@ class IterationLog:
         if self._file is not None:
             self._file.close()
             self._file = None
+
+
+def read_memo(path) -> dict:
+    """{decision key: flat row (merit, objective, objective.*, g.*)} of the global-search
+    rows of an iteration log written by :class:`IterationLog` (a resumed tuning run reuses
+    them). The key is :func:`design.optimise.global_search.decision_key` of the x.* columns;
+    the floats round-trip exactly (csv writes repr). A missing file gives {}."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    memo = {}
+    with path.open(newline="") as handle:
+        for row in csv.DictReader(handle):
+            if row.get("solver") != "global":
+                continue
+            try:
+                values = {k[2:]: float(v) for k, v in row.items() if k.startswith("x.")}
+                flat = {k: float(v) for k, v in row.items()
+                        if k in ("merit", "objective") or k.startswith(("objective.", "g."))}
+            except (TypeError, ValueError):
+                continue                     # a truncated last line of an interrupted run
+            memo[tuple(values[name] for name in sorted(values))] = flat
+    return memo

@@ -143,7 +143,8 @@ def comparison_table(columns: dict) -> list[str]:
 
 
 def write_report(out_dir, problem, evaluator, columns: dict, designs: dict, models: dict,
-                 log=None, notes: list | None = None, figures: bool = True) -> Path:
+                 log=None, notes: list | None = None, figures: bool = True,
+                 partial: bool = False) -> Path:
     """report.md in ``out_dir``. ``columns`` {label: evaluate() result}; ``designs`` {label:
     {variable: value}}; ``models`` {label: model file path} (for Bode, sensitivity, Campbell)."""
     from codegen.model.load import load_model
@@ -153,8 +154,11 @@ def write_report(out_dir, problem, evaluator, columns: dict, designs: dict, mode
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    lines = [f"# Tuning report: {Path(problem.file).name}", "",
-             f"Model: `{problem.model}`", ""]
+    lines = [f"# Tuning report: {Path(problem.file).name}", ""]
+    if partial:
+        lines += ["**PARTIAL: the run was interrupted; the tuned design is the best of the "
+                  "evaluations finished so far (iterations.csv).**", ""]
+    lines += [f"Model: `{problem.model}`", ""]
     lines += ["## Design variables", "",
               "| variable | lower | upper | scale | " + " | ".join(designs) + " |",
               "|---|---|---|---|" + "---|" * len(designs)]

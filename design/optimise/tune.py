@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .evaluate import penalised
 from .global_search import baseline_values, evaluator_for, feasible, global_search
-from .log import IterationLog
+from .log import IterationLog, read_memo
 from .model_writer import write_tuned_model
 from .problem import load_problem
 from .report import write_report
@@ -25,12 +25,17 @@ def model_overrides(evaluator, values: dict) -> tuple[dict, dict]:
 
 
 def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_on=True,
-         gradient_on=True, figures=True, progress=print) -> dict:
+         gradient_on=True, figures=True, progress=print, resume=None) -> dict:
+    """``resume``: an iteration log of an earlier (interrupted) run of the same problem; its
+    global-search evaluations are reused, not recomputed (memoised on the exact decision
+    vector; the search has a fixed seed, so the same points recur). SIGINT and SIGTERM stop
+    the run, keep the log, write the best design so far and mark summary/report partial."""
     start = time.perf_counter()
     problem = load_problem(problem_path)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     evaluator = evaluator_for(str(problem.file))
+    memo = read_memo(resume) if resume else {}
     log = IterationLog(problem, out / "iterations.csv")
     enforced = problem.constraints.enforced
     penalty = problem.global_search.penalty
@@ -52,12 +57,14 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
         def on_interrupt(signum, frame):
             requested["stop"] = True
             raise KeyboardInterrupt()
-        previous = signal.signal(signal.SIGINT, on_interrupt)
+        previous = {number: signal.signal(number, on_interrupt)
+                    for number in (signal.SIGINT, signal.SIGTERM)}
     try:
         if global_search_on and problem.global_search.generations >= 0:
             t0 = time.perf_counter()
             solver_info["global"] = global_search(problem, log, scheduler=scheduler,
-                                                  workers=workers, progress=progress)
+                                                  workers=workers, progress=progress,
+                                                  memo=memo)
             timings["global_search_s"] = time.perf_counter() - t0
         if gradient_on and problem.gradient.iterations > 0 and not requested["stop"]:
             from .transient_gradient import gradient_solve
@@ -71,7 +78,8 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
         interrupted = True
     finally:
         if previous is not None:
-            signal.signal(signal.SIGINT, previous)
+            for number, handler in previous.items():
+                signal.signal(number, handler)
     interrupted = interrupted or requested["stop"]
     if interrupted:
         progress("interrupted: writing the best design so far")
@@ -81,7 +89,7 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     tuned_result = best["result"] if "details" in best["result"] else evaluator.evaluate(tuned_values)
     overrides, units = model_overrides(evaluator, tuned_values)
     note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
-            + (" - run interrupted" if interrupted else ""))
+            + (" - PARTIAL: run interrupted" if interrupted else ""))
     append = None
     if evaluator.section is not None:
         from .tdb_mode import section_table
@@ -106,14 +114,16 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     report = write_report(out, problem, evaluator, {"baseline": base_result, "tuned": tuned_result},
                           {"baseline": baseline, "tuned": tuned_values},
                           {"baseline": problem.model, "tuned": tuned_model}, log=log,
-                          notes=notes, figures=figures)
+                          notes=notes, figures=figures, partial=interrupted)
     summary = {"baseline": {"values": baseline, "objectives": base_result["objectives"],
                             "constraints": base_result["constraints"], "details": base_result["details"]},
                "tuned": {"values": tuned_values, "objectives": tuned_result["objectives"],
                          "constraints": tuned_result["constraints"], "details": tuned_result["details"],
                          "solver": best["solver"], "merit": best["merit"],
                          "feasible": feasible(tuned_result, enforced)},
-               "evaluations": len(log.rows), "interrupted": interrupted, "timings": timings,
+               "evaluations": len(log.rows), "computed_evaluations": len(log.rows) - log.reused,
+               "reused_evaluations": log.reused, "resumed_from": str(resume) if resume else None,
+               "interrupted": interrupted, "partial": interrupted, "timings": timings,
                "solvers": solver_info, "model": str(tuned_model), "report": str(report),
                "log": str(out / "iterations.csv")}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))

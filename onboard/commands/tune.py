@@ -4,7 +4,10 @@ Tunes the design variables of a design problem file (docs/optimisation.md): eval
 baseline, runs the global search (differential evolution on the sweep executor) and the
 gradient solver (IPOPT through the differentiable transient), and writes to DIR the iteration
 log (iterations.csv), the tuned model file, report.md with figures, and summary.json.
-Ctrl-C keeps the log and writes the best design found so far.
+Ctrl-C or SIGTERM keeps the log and writes the best design found so far, summary.json and
+report.md marked partial (exit 130). ``--resume LOG`` reuses the global-search evaluations of
+an earlier run's iterations.csv (exact decision vectors; the search seed is fixed, so the
+same points recur); ``--resume`` alone resumes from DIR/iterations.csv.
 """
 
 from __future__ import annotations
@@ -25,12 +28,24 @@ def add_arguments(parser):
     parser.add_argument("--no-global", action="store_true", help="skip the global search")
     parser.add_argument("--no-gradient", action="store_true", help="skip the gradient solver")
     parser.add_argument("--no-figures", action="store_true", help="report without figures")
+    parser.add_argument("--resume", nargs="?", const="", default=None, metavar="LOG",
+                        help="reuse the evaluations of an earlier run's iteration log "
+                             "(default DIR/iterations.csv)")
 
 
 def run(args) -> int:
+    from pathlib import Path
+
     from design.optimise.tune import tune
+
+    resume = None
+    if args.resume is not None:
+        resume = Path(args.resume) if args.resume else Path(args.out) / "iterations.csv"
+        if not resume.exists():
+            from codegen.errors import InputError
+            raise InputError(str(resume), "--resume", str(resume), "an existing iteration log")
 
     summary = tune(args.problem, args.out, scheduler=args.scheduler, workers=args.workers,
                    global_search_on=not args.no_global, gradient_on=not args.no_gradient,
-                   figures=not args.no_figures)
+                   figures=not args.no_figures, resume=resume)
     return 130 if summary["interrupted"] else 0

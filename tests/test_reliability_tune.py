@@ -1,0 +1,139 @@
+"""Interrupted ``onboard tune``: SIGTERM / Ctrl-C keep the iteration log and write the best
+design so far, marked partial (exit 130); ``--resume`` reuses the logged global-search
+evaluations (exact decision vectors) and evaluates only the points not in the log, and the
+resumed run ends with the same design and merit as an uninterrupted run (the search has a
+fixed seed, so the same points recur; the memo returns the logged numbers, which round-trip
+exactly through the CSV, so equality is exact, tolerance 0).
+
+The tuning run is a real subprocess; the parent waits until the log has the baseline row and
+the first generation, then signals it once."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# two variables, population 3 x 2 = 6 points per generation, initial + 2 generations
+PROBLEM = f'''
+model = "{ROOT / 'examples/academic_rig/model.toml'}"
+[[variables]]
+name = "controllers.augmented_pid.proportional_gain"
+lower = "2000 A/m"
+upper = "4000 A/m"
+scale = "log"
+[[variables]]
+name = "tdb_clearance_ratio"
+lower = 0.2
+upper = 0.5
+[[load_cases]]
+name = "shock"
+scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
+end = "1.03 s"
+window = ["0.995 s", "1.03 s"]
+[[objectives]]
+kind = "peak_contact_load"
+load_case = "shock"
+tdb = "DE"
+reference = "100 N"
+[constraints]
+speeds = ["9500 rpm", "9500 rpm"]
+speed_points = 1
+current_saturation = "report"
+[global_search]
+seed = 7
+population = 3
+generations = 2
+'''
+PER_GENERATION = 6
+GLOBAL_ROWS = 3 * PER_GENERATION
+
+
+def _command(problem, out, *extra):
+    return [sys.executable, "-m", "onboard.cli", "tune", str(problem), "--out", str(out),
+            "--scheduler", "serial", "--no-gradient", "--no-figures", *extra]
+
+
+def _rows(path: Path) -> list[dict]:
+    with path.open(newline="") as handle:
+        return [row for row in csv.DictReader(handle)]
+
+
+def _line_count(path: Path) -> int:
+    return path.read_text().count("\n") if path.exists() else 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signal_number", [signal.SIGTERM, signal.SIGINT])
+def test_signalled_tune_is_partial_and_resumes_without_recomputing(tmp_path, signal_number):
+    problem = tmp_path / "problem.toml"
+    problem.write_text(PROBLEM)
+    out = tmp_path / "out"
+    log = out / "iterations.csv"
+    process = subprocess.Popen(_command(problem, out), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    deadline = time.time() + 300
+    # header + baseline + the initial population
+    while _line_count(log) < 2 + PER_GENERATION:
+        if process.poll() is not None:
+            raise AssertionError(process.communicate()[1][-2000:])
+        assert time.time() < deadline, "no log rows"
+        time.sleep(0.05)
+    process.send_signal(signal_number)
+    stdout, stderr = process.communicate(timeout=300)
+    assert process.returncode == 130, stderr[-2000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["partial"] is True and summary["interrupted"] is True
+    assert (out / "report.md").read_text().splitlines()[2].startswith("**PARTIAL")
+    first = [r for r in _rows(log) if r["solver"] == "global"]
+    assert PER_GENERATION <= len(first) < GLOBAL_ROWS     # stopped mid-search
+    assert summary["evaluations"] == len(first) + 1       # + baseline
+    logged = {(r["x.controllers.augmented_pid.proportional_gain"], r["x.tdb_clearance_ratio"])
+              for r in first}
+
+    # resume from the out dir's log
+    resumed = subprocess.run(_command(problem, out, "--resume"), capture_output=True,
+                             text=True, cwd=tmp_path, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    summary_resumed = json.loads((out / "summary.json").read_text())
+    assert summary_resumed["partial"] is False
+    rows = [r for r in _rows(log) if r["solver"] == "global"]
+    assert len(rows) == GLOBAL_ROWS
+    recurring = sum((r["x.controllers.augmented_pid.proportional_gain"],
+                     r["x.tdb_clearance_ratio"]) in logged for r in rows)
+    # every logged point recurs (fixed seed) and is reused, the rest is computed
+    assert summary_resumed["reused_evaluations"] == recurring == len(first)
+    assert summary_resumed["computed_evaluations"] == 1 + GLOBAL_ROWS - len(first)
+
+    # an uninterrupted run gives the same design, merit and log
+    fresh_out = tmp_path / "fresh"
+    fresh = subprocess.run(_command(problem, fresh_out), capture_output=True, text=True,
+                           cwd=tmp_path, timeout=600)
+    assert fresh.returncode == 0, fresh.stderr[-2000:]
+    summary_fresh = json.loads((fresh_out / "summary.json").read_text())
+    assert summary_fresh["reused_evaluations"] == 0
+    assert summary_fresh["tuned"]["values"] == summary_resumed["tuned"]["values"]
+    assert summary_fresh["tuned"]["merit"] == summary_resumed["tuned"]["merit"]
+    fresh_rows = [r for r in _rows(fresh_out / "iterations.csv") if r["solver"] == "global"]
+    keys = ("x.controllers.augmented_pid.proportional_gain", "x.tdb_clearance_ratio", "merit")
+    assert [[r[k] for k in keys] for r in fresh_rows] == [[r[k] for k in keys] for r in rows]
+
+
+def test_resume_of_missing_log_is_one_line_error(tmp_path):
+    problem = tmp_path / "problem.toml"
+    problem.write_text(PROBLEM)
+    result = subprocess.run(_command(problem, tmp_path / "out", "--resume",
+                                     str(tmp_path / "nothing.csv")),
+                            capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert result.returncode != 0
+    assert "Traceback" not in result.stderr
+    assert "--resume" in result.stderr

@@ -231,6 +231,7 @@ class StudyResults:
     statuses: dict                    # run name -> status
     static: dict                      # Table 4.1 / 4.3 / lever rule, :func:`static_figures`
     total_wall_time: float = 0.0
+    partial: bool = False             # interrupted (SIGINT/SIGTERM): only finished runs kept
 
 
 def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
@@ -248,14 +249,38 @@ def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
     enabled = bool(getattr(sys.stderr, "isatty", lambda: False)()) if progress is None else progress
     bar = tqdm(runs, desc="onboard report", unit="run", disable=not enabled, file=sys.stderr,
                dynamic_ncols=True)
-    for run in bar:
-        bar.set_postfix_str(run.name)
-        ds, wall, status = simulate_run(run, rig_dir, builds)
-        metrics[run.name] = run_metrics(ds, run.start_time)
-        walls[run.name] = wall
-        statuses[run.name] = status
-        if run.keep:
-            datasets[run.name] = ds
+    import signal
+    import threading
+
+    finished, partial, previous = [], False, {}
+    if threading.current_thread() is threading.main_thread():
+        def on_signal(signum, frame):
+            raise KeyboardInterrupt(f"signal {signum}")
+        # SIGTERM like Ctrl-C: the runs finished so far are kept and reported (partial)
+        previous = {n: signal.signal(n, on_signal) for n in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for run in bar:
+            bar.set_postfix_str(run.name)
+            ds, wall, status = simulate_run(run, rig_dir, builds)
+            if status == "partial":
+                # simulate.integrate returns an interrupted run as "partial": not finished
+                partial = True
+                break
+            metrics[run.name] = run_metrics(ds, run.start_time)
+            walls[run.name] = wall
+            statuses[run.name] = status
+            if run.keep:
+                datasets[run.name] = ds
+            finished.append(run)
+    except KeyboardInterrupt:
+        partial = True
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+    bar.close()
+    if partial:
+        return StudyResults(rig_dir, full, metrics, finished, datasets, walls, statuses, {},
+                            time.perf_counter() - start, partial=True)
     bar.close()
     figures = static_figures(rig_dir / "model.toml") if static else {}
     return StudyResults(rig_dir, full, metrics, runs, datasets, walls, statuses, figures,
@@ -495,9 +520,13 @@ def _fmt(value, digits=1):
 
 def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
     """Write ``academic_rig.md`` (``academic_rig_full.md`` for the full study) and its PNG
-    figures (``<stem>_figures/``) into ``out_dir``; returns the .md path."""
+    figures (``<stem>_figures/``) into ``out_dir``; returns the .md path. An interrupted
+    study (``results.partial``) gives the metrics of the finished runs, marked partial at the
+    top (the acceptance needs every run)."""
     out_dir = Path(out_dir)
     stem = "academic_rig_full" if results.full else "academic_rig"
+    if results.partial:
+        return _write_partial_report(results, out_dir / f"{stem}.md")
     fig_dir = out_dir / f"{stem}_figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     figures = make_figures(results, fig_dir, dpi=dpi)
@@ -638,6 +667,24 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
                      f"{results.statuses[r.name]} |")
     lines.append("")
     path = out_dir / f"{stem}.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def _write_partial_report(results: StudyResults, path: Path) -> Path:
+    """The finished runs of an interrupted study: status, wall time and every metric (SI)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = ["# The academic rig: onboard against the seed (chapter 4)", "",
+             f"**PARTIAL: the study was interrupted; {len(results.runs)} run(s) finished, "
+             "the acceptance table needs them all. Rerun `onboard report "
+             + _rel_path(results.rig_dir) + (" --full" if results.full else "") + "`.**", ""]
+    for run in results.runs:
+        lines += [f"## {run.name}", "",
+                  f"status {results.statuses[run.name]}, wall time "
+                  f"{results.wall_times[run.name]:.1f} s", "", "| metric | value |", "|---|---|"]
+        lines += [f"| {k} | {v:.6g} |" if isinstance(v, (int, float)) else f"| {k} | {v} |"
+                  for k, v in results.metrics[run.name].items()]
+        lines.append("")
     path.write_text("\n".join(lines))
     return path
 

@@ -11,6 +11,7 @@ the first generation, then signals it once."""
 from __future__ import annotations
 
 import csv
+import math
 import json
 import os
 import signal
@@ -137,3 +138,51 @@ def test_resume_of_missing_log_is_one_line_error(tmp_path):
     assert result.returncode != 0
     assert "Traceback" not in result.stderr
     assert "--resume" in result.stderr
+
+
+def test_signalled_report_keeps_finished_runs(tmp_path):
+    """``onboard report`` under SIGTERM: the runs finished so far are written, marked partial
+    at the top, exit 130. The signal goes once the progress bar shows 2 finished runs; the
+    first run's metrics in the file equal an in-process run of the same plan entry to the
+    6 significant digits the file prints (relative 5e-6)."""
+    import re
+    import threading
+
+    from design.report import plan, run_metrics, simulate_run
+
+    rig = ROOT / "examples/academic_rig"
+    out = tmp_path / "report"
+    process = subprocess.Popen([sys.executable, "-m", "onboard.cli", "report", str(rig),
+                                "--out", str(out), "--progress"], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    buffer = []
+    reader = threading.Thread(target=lambda: buffer.extend(iter(lambda: process.stderr.read(1), "")),
+                              daemon=True)
+    reader.start()
+    deadline = time.time() + 120
+    while not re.search(r"\| ([2-9]|1[0-7])/\d+ ", "".join(buffer)):
+        assert process.poll() is None, "".join(buffer)[-2000:]
+        assert time.time() < deadline, "no progress"
+        time.sleep(0.05)
+    process.send_signal(signal.SIGTERM)
+    stdout, _ = process.communicate(timeout=120)
+    reader.join(timeout=10)
+    assert process.returncode == 130, "".join(buffer)[-2000:]
+    assert "interrupted" in stdout
+    text = (out / "academic_rig.md").read_text()
+    lines = text.splitlines()
+    assert lines[2].startswith("**PARTIAL")
+    names = [line[3:] for line in lines if line.startswith("## ")]
+    runs = plan(False)
+    assert 2 <= len(names) < len(runs)
+    assert names == [r.name for r in runs[:len(names)]]        # in the plan's order
+    ds, _, status = simulate_run(runs[0], rig)
+    expected = run_metrics(ds, runs[0].start_time)
+    section = text.split(f"## {runs[0].name}\n", 1)[1].split("\n## ", 1)[0]
+    written = dict(re.findall(r"^\| (\S+) \| (\S+) \|$", section, re.M))
+    checked = 0
+    for key, value in expected.items():
+        if isinstance(value, (int, float)) and key in written and math.isfinite(value):
+            assert float(written[key]) == pytest.approx(value, rel=5e-6, abs=1e-300), key
+            checked += 1
+    assert checked >= 3

@@ -9,7 +9,8 @@ figures in ``DIR/<same stem>_figures``: the seed's values and onboard's side by 
 issue 5's acceptance table with PASS/MISS per line and the reason of each miss.
 
 RIG_DIR holds ``model.toml`` and ``scenarios/`` (examples/academic_rig). Exit code 0 when the
-report is written (misses are reported, not errors); 2 on bad input.
+report is written (misses are reported, not errors); 2 on bad input. Ctrl-C or SIGTERM
+writes the runs finished so far to the same file, marked partial at the top; exit 130.
 """
 
 from __future__ import annotations
@@ -43,6 +44,10 @@ def run(args) -> int:
             raise InputError(None, "rig", str(rig), f"a rig directory with {needed.name}")
     results = run_study(rig, full=args.full, progress=args.progress)
     path = write_report(results, args.out)
+    if results.partial:
+        print(f"onboard report: interrupted, {len(results.runs)} finished runs written "
+              f"(marked partial) -> {path}")
+        return 130
     rows = acceptance(results)
     passed = sum(r["verdict"] == "PASS" for r in rows)
     for r in rows:

@@ -148,7 +148,7 @@ def test_signalled_report_keeps_finished_runs(tmp_path):
     import re
     import threading
 
-    from design.report import plan, run_metrics, simulate_run
+    from design.report import plan
 
     rig = ROOT / "examples/academic_rig"
     out = tmp_path / "report"
@@ -176,8 +176,22 @@ def test_signalled_report_keeps_finished_runs(tmp_path):
     runs = plan(False)
     assert 2 <= len(names) < len(runs)
     assert names == [r.name for r in runs[:len(names)]]        # in the plan's order
-    ds, _, status = simulate_run(runs[0], rig)
-    expected = run_metrics(ds, runs[0].start_time)
+    # the reference run goes in a subprocess with the same environment as the signalled one:
+    # importing some example scripts sets OPENBLAS_NUM_THREADS=1 in this process's os.environ
+    # (inherited by subprocesses) after numpy started with more threads, and the thread count
+    # changes LAPACK rounding in the levitated-equilibrium solve (measured 7e-6 on the peak)
+    script = ("import json, math, sys\n"
+              "from pathlib import Path\n"
+              "from design.report import plan, run_metrics, simulate_run\n"
+              "run = plan(False)[0]\n"
+              "ds, _, status = simulate_run(run, Path(sys.argv[1]))\n"
+              "metrics = {k: v for k, v in run_metrics(ds, run.start_time).items()\n"
+              "           if isinstance(v, (int, float)) and math.isfinite(v)}\n"
+              "print(json.dumps(metrics))\n")
+    reference = subprocess.run([sys.executable, "-c", script, str(rig)], capture_output=True,
+                               text=True, cwd=tmp_path, timeout=300)
+    assert reference.returncode == 0, reference.stderr[-2000:]
+    expected = json.loads(reference.stdout.strip().splitlines()[-1])
     section = text.split(f"## {runs[0].name}\n", 1)[1].split("\n## ", 1)[0]
     written = dict(re.findall(r"^\| (\S+) \| (\S+) \|$", section, re.M))
     checked = 0

@@ -21,40 +21,12 @@ import time
 from pathlib import Path
 
 import pytest
+from tune_problems import two_variable_shock_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 
 # two variables, population 3 x 2 = 6 points per generation, initial + 2 generations
-PROBLEM = f'''
-model = "{ROOT / 'examples/academic_rig/model.toml'}"
-[[variables]]
-name = "controllers.augmented_pid.proportional_gain"
-lower = "2000 A/m"
-upper = "4000 A/m"
-scale = "log"
-[[variables]]
-name = "tdb_clearance_ratio"
-lower = 0.2
-upper = 0.5
-[[load_cases]]
-name = "shock"
-scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
-end = "1.03 s"
-window = ["0.995 s", "1.03 s"]
-[[objectives]]
-kind = "peak_contact_load"
-load_case = "shock"
-tdb = "DE"
-reference = "100 N"
-[constraints]
-speeds = ["9500 rpm", "9500 rpm"]
-speed_points = 1
-current_saturation = "report"
-[global_search]
-seed = 7
-population = 3
-generations = 2
-'''
+PROBLEM = two_variable_shock_problem(generations=2)
 PER_GENERATION = 6
 GLOBAL_ROWS = 3 * PER_GENERATION
 

@@ -2,46 +2,16 @@
 twice (fixed seed), on one process and on two forked worker processes; the baseline is in
 the first population, so the best merit is never above the baseline's."""
 
-from pathlib import Path
 
 
 from design.optimise.global_search import baseline_values, evaluator_for, global_search
 from design.optimise.log import IterationLog
 from design.optimise.evaluate import penalised
 from design.optimise.problem import load_problem
+from tune_problems import two_variable_shock_problem
 
-ROOT = Path(__file__).resolve().parents[1]
 
-PROBLEM = f'''
-model = "{ROOT / 'examples/academic_rig/model.toml'}"
-[[variables]]
-name = "controllers.augmented_pid.proportional_gain"
-lower = "2000 A/m"
-upper = "4000 A/m"
-scale = "log"
-[[variables]]
-name = "tdb_clearance_ratio"
-lower = 0.2
-upper = 0.5
-[[load_cases]]
-name = "shock"
-scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
-end = "1.03 s"
-window = ["0.995 s", "1.03 s"]
-[[objectives]]
-kind = "peak_contact_load"
-load_case = "shock"
-tdb = "DE"
-reference = "100 N"
-[constraints]
-speeds = ["9500 rpm", "9500 rpm"]
-speed_points = 1
-current_saturation = "report"
-[global_search]
-seed = 7
-population = 3
-generations = 1
-'''
+PROBLEM = two_variable_shock_problem(generations=1)
 
 
 def test_same_answer_twice(tmp_path):

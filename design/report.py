@@ -249,39 +249,34 @@ def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
     enabled = bool(getattr(sys.stderr, "isatty", lambda: False)()) if progress is None else progress
     bar = tqdm(runs, desc="onboard report", unit="run", disable=not enabled, file=sys.stderr,
                dynamic_ncols=True)
-    import signal
-    import threading
+    from simulate import interrupt
 
-    finished, partial, previous = [], False, {}
-    if threading.current_thread() is threading.main_thread():
-        def on_signal(signum, frame):
-            raise KeyboardInterrupt(f"signal {signum}")
-        # SIGTERM like Ctrl-C: the runs finished so far are kept and reported (partial)
-        previous = {n: signal.signal(n, on_signal) for n in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        for run in bar:
-            bar.set_postfix_str(run.name)
-            ds, wall, status = simulate_run(run, rig_dir, builds)
-            if status == "partial":
-                # simulate.integrate returns an interrupted run as "partial": not finished
-                partial = True
-                break
-            metrics[run.name] = run_metrics(ds, run.start_time)
-            walls[run.name] = wall
-            statuses[run.name] = status
-            if run.keep:
-                datasets[run.name] = ds
-            finished.append(run)
-    except KeyboardInterrupt:
-        partial = True
-    finally:
-        for number, handler in previous.items():
-            signal.signal(number, handler)
+    # SIGINT/SIGTERM are recorded (simulate.interrupt) and honoured between runs; a run in
+    # flight stops after its chunk and comes back "partial": the finished runs are reported
+    finished, partial = [], False
+    with interrupt.stop_requests():
+        try:
+            for run in bar:
+                bar.set_postfix_str(run.name)
+                if interrupt.requested():
+                    partial = True
+                    break
+                ds, wall, status = simulate_run(run, rig_dir, builds)
+                if status == "partial" or interrupt.requested():
+                    partial = True
+                    break
+                metrics[run.name] = run_metrics(ds, run.start_time)
+                walls[run.name] = wall
+                statuses[run.name] = status
+                if run.keep:
+                    datasets[run.name] = ds
+                finished.append(run)
+        except KeyboardInterrupt:     # a second Ctrl-C: stop at once, keep what finished
+            partial = True
     bar.close()
     if partial:
         return StudyResults(rig_dir, full, metrics, finished, datasets, walls, statuses, {},
                             time.perf_counter() - start, partial=True)
-    bar.close()
     figures = static_figures(rig_dir / "model.toml") if static else {}
     return StudyResults(rig_dir, full, metrics, runs, datasets, walls, statuses, figures,
                         time.perf_counter() - start)

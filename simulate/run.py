@@ -17,8 +17,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
-import signal
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +25,8 @@ import numpy as np
 
 from codegen.compile import compile_system
 from codegen.errors import InputError
+
+from . import interrupt
 
 from .equilibrium import newton_equilibrium
 from .integrate import Integrator, SolverSettings, divergence_message
@@ -64,29 +64,6 @@ def file_hash(path) -> str:
     if not path:
         return ""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-class _StopRequests:
-    """During a run, SIGINT (Ctrl-C) and SIGTERM set a flag that the chunk loop checks after
-    each chunk, so the chunk in flight is kept; a second Ctrl-C interrupts at once. Only the
-    main thread can install handlers; elsewhere KeyboardInterrupt is caught as before."""
-
-    def __enter__(self):
-        self.requested = False
-        self.previous = {}
-        if threading.current_thread() is threading.main_thread():
-            def handler(signum, frame):
-                if self.requested and signum == signal.SIGINT:
-                    raise KeyboardInterrupt()
-                self.requested = True
-            for number in (signal.SIGINT, signal.SIGTERM):
-                self.previous[number] = signal.signal(number, handler)
-        return self
-
-    def __exit__(self, *exc):
-        for number, previous in self.previous.items():
-            signal.signal(number, previous)
-        return False
 
 
 def compile_model_system(system, flags=None):
@@ -201,7 +178,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
     start = time.perf_counter()
     index = 0
     duration = float(t_out[-1] - t_out[0])
-    with Progress(duration, progress) as bar, _StopRequests() as stop:
+    with Progress(duration, progress) as bar, interrupt.stop_requests():
         try:
             while index < t_out.size:
                 chunk = integrator.advance(t_out[index:index + per_chunk])
@@ -219,7 +196,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                     message = divergence_message(chunk, system.state_names, x_stop,
                                                  settings.state_limit)
                     break
-                if stop.requested:
+                if interrupt.requested():
                     status, message = "partial", "interrupted (Ctrl-C or SIGTERM)"
                     break
                 # aim at chunk_wall_time per chunk (bounded growth, at least one output)

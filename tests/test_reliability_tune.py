@@ -137,9 +137,9 @@ def test_signalled_report_keeps_finished_runs(tmp_path):
         assert time.time() < deadline, "no progress"
         time.sleep(0.05)
     process.send_signal(signal.SIGTERM)
-    stdout, _ = process.communicate(timeout=120)
+    stdout, err_tail = process.communicate(timeout=120)
     reader.join(timeout=10)
-    assert process.returncode == 130, "".join(buffer)[-2000:]
+    assert process.returncode == 130, ("".join(buffer) + (err_tail or ""))[-3000:]
     assert "interrupted" in stdout
     text = (out / "academic_rig.md").read_text()
     lines = text.splitlines()

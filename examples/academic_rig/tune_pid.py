@@ -46,8 +46,9 @@ import re
 import sys
 import time
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+if __name__ == "__main__":          # run as a script: one thread (the machine is shared);
+    os.environ.setdefault("OMP_NUM_THREADS", "1")      # imported (tests): leave the
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # environment of the caller alone
 
 import numpy as np  # noqa: E402
 from scipy.optimize import minimize  # noqa: E402

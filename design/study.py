@@ -212,10 +212,9 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
                          **per_line.get(line, {})}
                   for j, line in enumerate(lin.lines)},
         "mimo_peak": float(np.max(report["mimo_max_singular_value"].values)),
-        "mimo_zone": sensitivity_module.iso_zone(
-            float(np.max(report["mimo_max_singular_value"].values))),
         "definition": "S_j = 1 + c_j (jw I - A)^-1 b_j: loop broken at the controller input "
                       "of line j, the other lines closed; MIMO: max singular value of "
-                      "I + C (jw I - A)^-1 B",
+                      "I + C (jw I - A)^-1 B (no ISO 14839-3 zone: the standard rates each "
+                      "axis's loop, the MIMO peak bounds every direction of all lines at once)",
     }
     return stiffness, report, summary

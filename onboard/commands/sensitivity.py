@@ -3,7 +3,9 @@
 Per action line: the bearing's equivalent stiffness and damping against frequency (seed
 Figure 2.13) and the sensitivity function of the closed loop broken at the line's controller
 input (the other lines closed) with its peak and ISO 14839-3 zone (A < 3 = 9.5 dB, B < 4,
-C < 5, D above); also the MIMO largest singular value over all lines.
+C < 5, D above); also the MIMO largest singular value over all lines, printed without a zone:
+ISO 14839-3 rates the loop of each axis; the MIMO peak (every direction of all lines at once,
+coupled through the rotor) is a stricter robustness figure, not a zone of the standard.
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ def run(args) -> int:
     for line, s in summary["lines"].items():
         print(f"{line:>16}: peak |S| {s['peak']:.3f} ({s['peak_db']:.1f} dB) at "
               f"{s['peak_frequency_hz']:.1f} Hz, zone {s['zone']}")
-    print(f"{'MIMO':>16}: max singular value {summary['mimo_peak']:.3f}, zone {summary['mimo_zone']}")
+    print(f"{'MIMO':>16}: max singular value {summary['mimo_peak']:.3f} "
+          "(all lines at once; ISO 14839-3 zones rate each axis, not this)")
     if args.plot:
         print(f"wrote {args.plot}")
     return 0

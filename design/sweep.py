@@ -20,7 +20,15 @@ the grid as coordinates:
 - Ctrl-C (SIGINT) and SIGTERM stop the sweep: pending points are cancelled, running local
   workers are terminated, everything finished so far is written with the attribute
   ``status = "partial"`` (``"completed"`` when every point is done) and KeyboardInterrupt is
-  raised to the caller (the command line exits 130). Resume from the file.
+  raised to the caller (the command line exits 130). Resume from the file. The signals go
+  through :mod:`simulate.interrupt`: while the main process waits for workers (no CasADi
+  here) the handler raises to break off the wait; while it evaluates points itself (serial)
+  or writes a checkpoint it only records the request, which is honoured after the point
+  (a ``KeyboardInterrupt`` raised inside a CasADi call would become a RuntimeError, caught
+  as a failed point, and the interrupt would be lost). The point that was running when the
+  signal came is not marked done (its value may come from a run the stop cut short). A
+  request already pending in an enclosing ``stop_requests`` block (a tuning run) stops the
+  sweep before its first point.
 
 ``function`` returns a number, or a dict of numbers / numpy arrays of fixed shape. For the
 process pool and Dask it must be picklable (a module-level function, a functools.partial of
@@ -33,7 +41,6 @@ import itertools
 import math
 import os
 import signal
-import threading
 import time
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -42,6 +49,7 @@ import numpy as np
 import xarray as xr
 
 from codegen.errors import InputError
+from simulate import interrupt
 
 SAMPLE_DIM = "sample"
 
@@ -213,50 +221,6 @@ def read(path) -> xr.Dataset:
     return data
 
 
-class _TerminateAsInterrupt:
-    """In the main thread, SIGTERM raises KeyboardInterrupt like Ctrl-C, so that one code path
-    writes the partial results (the default action of SIGTERM kills the process without
-    running ``finally`` blocks). While a checkpoint is being written (``writing()``) both
-    signals are deferred to its end: an exception inside the netCDF/HDF5 writer leaves
-    xarray's HDF5 lock held and the final write then waits for it forever (seen as a hung
-    process in tests/test_reliability_interrupt.py)."""
-
-    def __enter__(self):
-        self.previous = {}
-        self.busy = False
-        self.pending = False
-        if threading.current_thread() is threading.main_thread():
-            def handler(signum, frame):
-                if self.busy:
-                    self.pending = True
-                    return
-                raise KeyboardInterrupt(f"signal {signum}")
-            for number in (signal.SIGINT, signal.SIGTERM):
-                self.previous[number] = signal.signal(number, handler)
-        return self
-
-    def writing(self):
-        guard = self
-
-        class _Writing:
-            def __enter__(self):
-                guard.busy = True
-
-            def __exit__(self, *exc):
-                guard.busy = False
-                if guard.pending and exc[0] is None:
-                    guard.pending = False
-                    raise KeyboardInterrupt("signal during a checkpoint")
-                return False
-
-        return _Writing()
-
-    def __exit__(self, *exc):
-        for number, previous in self.previous.items():
-            signal.signal(number, previous)
-        return False
-
-
 def _worker_init(blas_threads: int) -> None:
     """Local pool workers: Ctrl-C of the terminal (sent to the whole process group) is the
     main process's to handle, and SIGTERM (inherited as KeyboardInterrupt through fork)
@@ -264,6 +228,21 @@ def _worker_init(blas_threads: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     limit_blas_threads(blas_threads)
+
+
+def _completed(futures, as_completed):
+    """Results of ``futures`` in completion order; the waits are interruptible
+    (:func:`simulate.interrupt.raising`), what the caller does with a result is not."""
+    with interrupt.raising():
+        iterator = iter(as_completed(futures))
+    while True:
+        with interrupt.raising():
+            try:
+                future = next(iterator)
+            except StopIteration:
+                return
+            result = future.result()
+        yield result
 
 
 def _stop_pool(pool) -> None:
@@ -347,8 +326,6 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
                    unit="pt", leave=False)
     last_write = time.monotonic()
 
-    signals = _TerminateAsInterrupt()
-
     def consume(chunk_result):
         nonlocal last_write
         for index, ok, value in chunk_result:
@@ -356,64 +333,70 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
         if bar is not None:
             bar.update(len(chunk_result))
         if path is not None and time.monotonic() - last_write > checkpoint_seconds:
-            with signals.writing():
+            with interrupt.shielded():
                 _write(results.dataset(coords, dict(base_attrs, status="partial")), path)
             last_write = time.monotonic()
 
     interrupted = False
-    try:
-        with signals:
+    with interrupt.stop_requests():
+        try:
+            interrupt.check()           # a request pending in an enclosing block
             if not chunks:
                 pass
             elif kind == "serial" or (kind == "processes" and n_workers == 1):
-                for chunk in chunks:
-                    consume(_evaluate_chunk(function, fixed, chunk))
+                for item in todo:
+                    evaluated = _evaluate_chunk(function, fixed, [item])
+                    # a signal during the point: its result may come from a run cut short
+                    interrupt.check()
+                    consume(evaluated)
+                    interrupt.check()   # a signal during the checkpoint write
             elif kind == "processes":
                 from concurrent.futures import ProcessPoolExecutor, as_completed
                 pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
                                            initargs=(blas_threads,))
                 try:
-                    futures = [pool.submit(_evaluate_chunk, function, fixed, c) for c in chunks]
-                    for future in as_completed(futures):
-                        consume(future.result())
+                    with interrupt.raising():
+                        futures = [pool.submit(_evaluate_chunk, function, fixed, c)
+                                   for c in chunks]
+                    for result in _completed(futures, as_completed):
+                        consume(result)
+                        interrupt.check()
                 except BaseException:
                     _stop_pool(pool)
                     raise
-                pool.shutdown(wait=True)
+                with interrupt.raising():
+                    pool.shutdown(wait=True)
             else:
                 from dask.distributed import Client, as_completed
-                client = kind if not isinstance(kind, str) else Client(kind)
                 futures = []
+                with interrupt.raising():
+                    client = kind if not isinstance(kind, str) else Client(kind)
                 try:
-                    futures = [client.submit(_evaluate_chunk, function, fixed, c, pure=False)
-                               for c in chunks]
-                    for future in as_completed(futures):
-                        consume(future.result())
+                    with interrupt.raising():
+                        futures = [client.submit(_evaluate_chunk, function, fixed, c,
+                                                 pure=False) for c in chunks]
+                    for result in _completed(futures, as_completed):
+                        consume(result)
+                        interrupt.check()
                 except BaseException:
                     client.cancel(futures)
                     raise
                 finally:
                     if isinstance(kind, str):
                         client.close()
-    except KeyboardInterrupt:
-        interrupted = True
-        raise
-    finally:
-        if bar is not None:
-            bar.close()
-        attributes = dict(base_attrs)
-        attributes["status"] = "completed" if bool(results.done.all()) else "partial"
-        if interrupted:
-            attributes["message"] = "interrupted (Ctrl-C or SIGTERM); resume=True continues"
-        data = results.dataset(coords, attributes)
-        if path is not None:
-            previous = {}
-            if threading.current_thread() is threading.main_thread():
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+            attributes = dict(base_attrs)
+            attributes["status"] = "completed" if bool(results.done.all()) else "partial"
+            if interrupted:
+                attributes["message"] = "interrupted (Ctrl-C or SIGTERM); resume=True continues"
+            data = results.dataset(coords, attributes)
+            if path is not None:
                 # the last write is not interrupted (a second Ctrl-C waits for it)
-                previous = {n: signal.signal(n, signal.SIG_IGN) for n in (signal.SIGINT, signal.SIGTERM)}
-            try:
-                _write(data, path)
-            finally:
-                for number, handler in previous.items():
-                    signal.signal(number, handler)
+                with interrupt.shielded():
+                    _write(data, path)
     return data

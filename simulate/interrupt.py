@@ -12,6 +12,19 @@ Ctrl-C while a request is pending raises ``KeyboardInterrupt`` at once (the user
 ``with stop_requests():`` nests: the outermost block installs the handlers and clears the
 flag, inner blocks share it, the outermost exit restores the previous handlers. Outside the
 main thread (Dask workers, threads) nothing is installed and :func:`requested` stays False.
+
+Two kinds of region refine this inside a ``stop_requests`` block:
+
+- ``with raising():`` a blocking wait that runs no CasADi in this process (waiting for the
+  futures of a process pool or a Dask cluster): there the handler records the request *and*
+  raises ``KeyboardInterrupt``, so that the wait is broken off; entering the region with a
+  request already pending raises at once. Outside such a region nothing is raised.
+- ``with shielded():`` a write that must not be interrupted (an exception inside the
+  netCDF/HDF5 writer leaves xarray's HDF5 lock held and the next write waits forever): the
+  handler only records, even a second Ctrl-C.
+
+:func:`check` is the safe point of a loop that stops by exception: it raises
+``KeyboardInterrupt`` when a request is pending.
 """
 
 from __future__ import annotations
@@ -20,7 +33,7 @@ import contextlib
 import signal
 import threading
 
-_state = {"depth": 0, "signal": None, "previous": {}}
+_state = {"depth": 0, "signal": None, "previous": {}, "raising": 0, "shielded": 0}
 
 
 def requested() -> bool:
@@ -33,10 +46,44 @@ def requested_signal() -> int | None:
     return _state["signal"]
 
 
+def check() -> None:
+    """Raise ``KeyboardInterrupt`` when a stop request is pending (a loop's safe point)."""
+    if _state["signal"] is not None:
+        raise KeyboardInterrupt(f"signal {_state['signal']}")
+
+
 def _handler(signum, frame):
-    if _state["signal"] is not None and signum == signal.SIGINT:
+    second = _state["signal"] is not None and signum == signal.SIGINT
+    if _state["signal"] is None:
+        _state["signal"] = signum
+    if _state["shielded"]:
+        return
+    if second:
         raise KeyboardInterrupt("second Ctrl-C")
-    _state["signal"] = signum
+    if _state["raising"]:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+
+@contextlib.contextmanager
+def raising():
+    """A blocking wait without CasADi calls in this process: a signal raises
+    ``KeyboardInterrupt`` here (and is recorded); a pending request raises on entry."""
+    check()
+    _state["raising"] += 1
+    try:
+        yield
+    finally:
+        _state["raising"] -= 1
+
+
+@contextlib.contextmanager
+def shielded():
+    """A write that must finish: signals are only recorded, even a second Ctrl-C."""
+    _state["shielded"] += 1
+    try:
+        yield
+    finally:
+        _state["shielded"] -= 1
 
 
 @contextlib.contextmanager

@@ -271,10 +271,12 @@ class _LinearConstraints(casadi.Callback):
 
 
 def gradient_solve(evaluator, start_values: dict, log=None, *, iterations: int | None = None,
-                   progress=None) -> dict:
+                   progress=None, iteration_callback=None) -> dict:
     """IPOPT from ``start_values`` (physical); returns the design IPOPT ends on, evaluated in
     full by the compiled simulation (true peaks), plus IPOPT's statistics. Each IPOPT
-    objective evaluation is logged as a "gradient" row with the surrogate objective."""
+    objective evaluation is logged as a "gradient" row with the surrogate objective.
+    ``iteration_callback``: CasADi's nlpsol option (a Function returning non-zero stops
+    IPOPT), e.g. design.optimise.tune.StopWhenRequested."""
     problem = evaluator.problem
     iterations = problem.gradient.iterations if iterations is None else iterations
     start = time.perf_counter()
@@ -298,6 +300,8 @@ def gradient_solve(evaluator, start_values: dict, log=None, *, iterations: int |
     options = {"ipopt.max_iter": max(iterations, 1), "ipopt.hessian_approximation": "limited-memory",
                "ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-6,
                "ipopt.acceptable_tol": 1e-4, "ipopt.mu_strategy": "adaptive"}
+    if iteration_callback is not None:
+        options["iteration_callback"] = iteration_callback
     solver = casadi.nlpsol("tune", "ipopt", {"x": z, "f": f, "g": g}, options)
     solve_start = time.perf_counter()
     solution = solver(x0=z0, lbx=0.0, ubx=1.0, lbg=-casadi.inf, ubg=0.0)

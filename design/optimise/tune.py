@@ -1,6 +1,8 @@
 """The whole tuning run behind ``onboard tune``: baseline, global search, gradient solver,
-tuned model file, report. Ctrl-C during a solver keeps the log and writes the best design so
-far (model file and report)."""
+tuned model file, report. Ctrl-C or SIGTERM during a solver keeps the log and writes the best
+design so far (model file and report, marked partial); the command exits 130. The signals are
+recorded as a stop request (:mod:`simulate.interrupt`) and honoured at the solvers' safe
+points, so that none is lost inside a CasADi call."""
 
 from __future__ import annotations
 
@@ -8,12 +10,50 @@ import json
 import time
 from pathlib import Path
 
+import casadi
+
+from simulate import interrupt
+
 from .evaluate import penalised
 from .global_search import baseline_values, evaluator_for, feasible, global_search
 from .log import IterationLog, read_memo
 from .model_writer import write_tuned_model
 from .problem import load_problem
 from .report import write_report
+
+
+class StopWhenRequested(casadi.Callback):
+    """IPOPT ``iteration_callback``: returns 1 (IPOPT ends with User_Requested_Stop) once a
+    stop request is pending (:mod:`simulate.interrupt`), 0 otherwise. Its inputs are the
+    NLP solver's outputs (x of ``n`` variables, f, g, multipliers); only the flag is read."""
+
+    def __init__(self, n: int):
+        casadi.Callback.__init__(self)
+        self.n = n
+        self.construct("stop_when_requested", {})
+
+    def get_n_in(self):
+        return casadi.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return casadi.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "stop"
+
+    def get_sparsity_in(self, i):
+        name = casadi.nlpsol_out(i)
+        if name == "f":
+            return casadi.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return casadi.Sparsity.dense(self.n)
+        return casadi.Sparsity(0, 0)      # g, lam_g, lam_p: not read (sized by CasADi)
+
+    def eval(self, arg):
+        return [1 if interrupt.requested() else 0]
 
 
 def model_overrides(evaluator, values: dict) -> tuple[dict, dict]:
@@ -47,40 +87,32 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     progress(f"baseline: objective {base_result['objective']:.4g}, "
              + ", ".join(f"{k} {v:.4g}" for k, v in base_result["objectives"].items()))
     timings, interrupted, solver_info = {}, False, {}
-    # Ctrl-C: remember it (CasADi turns a KeyboardInterrupt inside IPOPT's callbacks into a
-    # stopped solve, so the exception alone does not always reach this frame)
-    import signal
-    import threading
-    requested = {"stop": False}
-    previous = None
-    if threading.current_thread() is threading.main_thread():
-        def on_interrupt(signum, frame):
-            requested["stop"] = True
-            raise KeyboardInterrupt()
-        previous = {number: signal.signal(number, on_interrupt)
-                    for number in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        if global_search_on and problem.global_search.generations >= 0:
-            t0 = time.perf_counter()
-            solver_info["global"] = global_search(problem, log, scheduler=scheduler,
-                                                  workers=workers, progress=progress,
-                                                  memo=memo)
-            timings["global_search_s"] = time.perf_counter() - t0
-        if gradient_on and problem.gradient.iterations > 0 and not requested["stop"]:
-            from .transient_gradient import gradient_solve
-            t0 = time.perf_counter()
-            start_values = log.best["values"] if log.best and log.best["solver"] != "baseline" else {
-                v.name: min(max(baseline[v.name], v.lower), v.upper) for v in problem.variables}
-            solver_info["gradient"] = {k: v for k, v in gradient_solve(
-                evaluator, start_values, log, progress=progress).items() if k != "result"}
-            timings["gradient_s"] = time.perf_counter() - t0
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        if previous is not None:
-            for number, handler in previous.items():
-                signal.signal(number, handler)
-    interrupted = interrupted or requested["stop"]
+    # SIGINT/SIGTERM are recorded (simulate.interrupt), not raised where CasADi may swallow
+    # them: the global search stops at its next point or wait (design.sweep), IPOPT at its
+    # next iteration (StopWhenRequested), a compiled transient after its chunk (partial run,
+    # which Evaluator.transient turns into KeyboardInterrupt)
+    with interrupt.stop_requests():
+        try:
+            if global_search_on and problem.global_search.generations >= 0:
+                t0 = time.perf_counter()
+                solver_info["global"] = global_search(problem, log, scheduler=scheduler,
+                                                      workers=workers, progress=progress,
+                                                      memo=memo)
+                timings["global_search_s"] = time.perf_counter() - t0
+            if gradient_on and problem.gradient.iterations > 0 and not interrupt.requested():
+                from .transient_gradient import gradient_solve
+                t0 = time.perf_counter()
+                start_values = log.best["values"] if log.best and log.best["solver"] != "baseline" else {
+                    v.name: min(max(baseline[v.name], v.lower), v.upper) for v in problem.variables}
+                # held here: nlpsol keeps no Python reference to the callback object
+                stop = StopWhenRequested(len(problem.variables))
+                gradient = gradient_solve(evaluator, start_values, log, progress=progress,
+                                          iteration_callback=stop)
+                solver_info["gradient"] = {k: v for k, v in gradient.items() if k != "result"}
+                timings["gradient_s"] = time.perf_counter() - t0
+        except KeyboardInterrupt:
+            interrupted = True
+        interrupted = interrupted or interrupt.requested()
     if interrupted:
         progress("interrupted: writing the best design so far")
     best = log.best

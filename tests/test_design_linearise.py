@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import RIG_ELECTROMAGNET, steel_shaft
 
 from codegen.model.load import load_model
 from codegen.rhs import build_system
@@ -27,69 +28,43 @@ from design.linearise import Linearizer
 from design.modal import modal_analysis
 
 KP, KD, FD, FA = 7000.0, 4.0, 3000.0, 2000.0   # A/m, A s/m, Hz, Hz
-MODEL = f"""
+
+
+def _linear_amb(side: str, position: str) -> str:
+    """One AMB with the linear force law and two PD action lines at 45 and 135 deg."""
+    return f"""
+[ambs.{side}]
+position = "{position}"
+sensor = "{side}"
+electromagnet = "rig"
+bias_current = "1 A"
+current_limits = ["0 A", "3 A"]
+amplifier_bandwidth = "{FA} Hz"
+force_law = "linear"
+[[ambs.{side}.action_lines]]
+name = "{side}_45"
+angle = "45 deg"
+controller = "pd"
+[[ambs.{side}.action_lines]]
+name = "{side}_135"
+angle = "135 deg"
+controller = "pd"
+"""
+
+
+MODEL = """
 name = "rigid_rotor_on_linear_ambs"
 gravity = GRAVITY
 
-[materials.stiff_steel]
-density = "7850 kg/m^3"
-young_modulus = "2.1e16 Pa"
-poisson_ratio = 0.3
-
-[shaft]
-[[shaft.sections]]
-outer_diameter = "50 mm"
-length = "200 mm"
-elements = 4
-material = "stiff_steel"
-
+""" + steel_shaft("50 mm", "200 mm", 4, material="stiff_steel", young_modulus="2.1e16 Pa") \
+    + """
 [sensors.left]
 position = "0 mm"
 [sensors.right]
 position = "200 mm"
 
 [electromagnets.rig]
-pole_angle = "22.5 deg"
-pole_area = "233e-6 m^2"
-turns = 138
-air_gap = "0.432 mm"
-relative_permeability = 5000
-iron_path_length = "114 mm"
-
-[ambs.left]
-position = "0 mm"
-sensor = "left"
-electromagnet = "rig"
-bias_current = "1 A"
-current_limits = ["0 A", "3 A"]
-amplifier_bandwidth = "{FA} Hz"
-force_law = "linear"
-[[ambs.left.action_lines]]
-name = "left_45"
-angle = "45 deg"
-controller = "pd"
-[[ambs.left.action_lines]]
-name = "left_135"
-angle = "135 deg"
-controller = "pd"
-
-[ambs.right]
-position = "200 mm"
-sensor = "right"
-electromagnet = "rig"
-bias_current = "1 A"
-current_limits = ["0 A", "3 A"]
-amplifier_bandwidth = "{FA} Hz"
-force_law = "linear"
-[[ambs.right.action_lines]]
-name = "right_45"
-angle = "45 deg"
-controller = "pd"
-[[ambs.right.action_lines]]
-name = "right_135"
-angle = "135 deg"
-controller = "pd"
-
+""" + RIG_ELECTROMAGNET + _linear_amb("left", "0 mm") + _linear_amb("right", "200 mm") + f"""
 [controllers.pd]
 proportional_gain = "{KP} A/m"
 integral_gain = "INTEGRAL A/(m s)"

@@ -75,6 +75,21 @@ def harmonic_amplitude(times, signal, omega):
     return math.hypot(coefficients[0], coefficients[1])
 
 
+def shaken_amplitude(system, a, omega, times, stations, settled):
+    """Amplitude (m) at omega (rad/s) of the mean vertical displacement w of two output
+    ``stations`` relative to the base, under the harmonic base acceleration of
+    ``harmonic_base`` with amplitude ``a`` (m/s^2); fitted over ``times >= settled`` (s),
+    after the transient (CVODES from the initial state). Returns (amplitude, the
+    displacement outputs (n_t, 2 n_stations: u, w per station), the mean w (n_t))."""
+    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
+    states = simulate(system, p, system.initial_state(), times)
+    d = outputs_at(system, "displacement", times, states, p)
+    names = system.output_layout[0].coords["station"]
+    w = 0.5 * (d[:, 2 * names.index(stations[0]) + 1] + d[:, 2 * names.index(stations[1]) + 1])
+    window = times >= settled
+    return harmonic_amplitude(times[window], w[window], omega), d, w
+
+
 def rotor_mass(d, length, density=7850.0):
     return density * math.pi / 4 * d**2 * length
 
@@ -113,14 +128,8 @@ def test_rigid_rotor_on_springs_under_harmonic_vertical_base_acceleration():
     k, c = 1e6, 200.0
     omega = 2 * math.pi * 90.0
     a = 2.0
-    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
-    times = np.linspace(0.0, 0.26, 2601)
-    states = simulate(system, p, system.initial_state(), times)
-    z = outputs_at(system, "displacement", times, states, p)
-    stations = system.output_layout[0].coords["station"]
-    middle = 0.5 * (z[:, 2 * stations.index("left") + 1] + z[:, 2 * stations.index("right") + 1])
-    window = times >= 0.16
-    measured = harmonic_amplitude(times[window], middle[window], omega)
+    measured, z, middle = shaken_amplitude(system, a, omega, np.linspace(0.0, 0.26, 2601),
+                                           ("left", "right"), settled=0.16)
     expected = m * a / abs(2 * k - m * omega**2 + 1j * 2 * c * omega)
     assert measured == pytest.approx(expected, rel=1e-2)
     # and no horizontal motion from a vertical excitation (isotropic springs): round-off
@@ -328,14 +337,7 @@ def test_linear_amb_pid_time_response_matches_frequency_domain_prediction():
                                     derivative_corner=f"{fd} Hz", bandwidth=f"{fb} Hz"),
                           base_motion=harmonic_base("z0"), n_modes=4)
     omega, a = 2 * math.pi * 50.0, 1.0
-    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
-    times = np.linspace(0.0, 0.55, 2201)
-    states = simulate(system, p, system.initial_state(), times)
-    d = outputs_at(system, "displacement", times, states, p)
-    stations = system.output_layout[0].coords["station"]
-    z = 0.5 * (d[:, 2 * stations.index("amb.A") + 1] + d[:, 2 * stations.index("amb.B") + 1])
-    window = times >= 0.45
-    measured = harmonic_amplitude(times[window], z[window], omega)
+    measured = _pid_amplitude(system, omega, a)
     s = 1j * omega
     G = kp + ki / s + kd * s / (1 + s / (2 * math.pi * fd))
     H = 1 / (1 + s / (2 * math.pi * fb))
@@ -346,14 +348,9 @@ def test_linear_amb_pid_time_response_matches_frequency_domain_prediction():
 
 
 def _pid_amplitude(system, omega, a=1.0):
-    p = system.parameter_vector({"shake.amplitude": a, "shake.frequency": omega / (2 * math.pi)})
-    times = np.linspace(0.0, 0.55, 2201)
-    states = simulate(system, p, system.initial_state(), times)
-    d = outputs_at(system, "displacement", times, states, p)
-    stations = system.output_layout[0].coords["station"]
-    z = 0.5 * (d[:, 2 * stations.index("amb.A") + 1] + d[:, 2 * stations.index("amb.B") + 1])
-    window = times >= 0.45
-    return harmonic_amplitude(times[window], z[window], omega)
+    """Steady vertical amplitude (m) at the two AMBs of amb_rotor under a shake of a m/s^2."""
+    return shaken_amplitude(system, a, omega, np.linspace(0.0, 0.55, 2201),
+                            ("amb.A", "amb.B"), settled=0.45)[0]
 
 
 def test_sampling_delay_enters_as_its_pade_approximant():
@@ -383,6 +380,15 @@ def test_sampling_delay_enters_as_its_pade_approximant():
     assert abs(predicted[1] / predicted[0] - 1) > 0.03
 
 
+def _shifted(model, dy: float):
+    """The model with its shaft and linear bearings moved by dy (m) along y (a model whose
+    shaft starts at y = 0 and has length -2 dy is then centred on the base origin O)."""
+    shaft = dataclasses.replace(model.shaft, start=model.shaft.start + dy)
+    bearings = tuple(dataclasses.replace(b, position=b.position + dy)
+                     for b in model.linear_bearings)
+    return dataclasses.replace(model, shaft=shaft, linear_bearings=bearings)
+
+
 def test_spinning_rotor_on_a_pitching_base_carries_the_gyroscopic_moment():
     # oracle (Euler's law in the Galilean frame): a rotor spinning at Omega about y on a base
     # turning at constant omega_x has angular momentum I_p Omega y-hat turning with the base,
@@ -393,10 +399,7 @@ def test_spinning_rotor_on_a_pitching_base_carries_the_gyroscopic_moment():
     # 50 mm cylinder. Tolerance 1 %; measured 1.2e-7 (a pure couple does not bend the
     # cylinder much; the omega_x^2 terms are m omega_x^2 / k ~ 1e-6).
     model = load_model(MODELS / "rigid_rotor_on_springs.toml")
-    shaft = dataclasses.replace(model.shaft, start=-0.1)
-    bearings = tuple(dataclasses.replace(b, position=b.position - 0.1)
-                     for b in model.linear_bearings)
-    model = dataclasses.replace(model, shaft=shaft, linear_bearings=bearings)
+    model = _shifted(model, -0.1)
     base = BaseMotion((Constant("pitch", "omega_x", 0.0),))
     system = build_system(model, base_motion=base)
     speed, omega_x, k = 1000.0, 0.5, 1e6
@@ -476,10 +479,7 @@ def test_base_rotation_stiffens_by_centrifugal_tension_and_softens_the_rotating_
     # measured: tension adds 5.6 % to w^2, w_u within 5.6e-5 of Rayleigh, the difference
     # within 1.2e-4.
     model = load_model(MODELS / "simply_supported_shaft.toml")
-    shaft = dataclasses.replace(model.shaft, start=-0.5)
-    bearings = tuple(dataclasses.replace(b, position=b.position - 0.5)
-                     for b in model.linear_bearings)
-    model = dataclasses.replace(model, shaft=shaft, linear_bearings=bearings)
+    model = _shifted(model, -0.5)
     system = build_system(model, base_motion=BaseMotion((Constant("spin", "omega_x", 0.0),)))
     omega = 40.0
     rest = _frequencies(system, system.parameter_vector())

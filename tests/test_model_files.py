@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 
 import pytest
+from conftest import RIG_ELECTROMAGNET, one_line_input_error, steel_shaft
 
 from codegen.errors import InputError
 from codegen.model import load_model
@@ -20,17 +21,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "models"
 
 BASE = '''
 name = "t"
-[materials.steel]
-density = "7850 kg/m^3"
-young_modulus = "210 GPa"
-poisson_ratio = 0.3
-[shaft]
-[[shaft.sections]]
-outer_diameter = "30 mm"
-length = "500 mm"
-elements = 10
-material = "steel"
-[discs.d]
+''' + steel_shaft("30 mm", "500 mm", 10) + '''[discs.d]
 position = "250 mm"
 mass = "2 kg"
 diametral_inertia = "0.01 kg m^2"
@@ -49,13 +40,7 @@ current_limits = ["0 A", "3 A"]
 amplifier_bandwidth = "2 kHz"
 force_law = "nonlinear"
 [ambs.A.electromagnet]
-pole_angle = "22.5 deg"
-pole_area = "233e-6 m^2"
-turns = 138
-air_gap = "0.432 mm"
-relative_permeability = 5000
-iron_path_length = "114 mm"
-[[ambs.A.action_lines]]
+''' + RIG_ELECTROMAGNET + '''[[ambs.A.action_lines]]
 name = "A_45"
 angle = "45 deg"
 controller = "pid"
@@ -200,14 +185,8 @@ WRONG = [
 def test_wrong_model_file_gives_one_line(tmp_path, description, old, new, field, value):
     assert old in BASE, description
     path = write(tmp_path, BASE.replace(old, new, 1), "wrong_model.toml")
-    with pytest.raises(InputError) as info:
-        load_model(path)
-    message = str(info.value)
-    assert "\n" not in message
-    assert str(path) in message
+    message = one_line_input_error(load_model, path, field, value)
     assert f": {field} = " in message, message
-    assert value in message, message
-    assert info.value.field == field
 
 
 def test_unknown_key_lists_the_allowed_ones(tmp_path):

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import one_line_input_error
 
 from codegen.base_motion import Accelerogram, ShockTrain
 from codegen.errors import InputError
@@ -198,9 +199,4 @@ WRONG = [
 def test_wrong_scenario_gives_one_line(tmp_path, description, old, new, field, value):
     assert old in BASE, description
     path = write(tmp_path, BASE.replace(old, new, 1), "wrong_scenario.toml")
-    with pytest.raises(InputError) as info:
-        sc.load_scenario(path)
-    message = str(info.value)
-    assert "\n" not in message and str(path) in message
-    assert info.value.field == field, message
-    assert value in message, message
+    one_line_input_error(sc.load_scenario, path, field, value)

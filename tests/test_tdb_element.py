@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import SEED_TDB, steel_shaft
 
 from codegen.model.load import load_model
 from codegen.rhs import build_system
@@ -22,19 +23,7 @@ G = 9.80665
 MODEL = """
 name = "shaft_on_tdbs"
 gravity = true
-
-[materials.steel]
-density = "7850 kg/m^3"
-young_modulus = "210 GPa"
-poisson_ratio = 0.3
-
-[shaft]
-[[shaft.sections]]
-outer_diameter = "25 mm"
-length = "300 mm"
-elements = 4
-material = "steel"
-
+""" + steel_shaft("25 mm", "300 mm", 4) + """
 [tdb.DE]
 position = "0 mm"
 {common}
@@ -46,17 +35,7 @@ position = "200 mm"
 COMMON = """
 clearance = "100 um"
 rotor_radius = "12.5 mm"
-ribbon_stiffness = "3e6 N/m"
-ribbon_damping = "1e3 N s/m"
-ribbon_crushing = "20 um"
-bearing_stiffness = "6.1e7 N/m"
-inertia = "1.4e-5 kg m^2"
-friction_law = "stribeck"
-friction_dry = 0.3
-friction_dynamic = 0.2
-static_capacity = "8200 N"
-pitch_diameter = "45.5 mm"
-"""
+""" + SEED_TDB
 
 
 @pytest.fixture(scope="module")
@@ -183,6 +162,7 @@ def test_four_dof_races_take_gravity_from_the_context():
     bearing or contact force), d(inner_z_dot)/dt = g_z - a_z and d(inner_x_dot)/dt =
     g_x - a_x exactly (a base turned so that gravity has an x part, and a base accelerating)."""
     import casadi
+
     from codegen.forces import BaseKinematics, Context, StationMotion
     from codegen.tdb.config import parse_tdb
     from codegen.tdb.element import TdbElement

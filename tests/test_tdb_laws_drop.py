@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import steel_shaft
 from scipy.integrate import solve_ivp
 
 from codegen.tdb import normal_laws as nl
@@ -82,17 +83,7 @@ gravity = true
 [reduction]
 modes = 8
 damping_ratio = 0.0
-[materials.steel]
-density = "7850 kg/m^3"
-young_modulus = "210 GPa"
-poisson_ratio = 0.3
-[shaft]
-[[shaft.sections]]
-outer_diameter = "50 mm"
-length = "200 mm"
-elements = 4
-material = "steel"
-"""
+""" + steel_shaft("50 mm", "200 mm", 4)
 TDB = """
 [tdb.{name}]
 position = "{position}"

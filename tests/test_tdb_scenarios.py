@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SEED_TDB
 
 from codegen.assembly import assemble_model
 from codegen.errors import InputError
@@ -36,17 +37,7 @@ misalignment_z = "21 um"
 {common}
 """
 COMMON = """rotor_radius = "16 mm"
-ribbon_stiffness = "3e6 N/m"
-ribbon_damping = "1e3 N s/m"
-ribbon_crushing = "20 um"
-bearing_stiffness = "6.1e7 N/m"
-inertia = "1.4e-5 kg m^2"
-friction_law = "stribeck"
-friction_dry = 0.3
-friction_dynamic = 0.2
-static_capacity = "8200 N"
-pitch_diameter = "45.5 mm"
-"""
+""" + SEED_TDB
 
 
 @pytest.fixture(scope="module")

@@ -2,55 +2,28 @@
 central finite differences of the same function, on a short window of the rig's 3.1 G shock
 with TDB contact; and the differentiable RK4 path against the compiled dopri5 simulation."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from tune_problems import objective, rig_problem, shock_case, variable
 
 from design.optimise.evaluate import Evaluator
 from design.optimise.global_search import baseline_values
 from design.optimise.problem import load_problem
 from design.optimise.transient_gradient import TransientObjective
 
-ROOT = Path(__file__).resolve().parents[1]
-
-PROBLEM = f'''
-model = "{ROOT / 'examples/academic_rig/model.toml'}"
-[[variables]]
-name = "controllers.augmented_pid.proportional_gain"
-lower = "1500 A/m"
-upper = "6000 A/m"
-scale = "log"
-[[variables]]
-name = "controllers.augmented_pid.derivative_gain"
-lower = "0.7 A s/m"
-upper = "4 A s/m"
-scale = "log"
-[[variables]]
-name = "tdb_clearance_ratio"
-lower = 0.2
-upper = 0.5
-[[load_cases]]
-name = "shock"
-scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
-end = "1.03 s"
-window = ["0.995 s", "1.03 s"]
-[[objectives]]
-kind = "peak_contact_load"
-load_case = "shock"
-tdb = "DE"
-reference = "100 N"
-[[objectives]]
-kind = "control_effort"
-load_case = "shock"
-weight = 0.1
-reference = "1 A"
-[constraints]
+PROBLEM = rig_problem(
+    variable("controllers.augmented_pid.proportional_gain", "1500 A/m", "6000 A/m", "log"),
+    variable("controllers.augmented_pid.derivative_gain", "0.7 A s/m", "4 A s/m", "log"),
+    variable("tdb_clearance_ratio", 0.2, 0.5),
+    shock_case(),
+    objective("peak_contact_load", "100 N", tdb="DE"),
+    objective("control_effort", "1 A", weight=0.1),
+    """[constraints]
 speeds = ["0 rpm", "0 rpm"]
 speed_points = 1
 [gradient]
 sharpness = 200.0
-'''
+""")
 
 
 @pytest.fixture(scope="module")

@@ -3,11 +3,10 @@
 (design.optimise.evaluate): the headroom min(I0 - i_min, i_max - I0) of the design's bias
 current, not the model's."""
 
-from pathlib import Path
-
 import casadi
 import numpy as np
 import pytest
+from tune_problems import objective, rig_problem, shock_case, variable
 
 from design.optimise import constraints as cons
 from design.optimise.evaluate import Evaluator
@@ -15,28 +14,12 @@ from design.optimise.global_search import baseline_values
 from design.optimise.problem import load_problem
 from design.optimise.transient_gradient import TransientObjective
 
-ROOT = Path(__file__).resolve().parents[1]
-
-PROBLEM = f'''
-model = "{ROOT / 'examples/academic_rig/model.toml'}"
-[[variables]]
-name = "ambs.DE.bias_current"
-lower = "0.5 A"
-upper = "1.5 A"
-[[variables]]
-name = "ambs.NDE.bias_current"
-lower = "0.5 A"
-upper = "1.5 A"
-[[load_cases]]
-name = "shock"
-scenario = "{ROOT / 'examples/academic_rig/scenarios/shock_9500rpm.toml'}"
-end = "1.03 s"
-window = ["0.995 s", "1.03 s"]
-[[objectives]]
-kind = "control_effort"
-load_case = "shock"
-reference = "1 A"
-[constraints]
+PROBLEM = rig_problem(
+    variable("ambs.DE.bias_current", "0.5 A", "1.5 A"),
+    variable("ambs.NDE.bias_current", "0.5 A", "1.5 A"),
+    shock_case(),
+    objective("control_effort", "1 A"),
+    """[constraints]
 speeds = ["0 rpm", "0 rpm"]
 speed_points = 1
 current_saturation = true
@@ -44,7 +27,7 @@ amb_load_capacity = false
 tdb_static_capacity = false
 [gradient]
 sharpness = 200.0
-'''
+""")
 
 
 def test_symbolic_limits_give_the_numeric_headroom_and_capacity():

@@ -1,43 +1,32 @@
 """Design problem files: a valid file loads with SI values; every bad input is a one-line
 InputError naming the file and the field."""
 
-from pathlib import Path
-
 import pytest
+from tune_problems import (
+    RIG_MODEL,
+    RIG_SHOCK,
+    objective,
+    rig_problem,
+    shock_case,
+    variable,
+)
 
 from codegen.errors import InputError
 from design.optimise.problem import CLEARANCE_RATIO, Variable, load_problem
 
-ROOT = Path(__file__).resolve().parents[1]
-MODEL = ROOT / "examples/academic_rig/model.toml"
-SHOCK = ROOT / "examples/academic_rig/scenarios/shock_9500rpm.toml"
+MODEL = RIG_MODEL
+SHOCK = RIG_SHOCK
 
-GOOD = f'''
-model = "{MODEL}"
-[[variables]]
-name = "controllers.augmented_pid.proportional_gain"
-lower = "1.5 kA/m"
-upper = "6000 A/m"
-scale = "log"
-[[variables]]
-name = "{CLEARANCE_RATIO}"
-lower = 0.25
-upper = 0.5
-[[load_cases]]
-name = "shock"
-scenario = "{SHOCK}"
-end = "1.1 s"
-window = ["990 ms", "1.1 s"]
-[[objectives]]
-kind = "peak_contact_load"
-load_case = "shock"
-tdb = "DE"
-reference = "0.1 kN"
-[constraints]
+GOOD = rig_problem(
+    variable("controllers.augmented_pid.proportional_gain", "1.5 kA/m", "6000 A/m", "log"),
+    variable(CLEARANCE_RATIO, 0.25, 0.5),
+    shock_case(end="1.1 s", window=("990 ms", "1.1 s")),
+    objective("peak_contact_load", "0.1 kN", tdb="DE"),
+    """[constraints]
 speeds = ["0 rpm", "9500 rpm"]
 speed_points = 3
 current_saturation = "report"
-'''
+""")
 
 
 def write(tmp_path, text):

@@ -181,3 +181,91 @@ def test_ipopt_stops_at_the_first_iteration_after_a_recorded_signal():
     free = free_solver.stats()
     assert free["return_status"] == "Solve_Succeeded"
     assert stats["iter_count"] < free["iter_count"]
+
+
+def _rig_problem(tmp_path, tail: str):
+    from tune_problems import objective, rig_problem, shock_case, variable
+
+    path = tmp_path / "problem.toml"
+    path.write_text(rig_problem(
+        variable("controllers.augmented_pid.proportional_gain", "2000 A/m", "4000 A/m", "log"),
+        variable("tdb_clearance_ratio", 0.2, 0.5),
+        shock_case(),
+        objective("peak_contact_load", "100 N", tdb="DE"),
+        '[constraints]\nspeeds = ["9500 rpm", "9500 rpm"]\nspeed_points = 1\n' + tail))
+    return path
+
+
+def _partial_outputs(out):
+    import csv
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True and summary["partial"] is True
+    assert (out / "report.md").read_text().splitlines()[2].startswith("**PARTIAL")
+    assert (out / "model_tuned.toml").exists()
+    with (out / "iterations.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return summary, rows
+
+
+def test_signal_inside_a_casadi_call_of_the_global_search_ends_the_tune_partial(tmp_path,
+                                                                                monkeypatch):
+    """``onboard tune --scheduler serial``: SIGTERM from inside a CasADi call of the second
+    point of the first generation. The run exits 130 with the log, the best design so far
+    (the baseline: no generation finished) and the PARTIAL report. Old behaviour: the point
+    was logged as failed (merit 1e12) and the run went on to exit 0. About 3 s."""
+    from design.optimise import global_search
+    from onboard.cli import main
+
+    real = global_search.evaluate_point
+    calls = []
+
+    def signalling_point(problem_file, **unit):
+        calls.append(unit)
+        if len(calls) == 2:
+            _casadi_point(KILL_AT)          # SIGTERM inside a casadi.Function call
+        return real(problem_file, **unit)
+
+    monkeypatch.setattr(global_search, "evaluate_point", signalling_point)
+    problem = _rig_problem(tmp_path, "[global_search]\nseed = 7\npopulation = 3\n"
+                                     "generations = 0\n")
+    out = tmp_path / "out"
+    before = signal.getsignal(signal.SIGTERM)
+    code = main(["tune", str(problem), "--out", str(out), "--scheduler", "serial",
+                 "--no-gradient", "--no-figures"])
+    assert code == 130
+    assert signal.getsignal(signal.SIGTERM) == before
+    assert len(calls) == 2                  # stopped after the signalled point
+    summary, rows = _partial_outputs(out)
+    assert [r["solver"] for r in rows] == ["baseline"]
+    assert summary["tuned"]["solver"] == "baseline" and summary["evaluations"] == 1
+
+
+@pytest.mark.slow
+def test_signal_inside_ipopt_ends_the_tune_partial(tmp_path, monkeypatch):
+    """``onboard tune --no-global``: SIGTERM inside IPOPT's first intermediate callback ends
+    the gradient solve at that iteration (User_Requested_Stop), and the run exits 130 with
+    the log, the best design so far (the baseline) and the PARTIAL report. About 25 s."""
+    from design.optimise import tune as tune_module
+    from onboard.cli import main
+
+    answers = []
+
+    class Signalling(tune_module.StopWhenRequested):
+        def eval(self, arg):
+            if not answers:
+                os.kill(os.getpid(), signal.SIGTERM)
+            answer = super().eval(arg)
+            answers.append(answer[0])
+            return answer
+
+    monkeypatch.setattr(tune_module, "StopWhenRequested", Signalling)
+    problem = _rig_problem(tmp_path, "[gradient]\nsharpness = 200.0\niterations = 3\n")
+    out = tmp_path / "out"
+    code = main(["tune", str(problem), "--out", str(out), "--no-global", "--no-figures"])
+    assert code == 130
+    assert answers == [1]                   # IPOPT stopped at the first callback
+    summary, rows = _partial_outputs(out)
+    assert [r["solver"] for r in rows] == ["baseline"]
+    assert "gradient" not in summary["solvers"]

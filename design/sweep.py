@@ -361,11 +361,11 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
                     for result in _completed(futures, as_completed):
                         consume(result)
                         interrupt.check()
+                    with interrupt.raising():
+                        pool.shutdown(wait=True)
                 except BaseException:
                     _stop_pool(pool)
                     raise
-                with interrupt.raising():
-                    pool.shutdown(wait=True)
             else:
                 from dask.distributed import Client, as_completed
                 futures = []

@@ -30,8 +30,9 @@ import os
 import sys
 import time
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")        # the machine is shared
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+if __name__ == "__main__":          # run as a script: one thread (the machine is shared);
+    os.environ.setdefault("OMP_NUM_THREADS", "1")      # imported (tests): leave the
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # environment of the caller alone
 
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
@@ -195,13 +196,354 @@ def toml_tables(layout):
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------------ refit (issue 5)
+#: The refit's free variables: the six dimensions above plus the DE coupling hub, separate
+#: journal lengths, the TDB positions along their journals and the DE sensor offset
+#: (name, lower, upper, start; m, kg, -). The NDE sensor stays 60 mm outboard of its AMB
+#: (the seed's nodes of bending 3 and 4 between sensor and actuator).
+REFIT_PARAMETERS = (
+    ("amb_offset", 0.040, 0.140, 0.120),
+    ("journal_length", 0.014, 0.100, 0.0703),
+    ("journal_length_nde", 0.014, 0.100, 0.0703),
+    ("end_bore", 0.0, 0.030, 0.0167),
+    ("lamination_length", 0.015, 0.060, 0.0206),
+    ("lamination_core_diameter", 0.030, 0.046, 0.0301),
+    ("end_asymmetry", -0.040, 0.040, 0.0201),
+    ("hub_mass", rg.HUB_MASS_BOUNDS[0], rg.HUB_MASS_BOUNDS[1], 0.3),
+    ("tdb_fraction_de", 0.0, 1.0, 0.5),
+    ("tdb_fraction_nde", 0.0, 1.0, 0.5),
+    ("sensor_offset_de", 0.015, 0.045, 0.030),
+)
+REFIT_NAMES = tuple(p[0] for p in REFIT_PARAMETERS)
+#: weight of the lever-rule residual (DE share of the weight - 1/2). Table 4.1 is the hard
+#: target: with 0.6 or 0.3 the fit stopped at 3.2 - 3.3 % (issue 5 log in
+#: docs/academic_rig_reconstruction.md); 0.1 (a 30 % share error counts like a 3 % miss)
+#: still brought the resting loads within 10 %
+COM_WEIGHT = 0.1
+#: weight of the log residual of the linear 0.1 G standstill DE response (seed Table 4.8
+#: numerical, 18 um at the DE sensor); the NDE one (10 um) was dropped: with it the fit
+#: stopped above 3 % on Table 4.1 and the split did not move (the response follows the
+#: mass distribution and the identical controllers). 0.02: a soft target
+SPLIT_WEIGHT = 0.02
+SPLIT_TARGET = (18e-6, 10e-6)        # m, seed Table 4.8 numerical rows at 0.1 G, DE / NDE
+#: clearances between parts sharing the end (assumptions): a sensor target needs 10 mm of
+#: free journal/body, so sensor and TDB centres are at least 5 + 5 + 2 mm apart
+SENSOR_TDB_GAP = 0.012
+
+
+def refit_layout(x, sides):
+    v = dict(zip(REFIT_NAMES, x))
+    return rg.build(amb_offset=v["amb_offset"], journal_length=v["journal_length"],
+                    journal_length_nde=v["journal_length_nde"], end_bore=v["end_bore"],
+                    lamination_length=v["lamination_length"],
+                    lamination_core_diameter=v["lamination_core_diameter"],
+                    end_asymmetry=v["end_asymmetry"], hub_mass=v["hub_mass"], tdb_side=sides,
+                    tdb_fraction=(v["tdb_fraction_de"], v["tdb_fraction_nde"]),
+                    sensor_offset=(v["sensor_offset_de"], SENSOR_OFFSET[1]))
+
+
+def centre_of_mass(rotor):
+    """Mass (kg) and centre of mass y (m) from the FE mass matrix (first moment of the heave
+    mode, the same as design.report.lever_rule_loads)."""
+    n = rotor.n_dof
+    heave, pitch = np.zeros(n), np.zeros(n)
+    for node, y in enumerate(rotor.node_positions):
+        d = rotor.nodal_dofs(node)
+        heave[d[1]], pitch[d[1]], pitch[d[2]] = 1.0, y, 1.0
+    M = rotor.matrices["M"]
+    m = float(heave @ M @ heave)
+    return m, float(heave @ M @ pitch) / m
+
+
+class BearingLaw:
+    """The file's AMB law at one frequency: f_z = k_x z_amb + k_i A(jw) C(jw) z_sensor
+    (eq. 2.18 with the first-order amplifier and the controller of ``model_file``; with the
+    45 / 135 deg lines and identical controllers the vertical plane sees one such line)."""
+
+    def __init__(self, model_file, frequency=20.0):
+        from codegen import amb as amb_laws
+        from codegen.controller import transfer_function
+        from codegen.model import load_model
+
+        model = load_model(model_file)
+        amb = model.ambs[0]
+        line = model.action_lines[0][1]
+        s = 2j * np.pi * frequency
+        c = complex(transfer_function(model.controllers[line.controller])(s))
+        wa = 2.0 * np.pi * amb.amplifier_bandwidth
+        self.frequency = frequency
+        self.k_x = float(amb_laws.negative_stiffness(amb.electromagnet, amb.bias_current))
+        self.k_i = float(amb_laws.current_stiffness(amb.electromagnet, amb.bias_current))
+        self.gain = self.k_i * wa / (s + wa) * c          # N/m, current path
+        self.damping_ratio = model.reduction.damping_ratio if model.reduction else 0.0
+
+
+def standstill_response(rotor, layout, law, acceleration=0.1 * 9.80665):
+    """Linear vertical response amplitude (m) at the two sensor planes to a vertical base
+    acceleration (m/s^2) at ``law.frequency``, rotor at rest, no contact, no gravity: the full
+    FE rotor with the AMB law of :class:`BearingLaw` (seed eq. 2.4: base load -M r_z a).
+    Structural damping is left out (0.2 %, negligible beside the controller's at 20 Hz)."""
+    w = 2.0 * np.pi * law.frequency
+    Z = (rotor.matrices["K_e"] - w * w * rotor.matrices["M"]).astype(complex)
+    for side in ("DE", "NDE"):
+        ta = rotor.interpolation(layout.stations[f"amb_{side}"])[1]
+        ts = rotor.interpolation(layout.stations[f"sensor_{side}"])[1]
+        Z -= law.k_x * np.outer(ta, ta) + law.gain * np.outer(ta, ts)
+    r = np.zeros(rotor.n_dof)
+    r[1::4] = 1.0
+    q = np.linalg.solve(Z, -rotor.matrices["M"] @ r * acceleration)
+    return tuple(abs(rotor.interpolation(layout.stations[f"sensor_{s}"])[1] @ q)
+                 for s in ("DE", "NDE"))
+
+
+def refit_penalty(layout):
+    """Physical admissibility (m; 0 when admissible): stacks clear of the journals and
+    inside their ends, sensors clear of the TDBs and stacks, hub inside its bounds."""
+    p = layout.parameters
+    st = layout.stations
+    h = p["lamination_length"] / 2.0
+    pen = 0.0
+    for side in ("DE", "NDE"):
+        a, b = st[f"amb_{side}"] - h, st[f"amb_{side}"] + h
+        j0, j1 = layout.journals[side]
+        pen += max(0.0, min(b, j1) - max(a, j0))             # stack on the journal
+        pen += max(0.0, SENSOR_TDB_GAP - abs(st[f"sensor_{side}"] - st[f"tdb_{side}"]))
+        pen += max(0.0, h + 0.005 - abs(st[f"sensor_{side}"] - st[f"amb_{side}"]))
+    end_de = rg.END_LENGTH + p["end_asymmetry"]
+    end_nde = rg.END_LENGTH - p["end_asymmetry"]
+    # a stack may reach 0.5 mm past the end's face (a chamfer; below the 0.1 mm rounding of
+    # the file's dimensions this is no constraint the fit should fight)
+    pen += max(0.0, st["amb_DE"] + h - end_de - 5e-4)
+    pen += max(0.0, rg.ROTOR_LENGTH - end_nde - (st["amb_NDE"] - h) - 5e-4)
+    return pen
+
+
+def refit_residuals(x, sides, law):
+    layout = refit_layout(x, sides)
+    rotor = rig_modes.project_rotor(layout)
+    Kb = rig_modes.bearing_stiffness(rotor, [layout.stations["amb_DE"], layout.stations["amb_NDE"]],
+                                     rg.TABLE_BEARING_STIFFNESS)
+    f0 = reduced_frequencies(rotor, Kb, 0.0)[::2]
+    f1 = reduced_frequencies(rotor, Kb, rg.TABLE_SPEED)
+    m, y_cg = centre_of_mass(rotor)
+    a, b = layout.stations["tdb_DE"], layout.stations["tdb_NDE"]
+    share_de = (b - y_cg) / (b - a)
+    de, nde = standstill_response(rotor, layout, law)
+    return np.concatenate([
+        [MASS_WEIGHT * (m - rg.TARGET_MASS) / rg.TARGET_MASS],
+        f0 / TARGET_0 - 1.0, f1 / TARGET_1 - 1.0,
+        [COM_WEIGHT * (share_de - 0.5)],
+        [SPLIT_WEIGHT * np.log(de / SPLIT_TARGET[0])],
+        [100.0 * refit_penalty(layout)]])
+
+
+def refit(sides, law, start=None, nfev=(30, 20), fixed=None):
+    """Least squares then the minimax refinement (as :func:`fit`) on the refit residuals,
+    with the TDB journals on ``sides`` and the variables of ``fixed`` (name -> value) held;
+    deterministic (fixed start, finite differences). Returns (full x, nfev, seconds)."""
+    fixed = fixed or {}
+    free = [k for k, n in enumerate(REFIT_NAMES) if n not in fixed]
+    full = np.array([fixed.get(p[0], p[3]) for p in REFIT_PARAMETERS], dtype=float)
+    if start is not None:
+        full[free] = np.asarray(start, dtype=float)[free]
+    lower = np.array([REFIT_PARAMETERS[k][1] for k in free])
+    upper = np.array([REFIT_PARAMETERS[k][2] for k in free])
+
+    def expand(z):
+        x = full.copy()
+        x[free] = z
+        return x
+
+    def plain(z):
+        return refit_residuals(expand(z), sides, law)
+
+    def minimax(z):
+        r = plain(z)
+        return r * (np.abs(r) / 0.03) ** 3
+
+    t = time.time()
+    z0 = np.clip(full[free], lower, upper)
+    sol = least_squares(plain, z0, bounds=(lower, upper), diff_step=1e-3, max_nfev=nfev[0])
+    nf = sol.nfev
+    sol = least_squares(minimax, sol.x, bounds=(lower, upper), diff_step=1e-3, max_nfev=nfev[1])
+    return expand(sol.x), nf + sol.nfev, time.time() - t
+
+
+def refit_summary(x, sides, law):
+    layout = refit_layout(x, sides)
+    rotor = rig_modes.project_rotor(layout)
+    r = refit_residuals(x, sides, law)
+    m, y_cg = centre_of_mass(rotor)
+    a, b = layout.stations["tdb_DE"], layout.stations["tdb_NDE"]
+    de, nde = standstill_response(rotor, layout, law)
+    g = 9.80665
+    return dict(worst_frequency=float(np.max(np.abs(r[1:19]))), mass=m, centre=y_cg,
+                rest_de=m * g * (b - y_cg) / (b - a), rest_nde=m * g * (y_cg - a) / (b - a),
+                response_de=de, response_nde=nde, penalty=refit_penalty(layout),
+                stations=dict(layout.stations), journals=dict(layout.journals))
+
+
+def geometry_toml(layout):
+    """The geometry tables of model.toml for ``layout`` (shaft sections, disc, coupling hub,
+    lamination stacks, unbalance on the disc, sensors), between GEOMETRY markers."""
+    lines = ["# GEOMETRY_BEGIN (written by examples/academic_rig/reconstruct_geometry.py --write)"]
+    y = 0.0
+    for s in layout.sections:
+        y1 = y + s["length"]
+        lines += [f"[[shaft.sections]]   # y = {1e3 * y:.2f} .. {1e3 * y1:.2f} mm: {_part(s, layout)}",
+                  f'outer_diameter = "{1e3 * s["outer_diameter"]:.2f} mm"',
+                  f'inner_diameter = "{1e3 * s["inner_diameter"]:.2f} mm"',
+                  f'length = "{1e3 * s["length"]:.4f} mm"',
+                  f"elements = {s['elements']}", 'material = "steel"', ""]
+        y = y1
+    disc = layout.stations["disc"]
+    lines += ["[discs.disc]                 # seed 4.1.1; the 25 mm shaft runs through it",
+              f'position = "{1e3 * disc:.4f} mm"', 'outer_diameter = "120 mm"',
+              'inner_diameter = "25 mm"', 'thickness = "25 mm"', 'material = "steel"', ""]
+    for d in layout.discs:
+        if d["name"] == "coupling_hub":
+            lines += [f"[discs.coupling_hub]          # DE half of the flexible coupling (assumption): steel "
+                      f"{1e3 * rg.HUB_OUTER_DIAMETER:.0f} x {1e3 * rg.HUB_BORE:.0f} mm, "
+                      f"{1e3 * d['length']:.1f} mm long, overhanging",
+                      'position = "0 mm"', f'mass = "{d["mass"]:.4f} kg"',
+                      f'diametral_inertia = "{d["diametral_inertia"]:.4e} kg m^2"   # about the node',
+                      f'polar_inertia = "{d["polar_inertia"]:.4e} kg m^2"', ""]
+    for a in layout.added_masses:
+        lines += [f"[added_masses.{a['name']}]    # laminated ring, mass without stiffness",
+                  f'start = "{1e3 * a["start"]:.4f} mm"', f'end = "{1e3 * a["end"]:.4f} mm"',
+                  f'outer_diameter = "{1e3 * a["outer_diameter"]:.2f} mm"',
+                  f'inner_diameter = "{1e3 * a["inner_diameter"]:.2f} mm"',
+                  'material = "steel"', ""]
+    lines += ["[unbalances.disc]            # seed 4.3: 32 g mm at 0 deg in every base-motion test",
+              f'position = "{1e3 * disc:.4f} mm"     # (the 17 g mm run-up of 4.2.1 is a scenario override)',
+              'mass_radius = "32 g mm"', 'phase = "0 deg"', "",
+              "[sensors.DE]                 # inboard of the DE AMB (assumption, see the header)",
+              f'position = "{1e3 * layout.stations["sensor_DE"]:.4f} mm"', "",
+              "[sensors.NDE]                # 60 mm outboard of the NDE AMB",
+              f'position = "{1e3 * layout.stations["sensor_NDE"]:.4f} mm"',
+              "# GEOMETRY_END"]
+    return "\n".join(lines)
+
+
+def write_model(layout, path):
+    """Put ``layout`` into the model file at ``path``: the GEOMETRY block and the AMB and TDB
+    positions (the rest of the file, controller and TDB data, is kept)."""
+    import re
+    text = open(path).read()
+    text = re.sub(r"# GEOMETRY_BEGIN.*?# GEOMETRY_END", lambda _: geometry_toml(layout), text,
+                  flags=re.S)
+    for table, station in (("ambs.DE", "amb_DE"), ("ambs.NDE", "amb_NDE"),
+                           ("tdb.DE", "tdb_DE"), ("tdb.NDE", "tdb_NDE")):
+        text, n = re.subn(r"(\[" + re.escape(table) + r"\]\s*\nposition = )\"[^\"]*\"",
+                          lambda m: m.group(1) + f'"{1e3 * layout.stations[station]:.4f} mm"', text)
+        if n != 1:
+            raise ValueError(f"{path}: [{table}] position not found")
+    open(path, "w").write(text)
+
+
+#: start of the refit: the former fit (FITTED) with the lightest hub
+REFIT_START = (0.12, 0.0703, 0.0703, 0.0167, 0.0206, 0.0301, 0.0201, 0.15, 0.5, 0.5, 0.03)
+#: identification of the DE TDB position (the one transient target): TDB centre distance
+#: (m) from the DE extremity, the TDB at the inboard end of its outboard journal
+#: (journal = distance + 7 mm). Scanned: 60, 70, 77, 90 mm (docs); committed 60 mm
+IDENTIFY_DISTANCES = (0.060, 0.070, 0.077, 0.090)
+TDB_DE_DISTANCE = 0.060
+SIDES = ("outboard", "outboard")
+
+#: the refitted geometry committed in model.toml (refit at TDB_DE_DISTANCE, rounded to
+#: 0.1 mm, 1 g, 0.001; printed by --refit)
+REFITTED = dict(amb_offset=0.1155, journal_length=0.067, journal_length_nde=0.0759,
+                end_bore=0.0188, lamination_length=0.0193, lamination_core_diameter=0.0322,
+                end_asymmetry=0.0259, hub_mass=0.105, tdb_fraction_de=1.0,
+                tdb_fraction_nde=0.59, sensor_offset_de=0.0166)
+
+
+def refitted_layout(values=REFITTED):
+    return refit_layout([values[n] for n in REFIT_NAMES], SIDES)
+
+
+def identification_fixed(distance):
+    return dict(journal_length=distance + TDB_MARGIN_TOTAL, tdb_fraction_de=1.0)
+
+
+#: the TDB at the inboard end of its journal: journal = TDB centre + 5 mm + 2 mm margin
+TDB_MARGIN_TOTAL = rg.TDB_WIDTH / 2.0 + rg.TDB_MARGIN
+
+
+def run_refit(law, distance=TDB_DE_DISTANCE):
+    """The two-stage refit (deterministic): all variables free from REFIT_START, then with
+    the DE TDB at ``distance`` from the extremity. Returns (x, evaluations, seconds)."""
+    x1, n1, t1 = refit(SIDES, law, start=REFIT_START, nfev=(80, 100))
+    x2, n2, t2 = refit(SIDES, law, start=x1, nfev=(80, 100), fixed=identification_fixed(distance))
+    return x2, n1 + n2, t1 + t2, x1
+
+
+def drop_peak(layout, scratch):
+    """Drop at rest (scenarios/drop_at_rest.toml, 0.01 ms output as in onboard report) with
+    ``layout`` written into a copy of this directory in ``scratch``: run_metrics dict."""
+    import shutil
+
+    from design.report import Run, run_metrics, simulate_run
+    here = os.path.dirname(os.path.abspath(__file__))
+    shutil.copytree(here, scratch, dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("__pycache__", "out"))
+    write_model(layout, os.path.join(scratch, "model.toml"))
+    ds, _, _ = simulate_run(Run("drop_at_rest", "drop", "drop_at_rest.toml", output_step=1e-5,
+                                start_time=0.9), scratch)
+    return run_metrics(ds, 0.9)
+
+
+def print_refit(x, law, label):
+    s = refit_summary(x, SIDES, law)
+    print(f"{label}: " + ", ".join(f"{n} {v:.4g}" for n, v in zip(REFIT_NAMES, x)))
+    print(f"  worst Table 4.1 error {100 * s['worst_frequency']:.2f} %, mass {s['mass']:.3f} kg, "
+          f"centre of mass {1e3 * s['centre']:.1f} mm, lever rule {s['rest_de']:.1f} / "
+          f"{s['rest_nde']:.1f} N, linear 0.1 G response {1e6 * s['response_de']:.1f} / "
+          f"{1e6 * s['response_nde']:.1f} um (seed 18 / 10)")
+    print("  stations: " + ", ".join(f"{k} {1e3 * v:.1f}" for k, v in s["stations"].items()) + " mm")
+    return s
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--compare", action="store_true",
                         help="also fit with the disc at 2/3 of the AMB span")
     parser.add_argument("--toml", action="store_true", help="print the model.toml tables")
     parser.add_argument("--no-fit", action="store_true", help="only report the committed fit")
+    parser.add_argument("--refit", action="store_true",
+                        help="issue 5 refit (hub, TDB positions, sensor, centre of mass)")
+    parser.add_argument("--identify", action="store_true",
+                        help="also scan the DE TDB position with the drop transient (~3 min)")
+    parser.add_argument("--write", action="store_true", help="write REFITTED into model.toml")
     args = parser.parse_args(argv)
+    here = os.path.dirname(os.path.abspath(__file__))
+    if args.refit or args.identify or args.write:
+        law = BearingLaw(os.path.join(here, "model.toml"))
+        if args.refit:
+            x, n, t, x_free = run_refit(law)
+            print(f"refit: {n} evaluations, {t:.0f} s")
+            print_refit(x_free, law, "all free")
+            print_refit(x, law, f"DE TDB at {1e3 * TDB_DE_DISTANCE:.0f} mm")
+        if args.identify:
+            import tempfile
+            with tempfile.TemporaryDirectory() as tmp:
+                x1, _, _ = refit(SIDES, law, start=REFIT_START, nfev=(80, 100))
+                for d in IDENTIFY_DISTANCES:
+                    x, _, _ = refit(SIDES, law, start=x1, nfev=(80, 100), fixed=identification_fixed(d))
+                    print_refit(x, law, f"DE TDB at {1e3 * d:.0f} mm")
+                    m = drop_peak(refit_layout(x, SIDES), os.path.join(tmp, f"d{1e3 * d:.0f}"))
+                    print(f"  drop at rest: peak {m['peak_load_DE']:.1f} / {m['peak_load_NDE']:.1f} N, "
+                          f"resting {m['resting_load_DE']:.1f} / {m['resting_load_NDE']:.1f} N")
+        layout = refitted_layout()
+        report(layout, "committed (REFITTED, rounded)")
+        print_refit([REFITTED[k] for k in REFIT_NAMES], law, "committed")
+        for k, mode in ((2, "bending 1"), (3, "bending 2"), (4, "bending 3"), (5, "bending 4")):
+            nodes, f = mode_nodes(layout, k)
+            print(f"{mode} ({f:.0f} Hz) nodes at y = " + ", ".join(f"{1e3 * v:.1f}" for v in nodes) + " mm")
+        if args.write:
+            write_model(layout, os.path.join(here, "model.toml"))
+            print("written to model.toml")
+        return 0
     names = [p[0] for p in PARAMETERS]
     if not args.no_fit:
         sol, seconds = fit(disc_reference="tdb")

@@ -49,6 +49,13 @@ TDB_WIDTH = 0.010               # m, seed 4.1.3
 TDB_BORE = 0.035                # m, assumption (module docstring)
 TDB_NOMINAL_CLEARANCE = 100e-6  # m, seed 4.1.3
 JOURNAL_DIAMETER = TDB_BORE - 2.0 * TDB_NOMINAL_CLEARANCE   # 34.8 mm
+TDB_MARGIN = 0.002              # m, journal left free on each side of the 10 mm TDB (assumption)
+#: DE coupling hub (assumption: half of a flexible jaw/elastomer coupling for the 500 W motor
+#: of seed 4.1.1 on the rotor's DE end): steel, 56 mm outside, 16 mm bore (the tie bolt),
+#: its length follows from the mass; it overhangs the DE extremity (centre at -length/2)
+HUB_OUTER_DIAMETER = 0.056      # m
+HUB_BORE = 0.016                # m
+HUB_MASS_BOUNDS = (0.1, 0.6)    # kg, brief of issue 5: a 500 W coupling half on a <= 50 mm end
 
 # --- material: "standard steel" (assumption, not in the seed) ------------------------------
 DENSITY = 7850.0                # kg/m^3
@@ -83,6 +90,20 @@ def ring(inner_diameter, outer_diameter, length, density=DENSITY):
     polar = 0.5 * m * (ro**2 + ri**2)
     diametral = m * (3.0 * (ro**2 + ri**2) + length**2) / 12.0
     return m, diametral, polar
+
+
+def coupling_hub(mass):
+    """The DE coupling hub as a rigid disc at the DE extremity (y = 0): steel ring
+    HUB_OUTER_DIAMETER x HUB_BORE, length from ``mass`` (kg); its centre overhangs the node by
+    half its length, so the diametral inertia (kg m^2) about the node carries the parallel-axis
+    term m (length/2)^2 (the hub's static moment about the node is neglected: it moves the
+    centre of mass by m length/2 / 6.5 kg, under 1.6 mm for 0.6 kg)."""
+    area = np.pi / 4.0 * (HUB_OUTER_DIAMETER**2 - HUB_BORE**2)
+    length = mass / (DENSITY * area)
+    m, diametral, polar = ring(HUB_BORE, HUB_OUTER_DIAMETER, length)
+    return dict(name="coupling_hub", position=0.0, mass=m,
+                diametral_inertia=diametral + m * (length / 2.0) ** 2, polar_inertia=polar,
+                length=length)
 
 
 @dataclass
@@ -143,7 +164,8 @@ class Layout:
 def build(amb_offset, journal_length, end_bore, lamination_length, lamination_core_diameter,
           spigot_length=0.0, sensor_offset=(0.030, -0.060), disc_fraction=2.0 / 3.0,
           disc_reference="tdb", element_count=ELEMENT_COUNT, disc_as_section=False,
-          end_asymmetry=0.0):
+          end_asymmetry=0.0, journal_length_nde=None, tdb_side=("outboard", "outboard"),
+          tdb_fraction=(0.5, 0.5), hub_mass=0.0):
     """Meshed rotor for one set of the unknown dimensions (m).
 
     amb_offset : distance from each rotor extremity to the AMB (stack) centre.
@@ -159,19 +181,46 @@ def build(amb_offset, journal_length, end_bore, lamination_length, lamination_co
         rotor middle (non-collocated sensors, seed 4.1.2); they enter Table 4.1 only through
         the mesh (the sensor planes are FE nodes).
     disc_fraction, disc_reference : disc centre at that fraction of the "tdb" or "amb" span.
+    journal_length_nde : length of the NDE journal (None: ``journal_length``, both ends alike).
+    tdb_side : ("outboard" | "inboard") per end (DE, NDE): where the 34.8 mm journal of that
+        end is. "outboard": from the rotor extremity inwards (seed Figure 2.1, the generic
+        layout); "inboard": against the end's inboard face, where the central part is bolted
+        on (the TDB inner ring is slid on from that face before assembly). A 35 mm bore
+        cannot pass a 50 mm part, so a journal in the middle of an end is not admitted.
+    tdb_fraction : (DE, NDE) position of the TDB centre along its journal, 0 .. 1 between
+        the two places where the 10 mm wide TDB keeps a 2 mm journal margin on both sides
+        (:data:`TDB_MARGIN`); 0.5 centres it (the former layout).
+    hub_mass : mass (kg) of the DE coupling hub (half of the flexible coupling to the 500 W
+        motor, seed 4.1.1), a rigid steel disc at the DE extremity (:func:`coupling_hub`);
+        0: none.
     """
+    jl = {"DE": journal_length,
+          "NDE": journal_length if journal_length_nde is None else journal_length_nde}
+    end_len = {"DE": END_LENGTH + end_asymmetry, "NDE": END_LENGTH - end_asymmetry}
+    journal = {}                  # end -> (x0, x1): distances from that end's extremity
+    x_tdb = {}
+    for k, end in enumerate(("DE", "NDE")):
+        if tdb_side[k] == "outboard":
+            x0 = 0.0
+        elif tdb_side[k] == "inboard":
+            x0 = end_len[end] - jl[end]
+        else:
+            raise ValueError(f"tdb_side {tdb_side[k]!r}: 'outboard' or 'inboard'")
+        journal[end] = (x0, x0 + jl[end])
+        free = max(jl[end] - TDB_WIDTH - 2.0 * TDB_MARGIN, 0.0)
+        x_tdb[end] = x0 + TDB_MARGIN + TDB_WIDTH / 2.0 + tdb_fraction[k] * free
     L = ROTOR_LENGTH
     y_de_amb, y_nde_amb = amb_offset, L - amb_offset
-    y_tdb = journal_length / 2.0
+    y_tdb_de, y_tdb_nde = x_tdb["DE"], L - x_tdb["NDE"]
     if disc_reference == "amb":
         y_disc = y_de_amb + disc_fraction * (y_nde_amb - y_de_amb)
     elif disc_reference == "tdb":
-        y_disc = y_tdb + disc_fraction * (L - 2.0 * y_tdb)
+        y_disc = y_tdb_de + disc_fraction * (y_tdb_nde - y_tdb_de)
     else:
         raise ValueError(disc_reference)
-    stations = {"tdb_DE": y_tdb, "amb_DE": y_de_amb, "sensor_DE": y_de_amb + sensor_offset[0],
+    stations = {"tdb_DE": y_tdb_de, "amb_DE": y_de_amb, "sensor_DE": y_de_amb + sensor_offset[0],
                 "disc": y_disc, "sensor_NDE": y_nde_amb - sensor_offset[1], "amb_NDE": y_nde_amb,
-                "tdb_NDE": L - y_tdb}
+                "tdb_NDE": y_tdb_nde}
     h = lamination_length / 2.0
     stacks = [(y_de_amb - h, y_de_amb + h), (y_nde_amb - h, y_nde_amb + h)]
 
@@ -179,14 +228,15 @@ def build(amb_offset, journal_length, end_bore, lamination_length, lamination_co
         """(outer, inner) diameters of the elastic section at y; priorities: journal,
         stack core, 50 mm part, central part."""
         x = min(y, L - y)
-        end_here = END_LENGTH + (end_asymmetry if y < L / 2 else -end_asymmetry)
+        end = "DE" if y < L / 2 else "NDE"
+        end_here = end_len[end]
         if x >= end_here + spigot_length:
             if disc_as_section and abs(y - y_disc) < DISC_THICKNESS / 2.0:
                 return (DISC_DIAMETER, 0.0)
             return (CENTRAL_DIAMETER, 0.0)
         if x >= end_here:                         # spigot of the central part in the end
             return (END_MAIN_DIAMETER, 0.0)
-        if x < journal_length:
+        if journal[end][0] <= x < journal[end][1]:
             return (JOURNAL_DIAMETER, min(end_bore, JOURNAL_DIAMETER - 0.004))
         if any(a <= y <= b for a, b in stacks):
             return (lamination_core_diameter, min(end_bore, lamination_core_diameter - 0.004))
@@ -194,7 +244,8 @@ def build(amb_offset, journal_length, end_bore, lamination_length, lamination_co
 
     # mandatory nodes: section changes, stack ends, stations (merged when closer than 1 mm)
     end_de, end_nde = END_LENGTH + end_asymmetry, END_LENGTH - end_asymmetry
-    raw = [0.0, L, journal_length, L - journal_length, end_de, L - end_nde,
+    raw = [0.0, L, journal["DE"][0], journal["DE"][1], L - journal["NDE"][0],
+           L - journal["NDE"][1], end_de, L - end_nde,
            end_de + spigot_length, L - end_nde - spigot_length]
     raw += [v for st in stacks for v in st] + list(stations.values())
     if disc_as_section:
@@ -240,8 +291,15 @@ def build(amb_offset, journal_length, end_bore, lamination_length, lamination_co
     dm, dId, dIp = ring(DISC_BORE, DISC_DIAMETER, DISC_THICKNESS)
     discs = [] if disc_as_section else [dict(name="disc", position=stations["disc"], mass=dm,
                                              diametral_inertia=dId, polar_inertia=dIp)]
+    if hub_mass > 0.0:
+        discs.append(coupling_hub(hub_mass))
     layout = Layout(sections, discs, added, stations)
+    layout.journals = {end: (journal[end][0], journal[end][1]) if end == "DE"
+                       else (L - journal[end][1], L - journal[end][0]) for end in journal}
     layout.parameters = dict(amb_offset=amb_offset, journal_length=journal_length,
+                             journal_length_nde=jl["NDE"], tdb_side=tuple(tdb_side),
+                             tdb_fraction=tuple(tdb_fraction), hub_mass=hub_mass,
+                             end_asymmetry=end_asymmetry,
                              end_bore=end_bore, lamination_length=lamination_length,
                              lamination_core_diameter=lamination_core_diameter,
                              spigot_length=spigot_length, sensor_offset=sensor_offset, disc_fraction=disc_fraction,

@@ -25,7 +25,8 @@ sys.path.insert(0, RIG_DIR)
 import rig_geometry  # noqa: E402
 import rig_modes  # noqa: E402
 import rig_plant  # noqa: E402
-from reconstruct_geometry import FITTED  # noqa: E402
+from reconstruct_geometry import (BearingLaw, centre_of_mass, refitted_layout,  # noqa: E402
+                                  standstill_response)
 
 from codegen import amb as amb_laws  # noqa: E402
 from codegen.assembly import assemble_model  # noqa: E402
@@ -82,9 +83,10 @@ def test_model_file_loads_with_the_seed_data(model):
 
 
 def test_model_file_is_the_reconstructed_layout(model):
-    # The file was written from rig_geometry.build(**FITTED): same sections, stations, disc
+    # The file was written from reconstruct_geometry.REFITTED (--refit --write): same sections,
+    # stations, disc, hub, TDB positions
     # (to the 0.1 um of the printed lengths).
-    layout = rig_geometry.build(**FITTED)
+    layout = refitted_layout()
     assert len(model.shaft.sections) == len(layout.sections)
     for got, want in zip(model.shaft.sections, layout.sections):
         assert got.elements == want["elements"]
@@ -96,6 +98,12 @@ def test_model_file_is_the_reconstructed_layout(model):
     assert [a.position for a in model.ambs] == pytest.approx(
         [layout.stations["amb_DE"], layout.stations["amb_NDE"]], abs=1e-7)
     assert model.discs[0].position == pytest.approx(layout.stations["disc"], abs=1e-7)
+    hub = [d for d in layout.discs if d["name"] == "coupling_hub"][0]
+    assert next(d for d in model.discs if d.name == "coupling_hub").mass == pytest.approx(hub["mass"], rel=1e-3)
+    from codegen.units import to_si
+    for name in ("DE", "NDE"):
+        assert to_si(model.tdb_tables[name]["position"], "length") == pytest.approx(
+            layout.stations[f"tdb_{name}"], abs=1e-7)
 
 
 # ---- mass ----------------------------------------------------------------------------------
@@ -109,9 +117,51 @@ def test_rotor_mass_within_two_percent_of_the_seed(model, assembled):
     tubes = sum(rho * math.pi / 4 * (s.outer_diameter**2 - s.inner_diameter**2) * s.length
                 for s in model.shaft.sections)
     disc = rho * math.pi / 4 * (0.120**2 - 0.025**2) * 0.025
-    stacks = sum(rho * math.pi / 4 * (0.050**2 - 0.0301**2) * (a.end - a.start)
+    core = refitted_layout().parameters["lamination_core_diameter"]
+    stacks = sum(rho * math.pi / 4 * (0.050**2 - core**2) * (a.end - a.start)
                  for a in model.added_masses)
-    assert assembled.total_mass == pytest.approx(tubes + disc + stacks, rel=1e-12)
+    hub = next(d for d in model.discs if d.name == "coupling_hub").mass        # DE coupling hub, within the brief's bounds
+    assert 0.1 <= hub <= 0.6
+    assert assembled.total_mass == pytest.approx(tubes + disc + stacks + hub, rel=1e-12)
+
+
+def test_resting_loads_by_the_lever_rule_within_ten_percent_of_30_n(model, assembled):
+    # Oracle: seed 4.2.2, about 30 N on each TDB at rest; the lever rule of a rigid rotor
+    # about its centre of mass (first moment of the FE mass matrix, checked against a
+    # closed-form sum of the pieces' moments to 1e-9 m) gives each TDB's share; tolerance
+    # 10 % (the issue's acceptance on the drop test's resting loads).
+    from codegen.units import to_si
+    m, y_cg = centre_of_mass(assembled)
+    rho = model.material("steel").density
+    moment, y = 0.0, model.shaft.start
+    for sec in model.shaft.sections:
+        moment += rho * math.pi / 4 * (sec.outer_diameter**2 - sec.inner_diameter**2) * sec.length * (y + sec.length / 2)
+        y += sec.length
+    for d in model.discs:
+        moment += d.mass * d.position
+    for a in model.added_masses:
+        moment += a.mass * (a.start + a.end) / 2
+    assert y_cg == pytest.approx(moment / m, abs=1e-9)
+    a, b = (to_si(model.tdb_tables[n]["position"], "length") for n in ("DE", "NDE"))
+    g = 9.80665
+    for load in (m * g * (b - y_cg) / (b - a), m * g * (y_cg - a) / (b - a)):
+        assert abs(load / 30.0 - 1.0) < 0.10
+
+
+def test_linear_standstill_response_agrees_with_the_closed_loop(model, linear):
+    # Oracle: the refit's cheap estimate (full FE, AMB law f = k_x z + k_i A C z_s at 20 Hz)
+    # against tune_pid.harmonic_response (state space of the 16-mode closed loop with the
+    # controller's realisation, design.sensitivity.close_loop): two independent routes to
+    # the same 0.1 G response; tolerance 2 % (the 16-mode truncation and 0.2 % damping).
+    import tune_pid
+    layout = refitted_layout()
+    rotor = rig_modes.project_rotor(layout)
+    de, nde = standstill_response(rotor, layout, BearingLaw(MODEL_FILE))
+    ref = tune_pid.harmonic_response(linear, model.controllers["augmented_pid"], 20.0,
+                                     0.1 * 9.80665, 0.0, {"DE": model.sensor("DE").position,
+                                                           "NDE": model.sensor("NDE").position})
+    assert de == pytest.approx(ref["DE"], rel=0.02)
+    assert nde == pytest.approx(ref["NDE"], rel=0.02)
 
 
 # ---- Table 4.1 -----------------------------------------------------------------------------
@@ -152,7 +202,7 @@ def test_project_fe_agrees_with_the_independent_textbook_fe():
     # Timoshenko element (Friswell et al. 2010) with the stacks as distributed mass. The two
     # differ in the stacks (rigid pieces at sub-interval centres in codegen.assembly vs a
     # consistent distributed mass): tolerance 0.5 % (measured 0.195 % on bending 4).
-    layout = rig_geometry.build(**FITTED)
+    layout = refitted_layout()
     for speed in (0.0, 15000 * RPM):
         a, fa, _ = rig_modes.project_frequencies(layout, speed)
         b, fb, _ = rig_modes.independent_frequencies(layout, speed, reduced=False)
@@ -188,7 +238,7 @@ def test_plant_with_collocated_spring_controller_reproduces_the_spring_model(mod
     Ap, Bp, Cp = rig_plant.plant_matrices(rig, 15000 * RPM)
     lam = np.linalg.eigvals(Ap + Bp @ (kp * np.eye(4)) @ Cp)
     closed = np.sort(lam.imag[lam.imag > 1.0])[:12] / (2 * np.pi)
-    layout = rig_geometry.build(**FITTED)
+    layout = refitted_layout()
     springs, _, _ = rig_modes.project_frequencies(layout, 15000 * RPM)
     assert np.all(np.abs(closed / springs - 1.0) < 1e-3)
 

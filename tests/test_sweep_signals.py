@@ -87,10 +87,14 @@ def test_request_pending_in_an_enclosing_block_stops_a_sweep_before_its_first_po
     with interrupt.stop_requests():
         os.kill(os.getpid(), signal.SIGTERM)
         with pytest.raises(KeyboardInterrupt):
-            sweep.run_sweep(calls.append, grid={"x": [1.0, 2.0]}, scheduler="serial",
-                            progress=False)
+            sweep.run_sweep(lambda x: calls.append(x) or x, grid={"x": [1.0, 2.0]},
+                            scheduler="serial", progress=False)
         assert interrupt.requested()          # still pending for the enclosing loop
     assert calls == []
+    with interrupt.stop_requests():           # no request: the same sweep runs both points
+        sweep.run_sweep(lambda x: calls.append(x) or x, grid={"x": [1.0, 2.0]},
+                        scheduler="serial", progress=False)
+    assert calls == [1.0, 2.0]
 
 
 SIGNAL_AT_CALL = 60     # of the constraint callback: a few IPOPT iterations in

@@ -260,7 +260,7 @@ class BearingLaw:
     (eq. 2.18 with the first-order amplifier and the controller of ``model_file``; with the
     45 / 135 deg lines and identical controllers the vertical plane sees one such line)."""
 
-    def __init__(self, model_file, frequency=20.0):
+    def __init__(self, model_file, frequency=20.0, controller=None):
         from codegen import amb as amb_laws
         from codegen.controller import transfer_function
         from codegen.model import load_model
@@ -268,8 +268,9 @@ class BearingLaw:
         model = load_model(model_file)
         amb = model.ambs[0]
         line = model.action_lines[0][1]
+        controller = controller or model.controllers[line.controller]
         s = 2j * np.pi * frequency
-        c = complex(transfer_function(model.controllers[line.controller])(s))
+        c = complex(transfer_function(controller)(s))
         wa = 2.0 * np.pi * amb.amplifier_bandwidth
         self.frequency = frequency
         self.k_x = float(amb_laws.negative_stiffness(amb.electromagnet, amb.bias_current))
@@ -518,7 +519,11 @@ def main(argv=None):
     args = parser.parse_args(argv)
     here = os.path.dirname(os.path.abspath(__file__))
     if args.refit or args.identify or args.write:
-        law = BearingLaw(os.path.join(here, "model.toml"))
+        import tune_pid
+        # the refit's 20 Hz law: the controller before the refit (tune_pid.FORMER_DESIGN), so
+        # that the geometry does not depend on the PID redesigned on it afterwards
+        law = BearingLaw(os.path.join(here, "model.toml"),
+                         controller=tune_pid.controller_of(tune_pid.FORMER_DESIGN))
         if args.refit:
             x, n, t, x_free = run_refit(law)
             print(f"refit: {n} evaluations, {t:.0f} s")

@@ -84,11 +84,19 @@ BOUNDS = dict(derivative_filter_frequency=(200.0, 3000.0), low_pass=(500.0, 3000
               low_pass_damping=(0.3, 1.0), lead_zero_damping=(0.2, 1.5),
               lead_pole_damping=(0.2, 1.5))
 
-#: the committed design (names as in model.toml; Hz for frequencies)
-DESIGN = dict(proportional_gain=2600.0, integral_gain=482000.0, derivative_gain=1.5,
-              derivative_filter_frequency=3000.0, lead_zero=24.0, lead_pole=47.4,
-              lead_zero_damping=0.535, lead_pole_damping=0.654, low_pass=1420.0,
-              low_pass_damping=0.648)
+#: the committed design (names as in model.toml; Hz for frequencies): ``--tune --write``
+#: from FORMER_DESIGN on the refitted rotor of issue 5 (600 evaluations, 27 s)
+DESIGN = dict(proportional_gain=1950.0, integral_gain=424000.0, derivative_gain=1.58,
+              derivative_filter_frequency=2570.0, lead_zero=20.2, lead_pole=44.0,
+              lead_zero_damping=0.568, lead_pole_damping=0.554, low_pass=1220.0,
+              low_pass_damping=0.713)
+#: the design before issue 5's refit (on the former geometry); the refit's linear 20 Hz
+#: estimate (reconstruct_geometry.BearingLaw) uses it, so that the refit does not depend on
+#: the controller it precedes
+FORMER_DESIGN = dict(proportional_gain=2600.0, integral_gain=482000.0, derivative_gain=1.5,
+                     derivative_filter_frequency=3000.0, lead_zero=24.0, lead_pole=47.4,
+                     lead_zero_damping=0.535, lead_pole_damping=0.654, low_pass=1420.0,
+                     low_pass_damping=0.648)
 NAMES = tuple(DESIGN)
 
 
@@ -353,6 +361,8 @@ def main(argv=None):
     parser.add_argument("--write", action="store_true", help="store the design in model.toml")
     parser.add_argument("--from-file", action="store_true", help="report the file's controller")
     parser.add_argument("--evaluations", type=int, default=600)
+    parser.add_argument("--from-former", action="store_true",
+                        help="start from FORMER_DESIGN (how DESIGN was obtained: --from-former --tune)")
     parser.add_argument("--second-order-lead", action="store_true",
                         help="start the redesign from a second-order lead_lag instead")
     args = parser.parse_args(argv)
@@ -362,6 +372,8 @@ def main(argv=None):
           f"k_x = {rig.negative_stiffness:.4g} N/m, amplifier {rig.amplifier_bandwidth:.0f} Hz, "
           f"lines {', '.join(rig.line_names)}")
     design = file_design(model) if args.from_file else dict(DESIGN)
+    if args.from_former:
+        design = dict(FORMER_DESIGN)
     if args.second_order_lead and "lead_zero_damping" not in design:
         design = dict(list(design.items())[:6] + [("lead_zero_damping", 0.7), ("lead_pole_damping", 0.7)]
                       + list(design.items())[6:])

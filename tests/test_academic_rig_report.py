@@ -122,9 +122,11 @@ def test_static_figures_match_the_seed_tables():
     assert abs(s["current_stiffness"] / -104.8 - 1) < 5e-3
     assert abs(s["negative_stiffness"] / 2.18e5 - 1) < 5e-3
     lever = s["lever_rule"]
-    g = load_model(RIG / "model.toml").gravity_acceleration
+    model = load_model(RIG / "model.toml")
+    g = model.gravity_acceleration
     assert lever["DE"] + lever["NDE"] == pytest.approx(lever["mass"] * g, rel=1e-12)
-    y_de, y_nde = 0.03515, 0.60985              # the file's TDB positions
+    from codegen.units import to_si
+    y_de, y_nde = (to_si(model.tdb_tables[n]["position"], "length") for n in ("DE", "NDE"))
     assert lever["NDE"] * (y_nde - y_de) == pytest.approx(
         lever["mass"] * g * (lever["centre_of_mass"] - y_de), rel=1e-12)
     assert lever["mass"] == pytest.approx(s["rotor_mass"], rel=1e-9)

@@ -23,6 +23,9 @@ Two kinds of region refine this inside a ``stop_requests`` block:
   netCDF/HDF5 writer leaves xarray's HDF5 lock held and the next write waits forever): the
   handler only records, even a second Ctrl-C.
 
+Both only act in the main thread (where Python runs signal handlers); in other threads they
+do nothing.
+
 :func:`check` is the safe point of a loop that stops by exception: it raises
 ``KeyboardInterrupt`` when a request is pending.
 """
@@ -69,6 +72,9 @@ def raising():
     """A blocking wait without CasADi calls in this process: a signal raises
     ``KeyboardInterrupt`` here (and is recorded); a pending request raises on entry."""
     check()
+    if threading.current_thread() is not threading.main_thread():
+        yield                    # handlers run in the main thread: nothing to break off here
+        return
     _state["raising"] += 1
     try:
         yield
@@ -79,6 +85,9 @@ def raising():
 @contextlib.contextmanager
 def shielded():
     """A write that must finish: signals are only recorded, even a second Ctrl-C."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     _state["shielded"] += 1
     try:
         yield

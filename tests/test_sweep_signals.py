@@ -80,6 +80,26 @@ def test_signal_inside_a_casadi_call_stops_a_serial_sweep(tmp_path):
     np.testing.assert_array_equal(resumed["value"].values, 2.0 * x[x != KILL_AT] + 1.0)
 
 
+def test_raising_and_shielded_regions():
+    """In a ``raising`` region (a wait for workers) the signal raises and is recorded; a
+    pending request raises on entry; in a ``shielded`` region (a write) even a second
+    Ctrl-C is only recorded, and outside both the signal is only recorded."""
+    with interrupt.stop_requests():
+        with pytest.raises(KeyboardInterrupt), interrupt.raising():
+            os.kill(os.getpid(), signal.SIGTERM)
+        assert interrupt.requested_signal() == signal.SIGTERM
+        with pytest.raises(KeyboardInterrupt), interrupt.raising():
+            raise AssertionError("not reached: the pending request raises on entry")
+        with interrupt.shielded():
+            os.kill(os.getpid(), signal.SIGINT)      # a second Ctrl-C: recorded only
+        assert interrupt.requested_signal() == signal.SIGTERM   # the first one is kept
+    with interrupt.stop_requests():
+        os.kill(os.getpid(), signal.SIGTERM)          # outside both: recorded only
+        assert interrupt.requested()
+        with pytest.raises(KeyboardInterrupt):
+            interrupt.check()
+
+
 def test_request_pending_in_an_enclosing_block_stops_a_sweep_before_its_first_point():
     """A tuning run's request that arrived between two generations (in scipy's code) stops
     the next generation's sweep before any point is evaluated."""

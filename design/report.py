@@ -396,21 +396,22 @@ def series(results: StudyResults, group: str, key: str, scale: float = 1.0):
 REASONS = {
     "table_4_1": "geometry reconstruction (docs/academic_rig_reconstruction.md)",
     "table_4_3": "electromagnet data of Table 4.2",
-    "drop_peak": ("rotor flexibility: the TDB journals at the rotor ends stop on the crushed "
-                  "ribbon while the 2.1 kg disc on the 25 mm shaft keeps moving in bending 1 "
-                  "(200 Hz): the same file kept rigid gives the order of the lever-rule hand "
-                  "calculation (diagnosis table below); the TDB axial positions, which the seed "
-                  "does not give, moved the peak from 198 N (extremities) to 366 N (160 / 580 "
-                  "mm) in the investigation (docs/validation/drop_investigation.md)"),
-    "resting": ("geometry: the reconstructed centre of mass is 21 mm on the NDE side of the "
-                "TDB mid-span, so the lever rule gives unequal shares; the engine's resting "
-                "loads equal the lever rule (the seed's '30 N each' is half the weight)"),
+    "drop_peak": ("rotor flexibility: the DE TDB (60 mm from the DE extremity, identified from "
+                  "this test as far inboard as Table 4.1 within 3 % allows) is outboard of the "
+                  "bending-1 node (149 mm), so the journal stops on the crushed ribbon while the "
+                  "2.1 kg disc keeps moving in bending 1; the same file kept rigid gives more than "
+                  "the seed (diagnosis table below); further inboard TDBs gave 306 N (90 mm) and "
+                  "315 - 375 N (journal inboard of the AMB) but 3.2 - 9.2 % on Table 4.1 "
+                  "(docs/academic_rig_reconstruction.md, docs/validation/drop_investigation.md)"),
+    "resting": ("geometry: the lever rule about the reconstructed centre of mass (the engine's "
+                "resting loads equal it; the seed's '30 N each' is half the weight)"),
     "contact_start": "harmonic response at 20 Hz (controller's stiffness dip)",
-    "harmonic_displacement": ("DE/NDE split of the linear response: the reconstructed mass "
-                              "distribution puts more motion at the NDE "
-                              "(docs/academic_rig_reconstruction.md 3.5)"),
-    "shock_displacement": ("same DE/NDE split as the harmonic tests below contact; above it "
-                           "the rebound height depends on the contact loads"),
+    "harmonic_displacement": ("DE/NDE split of the response: with identical controllers the "
+                              "reconstructed mass distribution puts more motion at the NDE, the "
+                              "seed more at the DE (docs/academic_rig_reconstruction.md)"),
+    "shock_displacement": ("DE/NDE split below contact: at the low levels the DE sensor moves "
+                           "less than the NDE one (table below), in the seed more; above "
+                           "contact the rebound height depends on the contact loads"),
     "shock_load": ("contact loads: rotor flexibility as for the drop (the same file kept "
                    "rigid: diagnosis table below; docs/validation/drop_investigation.md)"),
     "amb_off": ("contact loads: rotor flexibility as for the drop (the same file kept rigid: "

@@ -106,6 +106,38 @@ def test_model_file_is_the_reconstructed_layout(model):
             layout.stations[f"tdb_{name}"], abs=1e-7)
 
 
+def test_tdbs_sit_on_journals_that_fit_a_35_mm_bore(model):
+    # Oracle: seed 4.1.3 (100 um nominal radial clearance) and the 35 mm bore of the Table 4.4
+    # section (d_m 45.5 mm - D 4.7 mm = 40.8 mm raceway, 2.9 mm ring): the shaft under each
+    # 10 mm wide TDB is 35 mm - 2 x 100 um = 34.8 mm (exact: file inputs), equal to twice the
+    # TDB's rotor_radius, and that journal diameter (or less) runs out to the rotor extremity
+    # (a 35 mm bore cannot be slid over a 50 mm part or a lamination stack).
+    from codegen.units import to_si
+    y = np.concatenate([[model.shaft.start], model.shaft.start + np.cumsum(
+        [s.length for s in model.shaft.sections])])
+    outer = [s.outer_diameter for s in model.shaft.sections]
+
+    def diameters(a, b):
+        return [d for d, y0, y1 in zip(outer, y[:-1], y[1:]) if y1 > a + 1e-12 and y0 < b - 1e-12]
+
+    for name, (a, b) in {"DE": (0.0, None), "NDE": (None, 0.645)}.items():
+        table = model.tdb_tables[name]
+        y_tdb = to_si(table["position"], "length")
+        width = 0.010
+        assert 2 * to_si(table["rotor_radius"], "length") == pytest.approx(0.035 - 2 * 100e-6, abs=1e-9)
+        assert diameters(y_tdb - width / 2, y_tdb + width / 2) == pytest.approx([0.0348] * len(
+            diameters(y_tdb - width / 2, y_tdb + width / 2)), abs=1e-9)
+        outboard = diameters(0.0, y_tdb) if name == "DE" else diameters(y_tdb, 0.645)
+        assert max(outboard) <= 0.0348 + 1e-9
+    # the NDE nodes of bending 3 and 4 between the NDE sensor and its AMB (seed 4.1.1)
+    import reconstruct_geometry
+    layout = refitted_layout()
+    lo, hi = sorted((layout.stations["amb_NDE"], layout.stations["sensor_NDE"]))
+    for k in (4, 5):
+        nodes, _ = reconstruct_geometry.mode_nodes(layout, k)
+        assert np.any((nodes > lo) & (nodes < hi))
+
+
 # ---- mass ----------------------------------------------------------------------------------
 
 def test_rotor_mass_within_two_percent_of_the_seed(model, assembled):

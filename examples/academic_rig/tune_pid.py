@@ -9,7 +9,7 @@ one, the way a user would redesign a rig's controller, and is meant to be copied
 
 on the plant of ``rig_plant.py`` (reduced FE rotor of model.toml, k_i = -104.8 N/A and
 k_x = 2.18e5 N/m per line from the file's electromagnets, first-order 2 kHz amplifiers,
-sensors 60 mm outboard of the AMBs, gyroscopic coupling at speed). Requirements:
+non-collocated sensors, gyroscopic coupling at speed). Requirements:
 
 1. stable closed loop from 0 to 12 600 rpm (checked every 600 rpm);
 2. damping on the rigid modes: zeta >= 0.10 for the four rigid-mode whirls;
@@ -39,7 +39,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import os
 import re

@@ -398,8 +398,7 @@ REASONS = {
     "table_4_3": "electromagnet data of Table 4.2",
     "drop_peak": ("rotor flexibility: the DE TDB (60 mm from the DE extremity, identified from "
                   "this test as far inboard as Table 4.1 within 3 % allows) is outboard of the "
-                  "bending-1 node (149 mm), so the journal stops on the crushed ribbon while the "
-                  "2.1 kg disc keeps moving in bending 1; the same file kept rigid gives more than "
+                  "bending-1 node (149 mm); the same file kept rigid (4 modes) gives more than "
                   "the seed (diagnosis table below); further inboard TDBs gave 306 N (90 mm) and "
                   "315 - 375 N (journal inboard of the AMB) but 3.2 - 9.2 % on Table 4.1 "
                   "(docs/academic_rig_reconstruction.md, docs/validation/drop_investigation.md)"),

@@ -172,11 +172,9 @@ def _part(section, layout):
     return "central part 25 mm"
 
 
-def toml_tables(layout):
-    """The [[shaft.sections]] tables of model.toml (as committed), then the stack tables and
-    the stations as comments."""
-    lines = []
-    y = 0.0
+def _section_tables(layout):
+    """The [[shaft.sections]] tables of ``layout`` (lines of TOML, lengths in mm)."""
+    lines, y = [], 0.0
     for s in layout.sections:
         y1 = y + s["length"]
         lines += [f"[[shaft.sections]]   # y = {1e3 * y:.2f} .. {1e3 * y1:.2f} mm: {_part(s, layout)}",
@@ -185,6 +183,13 @@ def toml_tables(layout):
                   f'length = "{1e3 * s["length"]:.4f} mm"',
                   f"elements = {s['elements']}", 'material = "steel"', ""]
         y = y1
+    return lines
+
+
+def toml_tables(layout):
+    """The [[shaft.sections]] tables of model.toml (as committed), then the stack tables and
+    the stations as comments."""
+    lines = _section_tables(layout)
     for a in layout.added_masses:
         lines += [f"[added_masses.{a['name']}]",
                   f'start = "{1e3 * a["start"]:.4f} mm"', f'end = "{1e3 * a["end"]:.4f} mm"',
@@ -388,15 +393,7 @@ def geometry_toml(layout):
     """The geometry tables of model.toml for ``layout`` (shaft sections, disc, coupling hub,
     lamination stacks, unbalance on the disc, sensors), between GEOMETRY markers."""
     lines = ["# GEOMETRY_BEGIN (written by examples/academic_rig/reconstruct_geometry.py --write)"]
-    y = 0.0
-    for s in layout.sections:
-        y1 = y + s["length"]
-        lines += [f"[[shaft.sections]]   # y = {1e3 * y:.2f} .. {1e3 * y1:.2f} mm: {_part(s, layout)}",
-                  f'outer_diameter = "{1e3 * s["outer_diameter"]:.2f} mm"',
-                  f'inner_diameter = "{1e3 * s["inner_diameter"]:.2f} mm"',
-                  f'length = "{1e3 * s["length"]:.4f} mm"',
-                  f"elements = {s['elements']}", 'material = "steel"', ""]
-        y = y1
+    lines += _section_tables(layout)
     disc = layout.stations["disc"]
     lines += ["[discs.disc]                 # seed 4.1.1; the 25 mm shaft runs through it",
               f'position = "{1e3 * disc:.4f} mm"', 'outer_diameter = "120 mm"',

@@ -18,6 +18,7 @@ GOOD = {
 def test_good_table_in_si():
     c = parse_tdb("DE", GOOD, "rig.toml")
     assert c.law == "contact_law" and c.friction_law == "stribeck"
+    assert c.series_damping == "impedance"     # c_eq of eq. 3.5: first-order impedance
     assert c["clearance"] == pytest.approx(108e-6)
     assert c["misalignment_z"] == pytest.approx(20e-6)
     assert c["inner_race_radius"] == pytest.approx(12.5e-3 + 108e-6)
@@ -49,6 +50,7 @@ BAD = [
     ({"ribbon_crushing": None}, "tdb.DE.ribbon_crushing"),
     ({"ribbon_stiffness": "3e6 N"}, "tdb.DE.ribbon_stiffness"),
     ({"inertia": None}, "tdb.DE.inertia"),
+    ({"series_damping": "series"}, "tdb.DE.series_damping"),
 ]
 
 

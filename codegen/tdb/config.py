@@ -19,6 +19,7 @@ Example (academic rig, DE, seed Tables 4.4 - 4.6)::
     ribbon_damping = "1e3 N s/m"
     ribbon_crushing = "20 um"
     bearing_stiffness = "6.1e7 N/m"  # or a [tdb.DE.ball_bearing] table, see below
+    series_damping = "impedance"     # c_eq of eq. 3.5: impedance (default) | dashpots
     friction_law = "stribeck"
     friction_dry = 0.3
     friction_dynamic = 0.2
@@ -36,6 +37,16 @@ Example (academic rig, DE, seed Tables 4.4 - 4.6)::
     ball_poisson = 0.27
     operating_load = "31.9 N"
     damping_ratio = 1e-5             # c/k in s, eq. 2.52
+
+``series_damping`` (``contact_law`` only, a structure switch like ``law``): the seed's eq. 3.5
+puts the ribbon (k_rd, c_rd) and the ball bearing (k_brg, c_brg) "in series mode" and prints
+no formula for c_eq. ``"impedance"`` (default) is the first-order term of the series
+impedance Z1 Z2/(Z1 + Z2), Z = k + s c: c_eq = (c_rd k_brg^2 + c_brg k_rd^2)/(k_rd + k_brg)^2
+(910 N s/m on the rig); ``"dashpots"`` is the plain series of the two dashpots,
+c_eq = c_rd c_brg/(c_rd + c_brg) (379 N s/m), which ignores the springs. The default is the
+physically consistent one (with the stiff bearing in series the ribbon's dashpot does the
+work); ``"dashpots"`` is the reading that gives the seed's drop peak
+(docs/validation/drop_investigation.md section 6). Any other value is refused (one line).
 """
 
 from __future__ import annotations
@@ -47,7 +58,8 @@ from typing import Any, Mapping
 from codegen.errors import InputError
 from codegen.units import to_si
 from codegen.tdb import ball_bearing as bb
-from codegen.tdb.normal_laws import RESTITUTION_MODELS, restitution_damping_factor
+from codegen.tdb.normal_laws import (RESTITUTION_MODELS, SERIES_DAMPING,
+                                     restitution_damping_factor)
 from codegen.tdb.spin_up import equivalent_inertia
 
 LAWS = ("contact_law", "hunt_crossley", "kelvin_voigt", "four_dof")
@@ -92,6 +104,7 @@ _LAW_FIELDS = {
         "bearing_stiffness": ("stiffness", math.nan, "positive"),
         "bearing_damping": ("damping", math.nan, "nonnegative"),
         "crush_smoothing": ("length", math.nan, "positive"),      # default crushing / 1e4
+        "series_damping": ("choice", "impedance", SERIES_DAMPING),  # c_eq of eq. 3.5
     },
     "hunt_crossley": {
         "contact_stiffness": ("hertz_stiffness", None, "positive"),
@@ -164,7 +177,14 @@ _CONDITIONS = {
 
 @dataclass(frozen=True)
 class TdbConfig:
-    """A validated TDB: structure switches (strings) and numeric values (SI floats)."""
+    """A validated TDB: structure switches (strings) and numeric values (SI floats).
+
+    ``series_damping`` (``contact_law``): the reading of eq. 3.5's c_eq,
+    ``"impedance"`` (default; c_eq = (c_rd k_brg^2 + c_brg k_rd^2)/(k_rd + k_brg)^2, the
+    first-order series impedance) or ``"dashpots"`` (c_eq = c_rd c_brg/(c_rd + c_brg)); see
+    the module docstring and docs/tdb.md. Structure: it selects the formula in the generated
+    code; c_rd, c_brg, k_rd, k_brg stay parameters of p under either reading.
+    """
 
     name: str
     law: str
@@ -173,6 +193,7 @@ class TdbConfig:
     ribbon_model: str = "kelvin_voigt"
     bearing_model: str = "linear"
     restitution_model: str = "exact"
+    series_damping: str = "impedance"
     file: str | None = None
 
     def __getitem__(self, key: str) -> float:
@@ -279,6 +300,7 @@ def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
                      ribbon_model=strings.get("ribbon_model", "kelvin_voigt"),
                      bearing_model=strings.get("bearing_model", "linear"),
                      restitution_model=strings.get("restitution_model", "exact"),
+                     series_damping=strings.get("series_damping", "impedance"),
                      file=None if file is None else str(file))
 
 

@@ -6,7 +6,9 @@ with respect to the TDB centre at the misalignment offsets (misalignment_x, misa
 
 Laws (``law`` of the table, a structure switch):
 
-- ``contact_law``: eq. 3.5 smoothed (:func:`codegen.tdb.normal_laws.ribbon_bearing_contact`);
+- ``contact_law``: eq. 3.5 smoothed (:func:`codegen.tdb.normal_laws.ribbon_bearing_contact`),
+  c_eq in the table's ``series_damping`` reading (``impedance`` default, or ``dashpots``; a
+  structure switch);
 - ``hunt_crossley``: eq. 2.89 with chi from (e, v0) (:func:`~codegen.tdb.normal_laws.hunt_crossley`);
 - ``kelvin_voigt``: eq. 2.83 with the arctangent entry step (eq. 2.84);
 - ``four_dof``: seed 3.2.1 (:mod:`codegen.tdb.four_dof`), 8 race states (+2 Dahl).
@@ -101,7 +103,7 @@ class TdbElement(ForceElement):
     def structure_options(self):
         c = self.config
         return {"law": c.law, "friction_law": c.friction_law, "ribbon_model": c.ribbon_model,
-                "bearing_model": c.bearing_model}
+                "bearing_model": c.bearing_model, "series_damping": c.series_damping}
 
     # ---- physics ---------------------------------------------------------------------
     def evaluate(self, ctx):
@@ -129,7 +131,8 @@ class TdbElement(ForceElement):
                                      centre_x=p["misalignment_x"], centre_z=p["misalignment_z"],
                                      speed=ctx.speed, rotor_radius=p["rotor_radius"],
                                      race_speed=race_speed, race_radius=p["inner_race_radius"])
-            f_n = normal_force(c.law, kin.penetration, kin.penetration_rate, p)
+            f_n = normal_force(c.law, kin.penetration, kin.penetration_rate, p,
+                               series_damping=c.series_damping)
             mu = fd.friction_coefficient(kin.sliding_velocity, p, c.friction_law)
             gate = nl.entry_step(kin.penetration, p["entry_smoothing"])
             f_t = fr.tangential_force(f_n, mu, kin.whirl_velocity, p["tangential_damping"], gate)
@@ -146,13 +149,15 @@ class TdbElement(ForceElement):
                              state_derivatives=rates, outputs=outputs)
 
 
-def normal_force(law, penetration, penetration_rate, p):
-    """f_n (N) of the single-contact laws (contact_law, hunt_crossley, kelvin_voigt)."""
+def normal_force(law, penetration, penetration_rate, p, series_damping="impedance"):
+    """f_n (N) of the single-contact laws (contact_law, hunt_crossley, kelvin_voigt);
+    ``series_damping``: the c_eq reading of the contact law (:data:`nl.SERIES_DAMPING`)."""
     if law == "contact_law":
         return nl.ribbon_bearing_contact(penetration, penetration_rate, p["ribbon_stiffness"],
                                          p["ribbon_damping"], p["bearing_stiffness"],
                                          p["bearing_damping"], p["ribbon_crushing"],
-                                         p["crush_smoothing"], p["entry_smoothing"])
+                                         p["crush_smoothing"], p["entry_smoothing"],
+                                         series=series_damping)
     if law == "hunt_crossley":
         return nl.hunt_crossley(penetration, penetration_rate, p["contact_stiffness"],
                                 p["contact_damping_factor"], p["contact_exponent"])

@@ -55,19 +55,43 @@ def series_stiffness(stiffness_1, stiffness_2):
     return stiffness_1 * stiffness_2 / (stiffness_1 + stiffness_2)
 
 
+#: readings of the c_eq of eq. 3.5 (``series_damping`` of a ``contact_law`` TDB table)
+SERIES_DAMPING = ("impedance", "dashpots")
+
+
 def series_damping(stiffness_1, damping_1, stiffness_2, damping_2):
-    """c_eq (N s/m) of two Kelvin-Voigt elements (k1, c1), (k2, c2) in series (eq. 3.5).
+    """c_eq (N s/m) of two Kelvin-Voigt elements (k1, c1), (k2, c2) in series (eq. 3.5):
+    the first-order series impedance (``series_damping = "impedance"``, the default).
 
     The exact series impedance Z(s) = (k1 + c1 s)(k2 + c2 s)/(k1 + k2 + (c1 + c2) s) is not
     a Kelvin-Voigt element; expanding it to first order in s gives Z = k_eq + c_eq s with
     c_eq = (c1 k2^2 + c2 k1^2)/(k1 + k2)^2, exact for frequencies below (k1 + k2)/(c1 + c2)
     (2.2e4 rad/s on the academic rig). The seed prints k_eq and c_eq without defining them;
-    note that the 'series dampers' formula c1 c2/(c1 + c2) would be wrong here: with the
-    tiny bearing damping it would remove the ribbon's damping, whereas the stiff bearing
-    hardly moves and the ribbon damper does the work (c_eq -> c1 when k2 >> k1).
+    the 'series dashpots' formula c1 c2/(c1 + c2) (:func:`series_dashpots`) ignores the
+    springs: with the tiny bearing damping it removes most of the ribbon's damping, whereas
+    the stiff bearing hardly moves and the ribbon damper does the work (c_eq -> c1 when
+    k2 >> k1).
     """
     total = stiffness_1 + stiffness_2
     return (damping_1 * stiffness_2**2 + damping_2 * stiffness_1**2) / (total * total)
+
+
+def series_dashpots(damping_1, damping_2):
+    """c_eq (N s/m) of two dashpots in series, c1 c2/(c1 + c2) (``series_damping =
+    "dashpots"``): the other reading of eq. 3.5's c_eq, the series impedance with the springs
+    taken rigid (k1, k2 -> inf). 0 when both dampings are 0 (the denominator is floored at
+    1e-300 N s/m, which changes nothing for any positive sum)."""
+    return damping_1 * damping_2 / ca.fmax(damping_1 + damping_2, 1e-300)
+
+
+def equivalent_damping(stiffness_1, damping_1, stiffness_2, damping_2, reading="impedance"):
+    """c_eq (N s/m) of eq. 3.5 in the given ``reading`` (:data:`SERIES_DAMPING`):
+    :func:`series_damping` (``"impedance"``) or :func:`series_dashpots` (``"dashpots"``)."""
+    if reading == "impedance":
+        return series_damping(stiffness_1, damping_1, stiffness_2, damping_2)
+    if reading == "dashpots":
+        return series_dashpots(damping_1, damping_2)
+    raise ValueError(f"unknown series damping {reading!r}; known: {SERIES_DAMPING}")
 
 
 def kelvin_voigt(delta, delta_dot, stiffness, damping, entry_width=None):
@@ -162,16 +186,19 @@ def ribbon_bearing_elastic(delta, ribbon_stiffness, bearing_stiffness, crushing,
 
 def ribbon_bearing_contact(delta, delta_dot, ribbon_stiffness, ribbon_damping,
                            bearing_stiffness, bearing_damping, crushing, crush_width,
-                           entry_width):
+                           entry_width, series="impedance"):
     """Seed's TDB contact law, eq. 3.5 (Schmied & Pradetto), smoothed (eq. 2.84 - 2.85) (N).
 
     delta < delta_rd: k_eq delta + c_eq delta_dot (ribbon and bearing in series,
-    :func:`series_stiffness`, :func:`series_damping`); delta >= delta_rd:
+    :func:`series_stiffness`, and c_eq by :func:`equivalent_damping` in the reading
+    ``series``: ``"impedance"`` (default, :func:`series_damping`) or ``"dashpots"``
+    (:func:`series_dashpots`)); delta >= delta_rd:
     k_brg (delta - delta_rd) + c_brg delta_dot + k_eq delta_rd. Stiffness and damping
     change with the same arctangent step at delta_rd; damping enters through
     :func:`entry_step` at delta = 0; the total is clipped at 0 (no traction).
     """
-    c_eq = series_damping(ribbon_stiffness, ribbon_damping, bearing_stiffness, bearing_damping)
+    c_eq = equivalent_damping(ribbon_stiffness, ribbon_damping, bearing_stiffness,
+                              bearing_damping, series)
     elastic = ribbon_bearing_elastic(delta, ribbon_stiffness, bearing_stiffness, crushing,
                                      crush_width)
     crushed = arctan_step(delta, crush_width, crushing)

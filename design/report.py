@@ -8,13 +8,28 @@ per scenario. Levels of a test series are parameter overrides of one compiled bu
 
 Two plans (:func:`plan`):
 
-- fast (default, about 40 s on one core): the drop at rest; the harmonic 20 Hz standstill
+- fast (default; measured 22 s with the compiled libraries cached, 28 s from an empty
+  cache, 23 runs, of which the AMBs-off ensemble's 4 extra runs take 4.3 s and the dashpot
+  drop 0.4 s plus one build; 17 s before those 5 runs): the drop at rest; the harmonic 20 Hz standstill
   series at the seed's six levels with the seed's 5 s per level; the shock series at 9 500
   rpm with the first three of the ten shocks per level; AMBs off under 1.1 G for 1 s after
-  the 0.5 s ramp; and a diagnosis of the contact loads: the drop, the 3.1 G shocks and the
-  AMBs-off test again with the rotor kept rigid (4 modes, one more build);
+  the 0.5 s ramp, as an ensemble of :data:`AMB_OFF_MEMBERS` runs (below); and a diagnosis of
+  the contact loads: the drop, the 3.1 G shocks and the AMBs-off test again with the rotor
+  kept rigid (4 modes, one more build), and the drop with the seed's series-dashpot reading
+  of eq. 3.5's c_eq (``series_damping = "dashpots"`` applied to the model in memory, one more
+  build; the acceptance stays on the model file);
 - full (``--full``): the seed's durations (ten shocks, AMBs off 3 s under 1.1 G) plus the
   harmonic 1.1 G runs at 3 000, 6 000 and 9 500 rpm of the scenario files.
+
+The AMBs-off test is chaotic (seed 4.6.1): its single peak load changes with rounding (the
+same commit gave 707 N with one Python and 680 N with another). It runs as an ensemble:
+member k (k = 0 .. :data:`AMB_OFF_MEMBERS` - 1) starts from the levitated equilibrium
+displaced by k x :data:`AMB_OFF_PERTURBATION` (1 nm) along x at the DE TDB (the minimum-norm
+combination of the modes kept; member 0 is the unperturbed run), and the acceptance judges
+the **median** of the members' peak loads (min and max reported): the median does not follow
+one member's excursion. Measured on the fast study's 2.5 s (20 members, k = 0 .. 19): single
+peaks 680 - 859 N (half of them 679.9 N), medians of the four disjoint 5-member ensembles
+680 - 726 N.
 
 Figures computed from the results (:func:`run_metrics`): the maximal vertical displacement is
 max |z| at the sensor planes (the seed's measured quantity) from the start of the base motion
@@ -74,6 +89,14 @@ TOLERANCE = {"table_4_1": 0.03, "table_4_3": 0.005, "drop_peak": 0.30, "resting"
 #: exactly 0 out of contact, 0.1 N is 0.3 % of the resting load
 CONTACT_THRESHOLD = 0.1
 
+#: AMBs-off ensemble (module docstring): members, initial x displacement step (m) and where
+AMB_OFF_MEMBERS = 5
+AMB_OFF_PERTURBATION = 1e-9
+PERTURBATION_STATION = "tdb.DE"
+
+#: the seed's other reading of eq. 3.5's c_eq, applied to every TDB table in memory (diagnosis)
+SERIES_DASHPOTS = {"series_damping": "dashpots"}
+
 
 @dataclass
 class Run:
@@ -89,6 +112,8 @@ class Run:
     start_time: float = 0.0            # s, from which displacement maxima count
     keep: bool = False                 # keep the Dataset (figures)
     modes: int | None = None           # modes kept (None: the model file's); a diagnosis
+    tdb_options: dict = field(default_factory=dict)  # raw fields set in every [tdb.*] table
+    perturbation: float = 0.0          # m: initial x displacement added at PERTURBATION_STATION
 
 
 def plan(full: bool = False, harmonic_levels=None, shock_levels=None) -> list[Run]:
@@ -109,6 +134,10 @@ def plan(full: bool = False, harmonic_levels=None, shock_levels=None) -> list[Ru
                         keep=level == max(shock_levels)))
     runs.append(Run("amb_off_1.1G", "amb_off", "amb_off_harmonic.toml",
                     duration=None if full else 2.5, output_step=2e-5, start_time=1.0, keep=True))
+    for k in range(1, AMB_OFF_MEMBERS):     # the ensemble (module docstring)
+        runs.append(Run(f"amb_off_1.1G_dx{k}nm", "amb_off", "amb_off_harmonic.toml",
+                        duration=None if full else 2.5, output_step=2e-5, start_time=1.0,
+                        perturbation=k * AMB_OFF_PERTURBATION))
     # diagnosis of the contact loads (docs/validation/drop_investigation.md): the same file
     # with the rotor kept rigid (4 modes: rigid-body translations and tilts)
     runs += [Run("rigid_drop_at_rest", "rigid", "drop_at_rest.toml", output_step=1e-5,
@@ -118,6 +147,9 @@ def plan(full: bool = False, harmonic_levels=None, shock_levels=None) -> list[Ru
                  level=3.1, start_time=1.0, output_step=5e-5, modes=4),
              Run("rigid_amb_off_1.1G", "rigid", "amb_off_harmonic.toml",
                  duration=None if full else 2.5, output_step=2e-5, start_time=1.0, modes=4)]
+    # the drop with the seed's series-dashpot reading of c_eq (drop_investigation.md, 6)
+    runs.append(Run("dashpots_drop_at_rest", "series_dashpots", "drop_at_rest.toml",
+                    output_step=1e-5, start_time=0.9, tdb_options=dict(SERIES_DASHPOTS)))
     if full:
         for rpm in (3000, 6000, 9500):
             # 71 - 100 s simulated: a 0.5 ms output grid keeps the results near 100 MB (the
@@ -134,14 +166,19 @@ class _Builds:
     def __init__(self):
         self._cache = {}
 
-    def get(self, path: Path, modes: int | None = None):
+    def get(self, path: Path, modes: int | None = None, tdb_options: dict | None = None):
+        """(scenario, system, p, settings, compiled) of a scenario file; ``modes`` replaces
+        the model's number of modes, ``tdb_options`` sets raw fields in every ``[tdb.*]``
+        table (validated by codegen.tdb.config like the file's own): in memory only."""
         import dataclasses
+        from types import MappingProxyType
 
         from codegen.compile import compile_system
         from simulate.run import build_scenario_system, scenario_parameters
         from simulate.scenario import load_scenario
 
-        key = (str(path), modes)
+        options = tuple(sorted((tdb_options or {}).items()))
+        key = (str(path), modes) + ((options,) if options else ())
         if key not in self._cache:
             scenario = load_scenario(path)
             if modes is not None:
@@ -149,6 +186,12 @@ class _Builds:
                 reduction = dataclasses.replace(model.reduction, modes=int(modes))
                 scenario = dataclasses.replace(
                     scenario, model=dataclasses.replace(model, reduction=reduction))
+            if options:
+                model = scenario.model
+                tables = {name: MappingProxyType(dict(table, **dict(options)))
+                          for name, table in model.tdb_tables.items()}
+                scenario = dataclasses.replace(
+                    scenario, model=dataclasses.replace(model, tdb_tables=tables))
             system = build_scenario_system(scenario)
             settings = scenario.solver.settings()
             compiled = compile_system(system.rhs, system.outputs, system.structure_key,
@@ -166,7 +209,7 @@ def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
 
     builds = builds or _Builds()
     scenario, system, parameters, settings, compiled = builds.get(
-        Path(rig_dir) / "scenarios" / run.scenario, run.modes)
+        Path(rig_dir) / "scenarios" / run.scenario, run.modes, run.tdb_options)
     if np.all(np.asarray(settings.state_limit) == math.inf):
         settings = dataclasses.replace(settings, state_limit=DEFAULT_STATE_LIMIT)
     duration = scenario.duration if run.duration is None else run.duration
@@ -179,10 +222,24 @@ def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
     # like onboard simulate: TDB scenarios start from the levitated static equilibrium
     x0 = levitated_state(system, system.parameter_vector(p)) if _starts_levitated(scenario) \
         else None
+    if run.perturbation:
+        x0 = perturbed_state(system, system.state_initial if x0 is None else x0,
+                             run.perturbation)
     result = run_system(system, t_out, parameters=p, x0=x0, settings=settings,
                         compiled=compiled, include_states=False,
                         attributes={"scenario_name": run.name})
     return result.dataset, time.perf_counter() - start, result.status
+
+
+def perturbed_state(system, x0, displacement: float, station: str = PERTURBATION_STATION):
+    """``x0`` with the modal coordinates changed by the minimum-norm combination that moves
+    ``station`` by ``displacement`` (m) along x: dq = r (dx / r.r), r the station's x row of
+    the modes kept (velocities and element states unchanged; on the rig, 1 nm at the DE TDB
+    moves the DE sensor 0.44 nm along x and no station along z beyond 1e-22 m)."""
+    row = np.asarray(system.station_rows[station][0], dtype=float)
+    x = np.array(x0, dtype=float)
+    x[:system.n_modes] += row * (float(displacement) / float(row @ row))
+    return x
 
 
 def run_metrics(ds, start_time: float = 0.0) -> dict:
@@ -459,6 +516,15 @@ def acceptance(results: StudyResults) -> list[dict]:
         add("drop_peak", "drop at rest: peak DE load within 30 % of 370 N",
             f"{d['peak_load_DE']:.1f} N ({100 * e:+.0f} %)", "370 N",
             abs(e) <= TOLERANCE["drop_peak"])
+        if rows[-1]["verdict"] == "MISS" and "dashpots_drop_at_rest" in m:
+            v = m["dashpots_drop_at_rest"]
+            c = equivalent_dampings(results.rig_dir / "model.toml")
+            rows[-1]["reason"] += (
+                f"; with the seed's series-dashpot reading of c_eq ({c['dashpots']['DE']:.0f} "
+                f"instead of {c['impedance']['DE']:.0f} N s/m at DE) the same file gives "
+                f"{v['peak_load_DE']:.1f} N "
+                f"({100 * _rel(v['peak_load_DE'], SEED['drop_peak_DE']):+.0f} %; diagnosis "
+                "below); the acceptance is on the file's first-order impedance")
         for tdb in ("DE", "NDE"):
             e = _rel(d[f"resting_load_{tdb}"], SEED["resting_load"])
             add("resting", f"drop at rest: resting load {tdb} within 10 % of 30 N",
@@ -481,12 +547,22 @@ def acceptance(results: StudyResults) -> list[dict]:
         add("shock_load", "shock 9 500 rpm: max DE load at 3.1 G within 30 % of 582 N",
             f"{loads[top]:.1f} N at {levels[top]:g} G ({100 * e:+.0f} %)", "582 N",
             abs(e) <= TOLERANCE["shock_load"])
-    if "amb_off_1.1G" in m:
-        a = m["amb_off_1.1G"]
-        peak = max(a["peak_load_DE"], a["peak_load_NDE"])
-        e = _rel(peak, SEED["amb_off_peak"])
-        add("amb_off", "AMBs off under 1.1 G: peak load within 40 % of 1 500 N",
-            f"{peak:.0f} N ({100 * e:+.0f} %)", "about 1 500 N", abs(e) <= TOLERANCE["amb_off"])
+    peaks = amb_off_peaks(results)
+    if peaks:
+        median = float(np.median(peaks))
+        e = _rel(median, SEED["amb_off_peak"])
+        spread = (f" of {len(peaks)} runs (min {min(peaks):.0f}, max {max(peaks):.0f} N)"
+                  if len(peaks) > 1 else "")
+        add("amb_off", "AMBs off under 1.1 G: peak load within 40 % of 1 500 N (chaotic: "
+            "median of the ensemble's peaks)",
+            f"median {median:.0f} N{spread} ({100 * e:+.0f} %)", "about 1 500 N",
+            abs(e) <= TOLERANCE["amb_off"])
+        low, high = (SEED["amb_off_peak"] * (1 + f * TOLERANCE["amb_off"]) for f in (-1, 1))
+        if rows[-1]["verdict"] == "MISS" and len(peaks) > 1 and \
+                all(not low <= peak <= high for peak in peaks):
+            rows[-1]["reason"] += (f"; every run of the ensemble misses too (peaks "
+                                   f"{min(peaks):.0f} - {max(peaks):.0f} N, band "
+                                   f"{low:.0f} - {high:.0f} N)")
     harmonic = [r.name for r in results.runs if r.group in ("harmonic_0rpm", "harmonic_speed")]
     if harmonic:
         lo = min(m[n]["coil_current_min"] for n in harmonic)
@@ -500,6 +576,34 @@ def acceptance(results: StudyResults) -> list[dict]:
             "of the run below 95 % of the time)", f"largest late contact share {100 * worst:.0f} %",
             "no dry whip", worst < 0.95)
     return rows
+
+
+def amb_off_peaks(results: StudyResults) -> list:
+    """Peak load max(DE, NDE) (N) of each finished member of the AMBs-off ensemble (group
+    ``amb_off``), in the plan's order."""
+    m = results.metrics
+    return [max(m[r.name]["peak_load_DE"], m[r.name]["peak_load_NDE"])
+            for r in results.runs if r.group == "amb_off" and r.name in m]
+
+
+def equivalent_dampings(model_file) -> dict:
+    """c_eq (N s/m) of eq. 3.5 of each contact-law TDB of the file in both readings:
+    {"impedance": {NAME: c}, "dashpots": {NAME: c}} (codegen.tdb.normal_laws)."""
+    from codegen.model import load_model
+    from codegen.tdb.config import parse_tdb
+    from codegen.tdb.normal_laws import SERIES_DAMPING, equivalent_damping
+
+    model = load_model(model_file)
+    out = {reading: {} for reading in SERIES_DAMPING}
+    for name, table in model.tdb_tables.items():
+        c = parse_tdb(name, table, model.file)
+        if c.law != "contact_law":
+            continue
+        for reading in SERIES_DAMPING:
+            out[reading][name] = float(equivalent_damping(
+                c["ribbon_stiffness"], c["ribbon_damping"], c["bearing_stiffness"],
+                c["bearing_damping"], reading))
+    return out
 
 
 def _seed_at(levels, seed_levels, seed_values):
@@ -580,7 +684,8 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
         pairs = {"rigid_drop_at_rest": ("drop_at_rest", "drop at rest", "about 370 at DE"),
                  "rigid_shock_9500rpm_3.1G": ("shock_9500rpm_3.1G", "shock 3.1 G, 9 500 rpm",
                                               "582 / 312"),
-                 "rigid_amb_off_1.1G": ("amb_off_1.1G", "AMBs off, 1.1 G", "about 1 500")}
+                 "rigid_amb_off_1.1G": ("amb_off_1.1G", "AMBs off, 1.1 G (unperturbed run)",
+                                        "about 1 500")}
         lines += ["## Diagnosis: the same file with the rotor kept rigid (4 modes)", "",
                   "Peak TDB normal loads DE / NDE (N). The contact law is the file's; only the "
                   "number of modes kept changes (the file's reduction is converged: "
@@ -593,6 +698,32 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
             left = "-" if a is None else f"{a['peak_load_DE']:.1f} / {a['peak_load_NDE']:.1f}"
             lines.append(f"| {label} | {left} | {b['peak_load_DE']:.1f} / "
                          f"{b['peak_load_NDE']:.1f} | {seed} |")
+        lines.append("")
+    if "dashpots_drop_at_rest" in m:
+        c = equivalent_dampings(results.rig_dir / "model.toml")
+        v = m["dashpots_drop_at_rest"]
+        a = m.get("drop_at_rest")
+
+        def ceq(reading):
+            return " / ".join(f"{value:.1f}" for value in c[reading].values())
+        lines += ["## Diagnosis: drop at rest with the seed's series-dashpot reading of c_eq", "",
+                  "Eq. 3.5 gives no formula for c_eq. The model file uses the first-order series "
+                  "impedance (c_rd k_brg^2 + c_brg k_rd^2)/(k_rd + k_brg)^2 (`series_damping = "
+                  "\"impedance\"`, the default, docs/tdb.md); this run sets `series_damping = "
+                  "\"dashpots\"`, c_eq = c_rd c_brg/(c_rd + c_brg), in every TDB table in memory "
+                  "(same file otherwise, one more build). The acceptance stays on the model file.",
+                  "", "| drop at rest | c_eq DE / NDE (N s/m) | peak load DE / NDE (N) | seed |",
+                  "|---|---|---|---|"]
+        if a is not None:
+            lines.append(f"| model file (first-order impedance) | {ceq('impedance')} | "
+                         f"{a['peak_load_DE']:.1f} / {a['peak_load_NDE']:.1f} | about 370 at DE |")
+        if "rigid_drop_at_rest" in m:
+            b = m["rigid_drop_at_rest"]
+            lines.append(f"| rotor kept rigid (4 modes), first-order impedance | "
+                         f"{ceq('impedance')} | {b['peak_load_DE']:.1f} / "
+                         f"{b['peak_load_NDE']:.1f} | about 370 at DE |")
+        lines.append(f"| series dashpots (in memory) | {ceq('dashpots')} | "
+                     f"{v['peak_load_DE']:.1f} / {v['peak_load_NDE']:.1f} | about 370 at DE |")
         lines.append("")
     for group, title, seed_keys in (
             ("harmonic_0rpm", "Harmonic 20 Hz, standstill (Table 4.8, numerical rows)",
@@ -630,11 +761,25 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
                      or m[r.name]["coil_current_max"] >= 3.0 - 1e-3]
         lines += [("A coil current reaches a limit (0 or 3 A) from " f"{min(saturated):g} G on."
                    if saturated else "No coil current reaches its limits (0, 3 A)."), ""]
-    if "amb_off_1.1G" in m:
-        a = m["amb_off_1.1G"]
+    members = [r for r in results.runs if r.group == "amb_off" and r.name in m]
+    if members:
+        peaks = amb_off_peaks(results)
+        wall = sum(results.wall_times.get(r.name, 0.0) for r in members)
         lines += ["## AMBs off, rotor on its TDBs, 1.1 G 20 Hz (seed 4.6.1)", "",
-                  f"Peak normal loads DE {a['peak_load_DE']:.0f} N, NDE {a['peak_load_NDE']:.0f} N "
-                  f"over {a['duration']:.1f} s simulated (seed: almost 1 500 N).", ""]
+                  f"The response is chaotic (seed 4.6.1): a single peak changes with rounding. "
+                  f"{len(members)} runs of {m[members[0].name]['duration']:.1f} s simulated; run "
+                  f"k starts from the levitated equilibrium displaced by k x "
+                  f"{1e9 * AMB_OFF_PERTURBATION:g} nm along x at the DE TDB ({wall:.1f} s wall "
+                  "together). The acceptance judges the median of the peaks (seed: almost "
+                  "1 500 N).", "",
+                  "| run | initial x offset at the DE TDB (nm) | peak DE (N) | peak NDE (N) |",
+                  "|---|---|---|---|"]
+        for r in members:
+            x = m[r.name]
+            lines.append(f"| {r.name} | {1e9 * r.perturbation:g} | {x['peak_load_DE']:.1f} | "
+                         f"{x['peak_load_NDE']:.1f} |")
+        lines += ["", f"Peak load max(DE, NDE): min {min(peaks):.1f} N, median "
+                  f"{float(np.median(peaks)):.1f} N, max {max(peaks):.1f} N.", ""]
     speed_runs = [r for r in results.runs if r.group == "harmonic_speed"]
     if speed_runs:
         lines += ["## Harmonic 1.1 G at speed (scenario files' ramp and hold)", "",
@@ -653,10 +798,16 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
         lines += ["## Figures", ""]
         lines += [f"![{title}]({fig_dir.name}/{path.name})" + "  \n" + f"*{title}*" + "\n"
                   for title, path in figures]
-    lines += ["## Runs", "", "| run | scenario | overrides | simulated (s) | wall (s) | status |",
+    lines += ["## Runs", "", "| run | scenario | overrides / variant | simulated (s) | wall (s) | status |",
               "|---|---|---|---|---|---|"]
     for r in results.runs:
-        ov = ", ".join(f"{k} = {v:.4g}" for k, v in r.overrides.items()) or "-"
+        ov = [f"{k} = {v:.4g}" for k, v in r.overrides.items()]
+        ov += [f"tdb.*.{k} = {v}" for k, v in r.tdb_options.items()]
+        if r.modes is not None:
+            ov.append(f"modes = {r.modes}")
+        if r.perturbation:
+            ov.append(f"x0 + {r.perturbation:g} m along x at {PERTURBATION_STATION}")
+        ov = ", ".join(ov) or "-"
         lines.append(f"| {r.name} | scenarios/{r.scenario} | {ov} | "
                      f"{m[r.name]['duration']:.2f} | {results.wall_times[r.name]:.1f} | "
                      f"{results.statuses[r.name]} |")

@@ -150,3 +150,109 @@ def test_rigid_diagnosis_runs_change_only_the_modes_kept():
     assert flexible.nx - rigid.nx == 2 * (16 - 4)
     assert p_flexible == p_rigid
     assert list(flexible.parameter_names) == list(rigid.parameter_names)
+
+
+def test_amb_off_ensemble_in_the_plan_after_the_first_runs():
+    # the fast and full plans: the first runs keep their order (the signalled-report test
+    # stops after two), the AMBs-off test is AMB_OFF_MEMBERS runs of one scenario with
+    # initial offsets k x 1 nm (k = 0 the unperturbed run), and one dashpot-reading drop
+    for full in (False, True):
+        runs = report.plan(full)
+        assert [r.name for r in runs[:2]] == ["drop_at_rest", "harmonic_0rpm_0.1G"]
+        members = [r for r in runs if r.group == "amb_off"]
+        assert len(members) == report.AMB_OFF_MEMBERS == 5
+        assert [r.perturbation for r in members] == pytest.approx([k * 1e-9 for k in range(5)])
+        assert len({(r.scenario, r.duration, r.output_step, r.start_time) for r in members}) == 1
+        variant = [r for r in runs if r.group == "series_dashpots"]
+        assert [(r.scenario, r.tdb_options) for r in variant] == \
+            [("drop_at_rest.toml", {"series_damping": "dashpots"})]
+
+
+def _ensemble(peaks):
+    runs = [report.Run("amb_off_1.1G" if k == 0 else f"amb_off_1.1G_dx{k}nm", "amb_off",
+                       "amb_off_harmonic.toml", perturbation=k * 1e-9) for k in range(len(peaks))]
+    metrics = {r.name: {"peak_load_DE": p, "peak_load_NDE": 0.1 * p} for r, p in zip(runs, peaks)}
+    return report.StudyResults(RIG, False, metrics, runs, {}, {}, {}, {})
+
+
+@pytest.mark.parametrize("peaks, verdict", [
+    ([700.0, 950.0, 1000.0, 2200.0, 800.0], "PASS"),   # median 950 N: inside 900 - 2 100 N
+    ([700.0, 850.0, 1000.0, 2000.0, 880.0], "MISS"),   # median 880 N, although 2 runs inside
+])
+def test_amb_off_verdict_is_on_the_median_of_the_ensemble(peaks, verdict):
+    # the median (numpy, independent of the report's text) decides; min / max are shown
+    row = [r for r in report.acceptance(_ensemble(peaks)) if r["key"] == "amb_off"][0]
+    assert row["verdict"] == verdict
+    median = float(np.median(peaks))
+    assert f"median {median:.0f} N of 5 runs (min {min(peaks):.0f}, max {max(peaks):.0f} N)" \
+        in row["onboard"]
+
+
+def test_perturbed_state_moves_the_station_by_the_offset():
+    # oracle: the station's x row of the modes applied to the change gives the offset
+    # (1e-12 relative), the change is parallel to that row (minimum norm: rank 1), z there is
+    # unchanged, velocities untouched
+    builds = report._Builds()
+    _, system, _, _, _ = builds.get(RIG / "scenarios" / "amb_off_harmonic.toml")
+    x0 = np.zeros(system.nx)
+    x = report.perturbed_state(system, x0, 3e-9)
+    n = system.n_modes
+    row_x, row_z = system.station_rows[report.PERTURBATION_STATION][:2]
+    assert row_x @ x[:n] == pytest.approx(3e-9, rel=1e-12)
+    assert abs(row_z @ x[:n]) < 1e-12 * 3e-9
+    assert np.linalg.matrix_rank(np.vstack([x[:n], row_x]), tol=1e-12 * np.linalg.norm(x)) == 1
+    assert np.all(x[n:] == 0.0)
+
+
+def test_dashpot_variant_changes_only_the_series_damping():
+    # the in-memory variant: another structure (the c_eq formula), the same p; the drop
+    # reason quotes c_eq of both readings, checked against the closed forms on the file's
+    # values (codegen.tdb.config), and the variant's own peak
+    from codegen.tdb.config import parse_tdb
+
+    builds = report._Builds()
+    path = RIG / "scenarios" / "drop_at_rest.toml"
+    _, base, p_base, _, _ = builds.get(path)
+    _, variant, p_variant, _, _ = builds.get(path, tdb_options={"series_damping": "dashpots"})
+    assert base.structure_key != variant.structure_key
+    assert p_base == p_variant and base.nx == variant.nx
+    assert [e.config.series_damping for e in variant.elements if hasattr(e, "config")] == \
+        ["dashpots", "dashpots"]
+    model = load_model(RIG / "model.toml")
+    c = parse_tdb("DE", model.tdb_tables["DE"])
+    k_rd, c_rd, k_brg, c_brg = (c[k] for k in ("ribbon_stiffness", "ribbon_damping",
+                                              "bearing_stiffness", "bearing_damping"))
+    c_eq = report.equivalent_dampings(RIG / "model.toml")
+    assert c_eq["impedance"]["DE"] == pytest.approx(
+        (c_rd * k_brg**2 + c_brg * k_rd**2) / (k_rd + k_brg) ** 2, rel=1e-12)
+    assert c_eq["dashpots"]["DE"] == pytest.approx(c_rd * c_brg / (c_rd + c_brg), rel=1e-12)
+    results = _results(drop_peak=244.0)
+    results.runs.append(report.Run("dashpots_drop_at_rest", "series_dashpots",
+                                   "drop_at_rest.toml", tdb_options={"series_damping": "dashpots"}))
+    results.metrics["dashpots_drop_at_rest"] = {"peak_load_DE": 371.5, "peak_load_NDE": 290.0}
+    row = [r for r in report.acceptance(results) if r["key"] == "drop_peak"][0]
+    assert row["verdict"] == "MISS"
+    assert f"({c_eq['dashpots']['DE']:.0f} instead of {c_eq['impedance']['DE']:.0f} N s/m" \
+        in row["reason"] and "371.5 N (+0 %" in row["reason"]
+
+
+def test_dashpot_diagnosis_row_is_computed_from_its_run(tmp_path):
+    # two short drops (cut at 1.06 s, 0.02 ms output): the file and the dashpot variant; the
+    # diagnosis table shows each run's own maximum, recomputed here from its Dataset
+    runs = [report.Run("drop_at_rest", "drop", "drop_at_rest.toml", duration=1.06,
+                       output_step=2e-5, start_time=0.9, keep=True),
+            report.Run("dashpots_drop_at_rest", "series_dashpots", "drop_at_rest.toml",
+                       duration=1.06, output_step=2e-5, start_time=0.9, keep=True,
+                       tdb_options={"series_damping": "dashpots"})]
+    results = report.run_study(RIG, runs=runs, progress=False, static=False)
+    text = report.write_report(results, tmp_path).read_text()
+    peaks = {}
+    for name in ("drop_at_rest", "dashpots_drop_at_rest"):
+        ds = results.datasets[name]
+        after = ds["time"].values >= 0.9
+        peaks[name] = [float(ds["contact_force_normal"].sel(tdb=t).values[after].max())
+                       for t in ("DE", "NDE")]
+    row = [line for line in text.splitlines() if line.startswith("| series dashpots")][0]
+    assert f"| {peaks['dashpots_drop_at_rest'][0]:.1f} / {peaks['dashpots_drop_at_rest'][1]:.1f} |" in row
+    assert peaks["dashpots_drop_at_rest"] != peaks["drop_at_rest"]
+    assert "tdb.*.series_damping = dashpots" in text          # the runs table names the variant

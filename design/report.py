@@ -26,10 +26,14 @@ same commit gave 707 N with one Python and 680 N with another). It runs as an en
 member k (k = 0 .. :data:`AMB_OFF_MEMBERS` - 1) starts from the levitated equilibrium
 displaced by k x :data:`AMB_OFF_PERTURBATION` (1 nm) along x at the DE TDB (the minimum-norm
 combination of the modes kept; member 0 is the unperturbed run), and the acceptance judges
-the **median** of the members' peak loads (min and max reported): the median does not follow
-one member's excursion. Measured on the fast study's 2.5 s (20 members, k = 0 .. 19): single
-peaks 680 - 859 N (half of them 679.9 N), medians of the four disjoint 5-member ensembles
-680 - 726 N.
+the **median** of the members' peak loads (min and max reported): it is the typical run,
+the counterpart of the seed's single simulation, and does not follow one member's excursion.
+Measured on the fast study's 2.5 s, 30 runs: members k = 0 .. 19, and k = 0 .. 4 again with
+every offset shifted by 1e-13 m and by 1e-16 m (rounding-sized): single peaks 680 - 880 N
+(29 % spread; 17 of the 30 are 679.9 N); medians of six 5-run ensembles (k = 0-4, 5-9,
+10-14, 15-19 and the two shifted ones) 726.1, 679.9, 683.1, 679.9, 679.9, 679.9 N (7 %
+spread). The minimum was 679.9 N in all six (the most reproducible figure, but a lower bound
+of the runs, not a typical one). Every one of the 30 peaks misses the 900 - 2 100 N band.
 
 Figures computed from the results (:func:`run_metrics`): the maximal vertical displacement is
 max |z| at the sensor planes (the seed's measured quantity) from the start of the base motion

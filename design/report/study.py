@@ -1,0 +1,79 @@
+"""The study loop: every run of a plan under a progress bar, stopped cleanly by a signal.
+
+SIGINT and SIGTERM are recorded (:mod:`simulate.interrupt`) and honoured between runs; a run
+in flight stops after its chunk; the finished runs come back in a :class:`StudyResults`
+marked ``partial``. A complete study adds the static figures of the model file
+(:func:`design.report.static.static_figures`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .plans import Run, plan
+from .runs import _Builds, run_metrics, simulate_run
+from .static import static_figures
+
+
+@dataclass
+class StudyResults:
+    rig_dir: Path
+    full: bool
+    metrics: dict                     # run name -> run_metrics
+    runs: list                        # the Run objects
+    datasets: dict                    # run name -> Dataset (runs with keep=True)
+    wall_times: dict                  # run name -> s
+    statuses: dict                    # run name -> status
+    static: dict                      # Table 4.1 / 4.3 / lever rule, :func:`static_figures`
+    total_wall_time: float = 0.0
+    partial: bool = False             # interrupted (SIGINT/SIGTERM): only finished runs kept
+
+
+def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
+              progress: bool | None = None, static: bool = True) -> StudyResults:
+    """Run the plan (or ``runs``) with a progress bar over the runs; returns the figures."""
+    import sys
+
+    from tqdm import tqdm
+
+    rig_dir = Path(rig_dir)
+    runs = plan(full) if runs is None else runs
+    builds = _Builds()
+    metrics, datasets, walls, statuses = {}, {}, {}, {}
+    start = time.perf_counter()
+    enabled = bool(getattr(sys.stderr, "isatty", lambda: False)()) if progress is None else progress
+    bar = tqdm(runs, desc="onboard report", unit="run", disable=not enabled, file=sys.stderr,
+               dynamic_ncols=True)
+    from simulate import interrupt
+
+    # SIGINT/SIGTERM are recorded (simulate.interrupt) and honoured between runs; a run in
+    # flight stops after its chunk and comes back "partial": the finished runs are reported
+    finished, partial = [], False
+    with interrupt.stop_requests():
+        try:
+            for run in bar:
+                bar.set_postfix_str(run.name)
+                if interrupt.requested():
+                    partial = True
+                    break
+                ds, wall, status = simulate_run(run, rig_dir, builds)
+                if status == "partial" or interrupt.requested():
+                    partial = True
+                    break
+                metrics[run.name] = run_metrics(ds, run.start_time)
+                walls[run.name] = wall
+                statuses[run.name] = status
+                if run.keep:
+                    datasets[run.name] = ds
+                finished.append(run)
+        except KeyboardInterrupt:     # a second Ctrl-C: stop at once, keep what finished
+            partial = True
+    bar.close()
+    if partial:
+        return StudyResults(rig_dir, full, metrics, finished, datasets, walls, statuses, {},
+                            time.perf_counter() - start, partial=True)
+    figures = static_figures(rig_dir / "model.toml") if static else {}
+    return StudyResults(rig_dir, full, metrics, runs, datasets, walls, statuses, figures,
+                        time.perf_counter() - start)

@@ -1,4 +1,4 @@
-"""The validation report machinery (design/report.py, onboard report) on a tiny subset.
+"""The validation report machinery (design/report/, onboard report) on a tiny subset.
 
 Oracles: a hand-built Dataset with known maxima for the figures of a run; issue 5's
 tolerances for the PASS/MISS verdicts (values placed either side of each bound); the engine's

@@ -47,8 +47,9 @@ import time
 import tomllib
 from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+if __name__ == "__main__":          # run as a script: one thread (the machine is shared);
+    os.environ.setdefault("OMP_NUM_THREADS", "1")      # imported: leave the
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # environment of the caller alone
 
 import numpy as np
 

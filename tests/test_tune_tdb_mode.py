@@ -102,6 +102,35 @@ def test_coupled_mode_is_contact_dominated(rig):
     assert np.min(np.abs(f / mode.frequency - 1)) > 0.05
 
 
+def test_contact_share_equals_a_central_difference_of_every_mode(rig):
+    """Oracle for the share s = 2 dlnf/dlnk of every mode below 2 kHz (the eigenvector
+    sensitivity of contact_modes): an independent central difference of the eigenvalues at
+    k (1 +- 1e-5), each matched to the unperturbed one by nearest eigenvalue (the step moves
+    them by ~1e-5 of their frequency, far below the 2.6 Hz between the closest pair, 239.9 /
+    242.5 Hz, so the matching is unambiguous). Tolerance 1e-4 absolute: the truncation error
+    of the difference is O(1e-10), the rest rounding of eigenvalues of a 100-state matrix.
+    The former +10 % step with nearest-frequency matching gave -0.62 for the 375 Hz mode."""
+    lin, contact, speed = rig["baseline"], rig["contact"], 9500 * RPM
+    modes = tdb_mode.contact_modes(lin, contact, speed=speed)
+    h = 1e-5
+
+    def eigenvalues(scale):
+        a = lin.linearise(None, speed=speed,
+                          contact_stiffness={k: scale * v for k, v in contact.items()}).state_matrix
+        return np.linalg.eigvals(a)
+
+    up, down = eigenvalues(1 + h), eigenvalues(1 - h)
+    base = eigenvalues(1.0)
+    assert len(modes) >= 10
+    for m in modes:
+        lam = base[np.argmin(np.abs(base.imag - 2 * math.pi * m.frequency))]
+        lam_up = up[np.argmin(np.abs(up - lam))]
+        lam_down = down[np.argmin(np.abs(down - lam))]
+        share = 2 * math.log(lam_up.imag / lam_down.imag) / math.log((1 + h) / (1 - h))
+        assert m.contact_share == pytest.approx(share, abs=1e-4), m
+        assert -1e-3 <= m.contact_share <= 1.0 + 1e-3, m
+
+
 def test_section_raises_coupled_mode_damping_and_keeps_zone_a(rig):
     """With the section at the coupled mode (zeta_s 0.2, G 1.3, phi 0.2 rad: a design found
     by a grid over width, gain and phase) the coupled mode's damping ratio rises by more

@@ -8,8 +8,12 @@ modes, modes whose stiffness is mostly the contact's. By Rayleigh's quotient the
 mode's strain energy stored in the contact springs is s = d ln(omega^2) / d ln(k) =
 2 d ln f / d ln k (s = 1 for a mass on the contact spring alone). :func:`coupled_mode`
 finds the lowest-frequency oscillatory mode with s >= 0.5 (half or more of its stiffness
-from the contacts), s by a +10 % step of every contact stiffness (eigenvalues matched by
-nearest frequency).
+from the contacts). s is the exact first-order eigenvalue sensitivity: the state matrix is
+affine in the contact stiffnesses, A(alpha k) = A(k) + (alpha - 1) K with K = A(2k) - A(k), so
+d lambda / d alpha = w^H K v / (w^H v) (v, w right and left eigenvectors) and
+s = 2 Im(d lambda / d alpha) / Im(lambda). (A +10 % step with eigenvalues matched by nearest
+frequency swapped close modes on the refitted rig: -0.62 for a 375 Hz mode whose share is
+0.61.)
 
 The section. A second-order phase-lead band section centred on f_0, of width (damping
 ratio) zeta, with the complex gain G e^(j phi) at f_0:
@@ -88,27 +92,29 @@ class CoupledMode:
     contact_share: float    # share of the modal stiffness in the contacts, 2 dlnf/dlnk
 
 
-def _modes(linearizer, parameters, speed, contact):
-    a = linearizer.linearise(parameters, speed=speed, contact_stiffness=contact).state_matrix
-    ev = np.linalg.eigvals(a)
-    ev = ev[ev.imag > TWO_PI * 1.0]
-    return ev[np.argsort(ev.imag)]
-
-
 def contact_modes(linearizer, contact: dict, parameters=None, speed: float = 0.0,
                   max_frequency: float = 2000.0) -> list:
-    """Every oscillatory closed-loop mode below ``max_frequency`` (Hz) with ``contact``, as
-    :class:`CoupledMode` with its contact share (module docstring), by frequency."""
-    base = _modes(linearizer, parameters, speed, contact)
-    stiffer = _modes(linearizer, parameters, speed, {k: 1.1 * v for k, v in contact.items()})
+    """Every oscillatory closed-loop mode between 1 Hz and ``max_frequency`` (Hz) with
+    ``contact``, as :class:`CoupledMode` with its contact share (module docstring), by
+    frequency."""
+    import scipy.linalg
+
+    a = linearizer.linearise(parameters, speed=speed, contact_stiffness=contact).state_matrix
+    doubled = linearizer.linearise(parameters, speed=speed,
+                                   contact_stiffness={k: 2.0 * v for k, v in contact.items()})
+    k_matrix = doubled.state_matrix - a          # dA / d alpha for k -> alpha k
+    lam, left, right = scipy.linalg.eig(a, left=True, right=True)
     out = []
-    for lam in base:
-        f = lam.imag / TWO_PI
+    for j in np.argsort(lam.imag):
+        f = lam[j].imag / TWO_PI
+        if f <= 1.0:
+            continue
         if f > max_frequency:
             break
-        match = stiffer[np.argmin(np.abs(stiffer.imag - lam.imag))]
-        s = 2.0 * math.log(match.imag / lam.imag) / math.log(1.1)
-        out.append(CoupledMode(float(f), float(-lam.real / abs(lam)), float(s)))
+        w, v = left[:, j], right[:, j]
+        rate = (w.conj() @ k_matrix @ v) / (w.conj() @ v)
+        out.append(CoupledMode(float(f), float(-lam[j].real / abs(lam[j])),
+                               float(2.0 * rate.imag / lam[j].imag)))
     return out
 
 

@@ -165,17 +165,22 @@ def test_unmutated_examples_pass_the_check(tmp_path):
         assert code == 0, (path, err)
 
 
-@fuzz_settings("model")
-@given(st.data())
-def test_fuzzed_model_files(data):
-    source = data.draw(st.sampled_from(MODEL_FILES), label="model")
-    mutated, mutation = data.draw(generic_mutation(MODELS[source]), label="mutation")
+def check_mutated_model(mutated: dict, mutation: str) -> None:
+    """Write ``mutated`` as a model file with a scenario on it and check the CLI's answer."""
     with tempfile.TemporaryDirectory() as directory:
         directory = Path(directory)
         model = directory / "model.toml"
         model.write_text(dumps(mutated))
         scenario = scenario_for(model, directory)
         assert_clear(*check(scenario), mutation, [model, scenario])
+
+
+@fuzz_settings("model")
+@given(st.data())
+def test_fuzzed_model_files(data):
+    source = data.draw(st.sampled_from(MODEL_FILES), label="model")
+    mutated, mutation = data.draw(generic_mutation(MODELS[source]), label="mutation")
+    check_mutated_model(mutated, mutation)
 
 
 @fuzz_settings("physics")
@@ -185,12 +190,7 @@ def test_physically_wrong_model_files(data):
     always refused, naming the field."""
     source = data.draw(st.sampled_from(MODEL_FILES), label="model")
     mutated, mutation = data.draw(physics_mutation(MODELS[source]), label="mutation")
-    with tempfile.TemporaryDirectory() as directory:
-        directory = Path(directory)
-        model = directory / "model.toml"
-        model.write_text(dumps(mutated))
-        scenario = scenario_for(model, directory)
-        assert_clear(*check(scenario), mutation, [model, scenario])
+    check_mutated_model(mutated, mutation)
 
 
 @fuzz_settings("scenario")

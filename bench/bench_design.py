@@ -31,8 +31,8 @@ def timed(function, *args, **kwargs):
 
 
 def bench_campbell(n_speeds=100):
-    from design import campbell as cb
-    from design.study import load
+    from onboard.design import campbell as cb
+    from onboard.design.study import load
 
     (model, system, linearizer), t_build, _ = timed(load, MODEL)
     speeds = np.linspace(0.0, 12600.0, n_speeds) * np.pi / 30
@@ -45,7 +45,7 @@ def bench_campbell(n_speeds=100):
 
 
 def floquet_setup(points_f, points_a):
-    from design import stability_map as sm
+    from onboard.design import stability_map as sm
 
     spec = sm.load_spec(ROOT / "examples" / "stability_map.toml")
     spec.frequencies = np.linspace(20.0, 300.0, points_f)
@@ -54,7 +54,7 @@ def floquet_setup(points_f, points_a):
 
 
 def bench_floquet_map(n=50, workers=2):
-    from design import stability_map as sm
+    from onboard.design import stability_map as sm
 
     spec = floquet_setup(n, n)
     data, wall, cpu = timed(sm.run, spec, workers=workers, progress=False)
@@ -68,10 +68,10 @@ def bench_floquet_map(n=50, workers=2):
 def bench_speedup(points=400):
     """Same Monodromy (engine built, linearised and sampled once), same grid: serial vs two
     local processes, so the ratio is the executor's, not the build's."""
-    from design import floquet
-    from design.base_rotation import HarmonicBaseRotation, QuadraticBaseRotation
-    from design.study import load
-    from design.sweep import limit_blas_threads
+    from onboard.design import floquet
+    from onboard.design.base_rotation import HarmonicBaseRotation, QuadraticBaseRotation
+    from onboard.design.study import load
+    from onboard.design.sweep import limit_blas_threads
 
     spec = floquet_setup(20, points // 20)
     _, system, linearizer = load(spec.model, base_motion=HarmonicBaseRotation(spec.axis))

@@ -71,8 +71,8 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 
 def _equivalent_bearing(model, omega):
     """(k N/m, c N s/m) per AMB at ``omega`` rad/s from onboard's controller chain."""
-    from codegen.amb import current_stiffness, negative_stiffness
-    from codegen.controller import equivalent_stiffness_damping
+    from onboard.codegen.amb import current_stiffness, negative_stiffness
+    from onboard.codegen.controller import equivalent_stiffness_damping
 
     out = {}
     for amb in model.ambs:
@@ -97,7 +97,7 @@ def _equivalent_bearing(model, omega):
 def _lumped_points(model, nodes):
     """Added masses of ``model`` (split as onboard does) lumped on the nearest node of
     ``nodes``: {node index: [mass, diametral inertia, polar inertia]}."""
-    from codegen.assembly import split_added_mass
+    from onboard.codegen.assembly import split_added_mass
 
     lumped: dict[int, list] = {}
     for a in model.added_masses:
@@ -137,7 +137,7 @@ def linear_variant_text(model, bearings, nodes) -> str:
 
 
 def _shock_motion(duration):
-    from codegen.base_motion import BaseMotion, ShockTrain
+    from onboard.codegen.base_motion import BaseMotion, ShockTrain
 
     count = max(1, int((duration - SHOCK_START) / SHOCK_PERIOD) + 1)
     return BaseMotion((ShockTrain("shock", "z0", "half_sine", SHOCK_PEAK, SHOCK_DURATION,
@@ -146,8 +146,8 @@ def _shock_motion(duration):
 
 
 def onboard_setup(workdir: Path, duration: float):
-    from codegen.assembly import assemble_model
-    from codegen.model import load_model
+    from onboard.codegen.assembly import assemble_model
+    from onboard.codegen.model import load_model
 
     original = load_model(MODEL)
     omega = SPEED_RPM * 2 * math.pi / 60
@@ -194,10 +194,10 @@ def extra_stations(model, rotor):
 
 def run_onboard(model, rotor, duration, repeat, modes, settings_list):
     os.environ.setdefault("ONBOARD_CACHE_DIR", tempfile.mkdtemp(prefix="onboard-ross-cache-"))
-    from codegen.compile import compile_system
-    from codegen.rhs import build_system
-    from codegen.stations import Station
-    from simulate.integrate import SolverSettings, integrate
+    from onboard.codegen.compile import compile_system
+    from onboard.codegen.rhs import build_system
+    from onboard.codegen.stations import Station
+    from onboard.simulate.integrate import SolverSettings, integrate
 
     start = time.perf_counter()
     stations = [Station(name, y) for name, y in extra_stations(model, rotor).items()]
@@ -259,7 +259,7 @@ def main(argv=None) -> int:
                            newmark_full=args.newmark_full)
 
     import platform
-    from codegen.compile import cpu_identity
+    from onboard.codegen.compile import cpu_identity
 
     workdir = Path(tempfile.mkdtemp(prefix="onboard-ross-"))
     original, model, rotor, bearings, geometry, node_of = onboard_setup(workdir, args.duration)

@@ -33,9 +33,9 @@ G = 9.80665
 
 
 def build(duration: float):
-    from codegen.base_motion import BaseMotion, ShockTrain
-    from codegen.model import load_model
-    from codegen.rhs import build_system
+    from onboard.codegen.base_motion import BaseMotion, ShockTrain
+    from onboard.codegen.model import load_model
+    from onboard.codegen.rhs import build_system
 
     model = load_model(MODEL)
     n_pulses = max(1, int((duration - 0.3) / 0.2) + 1)
@@ -61,11 +61,11 @@ def main(argv=None) -> int:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     cache = tempfile.mkdtemp(prefix="onboard-bench-cache-")
     os.environ["ONBOARD_CACHE_DIR"] = cache
-    from codegen.compile import compile_system, default_flags
-    from simulate.integrate import SolverSettings, integrate
+    from onboard.codegen.compile import compile_system, default_flags
+    from onboard.simulate.integrate import SolverSettings, integrate
 
     model, system, build_time = build(args.duration)
-    from codegen.compile import cpu_identity
+    from onboard.codegen.compile import cpu_identity
     print(f"machine: {cpu_identity()}, {os.cpu_count()} cpus, load {os.getloadavg()[0]:.2f}, "
           f"python {platform.python_version()}, one process, one thread")
     print(f"model: {MODEL.name}: {system.n_modes} modes, nx = {system.nx}, np = {system.np}, "

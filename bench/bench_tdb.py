@@ -38,10 +38,10 @@ G = 9.80665
 
 
 def build(case: str, duration: float):
-    from codegen.base_motion import BaseMotion, ShockTrain
-    from codegen.model import load_model
-    from codegen.rhs import build_system
-    from codegen.tdb.element import tdb_elements
+    from onboard.codegen.base_motion import BaseMotion, ShockTrain
+    from onboard.codegen.model import load_model
+    from onboard.codegen.rhs import build_system
+    from onboard.codegen.tdb.element import tdb_elements
 
     model = load_model(MODEL)
     if case == "shock":
@@ -57,7 +57,7 @@ def build(case: str, duration: float):
 
 def state_scaled_atol(system, displacement: float) -> np.ndarray:
     """Per-state absolute tolerance (:func:`simulate.run.state_tolerances`)."""
-    from simulate.run import state_tolerances
+    from onboard.simulate.run import state_tolerances
     return state_tolerances(system, displacement)
 
 
@@ -71,8 +71,8 @@ def main(argv=None) -> int:
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ["ONBOARD_CACHE_DIR"] = tempfile.mkdtemp(prefix="onboard-bench-cache-")
-    from codegen.compile import compile_system, cpu_identity, default_flags
-    from simulate.integrate import SolverSettings, integrate
+    from onboard.codegen.compile import compile_system, cpu_identity, default_flags
+    from onboard.simulate.integrate import SolverSettings, integrate
 
     print(f"machine: {cpu_identity()}, {os.cpu_count()} cpus, load {os.getloadavg()[0]:.2f}, "
           f"python {platform.python_version()}, one process, one thread")
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
         p = system.parameter_vector(overrides)
         # levitated static equilibrium, as the TDB scenarios (simulate.run.levitated_state):
         # from the undeflected state the AMBs' catch transient would touch the NDE TDB
-        from simulate.run import levitated_state
+        from onboard.simulate.run import levitated_state
         x0 = levitated_state(system, p)
         output_step = 1e-4 if case == "shock" else 5e-5
         t_out = np.arange(0.0, args.duration + 0.5 * output_step, output_step)

@@ -231,7 +231,7 @@ def pade_coefficients(delay, order: int) -> tuple[list, list]:
 def pade_state_space(delay, order: int):
     """Controllable-canonical (A, B, C, D) (CasADi SX or DM) of the Pade delay: input the
     signal, output the delayed signal. See :func:`codegen.controller.canonical_state_space`."""
-    from codegen.controller import canonical_state_space
+    from onboard.codegen.controller import canonical_state_space
 
     numerator, denominator = pade_coefficients(delay, order)
     return canonical_state_space(numerator, denominator)

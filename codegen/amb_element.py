@@ -51,12 +51,12 @@ import math
 
 import casadi
 
-from codegen import amb as amb_physics
-from codegen import controller as controller_module
-from codegen.errors import InputError
-from codegen.forces import ElementResult, ForceElement, Output, Parameter, State, StationForce
-from codegen.model.schema import LINEAR, NONLINEAR
-from codegen.stations import Station
+from onboard.codegen import amb as amb_physics
+from onboard.codegen import controller as controller_module
+from onboard.codegen.errors import InputError
+from onboard.codegen.forces import ElementResult, ForceElement, Output, Parameter, State, StationForce
+from onboard.codegen.model.schema import LINEAR, NONLINEAR
+from onboard.codegen.stations import Station
 
 NEVER = 1e9  # s: default shutdown time
 

@@ -62,8 +62,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from codegen.errors import InputError
-from codegen.stations import DOFS_PER_NODE, interpolation_matrix
+from onboard.codegen.errors import InputError
+from onboard.codegen.stations import DOFS_PER_NODE, interpolation_matrix
 
 SNAP_FRACTION = 0.25
 
@@ -221,7 +221,7 @@ def split_added_mass(name, start, end, mass, diametral_inertia, polar_inertia,
 
 
 def _elements_module():
-    from derivation import elements  # noqa: WPS433 (run-time API of issue 2)
+    from onboard.derivation import elements  # noqa: WPS433 (run-time API of issue 2)
     return elements
 
 

@@ -35,9 +35,9 @@ from typing import Any, Mapping
 import casadi
 import numpy as np
 
-from codegen.errors import InputError
-from codegen.forces import Parameter
-from codegen.units import STANDARD_GRAVITY, parse_unit, to_si
+from onboard.codegen.errors import InputError
+from onboard.codegen.forces import Parameter
+from onboard.codegen.units import STANDARD_GRAVITY, parse_unit, to_si
 
 TRANSLATIONS = ("x0", "y0", "z0")
 ROTATIONS = ("omega_x", "omega_y", "omega_z")
@@ -561,7 +561,7 @@ class BaseMotion:
 
     def kinematics(self, t, values=None):
         """:class:`codegen.forces.BaseKinematics` at time t (values: parameter name -> value)."""
-        from codegen.forces import BaseKinematics
+        from onboard.codegen.forces import BaseKinematics
 
         c = self.components(t, values)
         return BaseKinematics(

@@ -34,7 +34,7 @@ import casadi
 import control
 import numpy as np
 
-from codegen.model.schema import Controller, Filter
+from onboard.codegen.model.schema import Controller, Filter
 
 TWO_PI = 2.0 * math.pi
 

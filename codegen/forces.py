@@ -82,8 +82,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
-from codegen.errors import InputError
-from codegen.stations import Station
+from onboard.codegen.errors import InputError
+from onboard.codegen.stations import Station
 
 
 def _check_name(kind: str, name: str):

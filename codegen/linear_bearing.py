@@ -16,9 +16,9 @@ zero. Outputs: ``bearing_force`` (N) with dims
 
 from __future__ import annotations
 
-from codegen.errors import InputError
-from codegen.forces import (ElementResult, ForceElement, Output, Parameter, StationForce)
-from codegen.stations import Station
+from onboard.codegen.errors import InputError
+from onboard.codegen.forces import (ElementResult, ForceElement, Output, Parameter, StationForce)
+from onboard.codegen.stations import Station
 
 
 class LinearBearing(ForceElement):

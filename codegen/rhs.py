@@ -56,12 +56,12 @@ from typing import Any
 import casadi
 import numpy as np
 
-from codegen.assembly import assemble_model
-from codegen.errors import InputError
-from codegen.forces import (BaseKinematics, Context, ForceElement, Parameter, StationMotion,
+from onboard.codegen.assembly import assemble_model
+from onboard.codegen.errors import InputError
+from onboard.codegen.forces import (BaseKinematics, Context, ForceElement, Parameter, StationMotion,
                             check_element_result)
-from codegen.reduction import modal_basis, project, reduction_stiffness
-from codegen.stations import Station
+from onboard.codegen.reduction import modal_basis, project, reduction_stiffness
+from onboard.codegen.stations import Station
 
 #: keyword names of ``derivation.elements.force_coefficients`` / ``matrix_coefficients``
 KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y0_ddot",
@@ -73,7 +73,7 @@ KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y
 CONSTANT_MATRICES = ("M", "M_tr", "M_ro", "K_e")
 
 def _axial_factors(kinematics):
-    from derivation.axial_force import axial_load_factors  # noqa: WPS433
+    from onboard.derivation.axial_force import axial_load_factors  # noqa: WPS433
     return axial_load_factors(**kinematics)
 
 
@@ -367,7 +367,7 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     ``gravity_follows_base``: see :func:`base_gravity` (adds four orientation states).
     """
     if elements_api is None:
-        from derivation import elements as elements_api  # noqa: WPS433
+        from onboard.derivation import elements as elements_api  # noqa: WPS433
     elements = list(elements)
     base_motion = base_motion or NoBaseMotion()
     names = [e.name for e in elements]
@@ -618,14 +618,14 @@ def model_elements(model, amb_reduction_stiffness: dict | None = None,
                    current_smoothing: float = 0.0) -> list[ForceElement]:
     """Force elements of a :class:`codegen.model.schema.Model`: linear bearings and AMBs
     (see :func:`codegen.amb_element.amb_elements` for the two options)."""
-    from codegen.linear_bearing import LinearBearing
+    from onboard.codegen.linear_bearing import LinearBearing
     elements: list[ForceElement] = []
     for b in model.linear_bearings:
         elements.append(LinearBearing(b.name, b.position, b.stiffness_x, b.stiffness_z,
                                       b.damping_x, b.damping_z,
                                       prefix=f"linear_bearings.{b.name}"))
     if model.ambs:
-        from codegen.amb_element import amb_elements
+        from onboard.codegen.amb_element import amb_elements
         elements += amb_elements(model, amb_reduction_stiffness, current_smoothing)
     return elements
 

@@ -24,7 +24,7 @@ from functools import lru_cache
 
 import pint
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 STANDARD_GRAVITY = 9.80665  # m/s^2, exact by definition (CGPM 1901)
 

@@ -56,7 +56,7 @@ import math
 
 import numpy as np
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 from .generated import coefficients as _coefficients
 from .generated import disc as _disc

@@ -14,9 +14,9 @@ from __future__ import annotations
 import casadi
 import numpy as np
 
-from codegen.base_motion import ROTATIONS, BaseMotion, Sine
-from codegen.errors import InputError
-from codegen.forces import Parameter
+from onboard.codegen.base_motion import ROTATIONS, BaseMotion, Sine
+from onboard.codegen.errors import InputError
+from onboard.codegen.forces import Parameter
 
 NAME = "base_rotation"
 AMPLITUDE = f"{NAME}.amplitude"

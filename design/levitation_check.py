@@ -34,7 +34,7 @@ def levitated_system(scenario):
     iterations) and without their overrides (tdb.*). A mass matrix that the modal reduction
     cannot factor (a unit typo such as "50 km" for "50 mm") is reported by the reduction
     itself as a one-line input error of the model file."""
-    from simulate.run import build_scenario_system
+    from onboard.simulate.run import build_scenario_system
 
     return build_scenario_system(without_tdb(scenario))
 
@@ -49,9 +49,9 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
     the scenario (gains, corners) are applied through p, as in the run."""
     import numpy as np
 
-    from codegen.errors import InputError
-    from design.linearise import Linearizer
-    from simulate.run import scenario_parameters
+    from onboard.codegen.errors import InputError
+    from onboard.design.linearise import Linearizer
+    from onboard.simulate.run import scenario_parameters
 
     model = scenario.model
     if system is None:

@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 LIMIT = 0.10  # seed 2.2.1
 
@@ -68,7 +68,7 @@ def amb_linearity_map(electromagnet, bias_current: float, displacements, current
                       weight_current: float = 0.0, limit: float = LIMIT) -> xr.Dataset:
     """Figure 2.10 for one action line: eq. 2.18 (k_i, k_x of eq. 2.19, 2.20 at I_W) against
     eq. 2.17, from ``codegen.amb`` (sign convention there: f along +e, k_i < 0)."""
-    from codegen import amb
+    from onboard.codegen import amb
 
     k_i = float(amb.current_stiffness(electromagnet, bias_current))
     k_x = float(amb.negative_stiffness(electromagnet, bias_current, weight_current))

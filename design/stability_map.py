@@ -35,8 +35,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from codegen.errors import InputError
-from codegen.units import to_si
+from onboard.codegen.errors import InputError
+from onboard.codegen.units import to_si
 
 from . import floquet
 from .base_rotation import HarmonicBaseRotation, QuadraticBaseRotation

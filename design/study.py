@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 from . import campbell as campbell_module
 from . import sensitivity as sensitivity_module
@@ -54,8 +54,8 @@ def parse_overrides(items) -> dict:
 
 def load(model_path, base_motion=None):
     """(model, system, linearizer) of a model file."""
-    from codegen.model.load import load_model
-    from codegen.rhs import build_system
+    from onboard.codegen.model.load import load_model
+    from onboard.codegen.rhs import build_system
 
     path = Path(model_path)
     if not path.is_file():
@@ -158,8 +158,8 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
 
     Returns (stiffness Dataset (line, frequency), sensitivity Dataset, summary dict).
     """
-    from codegen import amb as amb_physics
-    from codegen import controller as controller_module
+    from onboard.codegen import amb as amb_physics
+    from onboard.codegen import controller as controller_module
 
     model, system, linearizer = load(model_path)
     overrides = dict(overrides or {})

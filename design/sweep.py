@@ -48,8 +48,8 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import xarray as xr
 
-from codegen.errors import InputError
-from simulate import interrupt
+from onboard.codegen.errors import InputError
+from onboard.simulate import interrupt
 
 SAMPLE_DIM = "sample"
 

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from design import campbell as cb
-from design import study
+from onboard.design import campbell as cb
+from onboard.design import study
 
 HERE = Path(__file__).resolve().parent
 MODEL = HERE / "models" / "benchmark_amb_rotor.toml"

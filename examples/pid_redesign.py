@@ -31,7 +31,7 @@ RPM = 2 * math.pi / 60
 def full_shock_peaks(evaluator, values):
     """Peak DE / NDE contact loads (N) over the whole ten-shock case (0 - 11 s) and the
     largest |i_c| (A)."""
-    from simulate.run import run_system
+    from onboard.simulate.run import run_system
     case = evaluator.cases["shock"]
     scenario = case["scenario"]
     result = run_system(case["system"], scenario.output_times,
@@ -47,7 +47,7 @@ def full_shock_peaks(evaluator, values):
 
 def fine_linear_check(evaluator, values, speeds_rpm):
     """Spectral abscissa, least damping ratio and zone-A peak over a fine speed grid."""
-    from design.optimise import constraints as cons
+    from onboard.design.optimise import constraints as cons
     lin = evaluator.linear["linearizer"]
     names = set(evaluator.linear["system"].parameter_names)
     overrides = {k: v for k, v in evaluator.overrides(values).items() if k in names}
@@ -70,9 +70,9 @@ def main(argv=None) -> int:
     parser.add_argument("--scheduler", default=None)
     args = parser.parse_args(argv)
     start = time.perf_counter()
-    from design.optimise.global_search import baseline_values, evaluator_for
-    from design.optimise.report import tradeoff_plot
-    from design.optimise.tune import tune
+    from onboard.design.optimise.global_search import baseline_values, evaluator_for
+    from onboard.design.optimise.report import tradeoff_plot
+    from onboard.design.optimise.tune import tune
 
     out = Path(args.out)
     summary = tune(HERE / "pid_redesign.toml", out, scheduler=args.scheduler)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from design import stability_map as sm
+from onboard.design import stability_map as sm
 
 HERE = Path(__file__).resolve().parent
 

@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass, field
 import casadi
 import numpy as np
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 METHODS = ("dopri5", "rk4", "rk5", "cvodes")
 _METHOD_CODE = {"dopri5": 0, "rk4": 1, "rk5": 2}

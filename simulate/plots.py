@@ -154,7 +154,7 @@ def linearity_map(electromagnet, bias_current: float, displacement=None, control
     Returns the figure; the fraction of trajectory samples outside the linear zone is in
     ``fig.outside_fraction``.
     """
-    from codegen import amb
+    from onboard.codegen import amb
 
     gap = electromagnet.air_gap
     x_lim = displacement_range or (-0.9 * gap, 0.9 * gap)
@@ -240,7 +240,7 @@ def tdb_geometry(dataset, model=None) -> dict:
     values = _run_parameters(dataset)
     configs = {}
     if model is not None and getattr(model, "tdb_tables", None):
-        from codegen.tdb.config import parse_tdbs
+        from onboard.codegen.tdb.config import parse_tdbs
         configs = {c.name: c for c in parse_tdbs(model.tdb_tables, model.file)}
     out = {}
     for name in names:

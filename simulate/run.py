@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.compile import compile_system
-from codegen.errors import InputError
+from onboard.codegen.compile import compile_system
+from onboard.codegen.errors import InputError
 
 from . import interrupt
 
@@ -290,7 +290,7 @@ def build_scenario_system(scenario):
     Plug-in point of the touchdown-bearing scenarios: a kind's ``options`` object may define
     ``force_elements(model)`` and ``extra_stations(model)``.
     """
-    from codegen.rhs import build_system
+    from onboard.codegen.rhs import build_system
 
     options = scenario.options
 

@@ -35,11 +35,11 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-from codegen.base_motion import BaseMotion, motion_from_table
-from codegen.errors import InputError
-from codegen.model import load_model
-from codegen.model.schema import Model
-from codegen.units import to_base_si, to_si
+from onboard.codegen.base_motion import BaseMotion, motion_from_table
+from onboard.codegen.errors import InputError
+from onboard.codegen.model import load_model
+from onboard.codegen.model.schema import Model
+from onboard.codegen.units import to_base_si, to_si
 
 SOLVER_METHODS = ("dopri5", "rk4", "rk5", "cvodes")
 
@@ -93,7 +93,7 @@ class Solver:
 
     def settings(self):
         """The matching :class:`simulate.integrate.SolverSettings`."""
-        from simulate.integrate import SolverSettings
+        from onboard.simulate.integrate import SolverSettings
 
         return SolverSettings(method=self.method, rtol=self.rtol, atol=self.atol,
                               step=self.step, h_max=self.max_step)
@@ -229,7 +229,7 @@ register_kind(Kind("amb_shutdown", "AMBs shut down at t_off (currents to zero)",
 def _register_plug_ins() -> None:
     """Kinds of later issues, registered through their own modules (the plug-in point):
     the touchdown-bearing kinds (rotor_drop, drop_base_motion, base_motion_contact)."""
-    from codegen.tdb.scenarios import register
+    from onboard.codegen.tdb.scenarios import register
 
     register(register_kind, Kind)
 
@@ -469,7 +469,7 @@ def _overrides(file, data, model, base_motion) -> dict[str, float]:
 def _tdb_override_kind(model, key: str) -> str | None:
     """Kind of an override ``tdb.NAME.FIELD`` from the TDB's law in the model file (its unit
     was not checked before: "5 kg" for a clearance went through as 5 m)."""
-    from codegen.tdb.config import field_kind
+    from onboard.codegen.tdb.config import field_kind
 
     parts = key.split(".")
     table = model.tdb_tables.get(parts[1]) if len(parts) == 3 else None

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 # the academic rig's touchdown-bearing data (seed Tables 4.4 - 4.6: ribbon damper, bearing,
 # Stribeck friction, capacity); each test adds its position, clearance and rotor radius

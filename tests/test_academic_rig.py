@@ -28,11 +28,11 @@ import rig_plant  # noqa: E402
 from reconstruct_geometry import (BearingLaw, centre_of_mass, refitted_layout,  # noqa: E402
                                   standstill_response)
 
-from codegen import amb as amb_laws  # noqa: E402
-from codegen.assembly import assemble_model  # noqa: E402
-from codegen.model import load_model  # noqa: E402
-from codegen.tdb.config import parse_tdb  # noqa: E402
-from design.modal import BACKWARD, FORWARD, modal_analysis  # noqa: E402
+from onboard.codegen import amb as amb_laws  # noqa: E402
+from onboard.codegen.assembly import assemble_model  # noqa: E402
+from onboard.codegen.model import load_model  # noqa: E402
+from onboard.codegen.tdb.config import parse_tdb  # noqa: E402
+from onboard.design.modal import BACKWARD, FORWARD, modal_analysis  # noqa: E402
 
 RPM = 2 * math.pi / 60.0
 
@@ -100,7 +100,7 @@ def test_model_file_is_the_reconstructed_layout(model):
     assert model.discs[0].position == pytest.approx(layout.stations["disc"], abs=1e-7)
     hub = [d for d in layout.discs if d["name"] == "coupling_hub"][0]
     assert next(d for d in model.discs if d.name == "coupling_hub").mass == pytest.approx(hub["mass"], rel=1e-3)
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     for name in ("DE", "NDE"):
         assert to_si(model.tdb_tables[name]["position"], "length") == pytest.approx(
             layout.stations[f"tdb_{name}"], abs=1e-7)
@@ -112,7 +112,7 @@ def test_tdbs_sit_on_journals_that_fit_a_35_mm_bore(model):
     # 10 mm wide TDB is 35 mm - 2 x 100 um = 34.8 mm (exact: file inputs), equal to twice the
     # TDB's rotor_radius, and that journal diameter (or less) runs out to the rotor extremity
     # (a 35 mm bore cannot be slid over a 50 mm part or a lamination stack).
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     y = np.concatenate([[model.shaft.start], model.shaft.start + np.cumsum(
         [s.length for s in model.shaft.sections])])
     outer = [s.outer_diameter for s in model.shaft.sections]
@@ -162,7 +162,7 @@ def test_resting_loads_by_the_lever_rule_within_ten_percent_of_30_n(model, assem
     # about its centre of mass (first moment of the FE mass matrix, checked against a
     # closed-form sum of the pieces' moments to 1e-9 m) gives each TDB's share; tolerance
     # 10 % (the issue's acceptance on the drop test's resting loads).
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     m, y_cg = centre_of_mass(assembled)
     rho = model.material("steel").density
     moment, y = 0.0, model.shaft.start
@@ -295,7 +295,7 @@ def test_file_controller_stiffness_and_sensitivity(model, linear):
     # - Re H within 25 % of 8e5 N/m over 60 - 160 Hz (the stiffness of Table 4.1);
     # - ISO 14839-3 zone A at rest: peak |S| < 3 on every line, evaluated on a log grid plus
     #   the damped frequencies of the closed-loop poles (where narrow peaks sit).
-    from design.sensitivity import closed_loop_transfer, equivalent_stiffness_damping
+    from onboard.design.sensitivity import closed_loop_transfer, equivalent_stiffness_damping
     controller = model.controllers["augmented_pid"]
     tf = rig_plant.controller_transfer(controller)
     amp = rig_plant.amplifier_transfer(linear)
@@ -319,7 +319,7 @@ def test_file_controller_stiffness_and_sensitivity(model, linear):
 def engine_systems(model):
     """Compiled-model systems (codegen.rhs) of the file, without and with gravity, on the
     same reduction basis as rig_plant (8e5 N/m per AMB)."""
-    from codegen.rhs import build_system
+    from onboard.codegen.rhs import build_system
     basis = {a.name: rig_plant.BASIS_STIFFNESS for a in model.ambs}
     return {gravity: build_system(dataclasses.replace(model, gravity=gravity),
                                   amb_reduction_stiffness=basis)
@@ -332,7 +332,7 @@ def test_engine_linearisation_equals_the_design_plant(model, linear, engine_syst
     # CasADi right-hand side (nonlinear eq. 2.17, symbolic controller realisation). Without
     # gravity the equilibrium is centred with I_W = 0, so both are the same linear system:
     # equal eigenvalues (realisation-invariant) to 1e-6 relative.
-    from design.linearise import linearise
+    from onboard.design.linearise import linearise
     speed = 9500 * RPM
     lin = linearise(engine_systems[False], speed=speed)
     engine = np.linalg.eigvals(lin.state_matrix)
@@ -351,7 +351,7 @@ def test_engine_closed_loop_under_gravity_is_stable(engine_systems, rpm):
     # Oracle for the currents: a rigid rotor's weight shared by two bearings on 45/135 deg
     # lines, |I_W| = m g / 2 cos(45 deg) / |k_i| = 0.21 A on average (6.45 kg), within 30 %
     # at each bearing (the centre of mass is not mid-span).
-    from design.linearise import linearise
+    from onboard.design.linearise import linearise
     lin = linearise(engine_systems[True], speed=rpm * RPM)
     assert np.linalg.eigvals(lin.state_matrix).real.max() < 0.0
     expected = 6.453 * 9.80665 / 2 * math.cos(math.pi / 4) / 104.8

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from codegen.model import load_model
-from design import report
+from onboard.codegen.model import load_model
+from onboard.design import report
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "academic_rig"
@@ -125,7 +125,7 @@ def test_static_figures_match_the_seed_tables():
     model = load_model(RIG / "model.toml")
     g = model.gravity_acceleration
     assert lever["DE"] + lever["NDE"] == pytest.approx(lever["mass"] * g, rel=1e-12)
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     y_de, y_nde = (to_si(model.tdb_tables[n]["position"], "length") for n in ("DE", "NDE"))
     assert lever["NDE"] * (y_nde - y_de) == pytest.approx(
         lever["mass"] * g * (lever["centre_of_mass"] - y_de), rel=1e-12)
@@ -208,7 +208,7 @@ def test_dashpot_variant_changes_only_the_series_damping():
     # the in-memory variant: another structure (the c_eq formula), the same p; the drop
     # reason quotes c_eq of both readings, checked against the closed forms on the file's
     # values (codegen.tdb.config), and the variant's own peak
-    from codegen.tdb.config import parse_tdb
+    from onboard.codegen.tdb.config import parse_tdb
 
     builds = report._Builds()
     path = RIG / "scenarios" / "drop_at_rest.toml"

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from codegen import amb
-from codegen.model.schema import Electromagnet
+from onboard.codegen import amb
+from onboard.codegen.model.schema import Electromagnet
 
 MU0 = 4e-7 * math.pi
 TABLE_4_2 = Electromagnet(pole_angle=math.pi / 8, pole_area=233e-6, turns=138,

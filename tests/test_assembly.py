@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from codegen.assembly import assemble, build_mesh, split_added_mass, tension_coefficients
-from codegen.errors import InputError
-from codegen.stations import element_rows, interpolation_matrix
+from onboard.codegen.assembly import assemble, build_mesh, split_added_mass, tension_coefficients
+from onboard.codegen.errors import InputError
+from onboard.codegen.stations import element_rows, interpolation_matrix
 
 STEEL = dict(density=7850.0, young_modulus=210e9, shear_modulus=210e9 / 2.6,
              shear_coefficient=0.886)
@@ -152,11 +152,11 @@ def test_tension_coefficients_agree_with_the_derivation_layer():
     # an inner node. Our "axial_acceleration" family is per unit base acceleration (load
     # -rho A), theirs per unit A = g_y - a_Oy (load +rho A): opposite signs.
     # Tolerance 1e-12 relative (same arithmetic up to summation order).
-    from derivation.axial_force import tension_coefficients as derived
+    from onboard.derivation.axial_force import tension_coefficients as derived
 
     _, specs = build_mesh([section(d=0.03, length=0.3, n=3), section(d=0.02, length=0.4, n=4)],
                           -0.2)
-    from codegen.assembly import PointInertia
+    from onboard.codegen.assembly import PointInertia
     points = [PointInertia("a", specs[2].position, 1.5, 0.0, 0.0),
               PointInertia("b", specs[5].position, 0.7, 0.0, 0.0)]
     thrust = specs[4].position

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from codegen.base_motion import (BaseMotion, Constant, ShockTrain, Sine, baseline_correct,
+from onboard.codegen.base_motion import (BaseMotion, Constant, ShockTrain, Sine, baseline_correct,
                                  integrate_piecewise_linear, motion_from_table, read_accelerogram)
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 G = 9.80665
 
@@ -233,7 +233,7 @@ def test_symbolic_sine_is_finite_at_the_start():
 def test_parameters_are_parameter_objects_in_one_form():
     # one form for force elements and base motion: codegen.forces.Parameter (.name, .default,
     # .unit), which also unpacks as (name, default, unit) for older callers
-    from codegen.forces import Parameter
+    from onboard.codegen.forces import Parameter
     motion = BaseMotion((Sine("s", "z0", G, 20.0, ramp_time=0.5),
                          ShockTrain("k", "z0", "half_sine", 3 * G, 0.02, 2, 0.5)))
     params = motion.parameters()
@@ -250,7 +250,7 @@ def test_ramp_time_zero_in_p_is_a_step_not_a_division_by_zero():
     # ramped sine whose ramp_time parameter is set to 0 must equal the unramped sine exactly
     # (same expression after the guard) and stay finite (no 0/0 in the unselected branch)
     import casadi
-    from codegen.base_motion import ramp_envelope
+    from onboard.codegen.base_motion import ramp_envelope
     t = casadi.SX.sym("t")
     T = casadi.SX.sym("T")
     r, dr, ddr = ramp_envelope(t - 0.1, T)

@@ -10,7 +10,7 @@ import casadi
 import numpy as np
 import pytest
 
-from codegen import cache, compile as cg
+from onboard.codegen import cache, compile as cg
 
 
 @pytest.fixture(autouse=True)
@@ -181,8 +181,8 @@ def test_compiled_equals_uncompiled_on_the_benchmark_rotor():
     entry (entries that cancel to ~0 carry the round-off of their larger terms)."""
     from pathlib import Path
 
-    from codegen.model import load_model
-    from codegen.rhs import build_system
+    from onboard.codegen.model import load_model
+    from onboard.codegen.rhs import build_system
 
     model = load_model(Path(__file__).resolve().parents[1] / "examples" / "models"
                        / "benchmark_amb_rotor.toml")

@@ -16,12 +16,12 @@ import control
 import numpy as np
 import pytest
 
-from codegen import amb
-from codegen.controller import (canonical_state_space, controller_parameters,
+from onboard.codegen import amb
+from onboard.codegen.controller import (canonical_state_space, controller_parameters,
                                 equivalent_stiffness_damping, state_space,
                                 symbolic_state_space, transfer_function)
-from codegen.model import load_model
-from codegen.model.schema import Controller, Filter
+from onboard.codegen.model import load_model
+from onboard.codegen.model.schema import Controller, Filter
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "models"
 TWO_PI = 2 * math.pi

@@ -10,10 +10,10 @@ are independently confirmed by tests/test_derivation_independent.py (Newton-Eule
 import sympy as sp
 import pytest
 
-from derivation import disc as disc_sym
-from derivation import lagrange as lg
-from derivation import shaft as shaft_sym
-from derivation import unbalance as unbalance_sym
+from onboard.derivation import disc as disc_sym
+from onboard.derivation import lagrange as lg
+from onboard.derivation import shaft as shaft_sym
+from onboard.derivation import unbalance as unbalance_sym
 
 L = shaft_sym.l
 rho, S, I, y_i = shaft_sym.rho, shaft_sym.S, shaft_sym.I, shaft_sym.y_i

@@ -8,7 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from derivation import generate
+from onboard.derivation import generate
 from onboard.cli import main
 
 

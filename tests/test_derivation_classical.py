@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derivation import disc as disc_sym
-from derivation import elements
-from derivation import shaft as shaft_sym
-from derivation import unbalance as unbalance_sym
+from onboard.derivation import disc as disc_sym
+from onboard.derivation import elements
+from onboard.derivation import shaft as shaft_sym
+from onboard.derivation import unbalance as unbalance_sym
 
 l = shaft_sym.l
 rho, S, I, E, G, kS = shaft_sym.rho, shaft_sym.S, shaft_sym.I, shaft_sym.E, shaft_sym.G, shaft_sym.k_S
@@ -122,7 +122,7 @@ def test_shaft_omega_dot(shaft_terms):
 
 def test_shaft_stiffness_euler_bernoulli_limit(shaft_terms):
     """G -> infinity (no shear): K_e -> int E I N''^T N'' of the Hermite functions (A.34)."""
-    from derivation.shape_functions import hermite, integrate, s
+    from onboard.derivation.shape_functions import hermite, integrate, s
     n = hermite()
     eb = E * I * ((n[0, :].diff(s, 2)).T * n[0, :].diff(s, 2)
                   + (n[1, :].diff(s, 2)).T * n[1, :].diff(s, 2)).applyfunc(integrate)
@@ -133,7 +133,7 @@ def test_shaft_stiffness_euler_bernoulli_limit(shaft_terms):
 def test_timoshenko_shape_functions_reduce_to_hermite():
     """The interdependent functions at a = 0 are the Hermite functions of A.34 (plane w:
     (w1, theta1, w2, theta2) <-> (N1, -N2, N3, -N4)), and beta = v' there."""
-    from derivation.shape_functions import hermite_functions, s, timoshenko_plane
+    from onboard.derivation.shape_functions import hermite_functions, s, timoshenko_plane
     n_v, n_b = timoshenko_plane(sp.Integer(0))
     n1, n2, n3, n4 = hermite_functions()
     assert_equal(n_v, sp.Matrix([[n1, -n2, n3, -n4]]))

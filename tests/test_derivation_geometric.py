@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import polynomial as P
 
-from derivation import axial_force, elements
+from onboard.derivation import axial_force, elements
 
 
 def test_k_geo_energy_exact_for_cubics():
@@ -125,7 +125,7 @@ def test_axial_load_factors():
 
 
 def test_bad_layout_raises():
-    from codegen.errors import InputError
+    from onboard.codegen.errors import InputError
     with pytest.raises(InputError, match="thrust_position"):
         axial_force.tension_coefficients(_uniform(1.0, 4, 1.0), thrust_position=0.1)
     with pytest.raises(InputError, match="point_masses"):

@@ -24,7 +24,7 @@ import pytest
 import sympy as sp
 import sympy.physics.mechanics as me
 
-from derivation import elements
+from onboard.derivation import elements
 
 t = me.dynamicsymbols._t
 

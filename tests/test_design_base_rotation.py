@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from codegen.errors import InputError
-from design.base_rotation import (AMPLITUDE, FREQUENCY, HarmonicBaseRotation,
+from onboard.codegen.errors import InputError
+from onboard.design.base_rotation import (AMPLITUDE, FREQUENCY, HarmonicBaseRotation,
                                   QuadraticBaseRotation, periodic_state_matrix)
-from design.study import load
+from onboard.design.study import load
 from test_design_commands import write_model
 
 

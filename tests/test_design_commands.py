@@ -39,8 +39,8 @@ def run_cli(*argv):
 
 
 def stiffnesses(path):
-    from codegen import amb
-    from codegen.model.load import load_model
+    from onboard.codegen import amb
+    from onboard.codegen.model.load import load_model
     magnet = load_model(path).ambs[0].electromagnet
     return float(amb.current_stiffness(magnet, 1.0)), float(amb.negative_stiffness(magnet, 1.0))
 
@@ -105,7 +105,7 @@ def test_modal_command_gives_the_analytic_closed_loop_frequencies(tmp_path):
 
 
 def test_sensitivity_command_json_and_zone(tmp_path):
-    from design import sensitivity as sn
+    from onboard.design import sensitivity as sn
     path = write_model(tmp_path)
     code, out, err = run_cli("sensitivity", path, "--speed", 0, "--json",
                              "--plot", tmp_path / "s.png")
@@ -167,7 +167,7 @@ y = {{ parameter = "controllers.pd.derivative_gain", start = -1.0, stop = 6.0, p
     # the grid holds unstable points (K_D < 0 or K_P too low), where the check is sharp
     assert np.sum(abscissa > 1.0) >= 3
     # --resume: forget one row of the file, resume, get the same map back
-    from design import sweep
+    from onboard.design import sweep
     partial = sweep.read(tmp_path / "map.nc")
     partial["done"][0, :] = False
     partial["spectral_abscissa"][0, :] = np.nan
@@ -196,8 +196,8 @@ amplitude = {{ start = "0 rad/s", stop = "5 rad/s", points = 2 }}
     code, out, err = run_cli("stability-map", spec, "--workers", 2, "--no-progress",
                              "--out", tmp_path / "f.nc", "--plot", tmp_path / "f.png")
     assert code == 0, err
-    from design.base_rotation import HarmonicBaseRotation
-    from design.study import load
+    from onboard.design.base_rotation import HarmonicBaseRotation
+    from onboard.design.study import load
     _, system, linearizer = load(path, base_motion=HarmonicBaseRotation("y"))
     alpha = np.max(np.linalg.eigvals(linearizer.linearise({}, speed=6000 * math.pi / 30)
                                      .state_matrix).real)

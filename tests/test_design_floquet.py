@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from codegen.errors import InputError
-from design import floquet
+from onboard.codegen.errors import InputError
+from onboard.design import floquet
 
 T = casadi.SX.sym("t")
 

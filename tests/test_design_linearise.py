@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 from conftest import RIG_ELECTROMAGNET, steel_shaft
 
-from codegen.model.load import load_model
-from codegen.rhs import build_system
-from design import sensitivity as sn
-from design.linearise import Linearizer
-from design.modal import modal_analysis
+from onboard.codegen.model.load import load_model
+from onboard.codegen.rhs import build_system
+from onboard.design import sensitivity as sn
+from onboard.design.linearise import Linearizer
+from onboard.design.modal import modal_analysis
 
 KP, KD, FD, FA = 7000.0, 4.0, 3000.0, 2000.0   # A/m, A s/m, Hz, Hz
 
@@ -100,7 +100,7 @@ def test_closed_loop_poles_of_the_rigid_rotor_on_linear_ambs(tmp_path):
     system = build(tmp_path)
     lin = Linearizer(system).linearise(speed=0.0)
     assert lin.residual < 1e-9
-    from codegen import amb
+    from onboard.codegen import amb
     magnet = load_model(tmp_path / "model.toml").ambs[0].electromagnet
     k_i = float(amb.current_stiffness(magnet, 1.0))
     k_x = float(amb.negative_stiffness(magnet, 1.0, 0.0))
@@ -124,7 +124,7 @@ def test_loop_breaking_pair_reproduces_the_transfer_function_sensitivity(tmp_pat
     # open line's controller is removed and its disturbance input is explicit.
     system = build(tmp_path)
     lin = Linearizer(system).linearise(speed=0.0)
-    from codegen import amb
+    from onboard.codegen import amb
     magnet = load_model(tmp_path / "model.toml").ambs[0].electromagnet
     k_i = float(amb.current_stiffness(magnet, 1.0))
     k_x = float(amb.negative_stiffness(magnet, 1.0, 0.0))
@@ -166,7 +166,7 @@ def test_levitated_equilibrium_under_gravity(tmp_path):
     # linear law at zero displacement i_45 = m g / (2 sqrt 2 k_i) = -i_135.
     system = build(tmp_path, gravity=True, integral=2.0e5)
     lin = Linearizer(system).linearise(speed=0.0)
-    from codegen import amb
+    from onboard.codegen import amb
     model = load_model(tmp_path / "model.toml")
     k_i = float(amb.current_stiffness(model.ambs[0].electromagnet, 1.0))
     g = model.gravity_acceleration
@@ -186,7 +186,7 @@ def test_linear_contact_stiffness_adds_the_coupled_rotor_tdb_modes(tmp_path):
     # stiffness k at both bearing planes adds 2 k to the translation and 2 a^2 k to the tilt:
     #   translation: m s^2 + 2 (H(s) + k) = 0,  tilt: Id s^2 + 2 a^2 (H(s) + k) = 0
     system = build(tmp_path)
-    from codegen import amb
+    from onboard.codegen import amb
     magnet = load_model(tmp_path / "model.toml").ambs[0].electromagnet
     k_i = float(amb.current_stiffness(magnet, 1.0))
     k_x = float(amb.negative_stiffness(magnet, 1.0, 0.0))

@@ -13,9 +13,9 @@ import math
 import numpy as np
 import pytest
 
-from codegen.errors import InputError
-from codegen.model.schema import Electromagnet
-from design import linearity
+from onboard.codegen.errors import InputError
+from onboard.codegen.model.schema import Electromagnet
+from onboard.design import linearity
 
 # seed Table 4.2 (academic_rig.md)
 MAGNET = Electromagnet(pole_angle=math.pi / 8, pole_area=233e-6, turns=138, air_gap=0.432e-3,

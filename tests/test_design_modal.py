@@ -24,9 +24,9 @@ import json
 import numpy as np
 import pytest
 
-from codegen.errors import InputError
-from design import campbell as cb
-from design.modal import (BACKWARD, FORWARD, PLANAR, classify_whirl, mac, modal_analysis,
+from onboard.codegen.errors import InputError
+from onboard.design import campbell as cb
+from onboard.design.modal import (BACKWARD, FORWARD, PLANAR, classify_whirl, mac, modal_analysis,
                           spectral_abscissa, whirl_ratio)
 
 MASS = 10.0                     # kg

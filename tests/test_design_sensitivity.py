@@ -10,8 +10,8 @@ import control
 import numpy as np
 import pytest
 
-from codegen.errors import InputError
-from design import sensitivity as sn
+from onboard.codegen.errors import InputError
+from onboard.design import sensitivity as sn
 
 MASS = 3.25
 CURRENT_STIFFNESS = -104.8      # N/A

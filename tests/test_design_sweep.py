@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from codegen.errors import InputError
-from design import sweep
+from onboard.codegen.errors import InputError
+from onboard.design import sweep
 
 A_VALUES = np.array([0.0, 1.0, 2.0, 3.0])
 B_VALUES = np.array([-0.5, 0.5, 1.5])

@@ -12,8 +12,8 @@ import casadi
 import numpy as np
 import pytest
 
-from codegen.model import load_model
-from codegen.rhs import build_system
+from onboard.codegen.model import load_model
+from onboard.codegen.rhs import build_system
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 SPEED = 1000.0  # rad/s, gyroscopic coupling on (disc polar inertia 6.25e-3 kg m^2)

@@ -14,11 +14,11 @@ import casadi
 import numpy as np
 import pytest
 
-from codegen.base_motion import BaseMotion, Constant, Sine
-from codegen.model import load_model
-from codegen.model.load import model_from_dict
-from codegen.model.schema import Unbalance
-from codegen.rhs import build_system
+from onboard.codegen.base_motion import BaseMotion, Constant, Sine
+from onboard.codegen.model import load_model
+from onboard.codegen.model.load import model_from_dict
+from onboard.codegen.model.schema import Unbalance
+from onboard.codegen.rhs import build_system
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 

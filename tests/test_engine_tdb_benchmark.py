@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from codegen.base_motion import BaseMotion, ShockTrain
-from codegen.model import load_model
-from codegen.rhs import build_system
-from codegen.tdb.element import tdb_elements
-from simulate.integrate import SolverSettings
-from simulate.run import compile_model_system, run_system, state_tolerances
+from onboard.codegen.base_motion import BaseMotion, ShockTrain
+from onboard.codegen.model import load_model
+from onboard.codegen.rhs import build_system
+from onboard.codegen.tdb.element import tdb_elements
+from onboard.simulate.integrate import SolverSettings
+from onboard.simulate.run import compile_model_system, run_system, state_tolerances
 
 MODEL = Path(__file__).resolve().parents[1] / "examples" / "models" / "benchmark_amb_rotor_tdb.toml"
 G = 9.80665

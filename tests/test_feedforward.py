@@ -25,10 +25,10 @@ import casadi
 import numpy as np
 import pytest
 
-from codegen import amb
-from codegen.base_motion import BaseMotion, Sine
-from codegen.model.load import model_from_dict
-from codegen.rhs import build_system
+from onboard.codegen import amb
+from onboard.codegen.base_motion import BaseMotion, Sine
+from onboard.codegen.model.load import model_from_dict
+from onboard.codegen.rhs import build_system
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 DIAMETER, LENGTH, DENSITY = 0.032, 0.645, 7850.0
@@ -126,7 +126,7 @@ def test_absent_field_means_no_feedforward_and_no_p_entry():
     """A model file without base_acceleration_gain has no feedforward: the gain is neither
     in p nor in Model.parameters() (an entry that changes nothing would be a silent default);
     giving the field, even 0, switches the structure on."""
-    from codegen.model import load_model
+    from onboard.codegen.model import load_model
     model = load_model(MODELS / "benchmark_amb_rotor.toml")
     controller = model.controllers["augmented_pid"]
     assert not controller.base_acceleration_feedforward

@@ -10,8 +10,8 @@ import pytest
 import scipy.integrate
 import scipy.linalg
 
-from codegen import compile as cg
-from simulate.integrate import Integrator, SolverSettings, integrate
+from onboard.codegen import compile as cg
+from onboard.simulate.integrate import Integrator, SolverSettings, integrate
 
 
 @pytest.fixture(autouse=True)
@@ -226,7 +226,7 @@ def test_no_compiler_path_warns_and_integrates(monkeypatch):
 
 
 def test_bad_inputs_raise_input_error():
-    from codegen.errors import InputError
+    from onboard.codegen.errors import InputError
     system, library = oscillator()
     with pytest.raises(InputError):
         SolverSettings(method="euler")

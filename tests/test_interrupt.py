@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from codegen.model import load_model
-from codegen.rhs import build_system
-from simulate import interrupt
+from onboard.codegen.model import load_model
+from onboard.codegen.rhs import build_system
+from onboard.simulate import interrupt
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 
@@ -45,7 +45,7 @@ def test_request_pending_before_a_run_stops_it_after_its_first_chunk():
     """A stop request that arrived before run_system (e.g. during the equilibrium solve,
     where CasADi's argument conversion may swallow a KeyboardInterrupt) ends the run as
     partial after one chunk, with the computed samples kept."""
-    from simulate.run import run_system
+    from onboard.simulate.run import run_system
 
     model = dataclasses.replace(load_model(MODELS / "jeffcott_rotor.toml"), gravity=False)
     system = build_system(model, n_modes=4)

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 from conftest import RIG_ELECTROMAGNET, one_line_input_error, steel_shaft
 
-from codegen.errors import InputError
-from codegen.model import load_model
+from onboard.codegen.errors import InputError
+from onboard.codegen.model import load_model
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "models"
 
@@ -207,7 +207,7 @@ def test_parameters_are_the_controller_realisation_parameters():
     """Model.parameters() lists, for each controller, exactly the names the controller's
     realisation reads (codegen.controller.controller_parameters), so that every override of
     a controller parameter does something."""
-    from codegen.controller import controller_parameters
+    from onboard.codegen.controller import controller_parameters
 
     model = load_model(EXAMPLES / "benchmark_amb_rotor.toml")
     listed = {k for k in model.parameters() if k.startswith("controllers.augmented_pid.")}

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from simulate import plots
-from simulate.results import build_dataset
+from onboard.simulate import plots
+from onboard.simulate.results import build_dataset
 
 LAYOUT = [
     {"name": "displacement", "dims": ("station", "axis"),
@@ -65,7 +65,7 @@ def _independent_deviation(i_c, x, *, mu0, area, turns, gap, mu_r, length, alpha
 
 
 def test_linearity_map_counts_the_trajectory_outside_the_10_percent_zone(tmp_path):
-    from codegen.model.schema import Electromagnet
+    from onboard.codegen.model.schema import Electromagnet
 
     data = dict(mu0=4e-7 * math.pi, area=233e-6, turns=138, gap=0.432e-3, mu_r=5000,
                 length=0.114, alpha=math.pi / 8, bias=1.0)  # seed Table 4.2

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from codegen.errors import InputError
-from codegen.model import load_model
-from codegen.reduction import modal_basis
-from codegen.rhs import build_system
+from onboard.codegen.errors import InputError
+from onboard.codegen.model import load_model
+from onboard.codegen.reduction import modal_basis
+from onboard.codegen.rhs import build_system
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 
@@ -77,7 +77,7 @@ def _full_fe_response(system, model, speed, times):
     """Gravity step response of the *unreduced* FE model in physical coordinates:
     M d'' + (Omega C_g + C_b) d' + (K_e + K_b) d = F_g from rest, with the bearings' k, c
     placed here through the Hermite rows (independently of the force elements)."""
-    from derivation import elements
+    from onboard.derivation import elements
 
     assembled = system.assembled
     M = assembled.matrices["M"]

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 
-from codegen import cache
+from onboard.codegen import cache
 
 sys.path.insert(0, str(Path(__file__).parent))
 from fuzz.sim_point import simulate_point  # noqa: E402

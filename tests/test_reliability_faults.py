@@ -29,7 +29,7 @@ import pytest
 from fuzz.mutations import EXAMPLES, load
 from fuzz.toml_writer import dumps
 from onboard.cli import main
-from simulate.results import read_netcdf
+from onboard.simulate.results import read_netcdf
 
 TDB_MODEL = EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml"
 DROP = f"""kind = "rotor_drop"

@@ -272,7 +272,7 @@ def test_override_with_a_wrong_dimension_is_refused(tmp_path, name, value, field
 def test_override_frequency_in_rpm_is_converted_to_hz():
     """'18000 rpm' for a filter corner (Hz) is 300 Hz: 18000 / 60 exactly. The first wave
     converted overrides to base units, giving 1885 (rad/s)."""
-    from simulate.scenario import override_kind, override_value
+    from onboard.simulate.scenario import override_kind, override_value
 
     kind = override_kind("controllers.augmented_pid.derivative_filter_frequency")
     assert override_value("18000 rpm", kind=kind) == pytest.approx(300.0, rel=1e-15)
@@ -386,7 +386,7 @@ def test_mass_matrix_the_reduction_cannot_factor_is_one_line(tmp_path):
 def test_internal_error_is_one_line_exit_1_and_debug_shows_it(tmp_path, monkeypatch):
     """A bug (an exception that is not an InputError) is one stderr line and exit 1, never a
     traceback; ONBOARD_DEBUG=1 lets it through for the developer."""
-    from design import levitation_check
+    from onboard.design import levitation_check
 
     def broken(scenario, system=None, speeds_count=5):
         raise ZeroDivisionError("float division by zero\nsecond line")

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from design import sweep
+from onboard.design import sweep
 
 HELPER = Path(__file__).parent / "fuzz" / "slow_sweep.py"
 X = np.arange(8.0)

@@ -24,10 +24,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from design import sweep
+from onboard.design import sweep
 from fuzz.sim_point import MODEL, simulate_point, write_scenario
 from onboard.cli import main
-from simulate.results import read_netcdf
+from onboard.simulate.results import read_netcdf
 
 VOLATILE = {"created", "wall_time_s", "integration_wall_time_s", "compile_time_s", "cache_hit",
             "n_chunks"}  # chunks follow the wall time; test_chunking_... shows the numbers do not
@@ -144,9 +144,9 @@ def test_chunking_does_not_change_the_numbers():
     """The chunk schedule adapts to the machine's speed (simulate.run.run_system aims at
     chunk_wall_time per chunk). Four schedules, from one chunk to about 80: bit-identical
     outputs and the same number of steps."""
-    from codegen.compile import compile_system
-    from simulate.run import build_scenario_system, run_system, scenario_parameters
-    from simulate.scenario import load_scenario
+    from onboard.codegen.compile import compile_system
+    from onboard.simulate.run import build_scenario_system, run_system, scenario_parameters
+    from onboard.simulate.scenario import load_scenario
 
     scenario = load_scenario(write_scenario(Path(os.environ["ONBOARD_CACHE_DIR"]) / "work", 3000.0))
     system = build_scenario_system(scenario)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from simulate.results import build_dataset, read_netcdf, write_netcdf
+from onboard.simulate.results import build_dataset, read_netcdf, write_netcdf
 
 LAYOUT = [
     {"name": "displacement", "dims": ("station", "axis"),

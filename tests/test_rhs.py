@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from codegen.errors import InputError
-from codegen.forces import Context, StationMotion
-from codegen.linear_bearing import LinearBearing
-from codegen.model import load_model
-from codegen.rhs import build_system, speed_profile
-from codegen.stations import interpolation_matrix
+from onboard.codegen.errors import InputError
+from onboard.codegen.forces import Context, StationMotion
+from onboard.codegen.linear_bearing import LinearBearing
+from onboard.codegen.model import load_model
+from onboard.codegen.rhs import build_system, speed_profile
+from onboard.codegen.stations import interpolation_matrix
 
 MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 
@@ -311,8 +311,8 @@ def test_weight_current_of_linear_law_enters_negative_stiffness():
 def test_run_system_refuses_an_override_that_changes_nothing():
     # a custom element that declares a parameter and never reads it: overriding it must be
     # an error (one line), while the default value passes
-    from codegen.forces import Parameter
-    from simulate.run import run_system
+    from onboard.codegen.forces import Parameter
+    from onboard.simulate.run import run_system
 
     class Idle(LinearBearing):
         def parameters(self):
@@ -335,7 +335,7 @@ def test_axial_tension_coefficient_is_gravity_minus_the_full_axial_acceleration(
     # rates in R, w the base angular velocity in R); the axial line load of the tension
     # family is mu (g_y - a_Oy), and the rhs multiplies the family (per unit a_Oy - g_y)
     # by -(g_y - a_Oy). Random kinematics, relative 1e-12.
-    from codegen.rhs import GEOMETRIC_COEFFICIENTS, KINEMATIC_NAMES
+    from onboard.codegen.rhs import GEOMETRIC_COEFFICIENTS, KINEMATIC_NAMES
     rng = np.random.default_rng(3)
     for _ in range(5):
         r, r_dot, r_ddot, w, w_dot = (rng.normal(size=3) for _ in range(5))

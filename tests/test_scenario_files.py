@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from conftest import one_line_input_error
 
-from codegen.base_motion import Accelerogram, ShockTrain
-from codegen.errors import InputError
-from simulate import scenario as sc
+from onboard.codegen.base_motion import Accelerogram, ShockTrain
+from onboard.codegen.errors import InputError
+from onboard.simulate import scenario as sc
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "examples" / "models" / "benchmark_amb_rotor.toml"

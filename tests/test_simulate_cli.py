@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from onboard.cli import main
-from simulate.results import read_netcdf
+from onboard.simulate.results import read_netcdf
 
 MODEL = Path(__file__).resolve().parents[1] / "examples" / "models" / "rigid_rotor_on_springs.toml"
 
@@ -142,7 +142,7 @@ def test_sigterm_writes_partial_results(tmp_path, signal_number):
 def test_parameter_variants_share_one_build(tmp_path, monkeypatch):
     """Design quantities are entries of p: a scenario that changes only values (speed, base
     level, bearing stiffness and damping) reuses the compiled library of the first."""
-    from simulate.run import run_scenario
+    from onboard.simulate.run import run_scenario
 
     monkeypatch.setenv("ONBOARD_CACHE_DIR", str(tmp_path / "fresh-cache"))
     first = write_scenario(tmp_path, SINE.format(duration="5 ms", step="0.1 ms"), "a.toml")
@@ -166,10 +166,10 @@ def test_overrides_through_p_equal_a_rebuilt_model(tmp_path):
     response of the model rebuilt with that stiffness: the rigid rotor keeps all its DOFs,
     so both bases span the same space and only the integration error differs (rtol 1e-10,
     compared at 1e-6 of the peak displacement)."""
-    from codegen.rhs import build_system
-    from simulate.integrate import SolverSettings
-    from simulate.run import build_scenario_system, run_scenario, run_system, scenario_parameters
-    from simulate.scenario import load_scenario
+    from onboard.codegen.rhs import build_system
+    from onboard.simulate.integrate import SolverSettings
+    from onboard.simulate.run import build_scenario_system, run_scenario, run_system, scenario_parameters
+    from onboard.simulate.scenario import load_scenario
 
     body = SINE.format(duration="20 ms", step="0.1 ms") + \
         '[solver]\nrtol = 1e-10\natol = 1e-16\n' + \
@@ -207,8 +207,8 @@ TDB_SCENARIOS = {"drop_at_rest.toml": "rotor_drop", "drop_at_speed.toml": "rotor
 def test_tdb_example_scenarios_load_with_their_kinds(name):
     # the kinds registered by codegen.tdb.scenarios load from files; the built system has
     # both TDBs (their race-speed states and p entries) and every scenario value reaches p
-    from simulate.run import build_scenario_system, scenario_parameters
-    from simulate.scenario import load_scenario
+    from onboard.simulate.run import build_scenario_system, scenario_parameters
+    from onboard.simulate.scenario import load_scenario
 
     scenario = load_scenario(EXAMPLES / "scenarios" / name)
     assert scenario.kind == TDB_SCENARIOS[name]
@@ -268,8 +268,8 @@ def test_scenario_gravity_follows_base_reaches_the_builder(tmp_path):
     # base orientation quaternion states appear); the scenario-file key itself belongs to
     # simulate/scenario.py, so the flag is set here on a Scenario subclass
     import dataclasses
-    from simulate.run import build_scenario_system
-    from simulate.scenario import Scenario, load_scenario
+    from onboard.simulate.run import build_scenario_system
+    from onboard.simulate.scenario import Scenario, load_scenario
 
     @dataclasses.dataclass(frozen=True)
     class Following(Scenario):
@@ -292,9 +292,9 @@ def test_levitated_state_carries_the_weight_and_tdb_scenarios_start_there(tmp_pa
     10 pseudo-modes do not span the rigid translation exactly (measured 8e-4 at 10 modes,
     7e-5 at 20, 3e-5 at 40); the TDB drop scenarios start from it, so there is no contact
     before the shutdown."""
-    from simulate.run import levitated_state, run_scenario, build_scenario_system, \
+    from onboard.simulate.run import levitated_state, run_scenario, build_scenario_system, \
         scenario_parameters
-    from simulate.scenario import load_scenario
+    from onboard.simulate.scenario import load_scenario
 
     scenario = load_scenario(EXAMPLES / "scenarios" / "drop_at_rest.toml")
     system = build_scenario_system(scenario)

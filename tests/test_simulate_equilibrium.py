@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from simulate.equilibrium import newton_equilibrium
+from onboard.simulate.equilibrium import newton_equilibrium
 
 
 class _System:

@@ -19,8 +19,8 @@ import casadi
 import numpy as np
 import pytest
 
-from design import sweep
-from simulate import interrupt
+from onboard.design import sweep
+from onboard.simulate import interrupt
 
 KILL_AT = 3.0
 
@@ -170,7 +170,7 @@ def test_ipopt_stops_at_the_first_iteration_after_a_recorded_signal():
     callback's answers are 0 until the signal, then one 1), with the request still pending
     and no exception, long before the unsignalled solve ends. Old behaviour (the handler
     raised KeyboardInterrupt): CasADi reported NonIpopt_Exception_Thrown."""
-    from design.optimise.tune import StopWhenRequested
+    from onboard.design.optimise.tune import StopWhenRequested
 
     class Recording(StopWhenRequested):
         def __init__(self, n):
@@ -239,7 +239,7 @@ def test_signal_inside_a_casadi_call_of_the_global_search_ends_the_tune_partial(
     point of the first generation. The run exits 130 with the log, the best design so far
     (the baseline: no generation finished) and the PARTIAL report. Old behaviour: the point
     was logged as failed (merit 1e12) and the run went on to exit 0. About 3 s."""
-    from design.optimise import global_search
+    from onboard.design.optimise import global_search
     from onboard.cli import main
 
     real = global_search.evaluate_point
@@ -271,7 +271,7 @@ def test_signal_inside_ipopt_ends_the_tune_partial(tmp_path, monkeypatch):
     """``onboard tune --no-global``: SIGTERM inside IPOPT's first intermediate callback ends
     the gradient solve at that iteration (User_Requested_Stop), and the run exits 130 with
     the log, the best design so far (the baseline) and the PARTIAL report. About 25 s."""
-    from design.optimise import tune as tune_module
+    from onboard.design.optimise import tune as tune_module
     from onboard.cli import main
 
     answers = []

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from scipy import special
 
-from codegen.errors import InputError
-from codegen.tdb import ball_bearing as bb
+from onboard.codegen.errors import InputError
+from onboard.codegen.tdb import ball_bearing as bb
 
 STEEL = (210e9, 0.3)
 

@@ -2,9 +2,9 @@
 
 import pytest
 
-from codegen.errors import InputError
-from codegen.tdb.config import parse_tdb
-from codegen.tdb import ball_bearing as bb
+from onboard.codegen.errors import InputError
+from onboard.codegen.tdb.config import parse_tdb
+from onboard.codegen.tdb import ball_bearing as bb
 
 GOOD = {
     "position": "40 mm", "clearance": "108 um", "misalignment_x": "8 um",

@@ -12,8 +12,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from codegen.tdb import normal_laws as nl
-from codegen.tdb.kinematics import contact_force_components, contact_kinematics
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb.kinematics import contact_force_components, contact_kinematics
 
 G = 9.80665
 # academic rig (seed Tables 4.4 - 4.6), k_brg of the rig's TDB at 31.9 N (Guay, 6.1e7 N/m)

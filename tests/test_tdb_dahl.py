@@ -11,7 +11,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from codegen.tdb.dahl import dahl_force_rate, envelopes
+from onboard.codegen.tdb.dahl import dahl_force_rate, envelopes
 
 # ribbon-like numbers (the seed gives only the structure of eq. 3.3)
 SLIP = 40.0          # mu F_N, N

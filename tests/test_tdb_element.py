@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from conftest import SEED_TDB, steel_shaft
 
-from codegen.model.load import load_model
-from codegen.rhs import build_system
-from codegen.tdb import normal_laws as nl
-from codegen.tdb.element import tdb_elements
-from simulate.integrate import SolverSettings
-from simulate.run import compile_model_system, run_system
+from onboard.codegen.model.load import load_model
+from onboard.codegen.rhs import build_system
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb.element import tdb_elements
+from onboard.simulate.integrate import SolverSettings
+from onboard.simulate.run import compile_model_system, run_system
 
 G = 9.80665
 MODEL = """
@@ -163,9 +163,9 @@ def test_four_dof_races_take_gravity_from_the_context():
     g_x - a_x exactly (a base turned so that gravity has an x part, and a base accelerating)."""
     import casadi
 
-    from codegen.forces import BaseKinematics, Context, StationMotion
-    from codegen.tdb.config import parse_tdb
-    from codegen.tdb.element import TdbElement
+    from onboard.codegen.forces import BaseKinematics, Context, StationMotion
+    from onboard.codegen.tdb.config import parse_tdb
+    from onboard.codegen.tdb.element import TdbElement
     table = {"position": 0.0, **{k.strip(): v.strip().strip('"') for k, v in
                                  (line.split("=", 1) for line in FOUR_DOF.strip().splitlines())}}
     for key in ("contact_stiffness", "restitution"):
@@ -194,7 +194,7 @@ def test_jacobian_is_finite_in_and_out_of_contact(law):
     also match central finite differences of the rhs there (relative 1e-5 of the largest
     entry: the contact law is smooth, the difference step 1e-10 is well inside its 0.1 um
     smoothing)."""
-    from codegen.model.load import load_model as load
+    from onboard.codegen.model.load import load_model as load
     tables = {
         "contact_law": {"law": "contact_law", "ribbon_stiffness": 3e6, "ribbon_damping": 1e3,
                         "ribbon_crushing": 2e-5, "bearing_stiffness": 6.1e7,
@@ -242,7 +242,7 @@ def test_jacobian_is_finite_in_and_out_of_contact(law):
 def test_state_tolerances_follow_the_state_units(tmp_path):
     # each state gets the absolute tolerance of its unit: m on positions, m/s on rates
     # (displacement / 1 ms), A on currents, rad/s on race speeds, N on the Dahl forces
-    from simulate.run import state_tolerances
+    from onboard.simulate.run import state_tolerances
     path = tmp_path / "four_dof.toml"
     path.write_text(MODEL.format(common=FOUR_DOF))
     model = load_model(path)

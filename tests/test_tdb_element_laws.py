@@ -8,10 +8,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from codegen.forces import BaseKinematics, Context, StationMotion, check_element_result
-from codegen.tdb import normal_laws as nl
-from codegen.tdb.config import parse_tdb
-from codegen.tdb.element import TdbElement
+from onboard.codegen.forces import BaseKinematics, Context, StationMotion, check_element_result
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb.config import parse_tdb
+from onboard.codegen.tdb.element import TdbElement
 
 BASE = {"position": "40 mm", "clearance": "100 um", "misalignment_x": "8 um",
         "misalignment_z": "20 um", "rotor_radius": "12.5 mm", "inertia": "1.4e-5 kg m^2",

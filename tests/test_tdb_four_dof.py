@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from codegen.tdb import four_dof as fd
-from codegen.tdb.config import parse_tdb
-from codegen.tdb.dahl import envelopes
+from onboard.codegen.tdb import four_dof as fd
+from onboard.codegen.tdb.config import parse_tdb
+from onboard.codegen.tdb.dahl import envelopes
 
 G = 9.80665
 TABLE = {
@@ -112,7 +112,7 @@ def test_dahl_ribbon_carries_the_weight_inside_its_envelopes():
 def test_static_chain_with_hertzian_ball_bearing():
     """bearing_model = 'hertz': the races' relative deflection is ((W + m_ir g)/K_b)^(2/3)
     (eq. 2.49, zero clearance) with K_b of the rig's TDB (Guay); 0.5 %."""
-    from codegen.tdb.ball_bearing import ACADEMIC_RIG_TDB
+    from onboard.codegen.tdb.ball_bearing import ACADEMIC_RIG_TDB
     k_b = ACADEMIC_RIG_TDB.bearing_constant("guay")
     table = {k: v for k, v in TABLE.items() if k not in ("bearing_stiffness",)}
     table.update(bearing_model="hertz", bearing_constant=k_b)

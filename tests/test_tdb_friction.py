@@ -11,9 +11,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from codegen.tdb import friction as fr
-from codegen.tdb import normal_laws as nl
-from codegen.tdb.kinematics import contact_force_components, contact_kinematics
+from onboard.codegen.tdb import friction as fr
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb.kinematics import contact_force_components, contact_kinematics
 
 G = 9.80665
 V_REF = 0.01

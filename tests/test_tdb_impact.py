@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb import normal_laws as nl
 
 
 def rebound_ratio(restitution, impact_velocity, model, stiffness=1e10, mass=3.25,

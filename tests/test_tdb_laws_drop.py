@@ -16,7 +16,7 @@ import pytest
 from conftest import steel_shaft
 from scipy.integrate import solve_ivp
 
-from codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb import normal_laws as nl
 
 G = 9.80665
 K_RD, D_RD = 3e6, 20e-6          # seed Table 4.5
@@ -101,11 +101,11 @@ inertia = "1.4e-5 kg m^2"
 
 
 def _engine_drop_peaks(tmp_path, modes, clearance=80.0):
-    from codegen.compile import compile_system
-    from codegen.model import load_model
-    from codegen.rhs import build_system
-    from codegen.tdb.element import tdb_elements
-    from simulate.run import run_system
+    from onboard.codegen.compile import compile_system
+    from onboard.codegen.model import load_model
+    from onboard.codegen.rhs import build_system
+    from onboard.codegen.tdb.element import tdb_elements
+    from onboard.simulate.run import run_system
 
     text = MODEL.replace("modes = 8", f"modes = {modes}") \
         + TDB.format(name="left", position="0 mm", clearance=clearance) \

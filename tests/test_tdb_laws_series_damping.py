@@ -20,10 +20,10 @@ import sympy as sp
 from conftest import steel_shaft
 from scipy.integrate import solve_ivp
 
-from codegen.errors import InputError
-from codegen.tdb import normal_laws as nl
-from codegen.tdb.config import parse_tdb
-from codegen.tdb.element import TdbElement
+from onboard.codegen.errors import InputError
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb.config import parse_tdb
+from onboard.codegen.tdb.element import TdbElement
 
 # the academic rig's TDB (seed Tables 4.4 - 4.5; k_brg of the ball-bearing geometry at 31.9 N,
 # c_brg = 1e-5 s x k_brg, eq. 2.52)
@@ -136,7 +136,7 @@ def test_option_is_structure_and_reaches_the_element():
     # structure switch like law / ribbon_model: a different structure key, the same p
     # (c_rd, c_brg, k_rd, k_brg stay parameters under both readings, so a sweep of c_rd
     # keeps working); the element's normal force is the law in the table's reading
-    from codegen.forces import BaseKinematics, Context, StationMotion
+    from onboard.codegen.forces import BaseKinematics, Context, StationMotion
 
     default = TdbElement(parse_tdb("DE", BASE))
     explicit = TdbElement(parse_tdb("DE", dict(BASE, series_damping="impedance")))
@@ -224,11 +224,11 @@ def test_engine_drop_in_the_dashpot_reading_equals_an_independent_integration(tm
     # carries m/2, so its first peak is that of m/2 falling 80 um onto the law, integrated
     # here with scipy. 0.5 %: output grids of 2 us (engine) and 0.5 us (here) each miss
     # < 0.1 % of the peak. The impedance reading gives a lower peak (more damping).
-    from codegen.compile import compile_system
-    from codegen.model import load_model
-    from codegen.rhs import build_system
-    from codegen.tdb.element import tdb_elements
-    from simulate.run import run_system
+    from onboard.codegen.compile import compile_system
+    from onboard.codegen.model import load_model
+    from onboard.codegen.rhs import build_system
+    from onboard.codegen.tdb.element import tdb_elements
+    from onboard.simulate.run import run_system
 
     peaks = {}
     for series in ("dashpots", "impedance"):

@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from simulate import plots
-from simulate.results import build_dataset
+from onboard.simulate import plots
+from onboard.simulate.results import build_dataset
 
 CLEARANCE = {"DE": 100e-6, "NDE": 120e-6}
 CENTRE = {"DE": (8e-6, 20e-6), "NDE": (-5e-6, 10e-6)}

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from conftest import SEED_TDB
 
-from codegen.assembly import assemble_model
-from codegen.errors import InputError
-from codegen.model.load import load_model
-from codegen.tdb.scenarios import register
-from simulate import scenario as scenario_module
-from simulate.run import run_scenario
+from onboard.codegen.assembly import assemble_model
+from onboard.codegen.errors import InputError
+from onboard.codegen.model.load import load_model
+from onboard.codegen.tdb.scenarios import register
+from onboard.simulate import scenario as scenario_module
+from onboard.simulate.run import run_scenario
 
 G = 9.80665
 ROOT = Path(__file__).resolve().parents[1]

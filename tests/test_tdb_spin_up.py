@@ -10,10 +10,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from codegen.tdb import friction as fr
-from codegen.tdb import normal_laws as nl
-from codegen.tdb import spin_up as su
-from codegen.tdb.kinematics import contact_kinematics
+from onboard.codegen.tdb import friction as fr
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb import spin_up as su
+from onboard.codegen.tdb.kinematics import contact_kinematics
 
 # academic rig (Tables 4.4 - 4.6); Phi is not given by the seed: 1e-5 N m s (our default)
 J_EQ, PHI, C_S, D_M = 1.4e-5, 1e-5, 8200.0, 45.5e-3

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from design.optimise import constraints as cons
+from onboard.design.optimise import constraints as cons
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "examples/academic_rig/model.toml"
@@ -48,7 +48,7 @@ def test_sensitivity_of_a_scalar_loop_closed_form():
 
 @pytest.fixture(scope="module")
 def rig():
-    from design import study
+    from onboard.design import study
     model, system, linearizer = study.load(MODEL)
     return model, system, linearizer
 
@@ -70,7 +70,7 @@ def test_zone_a_peak_against_design_sensitivity(rig):
     evaluations of one rational function: only rounding, amplified by cond(V) ~ 1e6,
     differs) and the refined peaks to 1e-7 (both refine between grid points to 1e-10 in
     log f)."""
-    from design import study
+    from onboard.design import study
     _, system, linearizer = rig
     f = np.geomspace(1.0, 5000.0, 600)
     _, report, summary = study.sensitivity(MODEL, 9500.0, frequencies=f)

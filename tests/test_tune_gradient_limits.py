@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from tune_problems import objective, rig_problem, shock_case, variable
 
-from design.optimise import constraints as cons
-from design.optimise.evaluate import Evaluator
-from design.optimise.global_search import baseline_values
-from design.optimise.problem import load_problem
-from design.optimise.transient_gradient import TransientObjective
+from onboard.design.optimise import constraints as cons
+from onboard.design.optimise.evaluate import Evaluator
+from onboard.design.optimise.global_search import baseline_values
+from onboard.design.optimise.problem import load_problem
+from onboard.design.optimise.transient_gradient import TransientObjective
 
 PROBLEM = rig_problem(
     variable("ambs.DE.bias_current", "0.5 A", "1.5 A"),

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from design.optimise.objectives import (log_sum_exp, objective_samples, p_norm, smooth_min,
+from onboard.design.optimise.objectives import (log_sum_exp, objective_samples, p_norm, smooth_min,
                                         true_value)
-from design.optimise.problem import Objective
+from onboard.design.optimise.problem import Objective
 
 values = st.lists(st.floats(0.0, 500.0), min_size=1, max_size=60)
 

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from codegen.model.load import load_model
-from design.optimise.evaluate import penalised
-from design.optimise.model_writer import dumps, write_tuned_model
+from onboard.codegen.model.load import load_model
+from onboard.design.optimise.evaluate import penalised
+from onboard.design.optimise.model_writer import dumps, write_tuned_model
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "examples/academic_rig/model.toml"

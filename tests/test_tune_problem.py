@@ -11,8 +11,8 @@ from tune_problems import (
     variable,
 )
 
-from codegen.errors import InputError
-from design.optimise.problem import CLEARANCE_RATIO, Variable, load_problem
+from onboard.codegen.errors import InputError
+from onboard.design.optimise.problem import CLEARANCE_RATIO, Variable, load_problem
 
 MODEL = RIG_MODEL
 SHOCK = RIG_SHOCK
@@ -98,7 +98,7 @@ def test_unknown_key_and_missing_model(tmp_path):
 def test_parameter_unknown_to_the_system(tmp_path):
     """A variable that is no parameter of the built system fails when the problem is set
     up for evaluation, with the problem file and the variable's field."""
-    from design.optimise.evaluate import Evaluator
+    from onboard.design.optimise.evaluate import Evaluator
     text = GOOD.replace("controllers.augmented_pid.proportional_gain",
                         "controllers.augmented_pid.proportional_gian")
     with pytest.raises(InputError) as info:

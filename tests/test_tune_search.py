@@ -4,10 +4,10 @@ the first population, so the best merit is never above the baseline's."""
 
 
 
-from design.optimise.global_search import baseline_values, evaluator_for, global_search
-from design.optimise.log import IterationLog
-from design.optimise.evaluate import penalised
-from design.optimise.problem import load_problem
+from onboard.design.optimise.global_search import baseline_values, evaluator_for, global_search
+from onboard.design.optimise.log import IterationLog
+from onboard.design.optimise.evaluate import penalised
+from onboard.design.optimise.problem import load_problem
 from tune_problems import two_variable_shock_problem
 
 

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from codegen import controller as controller_module
-from codegen.model.load import load_model
-from codegen.rhs import build_system
-from codegen.stations import Station
-from codegen.tdb.config import parse_tdbs
-from design.linearise import Linearizer
-from design.optimise import constraints as cons
-from design.optimise import tdb_mode
+from onboard.codegen import controller as controller_module
+from onboard.codegen.model.load import load_model
+from onboard.codegen.rhs import build_system
+from onboard.codegen.stations import Station
+from onboard.codegen.tdb.config import parse_tdbs
+from onboard.design.linearise import Linearizer
+from onboard.design.optimise import constraints as cons
+from onboard.design.optimise import tdb_mode
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "academic_rig" / "model.toml"
@@ -178,8 +178,8 @@ def _problem_text(extra_variables: str, section: str) -> str:
 def test_problem_section_switch_and_errors(tmp_path):
     """[tdb_mode_damping] parses with its fixed values; a section variable without the
     table, an unknown section field and an unknown key are one-line InputErrors."""
-    from codegen.errors import InputError
-    from design.optimise.problem import load_problem
+    from onboard.codegen.errors import InputError
+    from onboard.design.optimise.problem import load_problem
 
     def write(text):
         path = tmp_path / "problem.toml"
@@ -210,7 +210,7 @@ def test_problem_section_switch_and_errors(tmp_path):
 def test_tuned_model_file_carries_the_section(tmp_path, rig):
     """write_tuned_model appends the section table; the written file loads and its
     controller is C(s) F(s) of the design (1e-10 relative)."""
-    from design.optimise.model_writer import write_tuned_model
+    from onboard.design.optimise.model_writer import write_tuned_model
     design = dict(frequency=rig["mode"].frequency, width=0.2, gain=1.3, phase=0.2)
     out = write_tuned_model(RIG, {"controllers.augmented_pid.base_acceleration_gain": -0.03},
                             {"controllers.augmented_pid.base_acceleration_gain": "A*s^2/m"},

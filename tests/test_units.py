@@ -10,8 +10,8 @@ import math
 
 import pytest
 
-from codegen.errors import InputError
-from codegen.units import STANDARD_GRAVITY, parse_unit, to_si
+from onboard.codegen.errors import InputError
+from onboard.codegen.units import STANDARD_GRAVITY, parse_unit, to_si
 
 CASES = [
     ("100 um", "length", 100e-6),

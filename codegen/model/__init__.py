@@ -3,7 +3,7 @@
 ``load_model(path) -> Model``; the dataclasses are in :mod:`codegen.model.schema`.
 """
 
-from codegen.model.schema import (  # noqa: F401
+from onboard.codegen.model.schema import (  # noqa: F401
     AMB, FILTER_KINDS, FORCE_LAWS, LINEAR, NONLINEAR, ActionLine, AddedMass, Controller, Disc,
     Electromagnet, Filter, LinearBearing, Material, Model, ModalReduction, Sensor, Shaft,
     ShaftSection, Unbalance,
@@ -12,6 +12,6 @@ from codegen.model.schema import (  # noqa: F401
 
 def load_model(path):
     """Load and validate a TOML model file; see :mod:`codegen.model.load`."""
-    from codegen.model.load import load_model as _load
+    from onboard.codegen.model.load import load_model as _load
 
     return _load(path)

@@ -40,9 +40,9 @@ import tomllib
 from pathlib import Path
 from types import MappingProxyType
 
-from codegen.errors import InputError
-from codegen.model import schema
-from codegen.units import to_si
+from onboard.codegen.errors import InputError
+from onboard.codegen.model import schema
+from onboard.codegen.units import to_si
 
 MISSING = "<missing>"
 _POSITION_TOLERANCE = 1e-9  # m: positions this far outside the shaft are rounding, not errors
@@ -133,7 +133,7 @@ class _Reader:
 
 
 def schema_kind_words(kind: str) -> str:
-    from codegen.units import KINDS
+    from onboard.codegen.units import KINDS
 
     return KINDS[kind][1]
 
@@ -249,7 +249,7 @@ def _check_tdbs(r: _Reader, tables, ambs, inside) -> None:
     margin this crude is still a necessary condition."""
     if not tables:
         return
-    from codegen.tdb.config import parse_tdb
+    from onboard.codegen.tdb.config import parse_tdb
 
     gaps = [(amb.electromagnet.air_gap, amb.name) for amb in ambs]
     for name, table in tables.items():

@@ -55,12 +55,12 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from codegen.errors import InputError
-from codegen.units import to_si
-from codegen.tdb import ball_bearing as bb
-from codegen.tdb.normal_laws import (RESTITUTION_MODELS, SERIES_DAMPING,
+from onboard.codegen.errors import InputError
+from onboard.codegen.units import to_si
+from onboard.codegen.tdb import ball_bearing as bb
+from onboard.codegen.tdb.normal_laws import (RESTITUTION_MODELS, SERIES_DAMPING,
                                      restitution_damping_factor)
-from codegen.tdb.spin_up import equivalent_inertia
+from onboard.codegen.tdb.spin_up import equivalent_inertia
 
 LAWS = ("contact_law", "hunt_crossley", "kelvin_voigt", "four_dof")
 FRICTION_LAWS = ("coulomb", "stribeck")
@@ -347,7 +347,7 @@ def field_kind(law: str, key: str) -> str | None:
     """The codegen.units quantity kind of field ``key`` of a TDB with contact ``law``
     (None for choices, plain-number fields and unknown keys). Scenario overrides
     ``tdb.NAME.KEY`` are converted and dimension-checked with it."""
-    from codegen.units import KINDS
+    from onboard.codegen.units import KINDS
 
     spec = _LAW_FIELDS.get(law, {}).get(key) or _COMMON.get(key)
     if spec is None or spec[0] not in KINDS:

@@ -29,14 +29,14 @@ from __future__ import annotations
 
 import math
 
-from codegen.forces import ElementResult, ForceElement, Output, Parameter, State, StationForce
-from codegen.stations import Station
-from codegen.tdb import four_dof as fd
-from codegen.tdb import friction as fr
-from codegen.tdb import normal_laws as nl
-from codegen.tdb import spin_up as su
-from codegen.tdb.config import TdbConfig, parse_tdbs
-from codegen.tdb.kinematics import contact_force_components, contact_kinematics
+from onboard.codegen.forces import ElementResult, ForceElement, Output, Parameter, State, StationForce
+from onboard.codegen.stations import Station
+from onboard.codegen.tdb import four_dof as fd
+from onboard.codegen.tdb import friction as fr
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb import spin_up as su
+from onboard.codegen.tdb.config import TdbConfig, parse_tdbs
+from onboard.codegen.tdb.kinematics import contact_force_components, contact_kinematics
 
 OUTPUTS = (("contact_force_normal", "N"), ("contact_force_tangential", "N"),
            ("penetration", "m"), ("tdb_speed", "rpm"), ("friction_coefficient", "1"))

@@ -25,10 +25,10 @@ from __future__ import annotations
 
 import casadi as ca
 
-from codegen.tdb import friction as fr
-from codegen.tdb import normal_laws as nl
-from codegen.tdb import spin_up as su
-from codegen.tdb.kinematics import contact_force_components, contact_kinematics
+from onboard.codegen.tdb import friction as fr
+from onboard.codegen.tdb import normal_laws as nl
+from onboard.codegen.tdb import spin_up as su
+from onboard.codegen.tdb.kinematics import contact_force_components, contact_kinematics
 
 #: state names, in order (the Dahl forces only for ribbon_model = "dahl")
 STATES = ("inner_x", "inner_z", "inner_x_dot", "inner_z_dot",
@@ -135,12 +135,12 @@ def four_dof(rotor_x, rotor_z, rotor_x_dot, rotor_z_dot, speed, race_speed, stat
 
 
 def _dahl_envelopes(u, p):
-    from codegen.tdb.dahl import envelopes
+    from onboard.codegen.tdb.dahl import envelopes
     return envelopes(u, p["dahl_slip_threshold"], p["dahl_slip_stiffness"], p["dahl_a"],
                      p["dahl_b"], p["dahl_c"], p["dahl_d"])
 
 
 def _dahl_rate(force, u_dot, upper, lower, p):
-    from codegen.tdb.dahl import dahl_force_rate
+    from onboard.codegen.tdb.dahl import dahl_force_rate
     return dahl_force_rate(force, u_dot, upper, lower, p["dahl_beta"],
                            p["dahl_reference_velocity"])

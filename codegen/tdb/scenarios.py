@@ -3,7 +3,7 @@
 codegen does not import simulate (docs/ARCHITECTURE.md), so this module only *describes* the
 kinds; :func:`register` is called with the registry's ``register_kind`` and ``Kind``:
 
-    from codegen.tdb.scenarios import register
+    from onboard.codegen.tdb.scenarios import register
     register(register_kind, Kind)          # one line in simulate/scenario.py
 
 Kinds (each needs ``[tdb.NAME]`` tables in the model; ``[KIND]`` may list ``tdbs = [...]``
@@ -27,9 +27,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from codegen.errors import InputError
-from codegen.tdb.config import parse_tdbs
-from codegen.tdb.element import TdbElement
+from onboard.codegen.errors import InputError
+from onboard.codegen.tdb.config import parse_tdbs
+from onboard.codegen.tdb.element import TdbElement
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ from __future__ import annotations
 import casadi
 import numpy as np
 
-from codegen import amb as amb_physics
+from onboard.codegen import amb as amb_physics
 
 from .objectives import log_sum_exp
 

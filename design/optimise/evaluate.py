@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 from . import constraints as cons
 from .objectives import missing_target, true_value
@@ -31,13 +31,13 @@ _NEEDED = ("displacement", "contact_force_normal", "control_current", "amb_force
 
 class Evaluator:
     def __init__(self, problem: Problem, *, linear: bool = True):
-        from codegen.compile import compile_system
-        from codegen.model.load import load_model
-        from codegen.rhs import build_system
-        from codegen.tdb.config import parse_tdbs
-        from design.linearise import Linearizer
-        from simulate.run import build_scenario_system, scenario_parameters
-        from simulate.scenario import load_scenario
+        from onboard.codegen.compile import compile_system
+        from onboard.codegen.model.load import load_model
+        from onboard.codegen.rhs import build_system
+        from onboard.codegen.tdb.config import parse_tdbs
+        from onboard.design.linearise import Linearizer
+        from onboard.simulate.run import build_scenario_system, scenario_parameters
+        from onboard.simulate.scenario import load_scenario
 
         self.problem = problem
         self.model = load_model(problem.model)
@@ -120,10 +120,10 @@ class Evaluator:
     def _add_section(self, switch):
         """Append the neutral coupled-mode section to the controller (tdb_mode); its centre
         defaults to the first coupled rotor-TDB mode of the baseline at the highest speed."""
-        from codegen.rhs import build_system
-        from codegen.stations import Station
-        from codegen.tdb.config import parse_tdbs
-        from design.linearise import Linearizer
+        from onboard.codegen.rhs import build_system
+        from onboard.codegen.stations import Station
+        from onboard.codegen.tdb.config import parse_tdbs
+        from onboard.design.linearise import Linearizer
         from . import tdb_mode
         frequency = switch.frequency
         mode = None
@@ -192,7 +192,7 @@ class Evaluator:
 
     # ------------------------------------------------------------------ transient
     def simulate(self, case_name: str, values: dict, *, times=None):
-        from simulate.run import run_system
+        from onboard.simulate.run import run_system
         c = self.cases[case_name]
         return run_system(c["system"], c["times"] if times is None else times,
                           parameters=self.case_parameters(case_name, values),

@@ -78,7 +78,7 @@ def global_search(problem, log, *, scheduler=None, workers: int | None = None,
     (``log.reused`` counts them). Returns the best row's design."""
     from scipy.optimize import differential_evolution
 
-    from design.sweep import run_sweep
+    from onboard.design.sweep import run_sweep
 
     settings = problem.global_search
     n = len(problem.variables)
@@ -153,8 +153,8 @@ def baseline_values(problem) -> dict:
     [initial] values."""
     ev = _EVALUATORS.get(str(problem.file))
     values = {}
-    from codegen.model.load import load_model
-    from codegen.tdb.config import parse_tdbs
+    from onboard.codegen.model.load import load_model
+    from onboard.codegen.tdb.config import parse_tdbs
     model = ev.model if ev else load_model(problem.model)
     parameters = model.parameters()
     tdbs = parse_tdbs(model.tdb_tables, model.file) if model.tdb_tables else []

@@ -75,8 +75,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from codegen.errors import InputError
-from codegen.units import to_base_si, to_si
+from onboard.codegen.errors import InputError
+from onboard.codegen.units import to_base_si, to_si
 
 CLEARANCE_RATIO = "tdb_clearance_ratio"
 SECTION_PREFIX = "tdb_mode_damping."          # variables of the coupled-mode section

@@ -28,7 +28,7 @@ def _save(plt, fig, path) -> Path:
 
 def bode_plot(models: dict, path) -> Path:
     """|C(j 2 pi f)| and phase of every controller of each model ({label: Model})."""
-    from codegen import controller as controller_module
+    from onboard.codegen import controller as controller_module
     plt = _plt()
     f = np.geomspace(1.0, 5000.0, 800)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
@@ -147,10 +147,10 @@ def write_report(out_dir, problem, evaluator, columns: dict, designs: dict, mode
                  partial: bool = False) -> Path:
     """report.md in ``out_dir``. ``columns`` {label: evaluate() result}; ``designs`` {label:
     {variable: value}}; ``models`` {label: model file path} (for Bode, sensitivity, Campbell)."""
-    from codegen.model.load import load_model
-    from design import campbell as campbell_module
-    from design import sensitivity as sensitivity_module
-    from design import study
+    from onboard.codegen.model.load import load_model
+    from onboard.design import campbell as campbell_module
+    from onboard.design import sensitivity as sensitivity_module
+    from onboard.design import study
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -39,7 +39,7 @@ import math
 import casadi
 import numpy as np
 
-from codegen.errors import InputError
+from onboard.codegen.errors import InputError
 
 PREFIX = "tdb_mode_damping."
 FIELDS = ("frequency", "width", "gain", "phase")   # Hz, 1, 1, rad
@@ -69,7 +69,7 @@ def contact_stiffness(tdbs) -> dict:
     """{"tdb.NAME": k_eq (N/m)} of TDB configs (:func:`codegen.tdb.config.parse_tdbs`): the
     series ribbon - bearing stiffness of the seed's contact law (eq. 3.5, docs/tdb.md); a
     plain law's ``stiffness`` otherwise."""
-    from codegen.tdb.normal_laws import series_stiffness
+    from onboard.codegen.tdb.normal_laws import series_stiffness
     out = {}
     for t in tdbs:
         fields = getattr(t, "values", None) or {}
@@ -138,7 +138,7 @@ def coupled_mode(linearizer, contact: dict, parameters=None, speed: float = 0.0,
 
 def with_section(model, controller: str, frequency: float):
     """(model with a neutral section appended to ``controller``'s filters, filter index)."""
-    from codegen.model.schema import Filter
+    from onboard.codegen.model.schema import Filter
     if controller not in model.controllers:
         raise InputError(model.file, "tdb_mode_damping.controller", controller,
                          f"one of the controllers {sorted(model.controllers)}")

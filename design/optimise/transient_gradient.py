@@ -65,7 +65,7 @@ class CaseTrajectory:
     """The differentiable RK4 simulation of one load-case window (module docstring)."""
 
     def __init__(self, evaluator, case, step: float):
-        from simulate.run import build_scenario_system
+        from onboard.simulate.run import build_scenario_system
 
         self.evaluator, self.case, self.step = evaluator, case, step
         info = evaluator.cases[case.name]
@@ -117,7 +117,7 @@ class CaseTrajectory:
 
     def start_state(self, values: dict):
         """State at the window start from the compiled dopri5 run of the design."""
-        from simulate.run import run_system
+        from onboard.simulate.run import run_system
         info = self.evaluator.cases[self.case.name]
         params = self.evaluator.case_parameters(self.case.name, values)
         result = run_system(info["system"], np.array([0.0, self.window[0]]), parameters=params,

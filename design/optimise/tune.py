@@ -12,7 +12,7 @@ from pathlib import Path
 
 import casadi
 
-from simulate import interrupt
+from onboard.simulate import interrupt
 
 from .evaluate import penalised
 from .global_search import baseline_values, evaluator_for, feasible, global_search

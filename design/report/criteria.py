@@ -167,9 +167,9 @@ def amb_off_peaks(results: StudyResults) -> list:
 def equivalent_dampings(model_file) -> dict:
     """c_eq (N s/m) of eq. 3.5 of each contact-law TDB of the file in both readings:
     {"impedance": {NAME: c}, "dashpots": {NAME: c}} (codegen.tdb.normal_laws)."""
-    from codegen.model import load_model
-    from codegen.tdb.config import parse_tdb
-    from codegen.tdb.normal_laws import SERIES_DAMPING, equivalent_damping
+    from onboard.codegen.model import load_model
+    from onboard.codegen.tdb.config import parse_tdb
+    from onboard.codegen.tdb.normal_laws import SERIES_DAMPING, equivalent_damping
 
     model = load_model(model_file)
     out = {reading: {} for reading in SERIES_DAMPING}

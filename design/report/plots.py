@@ -103,8 +103,8 @@ def make_figures(results: StudyResults, fig_dir: Path, dpi: int = 80) -> list:
              "the first shock (limits 0 and 3 A)")
     orbit_runs = [n for n in ds if n != "drop_at_rest"]
     if orbit_runs and results.static is not None:
-        from codegen.model import load_model
-        from codegen.tdb.config import parse_tdb
+        from onboard.codegen.model import load_model
+        from onboard.codegen.tdb.config import parse_tdb
         model = load_model(results.rig_dir / "model.toml")
         tdbs = {n: parse_tdb(n, t) for n, t in model.tdb_tables.items()}
         fig, axes = plt.subplots(1, len(orbit_runs), figsize=(3.3 * len(orbit_runs), 3.3),
@@ -124,8 +124,8 @@ def make_figures(results: StudyResults, fig_dir: Path, dpi: int = 80) -> list:
             ax.legend(fontsize=6)
         save(fig, "orbits.png", "Orbits at the TDB planes with the misaligned clearance circles")
     if results.static:
-        from codegen.model import load_model
-        from design import linearity
+        from onboard.codegen.model import load_model
+        from onboard.design import linearity
         model = load_model(results.rig_dir / "model.toml")
         amb = model.ambs[0]
         gap = amb.electromagnet.air_gap

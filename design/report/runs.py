@@ -39,9 +39,9 @@ class _Builds:
         import dataclasses
         from types import MappingProxyType
 
-        from codegen.compile import compile_system
-        from simulate.run import build_scenario_system, scenario_parameters
-        from simulate.scenario import load_scenario
+        from onboard.codegen.compile import compile_system
+        from onboard.simulate.run import build_scenario_system, scenario_parameters
+        from onboard.simulate.scenario import load_scenario
 
         options = tuple(sorted((tdb_options or {}).items()))
         key = (str(path), modes) + ((options,) if options else ())
@@ -71,7 +71,7 @@ def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
     """Integrate one run; returns (Dataset, wall time s, status)."""
     import dataclasses
 
-    from simulate.run import DEFAULT_STATE_LIMIT, _starts_levitated, levitated_state, run_system
+    from onboard.simulate.run import DEFAULT_STATE_LIMIT, _starts_levitated, levitated_state, run_system
 
     builds = builds or _Builds()
     scenario, system, parameters, settings, compiled = builds.get(

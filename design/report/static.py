@@ -15,8 +15,8 @@ def table_4_1(model, stiffness: float = 8e5, speed_rpm: float = 15000.0):
     """Whirl frequencies (Hz) of the full FE rotor on ``stiffness`` (N/m, x and z) at the AMB
     planes, at 0 rpm and ``speed_rpm``: {mode: (f0, backward, forward)} in Table 4.1 order.
     Undamped, gyroscopic matrix times the spin speed (seed 4.1.1)."""
-    from codegen.assembly import assemble_model
-    from design.modal import modal_analysis
+    from onboard.codegen.assembly import assemble_model
+    from onboard.design.modal import modal_analysis
 
     stations = [s.position for s in model.sensors] + [a.position for a in model.ambs]
     rotor = assemble_model(model, extra_positions=stations)
@@ -58,7 +58,7 @@ def lever_rule_loads(model, rotor) -> dict:
     centre = float(heave @ M @ pitch) / mass
     tdbs = model.tdb_tables
     names = list(tdbs)
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     y = {name: to_si(tdbs[name]["position"], "length") for name in names}
     a, b = names[0], names[1]
     span = y[b] - y[a]
@@ -72,8 +72,8 @@ def drop_hand_calculation(model, rotor=None) -> dict:
     :func:`codegen.tdb.normal_laws.drop_peak_force`) for a rigid rotor whose weight each TDB
     carries by the lever rule, from the levitated centre (z = 0 at the TDB) to the bottom of
     the misaligned clearance (eq. 3.5 with the file's k_rd, k_brg, delta_rd)."""
-    from codegen.tdb.config import parse_tdb
-    from codegen.tdb.normal_laws import drop_peak_force
+    from onboard.codegen.tdb.config import parse_tdb
+    from onboard.codegen.tdb.normal_laws import drop_peak_force
 
     if rotor is None:
         _, rotor = table_4_1(model)
@@ -93,8 +93,8 @@ def drop_hand_calculation(model, rotor=None) -> dict:
 
 
 def static_figures(model_file) -> dict:
-    from codegen import amb as amb_laws
-    from codegen.model import load_model
+    from onboard.codegen import amb as amb_laws
+    from onboard.codegen.model import load_model
 
     model = load_model(model_file)
     table, rotor = table_4_1(model)

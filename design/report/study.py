@@ -46,7 +46,7 @@ def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
     enabled = bool(getattr(sys.stderr, "isatty", lambda: False)()) if progress is None else progress
     bar = tqdm(runs, desc="onboard report", unit="run", disable=not enabled, file=sys.stderr,
                dynamic_ncols=True)
-    from simulate import interrupt
+    from onboard.simulate import interrupt
 
     # SIGINT/SIGTERM are recorded (simulate.interrupt) and honoured between runs; a run in
     # flight stops after its chunk and comes back "partial": the finished runs are reported

@@ -162,7 +162,7 @@ def bending_nodes(model, stiffness: float = 8e5) -> dict:
     1 - 4 on ``stiffness`` at the AMB planes (the Table 4.1 set-up of design.report)."""
     import scipy.linalg
 
-    from codegen.assembly import assemble_model
+    from onboard.codegen.assembly import assemble_model
 
     stations = [s.position for s in model.sensors] + [a.position for a in model.ambs]
     rotor = assemble_model(model, extra_positions=stations)
@@ -186,8 +186,8 @@ def linear_checks(model_file: Path) -> dict:
     import rig_plant
     import tune_pid
 
-    from codegen.model import load_model
-    from design.report import SEED, lever_rule_loads, table_4_1
+    from onboard.codegen.model import load_model
+    from onboard.design.report import SEED, lever_rule_loads, table_4_1
 
     model = load_model(str(model_file))
     table, rotor = table_4_1(model)
@@ -249,7 +249,7 @@ def main(argv=None) -> int:
             f"{k} {1e6 * v:.1f}" for k, v in c["response"].items()))
         rows = None
         if not args.no_study:
-            from design.report import acceptance, run_study, write_report
+            from onboard.design.report import acceptance, run_study, write_report
             results = run_study(rig, full=False, progress=False)
             path = write_report(results, root / f"report_{variant}")
             rows = acceptance(results)

@@ -266,9 +266,9 @@ class BearingLaw:
     45 / 135 deg lines and identical controllers the vertical plane sees one such line)."""
 
     def __init__(self, model_file, frequency=20.0, controller=None):
-        from codegen import amb as amb_laws
-        from codegen.controller import transfer_function
-        from codegen.model import load_model
+        from onboard.codegen import amb as amb_laws
+        from onboard.codegen.controller import transfer_function
+        from onboard.codegen.model import load_model
 
         model = load_model(model_file)
         amb = model.ambs[0]
@@ -481,7 +481,7 @@ def drop_peak(layout, scratch):
     ``layout`` written into a copy of this directory in ``scratch``: run_metrics dict."""
     import shutil
 
-    from design.report import Run, run_metrics, simulate_run
+    from onboard.design.report import Run, run_metrics, simulate_run
     here = os.path.dirname(os.path.abspath(__file__))
     shutil.copytree(here, scratch, dirs_exist_ok=True,
                     ignore=shutil.ignore_patterns("__pycache__", "out"))

@@ -23,7 +23,7 @@ import rig_geometry
 
 def project_rotor(layout):
     """codegen.assembly.AssembledRotor of a layout (no node insertion: the layout's mesh)."""
-    from codegen.assembly import assemble
+    from onboard.codegen.assembly import assemble
     return assemble(layout.project_sections(), start=0.0, discs=layout.discs,
                     added_masses=layout.added_masses, insert_nodes=False)
 
@@ -46,7 +46,7 @@ def state_matrix(mass, gyroscopic, stiffness, spin_speed):
 
 
 def project_frequencies(layout, spin_speed, count=12, stiffness=rig_geometry.TABLE_BEARING_STIFFNESS):
-    from design.modal import FORWARD, modal_analysis
+    from onboard.design.modal import FORWARD, modal_analysis
     rotor = project_rotor(layout)
     amb = [layout.stations["amb_DE"], layout.stations["amb_NDE"]]
     K = rotor.matrices["K_e"] + bearing_stiffness(rotor, amb, stiffness)

@@ -30,11 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from codegen import amb as amb_laws
-from codegen.assembly import assemble_model
-from codegen.controller import state_space, transfer_function
-from codegen.reduction import modal_basis, reduction_stiffness
-from design.sensitivity import close_loop
+from onboard.codegen import amb as amb_laws
+from onboard.codegen.assembly import assemble_model
+from onboard.codegen.controller import state_space, transfer_function
+from onboard.codegen.reduction import modal_basis, reduction_stiffness
+from onboard.design.sensitivity import close_loop
 
 #: direct stiffness (N/m) at the AMBs for the reduction basis only (seed 4.1.1: 8e5 N/m)
 BASIS_STIFFNESS = 8e5
@@ -146,7 +146,7 @@ def lateral_rows(rig: LinearRig, positions, n_states: int):
 
 def to_si_length(value):
     """A TOML length ("35.15 mm" or metres) in m, through the project's units."""
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     return to_si(value, "length")
 
 

@@ -56,10 +56,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import rig_plant  # noqa: E402
 
-from codegen.model import load_model  # noqa: E402
-from codegen.model.schema import Controller, Filter  # noqa: E402
-from design.modal import modal_analysis  # noqa: E402
-from design.sensitivity import (closed_loop_transfer, equivalent_stiffness_damping,  # noqa: E402
+from onboard.codegen.model import load_model  # noqa: E402
+from onboard.codegen.model.schema import Controller, Filter  # noqa: E402
+from onboard.design.modal import modal_analysis  # noqa: E402
+from onboard.design.sensitivity import (closed_loop_transfer, equivalent_stiffness_damping,  # noqa: E402
                                 iso_zone, peak)
 
 MODEL_FILE = os.path.join(HERE, "model.toml")

@@ -25,10 +25,10 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 def main() -> int:
     from test_tune_gradient import PROBLEM
-    from design.optimise.evaluate import Evaluator
-    from design.optimise.global_search import baseline_values
-    from design.optimise.problem import load_problem
-    from design.optimise.transient_gradient import TransientObjective
+    from onboard.design.optimise.evaluate import Evaluator
+    from onboard.design.optimise.global_search import baseline_values
+    from onboard.design.optimise.problem import load_problem
+    from onboard.design.optimise.transient_gradient import TransientObjective
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "problem.toml"

@@ -37,16 +37,16 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     out = Path(args.out)
     start = time.perf_counter()
-    from codegen import amb
-    from codegen.assembly import assemble_model
-    from codegen.model.load import load_model
-    from codegen.rhs import build_system
-    from codegen.stations import Station
-    from codegen.tdb.config import parse_tdbs
-    from design.linearise import Linearizer
-    from design.optimise import tdb_mode
-    from design.optimise.global_search import baseline_values, evaluator_for
-    from design.optimise.problem import CLEARANCE_RATIO
+    from onboard.codegen import amb
+    from onboard.codegen.assembly import assemble_model
+    from onboard.codegen.model.load import load_model
+    from onboard.codegen.rhs import build_system
+    from onboard.codegen.stations import Station
+    from onboard.codegen.tdb.config import parse_tdbs
+    from onboard.design.linearise import Linearizer
+    from onboard.design.optimise import tdb_mode
+    from onboard.design.optimise.global_search import baseline_values, evaluator_for
+    from onboard.design.optimise.problem import CLEARANCE_RATIO
     from pid_redesign import full_shock_peaks
 
     problem_file = str((EXAMPLES / "pid_redesign.toml").resolve())

@@ -29,9 +29,9 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from codegen.errors import InputError
-    from design import campbell as cb
-    from design import study
+    from onboard.codegen.errors import InputError
+    from onboard.design import campbell as cb
+    from onboard.design import study
 
     speeds = study.parse_range(args.speeds, "--speeds")
     try:

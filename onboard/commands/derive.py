@@ -28,7 +28,7 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from derivation import generate
+    from onboard.derivation import generate
 
     directory = args.directory or generate.GENERATED_DIR
     start = time.perf_counter()

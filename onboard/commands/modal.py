@@ -29,7 +29,7 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from design import study
+    from onboard.design import study
 
     result = study.modal(args.model, args.speed, study.parse_overrides(args.set),
                          min_frequency=args.min_frequency, max_frequency=args.max_frequency,

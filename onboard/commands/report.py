@@ -35,8 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from codegen.errors import InputError
-    from design.report import acceptance, run_study, write_report
+    from onboard.codegen.errors import InputError
+    from onboard.design.report import acceptance, run_study, write_report
 
     rig = Path(args.rig)
     for needed in (rig / "model.toml", rig / "scenarios"):

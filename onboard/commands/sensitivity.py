@@ -29,9 +29,9 @@ def add_arguments(parser):
 def run(args) -> int:
     import numpy as np
 
-    from codegen.errors import InputError
-    from design import sensitivity as sn
-    from design import study
+    from onboard.codegen.errors import InputError
+    from onboard.design import sensitivity as sn
+    from onboard.design import study
 
     parts = str(args.frequencies).split(":")
     try:

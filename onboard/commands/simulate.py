@@ -46,9 +46,9 @@ def preflight(args) -> int | None:
     check = getattr(args, "check", False)
     if getattr(args, "no_stability_check", False) and not check:
         return None
-    from codegen.errors import InputError
-    from design import levitation_check
-    from simulate.scenario import load_scenario
+    from onboard.codegen.errors import InputError
+    from onboard.design import levitation_check
+    from onboard.simulate.scenario import load_scenario
 
     path = Path(args.scenario)
     if not path.is_file():
@@ -70,8 +70,8 @@ def preflight(args) -> int | None:
 
 
 def run(args) -> int:
-    from codegen.errors import InputError
-    from simulate.run import run_scenario
+    from onboard.codegen.errors import InputError
+    from onboard.simulate.run import run_scenario
 
     code = preflight(args)
     if code is not None:
@@ -90,7 +90,7 @@ def run(args) -> int:
                f" -> {out}")
     print(f"onboard simulate: {summary}")
     if args.plots and ds.sizes.get("time", 0):
-        from simulate.plots import save_all
+        from onboard.simulate.plots import save_all
         written = save_all(ds, args.plots, model=result.scenario.model)
         print(f"onboard simulate: {len(written)} plots in {args.plots}")
     if result.status == "diverged":

@@ -26,7 +26,7 @@ def add_arguments(parser):
 def run(args) -> int:
     import numpy as np
 
-    from design import stability_map
+    from onboard.design import stability_map
 
     spec = stability_map.load_spec(args.spec)
     data = stability_map.run(spec, scheduler=args.scheduler, workers=args.workers,

@@ -36,13 +36,13 @@ def add_arguments(parser):
 def run(args) -> int:
     from pathlib import Path
 
-    from design.optimise.tune import tune
+    from onboard.design.optimise.tune import tune
 
     resume = None
     if args.resume is not None:
         resume = Path(args.resume) if args.resume else Path(args.out) / "iterations.csv"
         if not resume.exists():
-            from codegen.errors import InputError
+            from onboard.codegen.errors import InputError
             raise InputError(str(resume), "--resume", str(resume), "an existing iteration log")
 
     summary = tune(args.problem, args.out, scheduler=args.scheduler, workers=args.workers,

@@ -145,7 +145,7 @@ def _checked(path) -> bool:
 
 
 def _same_dimension(unit_a: str, unit_b: str) -> bool:
-    from codegen.units import _REGISTRY
+    from onboard.codegen.units import _REGISTRY
     try:
         a = _REGISTRY.Quantity(1, unit_a.replace("G", "standard_gravity") if unit_a == "G" else unit_a)
         b = _REGISTRY.Quantity(1, unit_b)
@@ -232,7 +232,7 @@ def generic_mutation(draw, data: dict, protect=()):
 
 # ------------------------------------------------------------------------ physics mutations
 def _si(value, kind):
-    from codegen.units import to_si
+    from onboard.codegen.units import to_si
     return to_si(value, kind)
 
 

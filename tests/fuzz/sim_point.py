@@ -46,9 +46,9 @@ def simulate_point(speed, amplitude, cache_dir, work_dir):
     """Run the scenario at ``speed`` (rpm) with the base amplitude overridden through p;
     returns the final state, the peak displacement and a digest of every output."""
     os.environ["ONBOARD_CACHE_DIR"] = str(cache_dir)
-    from simulate.run import build_scenario_system, run_system, scenario_parameters
-    from simulate.scenario import load_scenario
-    from codegen.compile import compile_system
+    from onboard.simulate.run import build_scenario_system, run_system, scenario_parameters
+    from onboard.simulate.scenario import load_scenario
+    from onboard.codegen.compile import compile_system
 
     scenario = load_scenario(write_scenario(work_dir, 3000.0))
     system = build_scenario_system(scenario)

@@ -21,7 +21,7 @@ def slow_point(x, y, log, delay=0.05):
 
 
 def main(argv):
-    from design import sweep
+    from onboard.design import sweep
 
     out, log, scheduler = argv
     try:

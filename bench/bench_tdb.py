@@ -41,7 +41,6 @@ def build(case: str, duration: float):
     from onboard.codegen.base_motion import BaseMotion, ShockTrain
     from onboard.codegen.model import load_model
     from onboard.codegen.rhs import build_system
-    from onboard.codegen.tdb.element import tdb_elements
 
     model = load_model(MODEL)
     if case == "shock":
@@ -51,7 +50,7 @@ def build(case: str, duration: float):
     else:
         motion = BaseMotion(())
     start = time.perf_counter()
-    system = build_system(model, extra_elements=tdb_elements(model), base_motion=motion)
+    system = build_system(model, base_motion=motion)
     return model, system, time.perf_counter() - start
 
 
@@ -91,7 +90,7 @@ def main(argv=None) -> int:
         p = system.parameter_vector(overrides)
         # levitated static equilibrium, as the TDB scenarios (simulate.run.levitated_state):
         # from the undeflected state the AMBs' catch transient would touch the NDE TDB
-        from onboard.simulate.run import levitated_state
+        from onboard.simulate.prepared import levitated_state
         x0 = levitated_state(system, p)
         output_step = 1e-4 if case == "shock" else 5e-5
         t_out = np.arange(0.0, args.duration + 0.5 * output_step, output_step)

@@ -215,6 +215,12 @@ class ElementResult:
 class ForceElement:
     """Base class of the force elements; see the module docstring for the protocol."""
 
+    #: True for an element that pushes only in contact (a TDB, a rub): out of its clearance
+    #: it carries no force, so its states keep their initial values in the levitated
+    #: equilibrium (:mod:`simulate.prepared`), and a run with the AMBs on starts levitated,
+    #: so that contact comes from the scenario rather than from the AMBs catching the rotor
+    contact: bool = False
+
     def __init__(self, name: str, prefix: str | None = None):
         _check_name("element", name)
         self.name = name

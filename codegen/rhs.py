@@ -615,9 +615,11 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
 
 
 def model_elements(model, amb_reduction_stiffness: dict | None = None,
-                   current_smoothing: float = 0.0) -> list[ForceElement]:
-    """Force elements of a :class:`codegen.model.schema.Model`: linear bearings and AMBs
-    (see :func:`codegen.amb_element.amb_elements` for the two options)."""
+                   current_smoothing: float = 0.0, tdbs=None) -> list[ForceElement]:
+    """Force elements of a :class:`codegen.model.schema.Model`: linear bearings, AMBs (see
+    :func:`codegen.amb_element.amb_elements` for the two options) and TDBs
+    (:func:`codegen.tdb.element.tdb_elements`; ``tdbs``: the names of the TDBs to include,
+    None: all, ``()``: none, e.g. for a linear analysis of the levitated rotor)."""
     from onboard.codegen.linear_bearing import LinearBearing
     elements: list[ForceElement] = []
     for b in model.linear_bearings:
@@ -627,16 +629,20 @@ def model_elements(model, amb_reduction_stiffness: dict | None = None,
     if model.ambs:
         from onboard.codegen.amb_element import amb_elements
         elements += amb_elements(model, amb_reduction_stiffness, current_smoothing)
+    if model.tdb_tables and (tdbs is None or tdbs):
+        from onboard.codegen.tdb.element import tdb_elements
+        elements += tdb_elements(model, tdbs)
     return elements
 
 
 def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
                  extra_stations=(), reduction_supports=None, amb_reduction_stiffness=None,
                  current_smoothing: float = 0.0, gravity_follows_base: bool = False,
-                 **assembly_options) -> System:
+                 tdbs=None, **assembly_options) -> System:
     """Build the :class:`System` of a model (see the module docstring).
 
-    ``extra_elements``: more force elements (e.g. TDBs); ``base_motion``: base-motion terms
+    ``tdbs``: the model's TDBs to include (None: all, ``()``: none);
+    ``extra_elements``: force elements the model file does not declare; ``base_motion``: base-motion terms
     (default: at rest); ``n_modes``: overrides ``model.reduction.modes`` (default: all DOFs
     when the model has no reduction); ``extra_stations``: Stations (e.g. TDB planes) whose
     displacement is output; ``reduction_supports``: (position, k_x, k_z) list replacing the
@@ -647,7 +653,7 @@ def build_system(model, extra_elements=(), base_motion=None, n_modes=None,
     gravity with it (:func:`base_gravity`; default off, as in the seed);
     ``assembly_options``: see :func:`codegen.assembly.assemble`.
     """
-    elements = model_elements(model, amb_reduction_stiffness, current_smoothing)
+    elements = model_elements(model, amb_reduction_stiffness, current_smoothing, tdbs)
     elements += list(extra_elements)
     stations = [Station(f"sensor.{s.name}", s.position) for s in model.sensors]
     stations += list(extra_stations)

@@ -1,8 +1,8 @@
 """Linearised stability of the levitated closed loop of a scenario, checked before a run
 (``onboard simulate``, ``--check``; docs/reliability.md).
 
-The levitated rotor is inside the clearances, so the TDB elements a kind adds (and their
-``tdb.*`` overrides) are left out: their states and smoothed laws are NaN-prone in Newton's
+The levitated rotor is inside the clearances, so the model's TDB elements (and the
+scenario's ``tdb.*`` overrides) are left out: their states and smoothed laws are NaN-prone in Newton's
 iterations and carry no force at the equilibrium. The closed loop is linearised with
 design.linearise (the same CasADi model as the simulator) and its eigenvalues are checked.
 """
@@ -22,21 +22,22 @@ STABILITY_ABSOLUTE = 1e-6
 STABILITY_RELATIVE = 1e-10
 
 
-def without_tdb(scenario):
-    """The scenario without the TDB options and without its ``tdb.*`` overrides."""
-    return dataclasses.replace(scenario, options=None, overrides=MappingProxyType(
+def without_contact(scenario):
+    """The scenario without its TDBs (levitated means inside the clearances) and without
+    its ``tdb.*`` overrides."""
+    return dataclasses.replace(scenario, tdbs=(), overrides=MappingProxyType(
         {k: v for k, v in scenario.overrides.items() if not k.startswith("tdb.")}))
 
 
 def levitated_system(scenario):
-    """The scenario's system without the TDB elements a kind adds (levitated means inside
-    the clearances: no contact; their states and smoothed laws are NaN-prone in Newton's
+    """The scenario's system without its contact elements (levitated means inside the
+    clearances: no contact; their states and smoothed laws are NaN-prone in Newton's
     iterations) and without their overrides (tdb.*). A mass matrix that the modal reduction
     cannot factor (a unit typo such as "50 km" for "50 mm") is reported by the reduction
     itself as a one-line input error of the model file."""
-    from onboard.simulate.run import build_scenario_system
+    from onboard.simulate.prepared import build_scenario_system
 
-    return build_scenario_system(without_tdb(scenario))
+    return build_scenario_system(without_contact(scenario))
 
 
 def check_stability(scenario, system=None, speeds_count: int = 5):
@@ -51,12 +52,12 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
 
     from onboard.codegen.errors import InputError
     from onboard.design.linearise import Linearizer
-    from onboard.simulate.run import scenario_parameters
+    from onboard.simulate.prepared import scenario_parameters
 
     model = scenario.model
     if system is None:
         system = levitated_system(scenario)
-        scenario = without_tdb(scenario)
+        scenario = without_contact(scenario)
     if not model.ambs:
         return None
     if scenario.amb_shutdown is not None and scenario.amb_shutdown.time <= 0.0:

@@ -61,7 +61,7 @@ def load(model_path, base_motion=None):
     if not path.is_file():
         raise InputError(path, "model", str(path), "an existing model TOML file")
     model = load_model(path)
-    system = build_system(model, base_motion=base_motion)
+    system = build_system(model, base_motion=base_motion, tdbs=())  # levitated: no contact
     return model, system, Linearizer(system)
 
 

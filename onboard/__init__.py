@@ -1,9 +1,20 @@
 """onboard: nonlinear transient dynamics and optimal design of on-board rotors on AMBs.
 
-This package is the thin public face of the toolkit. The physics lives in the layers
-``derivation`` (symbolic element matrices), ``codegen`` (model files, assembly, compiled
-right-hand side), ``simulate`` (scenarios, integration, results) and ``design`` (linear
-analysis, stability maps, optimisation). The command line is ``onboard.cli``.
+The public API. The physics lives in the layers ``onboard.derivation`` (symbolic element
+matrices), ``onboard.codegen`` (model files, assembly, compiled right-hand side),
+``onboard.simulate`` (scenarios, the prepared simulation, integration, results) and
+``onboard.design`` (linear analysis, stability maps, optimisation); the command line is
+``onboard.cli``. Every function here imports its layer on first call, so ``import onboard``
+stays cheap.
+
+    import onboard
+    model = onboard.load_model("examples/models/benchmark_amb_rotor.toml")
+    sim = onboard.prepare("examples/scenarios/shock_contact_amb_on.toml")
+    result = sim.run()                       # or sim.run(parameters={"tdb.DE.clearance": 9e-5})
+    peak = float(result.dataset["contact_force_normal"].max())          # N
+    modes = onboard.modal("examples/academic_rig/model.toml", speed_rpm=9500)
+
+SI units everywhere (model and scenario files may write units: "100 um", "9500 rpm").
 """
 
 from importlib.metadata import PackageNotFoundError, version as _version
@@ -13,4 +24,80 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "load_model", "load_scenario", "prepare", "simulate", "modal",
+           "campbell", "sensitivity", "stability_map", "tune"]
+
+
+def load_model(path):
+    """A model file (TOML) -> validated :class:`onboard.codegen.model.schema.Model` (SI
+    units); bad input raises a one-line :class:`onboard.codegen.errors.InputError`."""
+    from onboard.codegen.model import load_model as load
+
+    return load(path)
+
+
+def load_scenario(path):
+    """A scenario file (TOML) -> :class:`onboard.simulate.scenario.Scenario` with its model."""
+    from onboard.simulate.scenario import load_scenario as load
+
+    return load(path)
+
+
+def prepare(scenario, **options):
+    """A :class:`onboard.simulate.prepared.Simulation` of a scenario (file path or
+    Scenario): the model's system built once, compiled once (on first run, cached on disk),
+    with ``run(parameters=..., x0=..., t=...)``, ``equilibrium(...)``,
+    ``initial_state(...)`` and ``linearise(...)``; parameters are p entries {name: SI}."""
+    from onboard.simulate.prepared import prepare as prepare_simulation
+
+    return prepare_simulation(scenario, **options)
+
+
+def simulate(scenario_path, *, out=None, progress=None, include_states: bool = False):
+    """Run a scenario file from its initial state -> :class:`onboard.simulate.run.RunResult`
+    (``.dataset``: xarray Dataset with provenance; written to ``out`` (netCDF) when given);
+    ``status`` is completed, diverged (one-line ``message`` with time and state) or partial."""
+    from onboard.simulate.run import run_scenario
+
+    return run_scenario(scenario_path, out=out, progress=progress, include_states=include_states)
+
+
+def modal(model_path, speed_rpm: float, overrides=None, **options):
+    """Closed-loop modes about the levitated equilibrium at ``speed_rpm`` (rpm): frequency
+    (Hz), damping ratio, whirl, JSON-ready (:func:`onboard.design.study.modal`)."""
+    from onboard.design import study
+
+    return study.modal(model_path, speed_rpm, overrides, **options)
+
+
+def campbell(model_path, speeds_rpm, overrides=None, **options):
+    """Campbell diagram of the linearised closed loop over ``speeds_rpm`` (rpm) with whirl
+    directions and critical speeds (:func:`onboard.design.study.campbell`)."""
+    from onboard.design import study
+
+    return study.campbell(model_path, speeds_rpm, overrides, **options)
+
+
+def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
+    """ISO 14839-3 sensitivity per action line at ``speed_rpm`` (rpm) and the bearings'
+    dynamic stiffness (:func:`onboard.design.study.sensitivity`)."""
+    from onboard.design import study
+
+    return study.sensitivity(model_path, speed_rpm, overrides, frequencies)
+
+
+def stability_map(spec_path, **options):
+    """Floquet maps for harmonic base rotation or spectral-abscissa maps over two gains, from
+    a map specification file -> xarray Dataset (:func:`onboard.design.stability_map.run`)."""
+    from onboard.design import stability_map as maps
+
+    return maps.run(maps.load_spec(spec_path), **options)
+
+
+def tune(problem_path, out_dir, **options):
+    """Tune controller/TDB parameters against a problem file (objectives, constraints, load
+    cases); writes the iteration log, the tuned model and a report into ``out_dir``
+    (:func:`onboard.design.optimise.tune.tune`)."""
+    from onboard.design.optimise.tune import tune as run_tune
+
+    return run_tune(problem_path, out_dir, **options)

@@ -1,28 +1,37 @@
 """Scenario files (TOML) -> :class:`Scenario`: what to simulate with a model file.
 
+A scenario is plain data: the model's force elements (AMBs, bearings, TDBs) come from the
+model file (:func:`codegen.rhs.model_elements`); the scenario says how long, how fast, how
+the base moves, which events happen (AMB shutdown) and which parameters it changes.
 Layout (paths are relative to the scenario file)::
 
-    kind = "constant_speed"        # a registered kind: run_up, constant_speed, amb_shutdown, ...
     model = "../models/benchmark_amb_rotor.toml"
     description = "..."            # optional
     duration = "12 s"
     output_step = "0.1 ms"         # output sampling
+    tdbs = ["DE", "NDE"]           # optional: the model's TDBs in the run (default all;
+                                   # [] runs without them)
+    initial_state = "levitated"    # optional: levitated | undeflected (default below)
+    gravity_follows_base = false   # optional: turn gravity with the base (codegen.rhs)
     [solver]                       method (dopri5 | rk4 | rk5 | cvodes), rtol, atol,
                                    step (fixed step of rk4/rk5), max_step
     [speed]                        profile = "constant": speed
                                    profile = "ramp": initial, rate, max, start_time (0)
     [[base_motion]]                type = sine | shock | constant | accelerogram
                                    (see codegen.base_motion.motion_from_table)
-    [amb_shutdown]                 time, decay_time (0: currents cut), ambs (default all)
+    [amb_shutdown]                 event: time, decay_time (0: currents cut), ambs (default all)
     [overrides]                    "dotted.parameter.name" = value (SI number or with a unit),
-                                   names of Model.parameters() or of the base motion items;
-                                   names starting with "tdb." are passed on unchecked
-    [KIND]                         options of the kind (e.g. [rotor_drop]), parsed by the
-                                   kind's registered parser
+                                   names of Model.parameters(), of the base-motion items or
+                                   of the TDB fields (tdb.NAME.FIELD), unit-checked here and
+                                   checked against the built system's p by
+                                   :mod:`simulate.prepared`
 
-Kinds are a registry (:func:`register_kind`): a kind names its required sections and may
-parse its own ``[KIND]`` table, so the TDB issue adds ``rotor_drop`` without touching this
-file. Errors are one line: ``InputError(file, field, value, expected)``.
+``initial_state`` defaults to ``levitated`` (the static equilibrium with the AMBs carrying
+the rotor, :meth:`simulate.prepared.Simulation.equilibrium`) when the run has contact
+elements (TDBs) and AMBs that are on at t = 0: contact must come from the scenario (a
+shutdown, base motion), not from the AMBs catching the rotor at t = 0; otherwise to
+``undeflected`` (every state at its declared initial value). Errors are one line:
+``InputError(file, field, value, expected)``.
 """
 
 from __future__ import annotations
@@ -33,7 +42,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Callable, Mapping
+from typing import Mapping
 
 from onboard.codegen.base_motion import BaseMotion, motion_from_table
 from onboard.codegen.errors import InputError
@@ -109,12 +118,14 @@ class AMBShutdown:
     ambs: tuple[str, ...] = ()
 
 
+INITIAL_STATES = ("levitated", "undeflected")
+
+
 @dataclass(frozen=True)
 class Scenario:
     name: str
     file: str | None
     file_hash: str
-    kind: str
     model_file: str
     model: Model
     duration: float  # s
@@ -124,7 +135,11 @@ class Scenario:
     base_motion: BaseMotion = BaseMotion()
     amb_shutdown: AMBShutdown | None = None
     overrides: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
-    options: Any = None  # what the kind's parser returned from the [KIND] table
+    #: the model's TDBs in the run (None: all of them; (): none)
+    tdbs: tuple[str, ...] | None = None
+    #: "levitated", "undeflected", or None for the default of the module docstring
+    initial_state: str | None = None
+    gravity_follows_base: bool = False
     description: str = ""
 
     @property
@@ -151,96 +166,23 @@ class Scenario:
         out.update(self.overrides)
         return out
 
+    def amb_on_at_start(self) -> bool:
+        """The model has AMBs and they are not shut down at t = 0."""
+        return bool(self.model.ambs) and (self.amb_shutdown is None or self.amb_shutdown.time > 0.0)
+
     def attributes(self) -> dict:
         """Flat provenance for the results file."""
-        return {"scenario": self.name, "scenario_kind": self.kind, "scenario_file": self.file or "",
+        return {"scenario": self.name, "scenario_file": self.file or "",
                 "scenario_hash": self.file_hash, "model_file": self.model_file,
                 "model_hash": self.model.file_hash, "duration": self.duration,
                 "output_step": self.output_step}
 
 
-# ---- kinds registry ----------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Kind:
-    """A scenario kind: ``requires`` lists sections that must be present (``speed``,
-    ``amb_shutdown``, ``base_motion``, or the kind's own table); ``parse(table, context)`` turns
-    the ``[KIND]`` table (``{}`` if absent) into the scenario's ``options``; ``check(scenario)``
-    may reject a combination (raise InputError)."""
-
-    name: str
-    description: str
-    requires: tuple[str, ...] = ()
-    parse: Callable[[dict, "ParseContext"], Any] | None = None
-    check: Callable[[Scenario], None] | None = None
-
-
-@dataclass(frozen=True)
-class ParseContext:
-    """Handed to a kind's parser: the file, the model and the scenario's directory."""
-
-    file: str | None
-    model: Model
-    base_dir: Path
-
-    def error(self, field_name, value, expected) -> InputError:
-        return InputError(self.file, field_name, value, expected)
-
-
-KINDS: dict[str, Kind] = {}
-
-
-def register_kind(kind: Kind, *, replace: bool = False) -> Kind:
-    """Add a scenario kind (the TDB issue registers ``rotor_drop`` here)."""
-    if kind.name in KINDS and not replace:
-        raise ValueError(f"scenario kind {kind.name!r} is already registered")
-    KINDS[kind.name] = kind
-    return kind
-
-
-def _check_run_up(scenario: Scenario) -> None:
-    if scenario.speed.profile != "ramp":
-        raise InputError(scenario.file, "speed.profile", scenario.speed.profile,
-                         "'ramp' for a run_up scenario")
-
-
-def _check_constant(scenario: Scenario) -> None:
-    if scenario.speed.profile != "constant":
-        raise InputError(scenario.file, "speed.profile", scenario.speed.profile,
-                         "'constant' for a constant_speed scenario")
-
-
-def _check_shutdown(scenario: Scenario) -> None:
-    if not scenario.model.ambs:
-        raise InputError(scenario.file, "model", scenario.model_file, "a model with AMBs to shut down")
-    if not scenario.amb_shutdown.time < scenario.duration:
-        raise InputError(scenario.file, "amb_shutdown.time", scenario.amb_shutdown.time,
-                         f"a time before the end of the run ({scenario.duration:g} s)")
-
-
-register_kind(Kind("run_up", "unbalance run-up: speed ramp to a maximum", ("speed",),
-                   check=_check_run_up))
-register_kind(Kind("constant_speed", "constant speed, optionally with base motion", ("speed",),
-                   check=_check_constant))
-register_kind(Kind("amb_shutdown", "AMBs shut down at t_off (currents to zero)",
-                   ("amb_shutdown",), check=_check_shutdown))
-
-
-def _register_plug_ins() -> None:
-    """Kinds of later issues, registered through their own modules (the plug-in point):
-    the touchdown-bearing kinds (rotor_drop, drop_base_motion, base_motion_contact)."""
-    from onboard.codegen.tdb.scenarios import register
-
-    register(register_kind, Kind)
-
-
-_register_plug_ins()
-
-
 # ---- loading ---------------------------------------------------------------------------------
 
-TOP_KEYS = ("kind", "model", "name", "description", "duration", "output_step", "solver",
-            "speed", "base_motion", "amb_shutdown", "overrides")
+TOP_KEYS = ("model", "name", "description", "duration", "output_step", "tdbs",
+            "initial_state", "gravity_follows_base", "solver", "speed", "base_motion",
+            "amb_shutdown", "overrides")
 
 
 def _keys(file, table, allowed, path):
@@ -288,7 +230,7 @@ _UNIT_KINDS = {"m/s**2": "acceleration", "m/s^2": "acceleration", "Hz": "frequen
 
 def override_kind(name: str, unit: str | None = None) -> str | None:
     """The quantity kind of an override: from the base-motion parameter's ``unit``, else from
-    the last component of a model parameter name; None when unknown (``tdb.*``)."""
+    the last component of a model parameter name; None when unknown."""
     if unit is not None and unit in _UNIT_KINDS:
         return _UNIT_KINDS[unit]
     return _PARAMETER_KINDS.get(name.rsplit(".", 1)[-1])
@@ -297,66 +239,49 @@ def override_kind(name: str, unit: str | None = None) -> str | None:
 def override_value(value, *, file=None, field_name="overrides", kind: str | None = None) -> float:
     """An override in SI. With a known ``kind`` the value is converted and its dimension
     checked like the model file's own field (:func:`codegen.units.to_si`: "18000 rpm" for a
-    frequency is 300 Hz, "17 kg" for a mass_radius is an error). Without one (``tdb.*``):
-    :func:`codegen.units.to_base_si` (base SI units; Hz stays 1/s).
-
-    Replaces the first wave's to_base_si for every override: base units accepted any
-    dimension and turned "18000 rpm" for a filter frequency into 1885 (rad/s) instead of
-    300 Hz (found by tests/test_reliability_fuzz.py)."""
+    frequency is 300 Hz, "17 kg" for a mass_radius is an error); without one,
+    :func:`codegen.units.to_base_si` (base SI units; Hz stays 1/s)."""
     if kind is not None:
         return to_si(value, kind, file=file, field=field_name)
     return to_base_si(value, file=file, field=field_name)
 
 
-def load_scenario(path) -> Scenario:
-    """Read and validate a scenario file and the model it refers to."""
-    path = Path(path)
+def _read_toml(path: Path) -> tuple[bytes, dict]:
     file = str(path)
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise InputError(file, "<file>", file, f"a readable scenario file ({exc.strerror})") from None
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        return raw, tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(file, "<syntax>", str(exc), "valid TOML") from None
-    kind_name = data.get("kind", "<missing>")
-    if not isinstance(kind_name, str) or kind_name not in KINDS:  # a list is unhashable (fuzz)
-        raise InputError(file, "kind", kind_name, "a scenario kind, one of: " + ", ".join(KINDS))
-    kind = KINDS[kind_name]
-    _keys(file, data, TOP_KEYS + (kind_name,), "")
-    for section in kind.requires:
-        if section not in data:
-            raise InputError(file, section, "<missing>", f"a [{section}] section for a {kind_name} scenario")
 
+
+def _model(file, data, base_dir: Path):
     model_ref = data.get("model", "<missing>")
     if not isinstance(model_ref, str):
         raise InputError(file, "model", model_ref, "the model file, relative to the scenario file")
-    base_dir = path.parent
-    model_path = (base_dir / model_ref)
+    model_path = base_dir / model_ref
     if not model_path.is_file():
         raise InputError(file, "model", model_ref, f"an existing model file (looked for {model_path})")
-    model = load_model(model_path)
+    return model_path, load_model(model_path)
 
-    name = data.get("name", path.stem)
-    if not isinstance(name, str) or not name:
-        raise InputError(file, "name", name, "a non-empty string")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise InputError(file, "description", description, "a string")
-    duration = _quantity(file, data, "duration", "time", "", positive=True)
-    output_step = _quantity(file, data, "output_step", "time", "", positive=True)
-    if output_step > duration:
-        raise InputError(file, "output_step", data["output_step"], f"at most the duration {duration:g} s")
 
-    solver = _solver(file, data)
-    speed = _speed(file, data)
+def _text(file, data, key, default) -> str:
+    value = data.get(key, default)
+    if not isinstance(value, str) or (key == "name" and not value):
+        raise InputError(file, key, value, "a non-empty string" if key == "name" else "a string")
+    return value
+
+
+def _base_motion(file, data, base_dir: Path) -> BaseMotion:
     items = data.get("base_motion", [])
     if not isinstance(items, list):
         raise InputError(file, "base_motion", items, "an array of [[base_motion]] tables")
     for i, t in enumerate(items):
         # codegen.base_motion reads the record "<missing>" when the key is absent and then
-        # names that non-file in its error; catch it here (found by the fuzz)
+        # names that non-file in its error: catch it here
         if isinstance(t, dict) and t.get("type") == "accelerogram" and "file" not in t:
             raise InputError(file, f"base_motion[{i}].file", "<missing>",
                              "a CSV file name (relative to the scenario)")
@@ -366,21 +291,59 @@ def load_scenario(path) -> Scenario:
     for i, n in enumerate(names):
         if n in names[:i]:
             raise InputError(file, f"base_motion[{i}].name", n, "a name not used by another item")
-    base_motion = BaseMotion(motions)
+    return BaseMotion(motions)
+
+
+def _tdbs(file, data, model) -> tuple[str, ...] | None:
+    if "tdbs" not in data:
+        return None
+    names = data["tdbs"]
+    known = list(model.tdb_tables)
+    if not isinstance(names, list) or not all(isinstance(n, str) and n in known for n in names):
+        raise InputError(file, "tdbs", names, "a list of TDB names of the model, from: "
+                         + (", ".join(known) if known else "(none: the model has no [tdb.NAME])"))
+    return tuple(names)
+
+
+def _choice(file, data, key, choices, default):
+    value = data.get(key, default)
+    if value is not default and value not in choices:
+        raise InputError(file, key, value, "one of: " + ", ".join(map(str, choices)))
+    return value
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario file and the model it refers to."""
+    path = Path(path)
+    file = str(path)
+    raw, data = _read_toml(path)
+    _keys(file, data, TOP_KEYS, "")
+    model_path, model = _model(file, data, path.parent)
+    duration = _quantity(file, data, "duration", "time", "", positive=True)
+    output_step = _quantity(file, data, "output_step", "time", "", positive=True)
+    if output_step > duration:
+        raise InputError(file, "output_step", data["output_step"], f"at most the duration {duration:g} s")
+    base_motion = _base_motion(file, data, path.parent)
     shutdown = _shutdown(file, data, model)
-    overrides = _overrides(file, data, model, base_motion)
-    context = ParseContext(file, model, base_dir)
-    options = kind.parse(data.get(kind_name, {}), context) if kind.parse else None
-    if kind.parse is None and kind_name in data and kind_name not in TOP_KEYS:
-        raise InputError(file, kind_name, data[kind_name], f"no [{kind_name}] table (this kind has no options)")
-    scenario = Scenario(name=name, file=file, file_hash=hashlib.sha256(raw).hexdigest(),
-                        kind=kind_name, model_file=str(model_path), model=model, duration=duration,
-                        output_step=output_step, solver=solver, speed=speed, base_motion=base_motion,
-                        amb_shutdown=shutdown, overrides=MappingProxyType(overrides),
-                        options=options, description=description)
-    if kind.check:
-        kind.check(scenario)
-    return scenario
+    if shutdown is not None and not shutdown.time < duration:
+        raise InputError(file, "amb_shutdown.time", shutdown.time,
+                         f"a time before the end of the run ({duration:g} s)")
+    follows = data.get("gravity_follows_base", False)
+    if not isinstance(follows, bool):
+        raise InputError(file, "gravity_follows_base", follows, "true or false")
+    if model.tdb_tables:
+        from onboard.codegen.tdb.config import parse_tdbs
+        parse_tdbs(model.tdb_tables, model.file)      # the TDB tables' errors at load time
+    return Scenario(name=_text(file, data, "name", path.stem), file=file,
+                    file_hash=hashlib.sha256(raw).hexdigest(), model_file=str(model_path),
+                    model=model, duration=duration, output_step=output_step,
+                    solver=_solver(file, data), speed=_speed(file, data),
+                    base_motion=base_motion, amb_shutdown=shutdown,
+                    overrides=MappingProxyType(_overrides(file, data, model, base_motion)),
+                    tdbs=_tdbs(file, data, model),
+                    initial_state=_choice(file, data, "initial_state", INITIAL_STATES, None),
+                    gravity_follows_base=follows,
+                    description=_text(file, data, "description", ""))
 
 
 def _solver(file, data) -> Solver:
@@ -435,6 +398,8 @@ def _shutdown(file, data, model) -> AMBShutdown | None:
     if not isinstance(t, dict):
         raise InputError(file, "amb_shutdown", t, "a table")
     _keys(file, t, ("time", "decay_time", "ambs"), "amb_shutdown")
+    if not model.ambs:
+        raise InputError(file, "amb_shutdown", "[amb_shutdown]", "a model with AMBs to shut down")
     time = _quantity(file, t, "time", "time", "amb_shutdown", nonnegative=True)
     decay = _quantity(file, t, "decay_time", "time", "amb_shutdown", default=0.0, nonnegative=True)
     names = [amb.name for amb in model.ambs]
@@ -455,15 +420,22 @@ def _overrides(file, data, model, base_motion) -> dict[str, float]:
     flat = _flatten(t)
     for key, value in flat.items():
         where = f"overrides.{key}"
-        if key not in known and not key.startswith("tdb."):
-            raise InputError(file, where, value, "a parameter of the model or of the base motion, e.g. "
-                             + ", ".join(sorted(known)[:4]) + ", ...")
+        if key not in known and not _tdb_field(model, key):
+            raise InputError(file, where, value, "a parameter of the model, of the base motion "
+                             "or of a TDB, e.g. " + ", ".join(sorted(known)[:4]) + ", ...")
         if key.startswith("tdb."):
             kind = _tdb_override_kind(model, key)
         else:
             kind = override_kind(key, motion_units.get(key))
         out[key] = override_value(value, file=file, field_name=where, kind=kind)
     return out
+
+
+def _tdb_field(model, key: str) -> bool:
+    """``tdb.NAME.FIELD`` names a TDB of the model (its field is checked against the built
+    system's p by simulate.prepared)."""
+    parts = key.split(".")
+    return len(parts) == 3 and parts[0] == "tdb" and parts[1] in model.tdb_tables
 
 
 def _tdb_override_kind(model, key: str) -> str | None:

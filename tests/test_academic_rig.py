@@ -322,7 +322,7 @@ def engine_systems(model):
     from onboard.codegen.rhs import build_system
     basis = {a.name: rig_plant.BASIS_STIFFNESS for a in model.ambs}
     return {gravity: build_system(dataclasses.replace(model, gravity=gravity),
-                                  amb_reduction_stiffness=basis)
+                                  amb_reduction_stiffness=basis, tdbs=())
             for gravity in (False, True)}
 
 

@@ -21,9 +21,9 @@ import pytest
 from onboard.codegen.base_motion import BaseMotion, ShockTrain
 from onboard.codegen.model import load_model
 from onboard.codegen.rhs import build_system
-from onboard.codegen.tdb.element import tdb_elements
 from onboard.simulate.integrate import SolverSettings
-from onboard.simulate.run import compile_model_system, run_system, state_tolerances
+from onboard.codegen.compile import compile_system
+from onboard.simulate.run import run_system, state_tolerances
 
 MODEL = Path(__file__).resolve().parents[1] / "examples" / "models" / "benchmark_amb_rotor_tdb.toml"
 G = 9.80665
@@ -34,8 +34,8 @@ def shock_system():
     model = load_model(MODEL)
     motion = BaseMotion((ShockTrain("shock", "z0", "half_sine", 3 * G, 0.02, count=1,
                                     period=0.2, start_time=0.2),))
-    system = build_system(model, extra_elements=tdb_elements(model), base_motion=motion)
-    return system, compile_model_system(system)
+    system = build_system(model, base_motion=motion)
+    return system, compile_system(system.rhs, system.outputs, system.structure_key)
 
 
 def test_benchmark_setting_meets_the_peak_force_criterion_with_contact(shock_system):

@@ -32,8 +32,7 @@ from onboard.cli import main
 from onboard.simulate.results import read_netcdf
 
 TDB_MODEL = EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml"
-DROP = f"""kind = "rotor_drop"
-model = "{TDB_MODEL.as_posix()}"
+DROP = f"""model = "{TDB_MODEL.as_posix()}"
 duration = "40 ms"
 output_step = "0.1 ms"
 [solver]
@@ -108,7 +107,7 @@ def test_unstable_controller_warns_then_diverges_with_results_written(tmp_path):
     model = tmp_path / "model.toml"
     model.write_text(dumps(data))
     scenario = tmp_path / "scenario.toml"
-    scenario.write_text(f'kind = "constant_speed"\nmodel = "{model.as_posix()}"\n'
+    scenario.write_text(f'model = "{model.as_posix()}"\n'
                         'duration = "0.5 s"\noutput_step = "0.1 ms"\n'
                         '[speed]\nprofile = "constant"\nspeed = "0 rpm"\n')
     out = tmp_path / "run.nc"

@@ -126,7 +126,7 @@ def assert_clear(code, out, err, mutation: Mutation, files):
 def scenario_for(model_path: Path, directory: Path) -> Path:
     """A short constant-speed scenario of a model (what the model fuzz loads it through)."""
     path = directory / "scenario.toml"
-    path.write_text(f'kind = "constant_speed"\nmodel = "{model_path.as_posix()}"\n'
+    path.write_text(f'model = "{model_path.as_posix()}"\n'
                     'duration = "10 ms"\noutput_step = "1 ms"\n'
                     '[speed]\nprofile = "constant"\nspeed = "3000 rpm"\n')
     return path
@@ -346,7 +346,7 @@ def test_accelerogram_without_file_names_the_field(tmp_path):
 def test_tdb_override_with_a_wrong_dimension_is_refused(tmp_path):
     """Regression: tdb.* overrides went through base units unchecked ('5 kg' as 5 m)."""
     scenario = tmp_path / "drop.toml"
-    scenario.write_text(f'kind = "rotor_drop"\nmodel = "{(EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml").as_posix()}"\n'
+    scenario.write_text(f'model = "{(EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml").as_posix()}"\n'
                         'duration = "10 ms"\noutput_step = "1 ms"\n[speed]\nprofile = "constant"\n'
                         'speed = "0 rpm"\n[amb_shutdown]\ntime = "1 ms"\n'
                         '[overrides]\n"tdb.DE.clearance" = "5 kg"\n')

@@ -145,7 +145,8 @@ def test_chunking_does_not_change_the_numbers():
     chunk_wall_time per chunk). Four schedules, from one chunk to about 80: bit-identical
     outputs and the same number of steps."""
     from onboard.codegen.compile import compile_system
-    from onboard.simulate.run import build_scenario_system, run_system, scenario_parameters
+    from onboard.simulate.prepared import build_scenario_system, scenario_parameters
+    from onboard.simulate.run import run_system
     from onboard.simulate.scenario import load_scenario
 
     scenario = load_scenario(write_scenario(Path(os.environ["ONBOARD_CACHE_DIR"]) / "work", 3000.0))

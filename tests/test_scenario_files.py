@@ -1,4 +1,5 @@
-"""simulate.scenario: scenario TOML files -> validated Scenario; kinds registry.
+"""simulate.scenario: scenario TOML files -> validated Scenario (plain data: events, TDB
+selection, initial state).
 
 Oracles: unit definitions (rpm, rpm/s, G, ms), the ramp's closed form
 Omega(t) = min(Omega_0 + a t, Omega_max), and one-line error messages naming file, field and
@@ -28,7 +29,6 @@ def write(tmp_path, text, name="scenario.toml"):
 
 
 BASE = '''
-kind = "constant_speed"
 model = "@MODEL@"
 duration = "2 s"
 output_step = "1 ms"
@@ -79,7 +79,7 @@ def test_base_scenario_values(tmp_path):
 
 
 def test_run_up_ramp_closed_form(tmp_path):
-    text = BASE.replace('kind = "constant_speed"', 'kind = "run_up"').replace(
+    text = BASE.replace(
         'profile = "constant"\nspeed = "9500 rpm"',
         'profile = "ramp"\ninitial = "100 rpm"\nrate = "50 rpm/s"\nmax = "9500 rpm"')
     s = sc.load_scenario(write(tmp_path, text))
@@ -96,18 +96,18 @@ def test_run_up_ramp_closed_form(tmp_path):
     assert values["speed_ramp_rate"] == pytest.approx(50 * RPM, rel=1e-12)
 
 
-def test_amb_shutdown_kind(tmp_path):
-    text = BASE.replace('kind = "constant_speed"', 'kind = "amb_shutdown"') + \
-        '[amb_shutdown]\ntime = "1 s"\ndecay_time = "5 ms"\nambs = ["DE"]\n'
+def test_amb_shutdown_event(tmp_path):
+    text = BASE + '[amb_shutdown]\ntime = "1 s"\ndecay_time = "5 ms"\nambs = ["DE"]\n'
     s = sc.load_scenario(write(tmp_path, text))
     assert s.amb_shutdown == sc.AMBShutdown(1.0, 0.005, ("DE",))
     values = s.parameter_values()
     assert values["ambs.DE.shutdown_time"] == 1.0 and values["ambs.DE.shutdown_decay"] == 0.005
     assert "ambs.NDE.shutdown_time" not in values
     assert values["speed_ramp_rate"] == 0.0 and values["speed"] == pytest.approx(9500 * RPM)
-    missing = BASE.replace('kind = "constant_speed"', 'kind = "amb_shutdown"')
-    with pytest.raises(InputError, match=r"amb_shutdown = <missing>"):
-        sc.load_scenario(write(tmp_path, missing, "b.toml"))
+    assert s.amb_on_at_start()
+    late = BASE + '[amb_shutdown]\ntime = "3 s"\n'
+    with pytest.raises(InputError, match=r"amb_shutdown.time = 3"):
+        sc.load_scenario(write(tmp_path, late, "b.toml"))
 
 
 def test_accelerogram_path_is_relative_to_the_scenario(tmp_path):
@@ -138,53 +138,47 @@ def test_accelerogram_without_file_names_the_field(tmp_path):
     assert "\n" not in message
 
 
-def test_tdb_kinds_are_registered():
-    for name in ("rotor_drop", "drop_base_motion", "base_motion_contact"):
-        assert name in sc.KINDS
+TDB_MODEL = ROOT / "examples" / "models" / "benchmark_amb_rotor_tdb.toml"
 
 
-def test_registry_plug_in_point(tmp_path):
-    seen = {}
-
-    def parse(table, context):
-        if "release_time" not in table:
-            raise context.error("rotor_drop_test.release_time", "<missing>", "a time")
-        seen["model"] = context.model.name
-        return {"release_time": float(table["release_time"])}
-
-    sc.register_kind(sc.Kind("rotor_drop_test", "a plug-in kind of this test", ("rotor_drop_test",),
-                             parse=parse))
-    try:
-        with pytest.raises(ValueError):
-            sc.register_kind(sc.Kind("rotor_drop_test", "twice"))
-        text = BASE.replace('kind = "constant_speed"', 'kind = "rotor_drop_test"') + \
-            "[rotor_drop_test]\nrelease_time = 0.25\n"
-        s = sc.load_scenario(write(tmp_path, text))
-        assert s.kind == "rotor_drop_test" and s.options == {"release_time": 0.25}
-        assert seen["model"] == "benchmark_amb_rotor"
-        bad = BASE.replace('kind = "constant_speed"', 'kind = "rotor_drop_test"') + "[rotor_drop_test]\n"
-        with pytest.raises(InputError, match="release_time"):
-            sc.load_scenario(write(tmp_path, bad, "bad.toml"))
-    finally:
-        del sc.KINDS["rotor_drop_test"]
+def test_tdb_selection_and_initial_state(tmp_path):
+    """The model owns its TDBs: a scenario selects some (``tdbs``), none (``[]``) or, by
+    default, all; ``initial_state`` is kept as written (None: the default rule)."""
+    text = BASE.replace("@MODEL@", str(TDB_MODEL))
+    s = sc.load_scenario(write(tmp_path, text))
+    assert s.tdbs is None and s.initial_state is None
+    s = sc.load_scenario(write(tmp_path, 'tdbs = ["DE"]\ninitial_state = "undeflected"\n' + text))
+    assert s.tdbs == ("DE",) and s.initial_state == "undeflected"
+    assert sc.load_scenario(write(tmp_path, "tdbs = []\n" + text)).tdbs == ()
+    one_line_input_error(sc.load_scenario, write(tmp_path, 'tdbs = ["XX"]\n' + text), "tdbs",
+                         "['XX']")
+    one_line_input_error(sc.load_scenario, write(tmp_path, 'initial_state = "resting"\n' + text),
+                         "initial_state", "resting")
 
 
-def test_tdb_overrides_pass_through(tmp_path):
-    text = BASE + '"tdb.DE.clearance" = "100 um"\n'
+def test_a_scenario_kind_is_no_longer_a_key(tmp_path):
+    """Scenarios are plain data: a ``kind`` key is refused like any unknown key (one line)."""
+    one_line_input_error(sc.load_scenario, write(tmp_path, 'kind = "rotor_drop"\n' + BASE), "kind",
+                         "rotor_drop")
+
+
+def test_tdb_overrides_are_unit_checked(tmp_path):
+    text = BASE.replace("@MODEL@", str(TDB_MODEL)) + '"tdb.DE.clearance" = "100 um"\n'
     s = sc.load_scenario(write(tmp_path, text))
     assert s.overrides["tdb.DE.clearance"] == pytest.approx(1e-4, rel=1e-12)
+    one_line_input_error(sc.load_scenario, write(tmp_path, BASE + '"tdb.DE.clearance" = "100 um"\n'),
+                         "overrides.tdb.DE.clearance", "100 um")
 
 
 WRONG = [
-    ("unknown kind", 'kind = "constant_speed"', 'kind = "fly"', "kind", "fly"),
     ("missing model file", 'model = "@MODEL@"', 'model = "nowhere.toml"', "model", "nowhere.toml"),
     ("negative duration", 'duration = "2 s"', 'duration = "-2 s"', "duration", "-2 s"),
     ("duration in metres", 'duration = "2 s"', 'duration = "2 m"', "duration", "2 m"),
     ("unknown key", 'duration = "2 s"', 'duration = "2 s"\nlength = 3', "length", "3"),
     ("unknown solver", 'method = "rk4"', 'method = "euler"', "solver.method", "euler"),
     ("speed in metres", 'speed = "9500 rpm"', 'speed = "9500 m"', "speed.speed", "9500 m"),
-    ("ramp for constant kind", 'profile = "constant"\nspeed = "9500 rpm"',
-     'profile = "ramp"\nrate = "50 rpm/s"\nmax = "100 rpm"', "speed.profile", "ramp"),
+    ("ramp that goes nowhere", 'profile = "constant"\nspeed = "9500 rpm"',
+     'profile = "ramp"\ninitial = "100 rpm"\nrate = "50 rpm/s"\nmax = "100 rpm"', "speed.max", "100 rpm"),
     ("unknown override", '"shocks.peak" = "2 G"', '"shocks.peek" = "2 G"', "overrides.shocks.peek", "2 G"),
     ("override NaN", '"shocks.peak" = "2 G"', '"shocks.peak" = nan', "overrides.shocks.peak", "nan"),
     ("shock peak in mm", 'peak = "3 G"', 'peak = "3 mm"', "base_motion[0].peak", "3 mm"),

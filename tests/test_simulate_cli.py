@@ -32,7 +32,7 @@ def private_cache(tmp_path_factory, monkeypatch):
 
 def write_scenario(directory: Path, body: str, name="scenario.toml") -> Path:
     path = directory / name
-    path.write_text(f'kind = "constant_speed"\nmodel = "{MODEL.as_posix()}"\n' + body)
+    path.write_text(f'model = "{MODEL.as_posix()}"\n' + body)
     return path
 
 
@@ -86,8 +86,7 @@ def test_diverging_run_names_time_and_state(tmp_path, capsys):
     stiffness k_x and gravity pull the rotor onto a pole, where the nonlinear force (eq. 2.17)
     is singular; the run stops there, names the time and state, writes what it has."""
     benchmark = MODEL.parent / "benchmark_amb_rotor.toml"
-    body = f"""kind = "constant_speed"
-model = "{benchmark.as_posix()}"
+    body = f"""model = "{benchmark.as_posix()}"
 duration = "1 s"
 output_step = "1 ms"
 [speed]
@@ -168,7 +167,8 @@ def test_overrides_through_p_equal_a_rebuilt_model(tmp_path):
     compared at 1e-6 of the peak displacement)."""
     from onboard.codegen.rhs import build_system
     from onboard.simulate.integrate import SolverSettings
-    from onboard.simulate.run import build_scenario_system, run_scenario, run_system, scenario_parameters
+    from onboard.simulate.prepared import build_scenario_system, scenario_parameters
+    from onboard.simulate.run import run_scenario, run_system
     from onboard.simulate.scenario import load_scenario
 
     body = SINE.format(duration="20 ms", step="0.1 ms") + \
@@ -196,27 +196,25 @@ def shared_base(scenario):
     return scenario.base_motion
 
 
-# ---- touchdown-bearing scenarios (issue 4 item 7) -------------------------------------
+# ---- touchdown-bearing scenarios ------------------------------------------------------
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-TDB_SCENARIOS = {"drop_at_rest.toml": "rotor_drop", "drop_at_speed.toml": "rotor_drop",
-                 "drop_base_motion.toml": "drop_base_motion",
-                 "shock_contact_amb_on.toml": "base_motion_contact"}
+TDB_SCENARIOS = ("drop_at_rest.toml", "drop_at_speed.toml", "drop_base_motion.toml",
+                 "shock_contact_amb_on.toml")
 
 
-@pytest.mark.parametrize("name", sorted(TDB_SCENARIOS))
-def test_tdb_example_scenarios_load_with_their_kinds(name):
-    # the kinds registered by codegen.tdb.scenarios load from files; the built system has
-    # both TDBs (their race-speed states and p entries) and every scenario value reaches p
-    from onboard.simulate.run import build_scenario_system, scenario_parameters
-    from onboard.simulate.scenario import load_scenario
+@pytest.mark.parametrize("name", TDB_SCENARIOS)
+def test_tdb_example_scenarios_build_the_model_tdbs(name):
+    # the model file owns its TDBs: the built system has both (their race-speed states and
+    # p entries), the run starts levitated, and every scenario value reaches p
+    from onboard.simulate.prepared import prepare
 
-    scenario = load_scenario(EXAMPLES / "scenarios" / name)
-    assert scenario.kind == TDB_SCENARIOS[name]
-    system = build_scenario_system(scenario)
+    simulation = prepare(EXAMPLES / "scenarios" / name)
+    scenario, system = simulation.scenario, simulation.system
     for tdb in ("DE", "NDE"):
         assert f"tdb.{tdb}.race_speed" in system.state_names
         assert f"tdb.{tdb}.clearance" in system.parameter_names
-    values = scenario_parameters(scenario, system)
+    assert simulation.starts_levitated
+    values = simulation.parameters
     if scenario.amb_shutdown is not None:
         assert values["ambs.DE.shutdown_time"] == scenario.amb_shutdown.time
     else:
@@ -264,42 +262,34 @@ def test_drop_through_the_cli_writes_the_tdb_plots(tmp_path, capsys):
 
 
 def test_scenario_gravity_follows_base_reaches_the_builder(tmp_path):
-    # build_scenario_system passes a scenario's gravity_follows_base to build_system (the
-    # base orientation quaternion states appear); the scenario-file key itself belongs to
-    # simulate/scenario.py, so the flag is set here on a Scenario subclass
-    import dataclasses
-    from onboard.simulate.run import build_scenario_system
-    from onboard.simulate.scenario import Scenario, load_scenario
+    # the scenario key gravity_follows_base reaches build_system (the base orientation
+    # quaternion states appear) and changes the structure
+    from onboard.simulate.prepared import build_scenario_system
+    from onboard.simulate.scenario import load_scenario
 
-    @dataclasses.dataclass(frozen=True)
-    class Following(Scenario):
-        gravity_follows_base: bool = False
-
-    scenario = load_scenario(write_scenario(tmp_path, SINE.format(duration="10 ms",
-                                                                  step="1 ms")))
-    fields = {f.name: getattr(scenario, f.name) for f in dataclasses.fields(Scenario)}
-    plain = build_scenario_system(scenario)
-    turned = build_scenario_system(Following(**fields, gravity_follows_base=True))
+    body = SINE.format(duration="10 ms", step="1 ms")
+    scenario = load_scenario(write_scenario(tmp_path, body))
+    turned = load_scenario(write_scenario(tmp_path, "gravity_follows_base = true\n" + body))
+    plain, turned = build_scenario_system(scenario), build_scenario_system(turned)
     assert "base_orientation.w" not in plain.state_names
     assert turned.state_names[-5:-1] == [f"base_orientation.{c}" for c in "wxyz"]
     assert turned.structure_key != plain.structure_key
 
 
 def test_levitated_state_carries_the_weight_and_tdb_scenarios_start_there(tmp_path):
-    """simulate.run.levitated_state: every rate is zero (1e-9 of the first residual) and the
+    """simulate.prepared.levitated_state: every rate is zero (1e-9 of the first residual) and the
     AMB forces carry the rotor's weight, sum of f cos(beta) over the action lines = m g with
     m the assembled rotor mass, within 0.1 %: the balance holds in the reduced space, and the
     10 pseudo-modes do not span the rigid translation exactly (measured 8e-4 at 10 modes,
     7e-5 at 20, 3e-5 at 40); the TDB drop scenarios start from it, so there is no contact
     before the shutdown."""
-    from onboard.simulate.run import levitated_state, run_scenario, build_scenario_system, \
-        scenario_parameters
-    from onboard.simulate.scenario import load_scenario
+    from onboard.simulate.prepared import prepare
+    from onboard.simulate.run import run_scenario
 
-    scenario = load_scenario(EXAMPLES / "scenarios" / "drop_at_rest.toml")
-    system = build_scenario_system(scenario)
-    p = system.parameter_vector(scenario_parameters(scenario, system))
-    x = levitated_state(system, p)
+    simulation = prepare(EXAMPLES / "scenarios" / "drop_at_rest.toml")
+    scenario, system = simulation.scenario, simulation.system
+    p = simulation.parameter_vector()
+    x = simulation.equilibrium()
     names = [spec.name for spec in system.output_layout]
     outputs = system.outputs(0.0, x, [], p)
     force = np.array(outputs[names.index("amb_force")]).ravel()
@@ -323,8 +313,8 @@ def test_levitated_state_carries_the_weight_and_tdb_scenarios_start_there(tmp_pa
 
 
 def test_override_of_a_tdb_the_system_lacks_is_an_error(tmp_path, capsys):
-    # "tdb.*" overrides pass the scenario loader unchecked (the TDB elements come with the
-    # kind); on a system without that TDB the value would change nothing: one-line error
+    # a "tdb.NAME.*" override on a model without that TDB would change nothing: one-line
+    # error
     body = SINE.format(duration="5 ms", step="1 ms") + \
         '[overrides]\n"tdb.DE.clearance" = "100 um"\n'
     code = main(["simulate", str(write_scenario(tmp_path, body)), "--out",

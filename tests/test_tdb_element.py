@@ -15,9 +15,9 @@ from conftest import SEED_TDB, steel_shaft
 from onboard.codegen.model.load import load_model
 from onboard.codegen.rhs import build_system
 from onboard.codegen.tdb import normal_laws as nl
-from onboard.codegen.tdb.element import tdb_elements
 from onboard.simulate.integrate import SolverSettings
-from onboard.simulate.run import compile_model_system, run_system
+from onboard.codegen.compile import compile_system
+from onboard.simulate.run import run_system
 
 G = 9.80665
 MODEL = """
@@ -45,8 +45,8 @@ def system(tmp_path_factory):
     model = load_model(path)
     # 8 modes: the 4 rigid-body modes and the first bending pairs (the 5.8 kHz+ modes of the
     # 4-element mesh only shorten the explicit step)
-    system = build_system(model, extra_elements=tdb_elements(model), n_modes=8)
-    return model, system, compile_model_system(system)
+    system = build_system(model, n_modes=8)
+    return model, system, compile_system(system.rhs, system.outputs, system.structure_key)
 
 
 def _run(system, t_end, n, **parameters):
@@ -118,8 +118,8 @@ def test_four_dof_dahl_element_in_the_engine(tmp_path):
     path = tmp_path / "four_dof.toml"
     path.write_text(MODEL.format(common=FOUR_DOF))
     model = load_model(path)
-    sys_ = build_system(model, extra_elements=tdb_elements(model), n_modes=8)
-    run = _run((model, sys_, compile_model_system(sys_)), 0.5, 1001)
+    sys_ = build_system(model, n_modes=8)
+    run = _run((model, sys_, compile_system(sys_.rhs, sys_.outputs, sys_.structure_key)), 0.5, 1001)
     assert run.status == "completed"
     ds = run.dataset
     weight = 7850 * math.pi / 4 * 0.025**2 * 0.3 * G
@@ -219,7 +219,7 @@ def test_jacobian_is_finite_in_and_out_of_contact(law):
                       'inertia = "1.4e-5 kg m^2"\nfriction_coefficient = 0.2\n' + table)
             path.write_text(MODEL.format(common=common))
         model = load(path)
-        sys_ = build_system(model, extra_elements=tdb_elements(model), n_modes=8)
+        sys_ = build_system(model, n_modes=8)
     p = sys_.parameter_vector({"speed": 300.0})
     for depth in (None, 10e-6):
         if depth is None:
@@ -246,7 +246,7 @@ def test_state_tolerances_follow_the_state_units(tmp_path):
     path = tmp_path / "four_dof.toml"
     path.write_text(MODEL.format(common=FOUR_DOF))
     model = load_model(path)
-    sys_ = build_system(model, extra_elements=tdb_elements(model), n_modes=4)
+    sys_ = build_system(model, n_modes=4)
     atol = dict(zip(sys_.state_names, state_tolerances(sys_, 1e-8)))
     assert atol["q.0"] == 1e-8 and atol["q_dot.3"] == pytest.approx(1e-5)
     assert atol["tdb.DE.inner_z"] == 1e-8 and atol["tdb.DE.outer_x_dot"] == pytest.approx(1e-5)

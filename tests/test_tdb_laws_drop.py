@@ -104,7 +104,6 @@ def _engine_drop_peaks(tmp_path, modes, clearance=80.0):
     from onboard.codegen.compile import compile_system
     from onboard.codegen.model import load_model
     from onboard.codegen.rhs import build_system
-    from onboard.codegen.tdb.element import tdb_elements
     from onboard.simulate.run import run_system
 
     text = MODEL.replace("modes = 8", f"modes = {modes}") \
@@ -113,7 +112,7 @@ def _engine_drop_peaks(tmp_path, modes, clearance=80.0):
     path = tmp_path / f"rigid_drop_{modes}.toml"
     path.write_text(text)
     model = load_model(path)
-    system = build_system(model, extra_elements=tdb_elements(model))
+    system = build_system(model)
     compiled = compile_system(system.rhs, system.outputs, system.structure_key)
     hit = math.sqrt(2 * clearance * 1e-6 / G)
     t = np.arange(0.0, hit + 4e-3, 2e-6)

@@ -227,7 +227,6 @@ def test_engine_drop_in_the_dashpot_reading_equals_an_independent_integration(tm
     from onboard.codegen.compile import compile_system
     from onboard.codegen.model import load_model
     from onboard.codegen.rhs import build_system
-    from onboard.codegen.tdb.element import tdb_elements
     from onboard.simulate.run import run_system
 
     peaks = {}
@@ -236,7 +235,7 @@ def test_engine_drop_in_the_dashpot_reading_equals_an_independent_integration(tm
         path.write_text(MODEL + TDB.format(name="left", position="0 mm", series=series)
                         + TDB.format(name="right", position="200 mm", series=series))
         model = load_model(path)
-        system = build_system(model, extra_elements=tdb_elements(model))
+        system = build_system(model)
         compiled = compile_system(system.rhs, system.outputs, system.structure_key)
         hit = math.sqrt(2 * 80e-6 / G)
         t = np.arange(0.0, hit + 3e-3, 2e-6)

@@ -1,4 +1,4 @@
-"""TDB scenario kinds (codegen/tdb/scenarios.py) with simulate.scenario's registry.
+"""TDB scenarios: the model file owns its TDBs, scenarios are plain data (events, selection).
 
 Drop at rest of the benchmark rotor (examples/models/benchmark_amb_rotor.toml, 40 elements,
 two AMBs, 10 modes) on two TDBs with the academic rig's data (seed Tables 4.4 - 4.6), AMBs
@@ -15,7 +15,6 @@ from conftest import SEED_TDB
 from onboard.codegen.assembly import assemble_model
 from onboard.codegen.errors import InputError
 from onboard.codegen.model.load import load_model
-from onboard.codegen.tdb.scenarios import register
 from onboard.simulate import scenario as scenario_module
 from onboard.simulate.run import run_scenario
 
@@ -42,7 +41,6 @@ COMMON = """rotor_radius = "16 mm"
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
-    register(scenario_module.register_kind, scenario_module.Kind)
     d = tmp_path_factory.mktemp("tdb_scenarios")
     text = (ROOT / "examples/models/benchmark_amb_rotor.toml").read_text()
     (d / "rig.toml").write_text(text + TDBS.format(common=COMMON))
@@ -56,8 +54,7 @@ def _scenario(d, name, body):
 
 
 def test_rotor_drop_at_rest_loads_carry_the_weight(files):
-    path = _scenario(files, "drop", 'kind = "rotor_drop"\nduration = "1 s"\n'
-                                    '[amb_shutdown]\ntime = "0.3 s"\n')
+    path = _scenario(files, "drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.3 s"\n')
     run = run_scenario(path)
     assert run.status == "completed"
     ds = run.dataset
@@ -78,20 +75,33 @@ def test_rotor_drop_at_rest_loads_carry_the_weight(files):
           f"peaks {peak.values.round(0)} N, wall {run.wall_time:.2f} s for 1 s")
 
 
-@pytest.mark.parametrize("kind, body, field", [
-    ("rotor_drop", 'duration = "1 s"\n', "amb_shutdown"),
-    ("rotor_drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "2 s"\n', "amb_shutdown.time"),
-    ("rotor_drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n[rotor_drop]\ntdbs = ["XX"]\n',
-     "rotor_drop.tdbs"),
-    ("rotor_drop", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n[[base_motion]]\n'
-     'type = "sine"\nname = "s"\ncomponent = "z0"\nacceleration = "1 G"\nfrequency = "20 Hz"\n',
-     "base_motion"),
-    ("base_motion_contact", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n', "base_motion"),
-    ("drop_base_motion", 'duration = "1 s"\n[amb_shutdown]\ntime = "0.1 s"\n', "base_motion"),
+@pytest.mark.parametrize("body, field", [
+    ('duration = "1 s"\n[amb_shutdown]\ntime = "2 s"\n', "amb_shutdown.time"),
+    ('duration = "1 s"\ntdbs = ["XX"]\n', "tdbs"),
+    ('duration = "1 s"\ninitial_state = "on the floor"\n', "initial_state"),
+    ('duration = "1 s"\n[overrides]\n"tdb.XX.clearance" = "90 um"\n', "overrides.tdb.XX.clearance"),
 ])
-def test_scenario_kind_errors(files, kind, body, field):
-    path = _scenario(files, f"bad_{kind}", f'kind = "{kind}"\n' + body)
+def test_scenario_errors(files, body, field):
+    path = _scenario(files, "bad", body)
     with pytest.raises(InputError) as err:
         scenario_module.load_scenario(path)
     assert err.value.field == field
     assert "\n" not in str(err.value)
+
+
+def test_selection_of_tdbs_and_initial_state(files):
+    """``tdbs`` selects the model's TDBs; the default start is levitated with AMBs on and
+    TDBs in the run, undeflected without TDBs; ``initial_state`` overrides the default."""
+    from onboard.simulate.prepared import prepare
+
+    body = 'duration = "10 ms"\n'
+    both = prepare(_scenario(files, "both", body))
+    one = prepare(_scenario(files, "one", 'tdbs = ["NDE"]\n' + body))
+    none = prepare(_scenario(files, "none", "tdbs = []\n" + body))
+    rest = prepare(_scenario(files, "rest", 'initial_state = "undeflected"\n' + body))
+    assert [e.name for e in both.system.elements if e.contact] == ["tdb.DE", "tdb.NDE"]
+    assert [e.name for e in one.system.elements if e.contact] == ["tdb.NDE"]
+    assert not any(e.contact for e in none.system.elements)
+    assert both.starts_levitated and one.starts_levitated and not none.starts_levitated
+    assert not rest.starts_levitated
+    assert np.array_equal(rest.initial_state(), rest.system.state_initial)

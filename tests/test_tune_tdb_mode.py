@@ -53,10 +53,10 @@ def rig():
     tdbs = parse_tdbs(model.tdb_tables, model.file)
     stations = [Station(f"tdb.{t.name}", t.position) for t in tdbs]
     contact = tdb_mode.contact_stiffness(tdbs)
-    baseline = Linearizer(build_system(model, extra_stations=stations))
+    baseline = Linearizer(build_system(model, extra_stations=stations, tdbs=()))
     mode = tdb_mode.coupled_mode(baseline, contact, speed=9500 * RPM)
     extended, index = tdb_mode.with_section(model, "augmented_pid", mode.frequency)
-    linearizer = Linearizer(build_system(extended, extra_stations=stations))
+    linearizer = Linearizer(build_system(extended, extra_stations=stations, tdbs=()))
     return dict(model=model, extended=extended, index=index, contact=contact, mode=mode,
                 baseline=baseline, linearizer=linearizer)
 

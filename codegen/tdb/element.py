@@ -62,6 +62,8 @@ def _unit(field: str) -> str:
 class TdbElement(ForceElement):
     """One touchdown bearing, from a validated :class:`codegen.tdb.config.TdbConfig`."""
 
+    contact = True
+
     def __init__(self, config: TdbConfig, gravity: float = 9.80665):
         super().__init__(f"tdb.{config.name}", prefix="")
         self.config = config
@@ -167,7 +169,11 @@ def normal_force(law, penetration, penetration_rate, p, series_damping="impedanc
     raise ValueError(f"no single-contact normal law {law!r}")
 
 
-def tdb_elements(model) -> list[TdbElement]:
-    """The TDB force elements of a :class:`codegen.model.schema.Model` (its tdb_tables)."""
+def tdb_elements(model, names=None) -> list[TdbElement]:
+    """The TDB force elements of a :class:`codegen.model.schema.Model` (its tdb_tables), in
+    file order; ``names``: only these TDBs (None: all of them)."""
+    if not model.tdb_tables:
+        return []
     gravity = model.gravity_acceleration if model.gravity else 0.0
-    return [TdbElement(c, gravity) for c in parse_tdbs(model.tdb_tables, model.file)]
+    return [TdbElement(c, gravity) for c in parse_tdbs(model.tdb_tables, model.file)
+            if names is None or c.name in names]

@@ -29,14 +29,35 @@ from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Problem
 _NEEDED = ("displacement", "contact_force_normal", "control_current", "amb_force")
 
 
+class CaseRun:
+    """A load case prepared once: its :class:`simulate.prepared.Simulation`, output times
+    (s) and the output coordinates; ``read``: the p names its system reads."""
+
+    def __init__(self, simulation, times):
+        self.simulation = simulation
+        self.system = simulation.system
+        self.times = times
+        self.coords = {spec.name: spec.coords for spec in self.system.output_layout}
+        self._read = None
+
+    @property
+    def scenario(self):
+        return self.simulation.scenario
+
+    @property
+    def read(self) -> frozenset:
+        if self._read is None:
+            self._read = self.system.parameters_read()
+        return self._read
+
+
 class Evaluator:
     def __init__(self, problem: Problem, *, linear: bool = True):
-        from onboard.codegen.compile import compile_system
         from onboard.codegen.model.load import load_model
         from onboard.codegen.rhs import build_system
         from onboard.codegen.tdb.config import parse_tdbs
         from onboard.design.linearise import Linearizer
-        from onboard.simulate.run import build_scenario_system, scenario_parameters
+        from onboard.simulate.prepared import prepare
         from onboard.simulate.scenario import load_scenario
 
         self.problem = problem
@@ -56,19 +77,13 @@ class Evaluator:
                                      str(case.scenario), f"a scenario of the problem's model {problem.model}")
             if self.model is not original_model:
                 scenario = dataclasses.replace(scenario, model=self.model)
-            system = build_scenario_system(scenario)
-            settings = scenario.solver.settings()
-            settings = dataclasses.replace(settings, state_limit=1e6)
-            compiled = compile_system(system.rhs, system.outputs, system.structure_key)
-            base = scenario_parameters(scenario, system)
+            simulation = prepare(scenario)
+            simulation.settings = dataclasses.replace(simulation.settings, state_limit=1e6)
             dt = float(np.median(np.diff(scenario.output_times)))
             times = np.arange(0.0, case.end + 0.5 * dt, dt)
-            coords = {spec.name: spec.coords for spec in system.output_layout}
-            self.cases[case.name] = dict(scenario=scenario, system=system, compiled=compiled,
-                                         base=base, settings=settings, times=times,
-                                         coords=coords)
+            self.cases[case.name] = CaseRun(simulation, times)
         for k, obj in enumerate(problem.objectives):
-            why = missing_target(obj, self.cases[obj.load_case]["coords"])
+            why = missing_target(obj, self.cases[obj.load_case].coords)
             if why:
                 raise InputError(problem.file, f"objectives.{k}.{'tdb' if obj.kind == 'peak_contact_load' else 'station'}",
                                  obj.target, why)
@@ -79,7 +94,7 @@ class Evaluator:
                 break
             nearest = min(self.model.ambs, key=lambda a: abs(a.position - t.position))
             self.air_gap[t.name] = nearest.electromagnet.air_gap
-        known = set().union(*[set(c["system"].parameter_names) for c in self.cases.values()])
+        known = set().union(*[set(c.system.parameter_names) for c in self.cases.values()])
         for k, v in enumerate(problem.variables):
             if v.name.startswith(SECTION_PREFIX):
                 continue  # checked by load_problem; mapped on the section's coefficients
@@ -92,7 +107,7 @@ class Evaluator:
                                  "a parameter of the built system (System.parameter_names)")
         self.linear = None
         if linear:
-            system = build_system(self.model)
+            system = build_system(self.model, tdbs=())   # the levitated rotor: no contact
             self.linear = dict(system=system, linearizer=Linearizer(system))
         # AMB limits per action line (for saturation / capacity)
         self.lines = []
@@ -133,7 +148,7 @@ class Evaluator:
                 raise InputError(self.problem.file, "tdb_mode_damping", switch.controller,
                                  "a model with TDBs (or a fixed tdb_mode_damping.frequency)")
             stations = [Station(f"tdb.{t.name}", t.position) for t in tdbs]
-            linearizer = Linearizer(build_system(self.model, extra_stations=stations))
+            linearizer = Linearizer(build_system(self.model, extra_stations=stations, tdbs=()))
             mode = tdb_mode.coupled_mode(linearizer, tdb_mode.contact_stiffness(tdbs),
                                          speed=max(self.problem.constraints.speeds))
             frequency = mode.frequency
@@ -177,32 +192,28 @@ class Evaluator:
         return out
 
     def case_parameters(self, case_name: str, values: dict) -> dict:
+        """p values {name: SI} of a design in one load case: the scenario's, with the
+        design's entries that this case's system reads (e.g. the base-acceleration
+        feedforward is left out of a case without base motion, where it multiplies 0)."""
         c = self.cases[case_name]
-        if "read" not in c:
-            # a design entry this case's system does not read (e.g. the base-acceleration
-            # feedforward in a case without base motion, where it multiplies 0) is left out
-            c["read"] = set(c["system"].parameters_read())
-        names = c["read"]
-        params = dict(c["base"])
-        params.update({k: v for k, v in self.overrides(values).items() if k in names})
-        return params
+        names = c.read
+        return c.simulation.parameter_values(
+            {k: v for k, v in self.overrides(values).items() if k in names})
 
     def _limit(self, amb, name, overrides):
         return overrides.get(f"ambs.{amb.name}.{name}", getattr(amb, name))
 
     # ------------------------------------------------------------------ transient
     def simulate(self, case_name: str, values: dict, *, times=None):
-        from onboard.simulate.run import run_system
         c = self.cases[case_name]
-        return run_system(c["system"], c["times"] if times is None else times,
-                          parameters=self.case_parameters(case_name, values),
-                          settings=c["settings"], compiled=c["compiled"], progress=False,
-                          include_states=False)
+        return c.simulation.run(self.case_parameters(case_name, values),
+                                x0=c.system.state_initial.copy(),
+                                t=c.times if times is None else times, progress=False)
 
     def window_series(self, case, result) -> dict:
         t = result.t
         keep = (t >= case.window[0] - 1e-12) & (t <= case.window[1] + 1e-12)
-        series = {"coords": self.cases[case.name]["coords"], "time": t[keep]}
+        series = {"coords": self.cases[case.name].coords, "time": t[keep]}
         for name in _NEEDED:
             if name in result.dataset:
                 series[name] = np.asarray(result.dataset[name].values)[keep]
@@ -250,7 +261,7 @@ class Evaluator:
                 g[f"amb_load_capacity.{case.name}"] = max(values_g) if values_g else -1.0
             if c.tdb_static_capacity and s is not None and "contact_force_normal" in s:
                 tdbs = list(s["coords"]["contact_force_normal"]["tdb"])
-                system = self.cases[case.name]["system"]
+                system = self.cases[case.name].system
                 params = self.case_parameters(case.name, values)
                 worst = -1.0
                 for j, name in enumerate(tdbs):

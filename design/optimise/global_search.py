@@ -180,6 +180,6 @@ def baseline_values(problem) -> dict:
             values[v.name] = float(parameters[v.name])
         else:
             ev = ev or evaluator_for(str(problem.file))
-            system = next(iter(ev.cases.values()))["system"]
+            system = next(iter(ev.cases.values())).system
             values[v.name] = float(system.parameter_defaults[system.parameter_names.index(v.name)])
     return values

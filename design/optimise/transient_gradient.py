@@ -65,12 +65,8 @@ class CaseTrajectory:
     """The differentiable RK4 simulation of one load-case window (module docstring)."""
 
     def __init__(self, evaluator, case, step: float):
-        from onboard.simulate.run import build_scenario_system
-
         self.evaluator, self.case, self.step = evaluator, case, step
-        info = evaluator.cases[case.name]
-        self.system = build_scenario_system(info["scenario"])
-        system = self.system
+        self.system = system = evaluator.cases[case.name].system
         self.window = case.gradient_window or case.window
         self.n_steps = int(round((self.window[1] - self.window[0]) / step))
         names = [s.name for s in system.output_layout]
@@ -117,19 +113,12 @@ class CaseTrajectory:
 
     def start_state(self, values: dict):
         """State at the window start from the compiled dopri5 run of the design."""
-        from onboard.simulate.run import run_system
         info = self.evaluator.cases[self.case.name]
         params = self.evaluator.case_parameters(self.case.name, values)
-        result = run_system(info["system"], np.array([0.0, self.window[0]]), parameters=params,
-                            settings=info["settings"], compiled=info["compiled"],
-                            progress=False, include_states=True)
+        result = info.simulation.run(params, x0=info.system.state_initial.copy(),
+                                     t=np.array([0.0, self.window[0]]), progress=False,
+                                     include_states=True)
         return np.asarray(result.x[-1], dtype=float)
-
-
-def _output_rows(trajectory, name, index_of):
-    """Row index in y of an output element given as flat index in its (dims) shape."""
-    start, size = trajectory.series(None)[name]
-    return start + index_of
 
 
 class TransientObjective:
@@ -152,7 +141,7 @@ class TransientObjective:
         self.terms = {}
         g_terms = {}
         for name, tr in self.cases.items():
-            base = evaluator.cases[name]["base"]
+            base = evaluator.cases[name].simulation.parameters
             p = tr.parameter_expression(values, base)
             _, y = tr.map(self.x0[name], casadi.DM(tr.times).T, p)
             rows = tr.series(None)
@@ -228,7 +217,7 @@ class TransientObjective:
             worst = []
             for j, tdb in enumerate(tr.coords["contact_force_normal"]["tdb"]):
                 key = f"tdb.{tdb}.static_capacity"
-                cap = values.get(key, ev.cases[name]["base"].get(       # as Evaluator.transient
+                cap = values.get(key, ev.cases[name].simulation.parameters.get(       # as Evaluator.transient
                     key, float(tr.system.parameter_defaults[tr.system.parameter_names.index(key)])))
                 worst.append(smooth_max(casadi.vec(y[start + j, :]), "log_sum_exp", sharp, cap) / cap - 1.0)
             out[f"tdb_static_capacity.{name}"] = smooth_max(casadi.vertcat(*worst), "log_sum_exp", sharp, 1.0)

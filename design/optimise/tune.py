@@ -58,7 +58,7 @@ class StopWhenRequested(casadi.Callback):
 
 def model_overrides(evaluator, values: dict) -> tuple[dict, dict]:
     """({dotted model-file name: SI value}, {name: unit}) of a design."""
-    system = next(iter(evaluator.cases.values()))["system"]
+    system = next(iter(evaluator.cases.values())).system
     units = dict(zip(system.parameter_names, system.parameter_units))
     overrides = evaluator.overrides(values)
     return overrides, {k: units.get(k, "1") for k in overrides}

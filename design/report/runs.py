@@ -13,7 +13,6 @@ most 1 % (measured on the drop: 196.2 N at 0.05 ms, 198.5 N at 0.01 ms, same at 
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 
@@ -33,67 +32,48 @@ class _Builds:
         self._cache = {}
 
     def get(self, path: Path, modes: int | None = None, tdb_options: dict | None = None):
-        """(scenario, system, p, settings, compiled) of a scenario file; ``modes`` replaces
+        """The :class:`simulate.prepared.Simulation` of a scenario file; ``modes`` replaces
         the model's number of modes, ``tdb_options`` sets raw fields in every ``[tdb.*]``
         table (validated by codegen.tdb.config like the file's own): in memory only."""
         import dataclasses
         from types import MappingProxyType
 
-        from onboard.codegen.compile import compile_system
-        from onboard.simulate.run import build_scenario_system, scenario_parameters
+        from onboard.simulate.prepared import prepare
         from onboard.simulate.scenario import load_scenario
 
         options = tuple(sorted((tdb_options or {}).items()))
         key = (str(path), modes) + ((options,) if options else ())
         if key not in self._cache:
             scenario = load_scenario(path)
+            model = scenario.model
             if modes is not None:
-                model = scenario.model
-                reduction = dataclasses.replace(model.reduction, modes=int(modes))
-                scenario = dataclasses.replace(
-                    scenario, model=dataclasses.replace(model, reduction=reduction))
+                model = dataclasses.replace(
+                    model, reduction=dataclasses.replace(model.reduction, modes=int(modes)))
             if options:
-                model = scenario.model
-                tables = {name: MappingProxyType(dict(table, **dict(options)))
-                          for name, table in model.tdb_tables.items()}
-                scenario = dataclasses.replace(
-                    scenario, model=dataclasses.replace(model, tdb_tables=tables))
-            system = build_scenario_system(scenario)
-            settings = scenario.solver.settings()
-            compiled = compile_system(system.rhs, system.outputs, system.structure_key,
-                                      jacobian=settings.method == "cvodes")
-            self._cache[key] = (scenario, system, scenario_parameters(scenario, system),
-                                settings, compiled)
+                model = dataclasses.replace(model, tdb_tables={
+                    name: MappingProxyType(dict(table, **dict(options)))
+                    for name, table in model.tdb_tables.items()})
+            self._cache[key] = prepare(dataclasses.replace(scenario, model=model))
         return self._cache[key]
 
 
 def simulate_run(run: Run, rig_dir, builds: _Builds | None = None):
     """Integrate one run; returns (Dataset, wall time s, status)."""
-    import dataclasses
-
-    from onboard.simulate.run import DEFAULT_STATE_LIMIT, _starts_levitated, levitated_state, run_system
-
     builds = builds or _Builds()
-    scenario, system, parameters, settings, compiled = builds.get(
-        Path(rig_dir) / "scenarios" / run.scenario, run.modes, run.tdb_options)
-    if np.all(np.asarray(settings.state_limit) == math.inf):
-        settings = dataclasses.replace(settings, state_limit=DEFAULT_STATE_LIMIT)
+    simulation = builds.get(Path(rig_dir) / "scenarios" / run.scenario, run.modes,
+                            run.tdb_options)
+    scenario = simulation.scenario
     duration = scenario.duration if run.duration is None else run.duration
     step = scenario.output_step if run.output_step is None else run.output_step
     count = int(round(duration / step))
     t_out = np.linspace(0.0, count * step, count + 1)
-    p = dict(parameters)
-    p.update(run.overrides)
     start = time.perf_counter()
     # like onboard simulate: TDB scenarios start from the levitated static equilibrium
-    x0 = levitated_state(system, system.parameter_vector(p)) if _starts_levitated(scenario) \
-        else None
+    x0 = simulation.initial_state(run.overrides)
     if run.perturbation:
-        x0 = perturbed_state(system, system.state_initial if x0 is None else x0,
-                             run.perturbation)
-    result = run_system(system, t_out, parameters=p, x0=x0, settings=settings,
-                        compiled=compiled, include_states=False,
-                        attributes={"scenario_name": run.name})
+        x0 = perturbed_state(simulation.system, x0, run.perturbation)
+    result = simulation.run(run.overrides, x0=x0, t=t_out,
+                            attributes={"scenario_name": run.name})
     return result.dataset, time.perf_counter() - start, result.status
 
 

@@ -84,7 +84,7 @@ def main(argv=None) -> int:
     stations = [Station(f"tdb.{t.name}", t.position) for t in tdbs]
     contact = tdb_mode.contact_stiffness(tdbs)
     plain = load_model(evaluator.problem.model)     # the model file's controller, no section
-    linearizer = Linearizer(build_system(plain, extra_stations=stations))
+    linearizer = Linearizer(build_system(plain, extra_stations=stations, tdbs=()))
     speed = max(evaluator.problem.constraints.speeds)
     modes = {}
     for label, k in (("both", contact), ("DE only", {"tdb.DE": contact["tdb.DE"]})):

@@ -40,29 +40,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="skip the linearised stability check before the run")
 
 
-def preflight(args) -> int | None:
-    """``--check`` / the stability warning before the run (module docstring): an exit code
-    when the command stops here, None when the run goes on."""
+def preflight(args, simulation) -> int | None:
+    """``--check`` / the stability warning before the run (module docstring) on the prepared
+    simulation: an exit code when the command stops here, None when the run goes on."""
     check = getattr(args, "check", False)
     if getattr(args, "no_stability_check", False) and not check:
         return None
-    from onboard.codegen.errors import InputError
     from onboard.design import levitation_check
-    from onboard.simulate.scenario import load_scenario
 
-    path = Path(args.scenario)
-    if not path.is_file():
-        raise InputError(None, "scenario", str(path), "an existing scenario file")
-    scenario = load_scenario(path)
+    scenario = simulation.scenario
+    contact = any(e.contact for e in simulation.system.elements)
+    levitated = None if contact else simulation.system     # one build without contact
     if getattr(args, "no_stability_check", False):
-        levitation_check.levitated_system(scenario)  # --check still builds: assembly, reduction
         problem = None
     else:
-        problem = levitation_check.check_stability(scenario)
+        problem = levitation_check.check_stability(scenario, levitated)
     if check:
+        if contact:
+            levitation_check.levitated_system(scenario)   # the levitated build must succeed too
         if problem is not None:
             raise problem
-        print(f"onboard simulate: check passed: {path} (model {scenario.model_file})")
+        print(f"onboard simulate: check passed: {args.scenario} (model {scenario.model_file})")
         return 0
     if problem is not None:
         print(f"onboard simulate: warning: {problem}")
@@ -71,17 +69,19 @@ def preflight(args) -> int | None:
 
 def run(args) -> int:
     from onboard.codegen.errors import InputError
+    from onboard.simulate.prepared import prepare
     from onboard.simulate.run import run_scenario
 
-    code = preflight(args)
-    if code is not None:
-        return code
     scenario = Path(args.scenario)
     if not scenario.is_file():
         raise InputError(None, "scenario", str(scenario), "an existing scenario file")
+    simulation = prepare(scenario)
+    code = preflight(args, simulation)
+    if code is not None:
+        return code
     out = Path(args.out) if args.out else Path.cwd() / (scenario.stem + ".nc")
     result = run_scenario(scenario, out=out, progress=args.progress,
-                          include_states=args.states)
+                          include_states=args.states, simulation=simulation)
     ds = result.dataset
     summary = (f"{result.status}: {ds.sizes.get('time', 0)} samples to "
                f"t = {float(ds['time'][-1]) if ds.sizes.get('time', 0) else 0.0:.6g} s, "

@@ -15,8 +15,7 @@ import numpy as np
 
 MODEL = Path(__file__).resolve().parents[2] / "examples" / "models" / "rigid_rotor_on_springs.toml"
 
-SCENARIO = """kind = "constant_speed"
-model = "{model}"
+SCENARIO = """model = "{model}"
 duration = "40 ms"
 output_step = "0.5 ms"
 [speed]
@@ -46,19 +45,12 @@ def simulate_point(speed, amplitude, cache_dir, work_dir):
     """Run the scenario at ``speed`` (rpm) with the base amplitude overridden through p;
     returns the final state, the peak displacement and a digest of every output."""
     os.environ["ONBOARD_CACHE_DIR"] = str(cache_dir)
-    from onboard.simulate.run import build_scenario_system, run_system, scenario_parameters
-    from onboard.simulate.scenario import load_scenario
-    from onboard.codegen.compile import compile_system
+    from onboard.simulate.prepared import prepare
 
-    scenario = load_scenario(write_scenario(work_dir, 3000.0))
-    system = build_scenario_system(scenario)
-    parameters = scenario_parameters(scenario, system)
-    parameters["speed"] = parameters["speed_final"] = speed * 2 * np.pi / 60
-    parameters["shake.amplitude"] = amplitude
-    compiled = compile_system(system.rhs, system.outputs, system.structure_key)
-    result = run_system(system, scenario.output_times, parameters=parameters,
-                        settings=scenario.solver.settings(), compiled=compiled, progress=False,
-                        include_states=False)
+    simulation = prepare(write_scenario(work_dir, 3000.0))
+    omega = speed * 2 * np.pi / 60
+    result = simulation.run({"speed": omega, "speed_final": omega, "shake.amplitude": amplitude},
+                            settings=simulation.scenario.solver.settings(), progress=False)
     y = np.ascontiguousarray(result.y)
     displacement = result.dataset["displacement"].values
     return {"final_state": result.x[-1], "peak": np.max(np.abs(displacement)),

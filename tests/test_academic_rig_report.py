@@ -145,8 +145,8 @@ def test_rigid_diagnosis_runs_change_only_the_modes_kept():
     # (displacement and velocity per mode), every parameter the same.
     builds = report._Builds()
     path = RIG / "scenarios" / "drop_at_rest.toml"
-    _, flexible, p_flexible, _, _ = builds.get(path)
-    _, rigid, p_rigid, _, _ = builds.get(path, modes=4)
+    flexible, p_flexible = builds.get(path).system, builds.get(path).parameters
+    rigid, p_rigid = builds.get(path, modes=4).system, builds.get(path, modes=4).parameters
     assert flexible.nx - rigid.nx == 2 * (16 - 4)
     assert p_flexible == p_rigid
     assert list(flexible.parameter_names) == list(rigid.parameter_names)
@@ -193,7 +193,7 @@ def test_perturbed_state_moves_the_station_by_the_offset():
     # (1e-12 relative), the change is parallel to that row (minimum norm: rank 1), z there is
     # unchanged, velocities untouched
     builds = report._Builds()
-    _, system, _, _, _ = builds.get(RIG / "scenarios" / "amb_off_harmonic.toml")
+    system = builds.get(RIG / "scenarios" / "amb_off_harmonic.toml").system
     x0 = np.zeros(system.nx)
     x = report.perturbed_state(system, x0, 3e-9)
     n = system.n_modes
@@ -212,8 +212,9 @@ def test_dashpot_variant_changes_only_the_series_damping():
 
     builds = report._Builds()
     path = RIG / "scenarios" / "drop_at_rest.toml"
-    _, base, p_base, _, _ = builds.get(path)
-    _, variant, p_variant, _, _ = builds.get(path, tdb_options={"series_damping": "dashpots"})
+    base, p_base = builds.get(path).system, builds.get(path).parameters
+    dashpots = builds.get(path, tdb_options={"series_damping": "dashpots"})
+    variant, p_variant = dashpots.system, dashpots.parameters
     assert base.structure_key != variant.structure_key
     assert p_base == p_variant and base.nx == variant.nx
     assert [e.config.series_damping for e in variant.elements if hasattr(e, "config")] == \

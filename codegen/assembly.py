@@ -245,10 +245,6 @@ def element_gather(first_node: int, n_dof: int) -> np.ndarray:
     return G
 
 
-def point_rows(node_positions, position, n_dof, field="position"):
-    return interpolation_matrix(node_positions, position, field=field)
-
-
 #: keys of the derivation's geometric stiffness per unit tension n0 + n1 s/l + n2 (s/l)^2
 GEOMETRIC_KEYS = ("K_geo_0", "K_geo_1", "K_geo_2")
 

@@ -342,10 +342,6 @@ class System:
         x[-1] = float(spin_angle)
         return x
 
-    def physical_displacement(self, x) -> np.ndarray:
-        """Full FE DOF vector psi q (n_dof,)."""
-        return self.basis.modes @ np.asarray(x, dtype=float)[: self.n_modes]
-
     def output_slices(self) -> dict:
         """{output name: (index of the output of ``outputs``)} in layout order."""
         return {spec.name: i for i, spec in enumerate(self.output_layout)}

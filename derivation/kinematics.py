@@ -39,18 +39,6 @@ SECTION_DOFS = (u, w, theta, phi)
 epsilon = sp.Symbol("epsilon", positive=True)
 
 
-def rot_x(a):
-    return sp.Matrix([[1, 0, 0], [0, sp.cos(a), -sp.sin(a)], [0, sp.sin(a), sp.cos(a)]])
-
-
-def rot_y(a):
-    return sp.Matrix([[sp.cos(a), 0, sp.sin(a)], [0, 1, 0], [-sp.sin(a), 0, sp.cos(a)]])
-
-
-def rot_z(a):
-    return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0], [0, 0, 1]])
-
-
 def base_angular_velocity():
     return sp.Matrix([omega_x, omega_y, omega_z])
 

@@ -94,6 +94,3 @@ def hermite_moment(a, power):
     n = hermite()
     return (n[a, :].T * s**power).applyfunc(integrate)
 
-
-def integrate_matrix(mat):
-    return mat.applyfunc(integrate)

@@ -221,7 +221,7 @@ def split_added_mass(name, start, end, mass, diametral_inertia, polar_inertia,
 
 
 def _elements_module():
-    from onboard.derivation import elements  # noqa: WPS433 (run-time API of issue 2)
+    from onboard.derivation import elements  # noqa: WPS433 (the derivation's run-time API)
     return elements
 
 

@@ -30,8 +30,8 @@ Structure
     basis (a pseudo-modal basis need not be the exact modes); rebuilding a model whose
     default stiffness changed gives a new basis and a new key.
 Inputs ``u``
-    an empty vector (every excitation is a function of t and p); kept in the signature for
-    part B's driver.
+    an empty vector (every excitation is a function of t and p); kept in the signature:
+    the compiled driver (``codegen/c_templates/driver.c``) passes an input table u(t).
 
 Equation (eq. 2.5, modes mass-normalised so M_psi = I but kept general):
 
@@ -152,19 +152,6 @@ def base_gravity(quaternion, gravity):
 
 # ------------------------------------------------------------------------------------------
 # the derivation's coefficients
-def _evaluate_coefficient(spec, symbols: dict):
-    """A coefficient given as a number, a callable or a Python expression string."""
-    if isinstance(spec, (int, float)):
-        return float(spec)
-    if callable(spec):
-        return spec(**symbols)
-    namespace = dict(symbols)
-    namespace.update({"sin": casadi.sin, "cos": casadi.cos, "sqrt": casadi.sqrt,
-                      "cos_psi": casadi.cos(symbols["spin_angle"]),
-                      "sin_psi": casadi.sin(symbols["spin_angle"])})
-    return eval(str(spec).replace("^", "**"), {"__builtins__": {}}, namespace)  # noqa: S307
-
-
 def _matrix_kind(name: str) -> str:
     """'M' (mass), 'C' (multiplies q_dot) or 'K' (multiplies q) from the eq. 2.4 name."""
     head = name[0].upper()
@@ -176,11 +163,7 @@ def _matrix_kind(name: str) -> str:
 def derivation_terms(elements_api, symbols: dict):
     """({matrix name: (kind, coefficient)}, {vector name: coefficient}) from the derivation's
     ``matrix_coefficients`` and ``force_coefficients`` evaluated on the CasADi symbols."""
-    if hasattr(elements_api, "matrix_coefficients"):
-        values = elements_api.matrix_coefficients(**symbols)
-    else:
-        values = {name: _evaluate_coefficient(spec, symbols)
-                  for name, spec in elements_api.MATRIX_COEFFICIENTS.items()}
+    values = elements_api.matrix_coefficients(**symbols)
     matrix = {name: (_matrix_kind(name), value) for name, value in values.items()
               if name not in CONSTANT_MATRICES}
     vector = dict(elements_api.force_coefficients(**symbols))
@@ -248,7 +231,7 @@ class System:
     stations: dict = field(default_factory=dict)      # name -> position (m)
     station_rows: dict = field(default_factory=dict)  # name -> (4, n) modal rows
     elements: list = field(default_factory=list)
-    symbols: tuple = ()   # (t, x, u, p, xdot) SX, for the Jacobian and for part B
+    symbols: tuple = ()   # (t, x, u, p, xdot) SX, for the Jacobian and parameters_read
     #: model parameter fields that are not in p (structure: a rebuild changes them)
     model_values: dict = field(default_factory=dict)
     _jacobian: Any = None

@@ -147,7 +147,7 @@ def test_geometric_stiffness_energy_matches_tension_integral():
 
 
 def test_tension_coefficients_agree_with_the_derivation_layer():
-    # oracle: derivation.axial_force.tension_coefficients, written independently (issue 2)
+    # oracle: derivation.axial_force.tension_coefficients, written independently
     # for the same quantity; a stepped shaft with two point masses at nodes and the thrust at
     # an inner node. Our "axial_acceleration" family is per unit base acceleration (load
     # -rho A), theirs per unit A = g_y - a_Oy (load +rho A): opposite signs.

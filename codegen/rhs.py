@@ -8,21 +8,24 @@ reduces it (:mod:`codegen.reduction`), turns the model's bearings into force ele
     outputs(t, x, u, p) -> (displacement, speed, spin_angle, base_acceleration, gravity,
                             <element outputs>...)
 
-as SX Functions (fast to evaluate and to generate C from).
+as SX Functions (fast to evaluate and to generate C from), in named steps (stations,
+reduction, parameter table, symbols, modal force, force elements, outputs, layouts,
+structure key; see :func:`build`) returning a :class:`codegen.system.System`.
 
 State layout ``x``
     ``q`` (n modal coordinates), ``q_dot`` (n), every force element's states in element
     order (``NAME.state``), with ``gravity_follows_base`` the base orientation quaternion
     (``base_orientation.w, .x, .y, .z``), and the spin angle (rad) last.
 Parameter layout ``p``
-    the model's parameter fields (``Model.parameters()`` names such as
-    ``"unbalances.disc.mass_radius"``, ``"reduction.damping_ratio"``), the force elements'
-    parameters, the base-motion parameters, and the engine's own:
+    in this order (:mod:`codegen.parameters`): the engine's own,
     ``speed`` (rad/s, spin speed at t = 0), ``speed_final`` (rad/s), ``speed_ramp_rate``
     (rad/s^2), ``speed_ramp_start`` (s): Omega(t) = clip(speed + speed_ramp_rate
     max(t - speed_ramp_start, 0), between speed and speed_final), constant when the rate
     is 0; ``gravity`` (m/s^2, along -z of the base; the model's
-    gravity_acceleration, or 0 when its gravity is off).
+    gravity_acceleration, or 0 when its gravity is off); then the model's parameter fields
+    (``Model.parameters()`` names such as ``"reduction.damping_ratio"``,
+    ``"unbalances.disc.mass_radius"``), the base-motion parameters and the force elements'
+    parameters.
 Structure
     the modal basis is computed once, at build time, from the bearings' *default* static
     stiffness (:mod:`codegen.reduction`); it is baked into the generated code and is part of
@@ -49,8 +52,7 @@ at station s.
 from __future__ import annotations
 
 import hashlib
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import casadi
@@ -58,10 +60,12 @@ import numpy as np
 
 from onboard.codegen.assembly import assemble_model
 from onboard.codegen.errors import InputError
-from onboard.codegen.forces import (BaseKinematics, Context, ForceElement, Parameter, StationMotion,
-                            check_element_result)
+from onboard.codegen.forces import (BaseKinematics, Context, ForceElement, StationMotion,
+                                    check_element_result)
+from onboard.codegen.parameters import parameter_table
 from onboard.codegen.reduction import modal_basis, project, reduction_stiffness
 from onboard.codegen.stations import Station
+from onboard.codegen.system import OutputSpec, System
 
 #: keyword names of ``derivation.elements.force_coefficients`` / ``matrix_coefficients``
 KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y0_ddot",
@@ -71,6 +75,7 @@ KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y
 
 #: matrices that are on the left-hand side of eq. 2.5 (or parts of them), not terms
 CONSTANT_MATRICES = ("M", "M_tr", "M_ro", "K_e")
+
 
 def _axial_factors(kinematics):
     from onboard.derivation.axial_force import axial_load_factors  # noqa: WPS433
@@ -85,14 +90,6 @@ GEOMETRIC_COEFFICIENTS = {
     "rotation": lambda k: _axial_factors(k)["rotation"],
     "axial_acceleration": lambda k: -_axial_factors(k)["axial"],
 }
-
-ENGINE_PARAMETERS = (
-    Parameter("speed", 0.0, "rad/s", "spin speed at t = 0"),
-    Parameter("speed_final", 0.0, "rad/s", "end of the speed ramp"),
-    Parameter("speed_ramp_rate", 0.0, "rad/s^2", "speed ramp rate (0: constant speed)"),
-    Parameter("speed_ramp_start", 0.0, "s", "time at which the ramp starts"),
-    Parameter("gravity", 0.0, "m/s^2", "gravity along -z of the base"),
-)
 
 
 # ------------------------------------------------------------------------------------------
@@ -196,172 +193,33 @@ def _dm(matrix: np.ndarray) -> casadi.DM:
 
 
 # ------------------------------------------------------------------------------------------
-@dataclass
-class OutputSpec:
-    name: str
-    dims: tuple
-    coords: dict
-    unit: str
-
-    @property
-    def size(self):
-        n = 1
-        for d in self.dims:
-            n *= len(self.coords[d])
-        return n
-
-
-@dataclass
-class System:
-    """A built model: CasADi Functions and the layouts of x, p and the outputs."""
-
-    rhs: casadi.Function
-    outputs: casadi.Function
-    state_names: list
-    state_units: list
-    state_initial: np.ndarray
-    parameter_names: list
-    parameter_defaults: np.ndarray
-    parameter_units: list
-    output_layout: list
-    structure_key: str
-    n_modes: int
-    assembled: Any = None
-    basis: Any = None
-    stations: dict = field(default_factory=dict)      # name -> position (m)
-    station_rows: dict = field(default_factory=dict)  # name -> (4, n) modal rows
-    elements: list = field(default_factory=list)
-    symbols: tuple = ()   # (t, x, u, p, xdot) SX, for the Jacobian and parameters_read
-    #: model parameter fields that are not in p (structure: a rebuild changes them)
-    model_values: dict = field(default_factory=dict)
-    _jacobian: Any = None
-    _parameters_read: Any = None
-
-    def parameters_read(self) -> frozenset:
-        """Names of the entries of p that the rhs or the outputs read (``casadi.symvar`` of
-        their expressions, so a parameter used only in a condition, e.g. a shutdown time,
-        counts). Built for every p entry by construction; computed once."""
-        if self._parameters_read is None:
-            t, x, u, p, x_dot = self.symbols
-            expressions = [x_dot] + list(self.outputs.call([t, x, u, p]))
-            used = set()
-            for expression in expressions:
-                used |= {v.name() for v in casadi.symvar(expression)}
-            self._parameters_read = frozenset(
-                name for j, name in enumerate(self.parameter_names) if p[j].name() in used)
-        return self._parameters_read
-
-    @property
-    def jacobian(self) -> casadi.Function:
-        """``jac_rhs(t, x, u, p) -> d xdot / d x`` (SX), built on first use (seconds for
-        hundreds of states)."""
-        if self._jacobian is None:
-            t, x, u, p, x_dot = self.symbols
-            self._jacobian = casadi.Function("jac_rhs", [t, x, u, p],
-                                             [casadi.jacobian(x_dot, x)],
-                                             ["t", "x", "u", "p"], ["jac_xdot_x"])
-        return self._jacobian
-
-    @property
-    def nx(self) -> int:
-        return len(self.state_names)
-
-    @property
-    def np(self) -> int:
-        return len(self.parameter_names)
-
-    @property
-    def nu(self) -> int:
-        return self.rhs.numel_in(2)
-
-    def parameter_index(self, name: str) -> int:
-        try:
-            return self.parameter_names.index(name)
-        except ValueError:
-            raise InputError(None, "parameters", name,
-                             f"one of the parameter names {self.parameter_names}") from None
-
-    def state_index(self, name: str) -> int:
-        try:
-            return self.state_names.index(name)
-        except ValueError:
-            raise InputError(None, "state", name, "one of the state names") from None
-
-    def parameter_vector(self, overrides: dict | None = None) -> np.ndarray:
-        """Defaults with ``overrides`` {name: value (SI)} applied. Setting ``speed`` without
-        ``speed_final`` sets both (constant speed)."""
-        p = self.parameter_defaults.copy()
-        overrides = dict(overrides or {})
-        if "speed" in overrides and "speed_final" not in overrides:
-            overrides["speed_final"] = overrides["speed"]
-        for name, value in overrides.items():
-            value = float(value)
-            if not math.isfinite(value):
-                raise InputError(None, f"parameters.{name}", value, "a finite number")
-            p[self.parameter_index(name)] = value
-        return p
-
-    def initial_state(self, q=None, q_dot=None, element_states: dict | None = None,
-                      spin_angle: float = 0.0, displacement: dict | None = None) -> np.ndarray:
-        """Initial x: modal ``q``, ``q_dot`` (arrays of n), element states by full name, or
-        ``displacement`` {station: (x, z)} (m), fitted in least squares on the modes."""
-        x = self.state_initial.copy()
-        n = self.n_modes
-        if q is not None:
-            x[:n] = np.asarray(q, dtype=float)
-        if displacement:
-            rows, values = [], []
-            for station, (dx, dz) in displacement.items():
-                if station not in self.station_rows:
-                    raise InputError(None, "initial.displacement", station,
-                                     f"one of the stations {sorted(self.station_rows)}")
-                rows += [self.station_rows[station][0], self.station_rows[station][1]]
-                values += [float(dx), float(dz)]
-            x[:n] = np.linalg.lstsq(np.array(rows), np.array(values), rcond=None)[0]
-        if q_dot is not None:
-            x[n:2 * n] = np.asarray(q_dot, dtype=float)
-        for name, value in (element_states or {}).items():
-            x[self.state_index(name)] = float(value)
-        x[-1] = float(spin_angle)
-        return x
-
-    def output_slices(self) -> dict:
-        """{output name: (index of the output of ``outputs``)} in layout order."""
-        return {spec.name: i for i, spec in enumerate(self.output_layout)}
-
-
-def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
-          extra_stations=(), reduction_supports=None, model_parameters=None,
-          damping_ratio: float = 0.0, gravity: float = 0.0, structure_extra: str = "",
-          elements_api=None, gravity_follows_base: bool = False) -> System:
-    """Build a :class:`System` from an :class:`codegen.assembly.AssembledRotor`.
-
-    ``elements``: force elements; ``n_modes``: modes kept (default: all); ``base_motion``:
-    object with ``parameters()`` and ``kinematics(t, params) -> BaseKinematics`` (default: at
-    rest); ``unbalances``: objects with name, mass_radius, phase (their families must be in
-    ``assembled.unbalance_vectors``); ``extra_stations``: Stations whose displacement is
-    output; ``reduction_supports``: (position, k_x, k_z) list for the basis (default: the
-    elements' ``static_stiffness()``); ``model_parameters``: {name: default} of the model
-    (parameter prefixes of unbalances and modal damping follow the model's names);
-    ``gravity_follows_base``: see :func:`base_gravity` (adds four orientation states).
-    """
-    if elements_api is None:
-        from onboard.derivation import elements as elements_api  # noqa: WPS433
-    elements = list(elements)
-    base_motion = base_motion or NoBaseMotion()
-    names = [e.name for e in elements]
-    if len(set(names)) != len(names):
-        raise InputError(None, "elements", names, "unique force-element names")
-
-    # stations ------------------------------------------------------------------------
+# the steps of build
+def _collect_stations(extra_stations, elements) -> dict:
+    """{station name: axial position (m)}: the extra stations, then every element's, in that
+    order; a name given twice must have the same position."""
     stations: dict[str, float] = {}
     for station in list(extra_stations) + [s for e in elements for s in e.stations()]:
         if station.name in stations and abs(stations[station.name] - station.position) > 1e-12:
             raise InputError(None, f"stations.{station.name}", station.position,
                              f"the same position as before ({stations[station.name]} m)")
         stations[station.name] = float(station.position)
+    return stations
 
-    # reduction -----------------------------------------------------------------------
+
+@dataclass
+class _Reduced:
+    """The modal basis with its projected matrices and vectors, and the (4, n) modal rows
+    Phi_s = T(y_s) psi of each station (u, w, theta, phi per unit q)."""
+
+    basis: Any
+    rows: dict
+
+
+def _reduce(assembled, elements, stations: dict, n_modes, reduction_supports) -> _Reduced:
+    """The basis from M and K_e plus the supports' static stiffness (N/m), by default each
+    element's ``static_stiffness()`` at its first station; the non-constant matrices of
+    eq. 2.4 and the geometric-stiffness families (``__geometric__<family>``) and force vectors
+    projected on it (:mod:`codegen.reduction`)."""
     if reduction_supports is None:
         reduction_supports = []
         for e in elements:
@@ -375,47 +233,39 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     for name, K_geo in (assembled.geometric_stiffness or {}).items():
         matrices["__geometric__" + name] = K_geo
     project(basis, matrices, assembled.vectors)
-    n = basis.n_modes
     rows = {name: basis.project_rows(assembled.interpolation(y, field=f"stations.{name}"))
             for name, y in stations.items()}
+    return _Reduced(basis, rows)
 
-    # parameters ----------------------------------------------------------------------
-    parameters: list[Parameter] = []
-    index: dict[str, int] = {}
 
-    def add_parameter(full_name, default, unit, owner):
-        if full_name in index:
-            old = parameters[index[full_name]]
-            if old.unit != unit or abs(old.default - default) > 1e-12 * max(1.0, abs(default)):
-                raise InputError(None, f"parameters.{full_name}", default,
-                                 f"the same default and unit as {owner}'s first declaration "
-                                 f"({old.default} {old.unit})")
-            return
-        index[full_name] = len(parameters)
-        parameters.append(Parameter(full_name, float(default), unit))
+@dataclass
+class _Symbols:
+    """The SX inputs (t, x, u, p), p by name, the parts of x, and the kinematics: spin speed
+    Omega and its rate (rad/s, rad/s^2), base kinematics, gravity in R (m/s^2), the
+    orientation quaternion's rate (empty unless gravity follows the base), and
+    ``kinematics`` {KINEMATIC_NAMES: value} for the derivation's coefficients."""
 
-    for prm in ENGINE_PARAMETERS:
-        add_parameter(prm.name, gravity if prm.name == "gravity" else prm.default, prm.unit,
-                      "engine")
-    add_parameter("reduction.damping_ratio", damping_ratio, "1", "reduction")
-    for ub in unbalances:
-        add_parameter(f"unbalances.{ub.name}.mass_radius", float(ub.mass_radius), "kg*m",
-                      "unbalance")
-        add_parameter(f"unbalances.{ub.name}.phase", float(ub.phase), "rad", "unbalance")
-    for prm in base_motion.parameters():
-        add_parameter(prm.name, prm.default, prm.unit, "base motion")
-    for e in elements:
-        for prm in e.parameters():
-            add_parameter(e.full_parameter_name(prm.name), prm.default, prm.unit, e.name)
-    # model fields that no element declares (e.g. a sampling delay without a Pade section,
-    # the weight current of a nonlinear AMB) are *not* put in p: an entry of p that changes
-    # nothing would be a silent default. They are structure (see System.model_values).
-    model_values = {name: float(value) for name, value in (model_parameters or {}).items()
-                    if name not in index}
+    t: Any
+    x: Any
+    u: Any
+    p: Any
+    P: dict
+    q: Any
+    q_dot: Any
+    spin: Any
+    omega: Any
+    omega_dot: Any
+    base: BaseKinematics
+    gravity_vector: tuple
+    orientation_rate: list
+    kinematics: dict
 
-    # symbols -------------------------------------------------------------------------
-    element_states = [(e, s) for e in elements for s in e.states()]
-    n_element_states = len(element_states)
+
+def _symbols(parameters, n: int, elements, base_motion, gravity_follows_base) -> _Symbols:
+    """x = (q, q_dot, element states, [base orientation w, x, y, z], spin angle); Omega(t)
+    from :func:`speed_profile`; with ``gravity_follows_base`` gravity g_R of
+    :func:`base_gravity` and the quaternion rate of :func:`quaternion_rate`."""
+    n_element_states = sum(len(e.states()) for e in elements)
     n_orientation = 4 if gravity_follows_base else 0
     nx = 2 * n + n_element_states + n_orientation + 1
     t = casadi.SX.sym("t")
@@ -423,8 +273,6 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     u = casadi.SX.sym("u", 0)
     p = casadi.SX.sym("p", len(parameters))
     P = {prm.name: p[i] for i, prm in enumerate(parameters)}
-    q = x[0:n]
-    q_dot = x[n:2 * n]
     spin = x[nx - 1]
     omega, omega_dot = speed_profile(t, P["speed"], P["speed_final"], P["speed_ramp_rate"],
                                      P["speed_ramp_start"])
@@ -436,18 +284,25 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
     else:
         gravity_vector = (0.0, 0.0, -P["gravity"])
         orientation_rate = []
-    symbols = dict(zip(KINEMATIC_NAMES, (
+    kinematics = dict(zip(KINEMATIC_NAMES, (
         *base.translation, *base.velocity, *base.acceleration, *base.angular_velocity,
         *base.angular_acceleration, omega, omega_dot, spin, *gravity_vector)))
-    matrix_terms, vector_terms = derivation_terms(elements_api, symbols)
+    return _Symbols(t, x, u, p, P, x[0:n], x[n:2 * n], spin, omega, omega_dot, base,
+                    gravity_vector, orientation_rate, kinematics)
 
-    # modal forces ----------------------------------------------------------------------
+
+def _modal_force(basis, sym: _Symbols, matrix_terms, vector_terms, assembled, unbalances):
+    """The modal force of eq. 2.5 without the force elements (N m^-0.5 kg^0.5 per unit
+    modal mass): - alpha C_unit q' - K_psi q - sum_c coef_c X_psi,c (q' or q)
+    + psi^T (sum_v coef_v F_v + F_unbalance); terms with a zero coefficient or matrix are
+    left out."""
+    q, q_dot, P = sym.q, sym.q_dot, sym.P
     force = -P["reduction.damping_ratio"] * casadi.mtimes(_dm(basis.damping_per_ratio), q_dot)
     force -= casadi.mtimes(_dm(basis.stiffness), q)
     for name, X in basis.matrices.items():
         if name.startswith("__geometric__"):
             kind = "K"
-            coefficient = GEOMETRIC_COEFFICIENTS[name[len("__geometric__"):]](symbols)
+            coefficient = GEOMETRIC_COEFFICIENTS[name[len("__geometric__"):]](sym.kinematics)
         else:
             if name not in matrix_terms:
                 raise KeyError(f"matrix {name!r} has no coefficient in MATRIX_COEFFICIENTS")
@@ -478,102 +333,144 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
             F90 = basis.modes.T @ v90[name]
             force += coefficient * mass_radius * (casadi.cos(phase) * _dm(F0)
                                                   + casadi.sin(phase) * _dm(F90))
+    return force
 
-    # force elements --------------------------------------------------------------------
+
+@dataclass
+class _ElementTerms:
+    """What the force elements add: the modal force including their station forces, their
+    state derivatives in element order, the station motions, and the merged element
+    outputs ({name: OutputSpec}, {name: [values]})."""
+
+    force: Any
+    state_derivatives: list
+    motions: dict
+    specs: dict
+    values: dict
+
+
+def _merge_output(e, out, values, specs: dict, merged: dict):
+    """Add element ``e``'s output ``out`` to the outputs of that name: the first defines its
+    dims and unit, later ones (same dims, unit and labels after the first dim) append their
+    values and their labels of the first dim."""
+    spec = specs.get(out.name)
+    if spec is None:
+        specs[out.name] = OutputSpec(out.name, tuple(out.dims),
+                                     {d: list(out.coords[d]) for d in out.dims}, out.unit)
+        merged[out.name] = values
+        return
+    same_inner = all(list(out.coords[d]) == spec.coords[d] for d in spec.dims[1:])
+    if spec.dims != tuple(out.dims) or spec.unit != out.unit or not spec.dims \
+            or not same_inner:
+        raise InputError(None, f"{e.name}.outputs.{out.name}", out.dims,
+                         f"the dims and unit of the first ({spec.dims}, "
+                         f"{spec.unit}) and the same labels after the first dim")
+    if spec.dims:
+        spec.coords[spec.dims[0]] += list(out.coords[spec.dims[0]])
+    merged[out.name] += values
+
+
+def _element_terms(elements, sym: _Symbols, rows: dict, force, n: int) -> _ElementTerms:
+    """Evaluate each force element on its stations' motion (d = Phi_s q, v = Phi_s q'), its
+    own states and parameters, and add its station forces (fx, fz, mx, mz) to the modal
+    force through Phi_s^T (virtual work)."""
     motions = {}
     for name, R in rows.items():
-        d = casadi.mtimes(_dm(R), q)
-        v = casadi.mtimes(_dm(R), q_dot)
+        d = casadi.mtimes(_dm(R), sym.q)
+        v = casadi.mtimes(_dm(R), sym.q_dot)
         motions[name] = StationMotion(d[0], d[1], d[2], d[3], v[0], v[1], v[2], v[3])
-    state_derivatives = []
-    element_outputs: dict[str, list] = {}
-    output_specs: dict[str, OutputSpec] = {}
+    terms = _ElementTerms(force, [], motions, {}, {})
     offset = 2 * n
     for e in elements:
         ns = len(e.states())
-        own = x[offset:offset + ns]
+        own = sym.x[offset:offset + ns]
         offset += ns
-        local = {prm.name: P[e.full_parameter_name(prm.name)] for prm in e.parameters()}
-        ctx = Context(t=t, speed=omega, speed_rate=omega_dot, spin_angle=spin, base=base,
-                      stations={s.name: motions[s.name] for s in e.stations()},
-                      states=own, parameters=local, gravity=tuple(gravity_vector))
+        local = {prm.name: sym.P[e.full_parameter_name(prm.name)] for prm in e.parameters()}
+        ctx = Context(t=sym.t, speed=sym.omega, speed_rate=sym.omega_dot, spin_angle=sym.spin,
+                      base=sym.base, stations={s.name: motions[s.name] for s in e.stations()},
+                      states=own, parameters=local, gravity=tuple(sym.gravity_vector))
         result = e.evaluate(ctx)
         check_element_result(e, result)
         for station, f in result.forces.items():
             generalised = casadi.vertcat(f.fx, f.fz, f.mx, f.mz)
-            force += casadi.mtimes(_dm(rows[station].T), generalised)
-        state_derivatives += list(result.state_derivatives)
+            terms.force += casadi.mtimes(_dm(rows[station].T), generalised)
+        terms.state_derivatives += list(result.state_derivatives)
         for out in e.outputs():
-            values = list(result.outputs[out.name])
-            spec = output_specs.get(out.name)
-            if spec is None:
-                output_specs[out.name] = OutputSpec(out.name, tuple(out.dims),
-                                                    {d: list(out.coords[d]) for d in out.dims},
-                                                    out.unit)
-                element_outputs[out.name] = values
-            else:
-                same_inner = all(list(out.coords[d]) == spec.coords[d] for d in spec.dims[1:])
-                if spec.dims != tuple(out.dims) or spec.unit != out.unit or not spec.dims \
-                        or not same_inner:
-                    raise InputError(None, f"{e.name}.outputs.{out.name}", out.dims,
-                                     f"the dims and unit of the first ({spec.dims}, "
-                                     f"{spec.unit}) and the same labels after the first dim")
-                if spec.dims:
-                    spec.coords[spec.dims[0]] += list(out.coords[spec.dims[0]])
-                element_outputs[out.name] += values
+            _merge_output(e, out, list(result.outputs[out.name]), terms.specs, terms.values)
+    return terms
 
+
+def _state_derivative(basis, sym: _Symbols, terms: _ElementTerms):
+    """xdot = (q', M_psi^-1 force, element state derivatives, quaternion rate, Omega), with
+    common subexpressions merged (``casadi.cse``): the force elements build some terms twice
+    (e.g. a TDB's entry step in its normal and tangential laws); the same operations on the
+    same operands, so the values are unchanged (bench/RESULTS.md: -10 % instructions and
+    -40 % divisions with two TDBs)."""
+    n = basis.n_modes
     if np.allclose(basis.mass, np.eye(n), rtol=0.0, atol=1e-10):
-        q_ddot = force  # mass-normalised modes: M_psi = I up to round-off (~1e-15)
+        q_ddot = terms.force  # mass-normalised modes: M_psi = I up to round-off (~1e-15)
     else:
-        q_ddot = casadi.mtimes(_dm(np.linalg.inv(basis.mass)), force)
-    x_dot = casadi.vertcat(q_dot, q_ddot, *[casadi.SX(v) for v in state_derivatives],
-                           *orientation_rate, omega)
-    # common subexpressions merged (casadi.cse): the force elements build some terms twice
-    # (e.g. a TDB's entry step in its normal and tangential laws); the same operations on the
-    # same operands, so the values are unchanged (bench/RESULTS.md: -10 % instructions and
-    # -40 % divisions with two TDBs)
-    x_dot = casadi.cse(x_dot)
-    rhs = casadi.Function("rhs", [t, x, u, p], [x_dot], ["t", "x", "u", "p"], ["xdot"])
+        q_ddot = casadi.mtimes(_dm(np.linalg.inv(basis.mass)), terms.force)
+    x_dot = casadi.vertcat(sym.q_dot, q_ddot, *[casadi.SX(v) for v in terms.state_derivatives],
+                           *sym.orientation_rate, sym.omega)
+    return casadi.cse(x_dot)
 
-    # outputs ---------------------------------------------------------------------------
+
+def _output_function(sym: _Symbols, stations: dict, terms: _ElementTerms):
+    """(layout, ``outputs`` Function): displacement (m) at each station (x, z), spin speed
+    (rad/s), spin angle (rad), base acceleration and gravity in R (m/s^2), then the merged
+    element outputs; each output passes through ``casadi.cse``."""
+    motions = terms.motions
     station_names = list(stations)
     displacement = casadi.vertcat(*[c for s in station_names for c in
                                     (motions[s].x, motions[s].z)]) if station_names \
         else casadi.SX(0, 1)
+    axes = {"base_axis": ["x", "y", "z"]}
     layout = [OutputSpec("displacement", ("station", "axis"),
                          {"station": station_names, "axis": ["x", "z"]}, "m"),
               OutputSpec("speed", (), {}, "rad/s"),
               OutputSpec("spin_angle", (), {}, "rad"),
-              OutputSpec("base_acceleration", ("base_axis",), {"base_axis": ["x", "y", "z"]},
-                         "m/s^2")]
-    values = [displacement, omega, spin, casadi.vertcat(*[casadi.SX(a) for a in
-                                                          base.acceleration])]
-    layout.append(OutputSpec("gravity", ("base_axis",), {"base_axis": ["x", "y", "z"]},
-                             "m/s^2"))
-    values.append(casadi.vertcat(*[casadi.SX(g) for g in gravity_vector]))
-    for name, spec in output_specs.items():
+              OutputSpec("base_acceleration", ("base_axis",), dict(axes), "m/s^2"),
+              OutputSpec("gravity", ("base_axis",), dict(axes), "m/s^2")]
+    values = [displacement, sym.omega, sym.spin,
+              casadi.vertcat(*[casadi.SX(a) for a in sym.base.acceleration]),
+              casadi.vertcat(*[casadi.SX(g) for g in sym.gravity_vector])]
+    for name, spec in terms.specs.items():
         layout.append(spec)
-        values.append(casadi.vertcat(*[casadi.SX(v) for v in element_outputs[name]]))
+        values.append(casadi.vertcat(*[casadi.SX(v) for v in terms.values[name]]))
     values = [casadi.cse(v) for v in values]
-    outputs = casadi.Function("outputs", [t, x, u, p], values, ["t", "x", "u", "p"],
-                              [spec.name for spec in layout])
+    outputs = casadi.Function("outputs", [sym.t, sym.x, sym.u, sym.p], values,
+                              ["t", "x", "u", "p"], [spec.name for spec in layout])
+    return layout, outputs
 
-    # layouts ---------------------------------------------------------------------------
+
+def _layouts(n: int, elements, gravity_follows_base):
+    """(state names, units, initial values) in the order of x (module docstring); the base
+    orientation starts level (w = 1)."""
     state_names = [f"q.{i}" for i in range(n)] + [f"q_dot.{i}" for i in range(n)]
     state_units = ["m*kg^0.5"] * (2 * n)
     initial = [0.0] * (2 * n)
-    for e, s in element_states:
-        state_names.append(f"{e.name}.{s.name}")
-        state_units.append(s.unit)
-        initial.append(s.initial)
+    for e in elements:
+        for s in e.states():
+            state_names.append(f"{e.name}.{s.name}")
+            state_units.append(s.unit)
+            initial.append(s.initial)
     if gravity_follows_base:
         state_names += [f"base_orientation.{c}" for c in ("w", "x", "y", "z")]
         state_units += ["1"] * 4
-        initial += [1.0, 0.0, 0.0, 0.0]  # level base at t = 0
+        initial += [1.0, 0.0, 0.0, 0.0]
     state_names.append("spin_angle")
     state_units.append("rad")
     initial.append(0.0)
-    key_parts = [structure_extra, f"n_modes={n}", f"n_dof={assembled.n_dof}",
+    return state_names, state_units, np.array(initial, dtype=float)
+
+
+def _structure_key(structure_extra, assembled, basis, elements, base_motion, stations,
+                   unbalances, parameters, gravity_follows_base) -> str:
+    """SHA-256 of everything that changes the generated code: the model's structure hash,
+    modes and DOFs, the base motion's, elements' and stations' structure, unbalance and
+    parameter names, and the modal basis itself (its bytes)."""
+    key_parts = [structure_extra, f"n_modes={basis.n_modes}", f"n_dof={assembled.n_dof}",
                  f"gravity_follows_base={gravity_follows_base}",
                  base_motion.structure_key() if hasattr(base_motion, "structure_key")
                  else repr(base_motion),
@@ -582,15 +479,56 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
                  *[f"unbalance:{ub.name}" for ub in unbalances],
                  *[prm.name for prm in parameters],
                  hashlib.sha256(np.ascontiguousarray(basis.modes).tobytes()).hexdigest()]
-    structure_key = hashlib.sha256("|".join(key_parts).encode()).hexdigest()
-    return System(rhs=rhs, outputs=outputs, symbols=(t, x, u, p, x_dot), state_names=state_names,
-                  state_units=state_units, state_initial=np.array(initial, dtype=float),
+    return hashlib.sha256("|".join(key_parts).encode()).hexdigest()
+
+
+def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
+          extra_stations=(), reduction_supports=None, model_parameters=None,
+          damping_ratio: float = 0.0, gravity: float = 0.0, structure_extra: str = "",
+          gravity_follows_base: bool = False) -> System:
+    """Build a :class:`System` from an :class:`codegen.assembly.AssembledRotor`.
+
+    ``elements``: force elements; ``n_modes``: modes kept (default: all); ``base_motion``:
+    object with ``parameters()`` and ``kinematics(t, params) -> BaseKinematics`` (default: at
+    rest); ``unbalances``: objects with name, mass_radius, phase (their families must be in
+    ``assembled.unbalance_vectors``); ``extra_stations``: Stations whose displacement is
+    output; ``reduction_supports``: (position, k_x, k_z) list for the basis (default: the
+    elements' ``static_stiffness()``); ``model_parameters``: {name: default} of the model
+    (parameter prefixes of unbalances and modal damping follow the model's names);
+    ``damping_ratio`` (1) and ``gravity`` (m/s^2): defaults of their entries of p;
+    ``gravity_follows_base``: see :func:`base_gravity` (adds four orientation states).
+    """
+    from onboard.derivation import elements as elements_api  # noqa: WPS433
+    elements = list(elements)
+    base_motion = base_motion or NoBaseMotion()
+    names = [e.name for e in elements]
+    if len(set(names)) != len(names):
+        raise InputError(None, "elements", names, "unique force-element names")
+    stations = _collect_stations(extra_stations, elements)
+    reduced = _reduce(assembled, elements, stations, n_modes, reduction_supports)
+    basis, n = reduced.basis, reduced.basis.n_modes
+    table = parameter_table(elements, base_motion, unbalances, damping_ratio, gravity,
+                             model_parameters)
+    sym = _symbols(table.parameters, n, elements, base_motion, gravity_follows_base)
+    matrix_terms, vector_terms = derivation_terms(elements_api, sym.kinematics)
+    force = _modal_force(basis, sym, matrix_terms, vector_terms, assembled, unbalances)
+    terms = _element_terms(elements, sym, reduced.rows, force, n)
+    x_dot = _state_derivative(basis, sym, terms)
+    rhs = casadi.Function("rhs", [sym.t, sym.x, sym.u, sym.p], [x_dot], ["t", "x", "u", "p"],
+                          ["xdot"])
+    layout, outputs = _output_function(sym, stations, terms)
+    state_names, state_units, initial = _layouts(n, elements, gravity_follows_base)
+    parameters = table.parameters
+    structure_key = _structure_key(structure_extra, assembled, basis, elements, base_motion,
+                                   stations, unbalances, parameters, gravity_follows_base)
+    return System(rhs=rhs, outputs=outputs, symbols=(sym.t, sym.x, sym.u, sym.p, x_dot),
+                  state_names=state_names, state_units=state_units, state_initial=initial,
                   parameter_names=[prm.name for prm in parameters],
                   parameter_defaults=np.array([prm.default for prm in parameters]),
                   parameter_units=[prm.unit for prm in parameters], output_layout=layout,
                   structure_key=structure_key, n_modes=n, assembled=assembled, basis=basis,
-                  stations=stations, station_rows=rows, elements=elements,
-                  model_values=model_values)
+                  stations=stations, station_rows=reduced.rows, elements=elements,
+                  model_values=table.model_values)
 
 
 def model_elements(model, amb_reduction_stiffness: dict | None = None,

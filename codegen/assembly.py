@@ -249,24 +249,10 @@ def element_gather(first_node: int, n_dof: int) -> np.ndarray:
 GEOMETRIC_KEYS = ("K_geo_0", "K_geo_1", "K_geo_2")
 
 
-def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
-             extra_positions=(), snap_fraction=SNAP_FRACTION, thrust_position=None,
-             insert_nodes=True) -> AssembledRotor:
-    """Assemble the rotor. See the module docstring.
-
-    ``discs``: objects/dicts with name, position, mass, diametral_inertia, polar_inertia;
-    ``added_masses``: name, start, end, mass, diametral_inertia, polar_inertia;
-    ``unbalances``: name, position (mass_radius and phase enter as parameters).
-    """
-    elements_api = _elements_module()
-    discs, added_masses, unbalances = list(discs), list(added_masses), list(unbalances)
-    insert = list(extra_positions)
-    insert += [float(_get(d, "position")) for d in discs]
-    insert += [float(_get(a, "start")) for a in added_masses]
-    insert += [float(_get(a, "end")) for a in added_masses]
-    insert += [float(_get(u, "position")) for u in unbalances]
-    nodes, specs = build_mesh(sections, start, insert if insert_nodes else (), snap_fraction)
-    n_dof = DOFS_PER_NODE * nodes.size
+def _shaft_families(specs, n_dof, elements_api):
+    """(matrices, vectors, geometric units): the shaft elements' matrices and force vectors
+    of eq. 2.4 scattered into the global DOFs, and per element its unit geometric
+    stiffnesses (K_geo_0, K_geo_1, K_geo_2), empty where the derivation gives none."""
     matrices: dict = {}
     vectors: dict = {}
     geometric_unit = []
@@ -283,6 +269,11 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
             if name in GEOMETRIC_KEYS:
                 continue
             _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, G, n_dof)
+    return matrices, vectors, geometric_unit
+
+
+def _point_inertias(discs, added_masses, nodes) -> list:
+    """The discs, then the pieces of every added mass (:func:`split_added_mass`)."""
     points = [PointInertia(str(_get(d, "name")), float(_get(d, "position")),
                            float(_get(d, "mass")), float(_get(d, "diametral_inertia")),
                            float(_get(d, "polar_inertia"))) for d in discs]
@@ -290,6 +281,12 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
         points += split_added_mass(str(_get(a, "name")), _get(a, "start"), _get(a, "end"),
                                    float(_get(a, "mass")), float(_get(a, "diametral_inertia")),
                                    float(_get(a, "polar_inertia")), nodes)
+    return points
+
+
+def _add_points(points, nodes, n_dof, matrices: dict, vectors: dict, elements_api):
+    """Add each rigid point's disc matrices and vectors through its Hermite rows T(y):
+    M += T^T M_disc T, F += T^T F_disc (mass kg, inertias kg m^2, all >= 0)."""
     for point in points:
         if point.mass < 0 or point.diametral_inertia < 0 or point.polar_inertia < 0:
             raise InputError(None, f"discs.{point.name}", point.mass,
@@ -299,6 +296,11 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
         rows = interpolation_matrix(nodes, point.position, field=f"discs.{point.name}.position")
         for name, value in local.items():
             _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, rows, n_dof)
+
+
+def _unbalance_families(unbalances, nodes, n_dof, elements_api) -> dict:
+    """{unbalance name: (v0, v90)}: its force-vector families for unit mass x radius (kg m)
+    at phase 0 and pi/2, checked at phase 1 rad to be v0 cos(eta) + v90 sin(eta)."""
     unbalance_vectors = {}
     for u in unbalances:
         name = str(_get(u, "name"))
@@ -312,12 +314,54 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
                 _scatter(family, key, value, rows, n_dof)
             families.append(family)
         v0, v90, v1 = families
-        for key in v1:  # linearity in (cos eta, sin eta), see the module docstring
+        for key in v1:
             expected = math.cos(1.0) * v0[key] + math.sin(1.0) * v90[key]
             if not np.allclose(v1[key], expected, rtol=1e-12, atol=1e-14):
                 raise RuntimeError(f"unbalance vector {key} is not of the form "
                                    "a cos(phase) + b sin(phase)")
         unbalance_vectors[name] = (v0, v90)
+    return unbalance_vectors
+
+
+def _geometric_stiffness(specs, points, geometric_unit, thrust, n_dof) -> dict:
+    """{family: K} of :data:`TENSION_FAMILIES`: each element's n0 K_geo_0 + n1 K_geo_1
+    + n2 K_geo_2 with the tension of :func:`tension_coefficients` (N per unit of the
+    family's scalar), the axial reaction at ``thrust`` (m)."""
+    geometric = {}
+    for family in TENSION_FAMILIES:
+        K = np.zeros((n_dof, n_dof))
+        for spec, unit, n in zip(specs, geometric_unit,
+                                 tension_coefficients(specs, points, thrust, family)):
+            G = element_gather(spec.first_node, n_dof)
+            K += G.T @ (n[0] * unit[0] + n[1] * unit[1] + n[2] * unit[2]) @ G
+        geometric[family] = K
+    return geometric
+
+
+def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
+             extra_positions=(), snap_fraction=SNAP_FRACTION, thrust_position=None,
+             insert_nodes=True) -> AssembledRotor:
+    """Assemble the rotor. See the module docstring.
+
+    ``discs``: objects/dicts with name, position, mass, diametral_inertia, polar_inertia;
+    ``added_masses``: name, start, end, mass, diametral_inertia, polar_inertia;
+    ``unbalances``: name, position (mass_radius and phase enter as parameters);
+    ``thrust_position`` (m): axial reaction of the geometric stiffness (default: the
+    centre of mass); ``insert_nodes``: insert mesh nodes at the listed positions.
+    """
+    elements_api = _elements_module()
+    discs, added_masses, unbalances = list(discs), list(added_masses), list(unbalances)
+    insert = list(extra_positions)
+    insert += [float(_get(d, "position")) for d in discs]
+    insert += [float(_get(a, "start")) for a in added_masses]
+    insert += [float(_get(a, "end")) for a in added_masses]
+    insert += [float(_get(u, "position")) for u in unbalances]
+    nodes, specs = build_mesh(sections, start, insert if insert_nodes else (), snap_fraction)
+    n_dof = DOFS_PER_NODE * nodes.size
+    matrices, vectors, geometric_unit = _shaft_families(specs, n_dof, elements_api)
+    points = _point_inertias(discs, added_masses, nodes)
+    _add_points(points, nodes, n_dof, matrices, vectors, elements_api)
+    unbalance_vectors = _unbalance_families(unbalances, nodes, n_dof, elements_api)
     total_mass = sum(s.mass for s in specs) + sum(p.mass for p in points)
     first_moment = sum(s.mass * (s.position + 0.5 * s.length) for s in specs)
     first_moment += sum(p.mass * p.position for p in points)
@@ -325,14 +369,7 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
     geometric = None
     if geometric_unit and all(len(g) == 3 for g in geometric_unit):
         thrust = mass_center if thrust_position is None else float(thrust_position)
-        geometric = {}
-        for family in TENSION_FAMILIES:
-            K = np.zeros((n_dof, n_dof))
-            for spec, unit, n in zip(specs, geometric_unit,
-                                     tension_coefficients(specs, points, thrust, family)):
-                G = element_gather(spec.first_node, n_dof)
-                K += G.T @ (n[0] * unit[0] + n[1] * unit[1] + n[2] * unit[2]) @ G
-            geometric[family] = K
+        geometric = _geometric_stiffness(specs, points, geometric_unit, thrust, n_dof)
     return AssembledRotor(node_positions=nodes, elements=specs, points=points,
                           matrices=matrices, vectors=vectors,
                           unbalance_vectors=unbalance_vectors, geometric_stiffness=geometric,

@@ -120,14 +120,6 @@ class AssembledRotor:
     def n_dof(self) -> int:
         return DOFS_PER_NODE * len(self.node_positions)
 
-    @property
-    def mass_matrix(self) -> np.ndarray:
-        return self.matrices["M"]
-
-    @property
-    def stiffness_matrix(self) -> np.ndarray:
-        return self.matrices["K_e"]
-
     def interpolation(self, position: float, field: str = "position") -> np.ndarray:
         """(4, n_dof) rows giving (u, w, theta, phi) at axial ``position`` (m)."""
         return interpolation_matrix(self.node_positions, position, field=field)

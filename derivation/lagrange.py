@@ -35,7 +35,6 @@ BASE_SYMBOLS = (*X0, *X0_dot, *X0_ddot, wx, wy, wz, wx_dot, wy_dot, wz_dot,
 q_sym = sp.symbols("f_u f_w f_theta f_phi", real=True)
 qd_sym = sp.symbols("fd_u fd_w fd_theta fd_phi", real=True)
 qdd_sym = sp.symbols("fdd_u fdd_w fdd_theta fdd_phi", real=True)
-FIELD_NAMES = ("u", "w", "theta", "phi")
 
 
 def _to_plain(expr):

@@ -292,10 +292,10 @@ def _symbols(parameters, n: int, elements, base_motion, gravity_follows_base) ->
 
 
 def _modal_force(basis, sym: _Symbols, matrix_terms, vector_terms, assembled, unbalances):
-    """The modal force of eq. 2.5 without the force elements (N m^-0.5 kg^0.5 per unit
-    modal mass): - alpha C_unit q' - K_psi q - sum_c coef_c X_psi,c (q' or q)
-    + psi^T (sum_v coef_v F_v + F_unbalance); terms with a zero coefficient or matrix are
-    left out."""
+    """The modal force of eq. 2.5 without the force elements (psi^T of forces in N, i.e.
+    N kg^-0.5 = m kg^0.5/s^2 for mass-normalised modes): - alpha C_unit q' - K_psi q
+    - sum_c coef_c X_psi,c (q' or q) + psi^T (sum_v coef_v F_v + F_unbalance); terms with a
+    zero coefficient or matrix are left out."""
     q, q_dot, P = sym.q, sym.q_dot, sym.P
     force = -P["reduction.damping_ratio"] * casadi.mtimes(_dm(basis.damping_per_ratio), q_dot)
     force -= casadi.mtimes(_dm(basis.stiffness), q)

@@ -448,7 +448,7 @@ def _layouts(n: int, elements, gravity_follows_base):
     """(state names, units, initial values) in the order of x (module docstring); the base
     orientation starts level (w = 1)."""
     state_names = [f"q.{i}" for i in range(n)] + [f"q_dot.{i}" for i in range(n)]
-    state_units = ["m*kg^0.5"] * (2 * n)
+    state_units = ["m*kg^0.5"] * n + ["m*kg^0.5/s"] * n
     initial = [0.0] * (2 * n)
     for e in elements:
         for s in e.states():

@@ -31,13 +31,9 @@ RPM = 2 * math.pi / 60
 def full_shock_peaks(evaluator, values):
     """Peak DE / NDE contact loads (N) over the whole ten-shock case (0 - 11 s) and the
     largest |i_c| (A)."""
-    from onboard.simulate.run import run_system
     case = evaluator.cases["shock"]
-    scenario = case["scenario"]
-    result = run_system(case["system"], scenario.output_times,
-                        parameters=evaluator.case_parameters("shock", values),
-                        settings=case["settings"], compiled=case["compiled"], progress=False,
-                        include_states=False)
+    result = case.simulation.run(evaluator.case_parameters("shock", values),
+                                 x0=case.system.state_initial.copy(), progress=False)
     loads = np.asarray(result.dataset["contact_force_normal"].values)
     tdbs = list(result.dataset["tdb"].values)
     current = float(np.max(np.abs(result.dataset["control_current"].values)))

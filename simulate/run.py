@@ -62,32 +62,33 @@ def file_hash(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+#: state unit -> which absolute tolerance of :func:`state_tolerances` it takes
+TOLERANCE_OF_UNIT = {"m": "displacement", "m*kg^0.5": "displacement", "1": "displacement",
+                     "m/s": "rate", "m*kg^0.5/s": "rate", "A": "current",
+                     "rad/s": "speed", "rad": "speed", "N": "force"}
+
+
 def state_tolerances(system, displacement: float = 1e-8, current: float = 1e-6,
                      speed: float = 1e-3, force: float = 1e-4) -> np.ndarray:
-    """Absolute tolerance per state, in each state's own unit (for
-    :class:`simulate.integrate.SolverSettings` ``atol``): ``displacement`` (m) on the modal
-    coordinates (mass-normalised modes: m kg^0.5, i.e. m for 1 kg of modal mass), the
-    controller states (m) and any other length state (TDB races); ``displacement`` / 1 ms
-    on the modal velocities; ``current`` (A) on the amplifier outputs; ``speed`` (rad/s) on
-    the TDB race speeds and on the spin angle (rad); ``force`` (N) on force states (the
-    generalised Dahl ribbon). A scalar atol treats 1e-9 rad/s of race
-    speed like 1e-9 m of displacement. Measured on the shock benchmark with TDB contact
-    (bench/RESULTS.md): at rtol 1e-3 this form (displacement 1e-8 m) costs what the scalar
-    atol 1e-7 costs, with peak-force errors of 0.08 % (AMB) and 0.09 % (contact)."""
+    """Absolute tolerance per state from its declared unit (for
+    :class:`simulate.integrate.SolverSettings` ``atol``; :data:`TOLERANCE_OF_UNIT`):
+    ``displacement`` (m) on lengths (the controller states, TDB races), on the modal
+    coordinates (mass-normalised modes: m kg^0.5, i.e. m for 1 kg of modal mass) and on the
+    base-orientation quaternion (1); ``displacement`` / 1 ms on rates (m/s, modal
+    m kg^0.5/s); ``current`` (A) on the amplifier outputs; ``speed`` (rad/s) on the TDB race
+    speeds and on the spin angle (rad); ``force`` (N) on force states (the generalised Dahl
+    ribbon). A scalar atol treats 1e-9 rad/s of race speed like 1e-9 m of displacement.
+    Measured on the shock benchmark with TDB contact (bench/RESULTS.md): at rtol 1e-3 this
+    form (displacement 1e-8 m) costs what the scalar atol 1e-7 costs, with peak-force errors
+    of 0.08 % (AMB) and 0.09 % (contact). A unit outside the table is refused (one line)."""
+    values = {"displacement": displacement, "rate": displacement / 1e-3, "current": current,
+              "speed": speed, "force": force}
     atol = np.empty(system.nx)
-    for i, name in enumerate(system.state_names):
-        if name.startswith("q_dot."):
-            atol[i] = displacement / 1e-3
-        elif name.endswith("control_current"):
-            atol[i] = current
-        elif name.endswith("race_speed") or name == "spin_angle":
-            atol[i] = speed
-        elif name.endswith("_dot"):
-            atol[i] = displacement / 1e-3
-        elif "force" in name:          # Dahl ribbon forces (N)
-            atol[i] = force
-        else:
-            atol[i] = displacement
+    for i, (name, unit) in enumerate(zip(system.state_names, system.state_units)):
+        if unit not in TOLERANCE_OF_UNIT:
+            raise InputError(None, f"states.{name}.unit", unit,
+                             "a unit with a tolerance: " + ", ".join(TOLERANCE_OF_UNIT))
+        atol[i] = values[TOLERANCE_OF_UNIT[unit]]
     return atol
 
 

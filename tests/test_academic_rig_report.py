@@ -1,4 +1,4 @@
-"""The validation report machinery (design/report/, onboard report) on a tiny subset.
+"""The validation report machinery (validation/, onboard report) on a tiny subset.
 
 Oracles: a hand-built Dataset with known maxima for the figures of a run; issue 5's
 tolerances for the PASS/MISS verdicts (values placed either side of each bound); the engine's
@@ -16,7 +16,7 @@ import pytest
 import xarray as xr
 
 from onboard.codegen.model import load_model
-from onboard.design import report
+from onboard import validation as report
 
 ROOT = Path(__file__).resolve().parents[1]
 RIG = ROOT / "examples" / "academic_rig"

@@ -120,7 +120,7 @@ def test_signalled_report_keeps_finished_runs(tmp_path):
     import re
     import threading
 
-    from onboard.design.report import plan
+    from onboard.validation import plan
 
     rig = ROOT / "examples/academic_rig"
     out = tmp_path / "report"
@@ -154,7 +154,7 @@ def test_signalled_report_keeps_finished_runs(tmp_path):
     # changes LAPACK rounding in the levitated-equilibrium solve (measured 7e-6 on the peak)
     script = ("import json, math, sys\n"
               "from pathlib import Path\n"
-              "from onboard.design.report import plan, run_metrics, simulate_run\n"
+              "from onboard.validation import plan, run_metrics, simulate_run\n"
               "run = plan(False)[0]\n"
               "ds, _, status = simulate_run(run, Path(sys.argv[1]))\n"
               "metrics = {k: v for k, v in run_metrics(ds, run.start_time).items()\n"

@@ -159,7 +159,7 @@ def build(variant: str, root: Path) -> Path:
 
 def bending_nodes(model, stiffness: float = 8e5) -> dict:
     """Axial positions (m) of the sign changes of the 0 rpm vertical mode shapes of bending
-    1 - 4 on ``stiffness`` at the AMB planes (the Table 4.1 set-up of design.report)."""
+    1 - 4 on ``stiffness`` at the AMB planes (the Table 4.1 set-up of onboard.validation)."""
     import scipy.linalg
 
     from onboard.codegen.assembly import assemble_model
@@ -187,7 +187,7 @@ def linear_checks(model_file: Path) -> dict:
     import tune_pid
 
     from onboard.codegen.model import load_model
-    from onboard.design.report import SEED, lever_rule_loads, table_4_1
+    from onboard.validation import SEED, lever_rule_loads, table_4_1
 
     model = load_model(str(model_file))
     table, rotor = table_4_1(model)
@@ -249,7 +249,7 @@ def main(argv=None) -> int:
             f"{k} {1e6 * v:.1f}" for k, v in c["response"].items()))
         rows = None
         if not args.no_study:
-            from onboard.design.report import acceptance, run_study, write_report
+            from onboard.validation import acceptance, run_study, write_report
             results = run_study(rig, full=False, progress=False)
             path = write_report(results, root / f"report_{variant}")
             rows = acceptance(results)

@@ -249,7 +249,7 @@ def refit_layout(x, sides):
 
 def centre_of_mass(rotor):
     """Mass (kg) and centre of mass y (m) from the FE mass matrix (first moment of the heave
-    mode, the same as design.report.lever_rule_loads)."""
+    mode, the same as validation.lever_rule_loads)."""
     n = rotor.n_dof
     heave, pitch = np.zeros(n), np.zeros(n)
     for node, y in enumerate(rotor.node_positions):
@@ -481,7 +481,7 @@ def drop_peak(layout, scratch):
     ``layout`` written into a copy of this directory in ``scratch``: run_metrics dict."""
     import shutil
 
-    from onboard.design.report import Run, run_metrics, simulate_run
+    from onboard.validation import Run, run_metrics, simulate_run
     here = os.path.dirname(os.path.abspath(__file__))
     shutil.copytree(here, scratch, dirs_exist_ok=True,
                     ignore=shutil.ignore_patterns("__pycache__", "out"))

@@ -1,6 +1,6 @@
 """``onboard report RIG_DIR [--full] [--out DIR] [--progress/--no-progress]``
 
-Runs the academic rig's validation study (issue 5, :mod:`design.report`): the drop at rest,
+Runs the academic rig's validation study (:mod:`validation`): the drop at rest,
 the harmonic 20 Hz standstill series, the shock series at 9 500 rpm and the AMBs-off test
 (a fast subset by default; the seed's full durations plus the harmonic runs at speed with
 ``--full``), then writes ``DIR/academic_rig.md`` (``academic_rig_full.md`` with ``--full``;
@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from onboard.codegen.errors import InputError
-    from onboard.design.report import acceptance, run_study, write_report
+    from onboard.validation import acceptance, run_study, write_report
 
     rig = Path(args.rig)
     for needed in (rig / "model.toml", rig / "scenarios"):

@@ -3,7 +3,7 @@
 SIGINT and SIGTERM are recorded (:mod:`simulate.interrupt`) and honoured between runs; a run
 in flight stops after its chunk; the finished runs come back in a :class:`StudyResults`
 marked ``partial``. A complete study adds the static figures of the model file
-(:func:`design.report.static.static_figures`).
+(:func:`validation.static.static_figures`).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 the reason of each miss from the investigation (docs/validation/drop_investigation.md).
 
 The AMBs-off line is judged on the median of the ensemble's peaks (:func:`amb_off_peaks`;
-the ensemble: :mod:`design.report.plans`).
+the ensemble: :mod:`validation.plans`).
 """
 
 from __future__ import annotations

@@ -71,14 +71,15 @@ def bench_speedup(points=400):
     from onboard.design import floquet
     from onboard.design.base_rotation import HarmonicBaseRotation, QuadraticBaseRotation
     from onboard.design.study import load
-    from onboard.design.sweep import limit_blas_threads
+    from threadpoolctl import threadpool_limits
 
     spec = floquet_setup(20, points // 20)
     _, system, linearizer = load(spec.model, base_motion=HarmonicBaseRotation(spec.axis))
     lin = linearizer.linearise(spec.overrides, speed=spec.speed)
     monodromy = floquet.Monodromy(QuadraticBaseRotation(system, linearizer, lin),
                                   steps=spec.steps, method="magnus4")
-    limit_blas_threads(1)   # a fair serial baseline: one core (the workers use 1 thread each)
+    # a fair serial baseline: one core (the workers use 1 thread each)
+    threadpool_limits(limits=1, user_api="blas")
     args = (monodromy, spec.frequencies, spec.amplitudes, [0.0, 0.0], 0, 1)
     import resource
 

@@ -47,46 +47,12 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from onboard.codegen.errors import InputError
 from onboard.simulate import interrupt
 
 SAMPLE_DIM = "sample"
-
-
-_BLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads",
-                 "openblas_set_num_threads64_", "openblas_set_num_threads",
-                 "MKL_Set_Num_Threads", "bli_thread_set_num_threads")
-
-
-def limit_blas_threads(threads: int = 1) -> int:
-    """Set the thread count of every BLAS library loaded in this process (OpenBLAS builds of
-    numpy and scipy, MKL, BLIS), best effort; returns how many were set. Each worker of the
-    process pool runs one point at a time, so a multi-threaded BLAS in every worker would
-    oversubscribe the cores (and make the serial run look parallel)."""
-    import ctypes
-
-    count = 0
-    try:
-        with open("/proc/self/maps") as maps:
-            paths = {line.split()[-1] for line in maps if ".so" in line and
-                     any(k in line.lower() for k in ("blas", "mkl", "blis"))}
-    except OSError:
-        return 0
-    for path in sorted(paths):
-        try:
-            library = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for name in _BLAS_SETTERS:
-            setter = getattr(library, name, None)
-            if setter is not None:
-                try:
-                    setter(ctypes.c_int(threads))
-                    count += 1
-                except Exception:  # pragma: no cover - exotic ABI
-                    pass
-    return count
 
 
 def _evaluate_chunk(function, fixed, chunk):
@@ -227,7 +193,9 @@ def _worker_init(blas_threads: int) -> None:
     ends a worker at once when the main process stops the pool."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    limit_blas_threads(blas_threads)
+    # one point per worker at a time: a multi-threaded BLAS in every worker would
+    # oversubscribe the cores (and make the serial run look parallel)
+    threadpool_limits(limits=blas_threads, user_api="blas")
 
 
 def _completed(futures, as_completed):
@@ -245,17 +213,16 @@ def _completed(futures, as_completed):
         yield result
 
 
-def _stop_pool(pool) -> None:
-    """Cancel the pending chunks and terminate the running workers of a process pool (their
-    points are not done; a resume evaluates them)."""
-    processes = list(getattr(pool, "_processes", {}).values())
+def _stop_pool(pool, workers) -> None:
+    """Cancel the pending chunks of a process pool and terminate its running ``workers``
+    (multiprocessing.Process; their points are not done, a resume evaluates them)."""
     pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
+    for process in workers:
         try:
             process.terminate()
         except Exception:  # pragma: no cover - already gone
             pass
-    for process in processes:
+    for process in workers:
         process.join(timeout=5)
 
 
@@ -293,50 +260,22 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
     results = _Results(dims, shape, output_dims)
     path = Path(output) if output is not None else None
     if resume and path is not None and path.exists():
-        previous = read(path)
-        for name in dims:
-            old = np.asarray(previous[name].values)
-            new = np.asarray(coords[name] if not isinstance(coords[name], tuple)
-                             else coords[name][1])
-            if old.shape != new.shape or not np.array_equal(old, new):
-                raise InputError(path, f"coords.{name}", old.tolist()[:5],
-                                 "the same grid as the sweep being resumed")
-        results.load(previous)
+        _load_previous(results, path, dims, coords)
     todo = [(i, p) for i, p in enumerate(points) if not results.done[i]]
-
-    kind = "processes" if scheduler is None else scheduler
-    if isinstance(kind, str) and kind not in ("serial", "processes") and \
-            not kind.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
-        raise InputError(None, "scheduler", kind,
-                         "'serial', 'processes', a scheduler address tcp://host:port or a "
-                         "dask.distributed.Client")
+    kind = _executor_kind(scheduler)
     n_workers = workers or os.cpu_count() or 1
     if chunk_size is None:
         chunk_size = max(1, math.ceil(len(todo) / (8 * n_workers)))
     chunks = list(_chunks(todo, chunk_size))
-
     base_attrs = {"description": description, "executor": kind if isinstance(kind, str)
                   else "dask.distributed.Client"}
     base_attrs.update(attrs or {})
-
     bar = None
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=len(points), initial=len(points) - len(todo), desc=description,
                    unit="pt", leave=False)
-    last_write = time.monotonic()
-
-    def consume(chunk_result):
-        nonlocal last_write
-        for index, ok, value in chunk_result:
-            results.add(index, ok, value)
-        if bar is not None:
-            bar.update(len(chunk_result))
-        if path is not None and time.monotonic() - last_write > checkpoint_seconds:
-            with interrupt.shielded():
-                _write(results.dataset(coords, dict(base_attrs, status="partial")), path)
-            last_write = time.monotonic()
-
+    consume = _Consumer(results, bar, path, coords, base_attrs, checkpoint_seconds)
     interrupted = False
     with interrupt.stop_requests():
         try:
@@ -344,59 +283,134 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
             if not chunks:
                 pass
             elif kind == "serial" or (kind == "processes" and n_workers == 1):
-                for item in todo:
-                    evaluated = _evaluate_chunk(function, fixed, [item])
-                    # a signal during the point: its result may come from a run cut short
-                    interrupt.check()
-                    consume(evaluated)
-                    interrupt.check()   # a signal during the checkpoint write
+                _run_serial(function, fixed, todo, consume)
             elif kind == "processes":
-                from concurrent.futures import ProcessPoolExecutor, as_completed
-                pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
-                                           initargs=(blas_threads,))
-                try:
-                    with interrupt.raising():
-                        futures = [pool.submit(_evaluate_chunk, function, fixed, c)
-                                   for c in chunks]
-                    for result in _completed(futures, as_completed):
-                        consume(result)
-                        interrupt.check()
-                    with interrupt.raising():
-                        pool.shutdown(wait=True)
-                except BaseException:
-                    _stop_pool(pool)
-                    raise
+                _run_processes(function, fixed, chunks, consume, n_workers, blas_threads)
             else:
-                from dask.distributed import Client, as_completed
-                futures = []
-                with interrupt.raising():
-                    client = kind if not isinstance(kind, str) else Client(kind)
-                try:
-                    with interrupt.raising():
-                        futures = [client.submit(_evaluate_chunk, function, fixed, c,
-                                                 pure=False) for c in chunks]
-                    for result in _completed(futures, as_completed):
-                        consume(result)
-                        interrupt.check()
-                except BaseException:
-                    client.cancel(futures)
-                    raise
-                finally:
-                    if isinstance(kind, str):
-                        client.close()
+                _run_dask(kind, function, fixed, chunks, consume)
         except KeyboardInterrupt:
             interrupted = True
             raise
         finally:
             if bar is not None:
                 bar.close()
-            attributes = dict(base_attrs)
-            attributes["status"] = "completed" if bool(results.done.all()) else "partial"
-            if interrupted:
-                attributes["message"] = "interrupted (Ctrl-C or SIGTERM); resume=True continues"
-            data = results.dataset(coords, attributes)
-            if path is not None:
-                # the last write is not interrupted (a second Ctrl-C waits for it)
-                with interrupt.shielded():
-                    _write(data, path)
+            data = _final_dataset(results, coords, base_attrs, interrupted, path)
+    return data
+
+
+def _load_previous(results: _Results, path: Path, dims, coords) -> None:
+    """Load a partial sweep file into ``results``; its grid must be the sweep's."""
+    previous = read(path)
+    for name in dims:
+        old = np.asarray(previous[name].values)
+        new = np.asarray(coords[name] if not isinstance(coords[name], tuple)
+                         else coords[name][1])
+        if old.shape != new.shape or not np.array_equal(old, new):
+            raise InputError(path, f"coords.{name}", old.tolist()[:5],
+                             "the same grid as the sweep being resumed")
+    results.load(previous)
+
+
+def _executor_kind(scheduler):
+    """"serial", "processes", a scheduler address or a dask.distributed.Client."""
+    kind = "processes" if scheduler is None else scheduler
+    if isinstance(kind, str) and kind not in ("serial", "processes") and \
+            not kind.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
+        raise InputError(None, "scheduler", kind,
+                         "'serial', 'processes', a scheduler address tcp://host:port or a "
+                         "dask.distributed.Client")
+    return kind
+
+
+class _Consumer:
+    """Adds each chunk's results, advances the progress bar and writes a checkpoint
+    (``status = "partial"``) when ``checkpoint_seconds`` have passed since the last write."""
+
+    def __init__(self, results, bar, path, coords, base_attrs, checkpoint_seconds):
+        self.results, self.bar, self.path = results, bar, path
+        self.coords, self.base_attrs = coords, base_attrs
+        self.checkpoint_seconds = checkpoint_seconds
+        self.last_write = time.monotonic()
+
+    def __call__(self, chunk_result) -> None:
+        for index, ok, value in chunk_result:
+            self.results.add(index, ok, value)
+        if self.bar is not None:
+            self.bar.update(len(chunk_result))
+        if self.path is not None and \
+                time.monotonic() - self.last_write > self.checkpoint_seconds:
+            with interrupt.shielded():
+                _write(self.results.dataset(self.coords, dict(self.base_attrs,
+                                                              status="partial")), self.path)
+            self.last_write = time.monotonic()
+
+
+def _run_serial(function, fixed, todo, consume) -> None:
+    """Evaluate the points one by one in this process; a stop request is honoured after a
+    point (whose result is then dropped) and after a checkpoint write."""
+    for item in todo:
+        evaluated = _evaluate_chunk(function, fixed, [item])
+        # a signal during the point: its result may come from a run cut short
+        interrupt.check()
+        consume(evaluated)
+        interrupt.check()   # a signal during the checkpoint write
+
+
+def _run_processes(function, fixed, chunks, consume, n_workers, blas_threads) -> None:
+    """Evaluate the chunks on a local process pool; on any exit but completion the pending
+    chunks are cancelled and the running workers terminated."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    before = set(multiprocessing.active_children())
+    pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
+                               initargs=(blas_threads,))
+    try:
+        with interrupt.raising():
+            futures = [pool.submit(_evaluate_chunk, function, fixed, c) for c in chunks]
+        for result in _completed(futures, as_completed):
+            consume(result)
+            interrupt.check()
+        with interrupt.raising():
+            pool.shutdown(wait=True)
+    except BaseException:
+        # the pool's workers: the child processes started since the pool was made
+        _stop_pool(pool, [p for p in multiprocessing.active_children() if p not in before])
+        raise
+
+
+def _run_dask(kind, function, fixed, chunks, consume) -> None:
+    """Evaluate the chunks on a Dask scheduler (an address, whose client is closed at the
+    end, or a Client); on any exit but completion the pending futures are cancelled."""
+    from dask.distributed import Client, as_completed
+
+    futures = []
+    with interrupt.raising():
+        client = kind if not isinstance(kind, str) else Client(kind)
+    try:
+        with interrupt.raising():
+            futures = [client.submit(_evaluate_chunk, function, fixed, c, pure=False)
+                       for c in chunks]
+        for result in _completed(futures, as_completed):
+            consume(result)
+            interrupt.check()
+    except BaseException:
+        client.cancel(futures)
+        raise
+    finally:
+        if isinstance(kind, str):
+            client.close()
+
+
+def _final_dataset(results, coords, base_attrs, interrupted, path) -> xr.Dataset:
+    """The sweep's Dataset, ``status`` completed or partial, written to ``path`` if given (the
+    last write is not interrupted: a second Ctrl-C waits for it)."""
+    attributes = dict(base_attrs)
+    attributes["status"] = "completed" if bool(results.done.all()) else "partial"
+    if interrupted:
+        attributes["message"] = "interrupted (Ctrl-C or SIGTERM); resume=True continues"
+    data = results.dataset(coords, attributes)
+    if path is not None:
+        with interrupt.shielded():
+            _write(data, path)
     return data

@@ -170,20 +170,41 @@ def campbell(state_matrix, speeds, x_rows=None, z_rows=None, *, harmonics=(1,),
     spectral_abscissa (speed) [1/s] (all eigenvalues, oscillatory or not), harmonic_line
     (harmonic, speed) [Hz], and the critical speeds on dim ``critical``.
     """
+    speeds = _checked_speeds(speeds)
+    mode_sets = [modal_analysis(a, _rows(x_rows, speed), _rows(z_rows, speed),
+                                spin_direction=1.0 if speed >= 0 else -1.0,
+                                planar_tolerance=planar_tolerance)
+                 for speed, a in zip(speeds, _matrices(state_matrix, speeds))]
+    abscissa = [float(np.max(modes.eigenvalues.real)) for modes in mode_sets]
+    tracks = track_modes(mode_sets, eigenvalue_weight)
+    fields, whirl = _track_fields(mode_sets, tracks)
+    order = _kept_tracks(fields["frequency"], tracks, max_frequency, n_modes)
+    for name in fields:
+        fields[name] = fields[name][:, order]
+    whirl = whirl[:, order]
+    harmonics = [float(n) for n in harmonics]
+    mode_whirl = [_majority_whirl(whirl[:, m]) for m in range(len(order))]
+    critical = critical_speeds(speeds, fields["frequency"], harmonics)
+    for c in critical:
+        i = int(np.searchsorted(speeds, c["speed"]))
+        i = min(max(i, 0), len(speeds) - 1)
+        c["whirl"] = whirl[i, c["mode"]] if whirl[i, c["mode"]] != NONE else mode_whirl[c["mode"]]
+    return _dataset(speeds, fields, whirl, mode_whirl, abscissa, harmonics, critical)
+
+
+def _checked_speeds(speeds) -> np.ndarray:
+    """Spin speeds (rad/s) as a 1-D array: non-empty, finite, strictly increasing."""
     speeds = np.asarray(speeds, dtype=float).ravel()
     if speeds.size == 0 or not np.all(np.isfinite(speeds)):
         raise InputError(None, "speeds", speeds, "a non-empty list of finite speeds in rad/s")
     if speeds.size > 1 and not np.all(np.diff(speeds) > 0):
         raise InputError(None, "speeds", speeds, "strictly increasing speeds")
-    mode_sets, abscissa = [], []
-    for speed, a in zip(speeds, _matrices(state_matrix, speeds)):
-        modes = modal_analysis(a, _rows(x_rows, speed), _rows(z_rows, speed),
-                               spin_direction=1.0 if speed >= 0 else -1.0,
-                               planar_tolerance=planar_tolerance)
-        mode_sets.append(modes)
-        abscissa.append(float(np.max(modes.eigenvalues.real)))
-    tracks = track_modes(mode_sets, eigenvalue_weight)
+    return speeds
 
+
+def _track_fields(mode_sets, tracks):
+    """Per (speed, track): frequency (Hz), damping ratio, log decrement, real part (1/s) and
+    whirl ratio (NaN where the track has no mode), and the whirl labels (NONE there)."""
     n_speeds, n_tracks = tracks.shape
     fields = {name: np.full((n_speeds, n_tracks), np.nan) for name in
               ("frequency", "damping_ratio", "log_decrement", "real_part", "whirl_ratio")}
@@ -199,39 +220,37 @@ def campbell(state_matrix, speeds, x_rows=None, z_rows=None, *, harmonics=(1,),
             fields["real_part"][i, t] = modes.eigenvalues[k].real
             fields["whirl_ratio"][i, t] = modes.whirl_ratios[k]
             whirl[i, t] = modes.whirl[k]
+    return fields, whirl
 
-    # choose and order the tracks: by frequency at their first appearance
-    first = np.array([fields["frequency"][np.flatnonzero(tracks[:, t] >= 0)[0], t]
+
+def _kept_tracks(frequency, tracks, max_frequency, n_modes) -> list:
+    """Indices of the tracks kept, ordered by frequency (Hz) at their first appearance: those
+    whose lowest frequency is at most ``max_frequency``, at most ``n_modes`` of them."""
+    n_tracks = tracks.shape[1]
+    first = np.array([frequency[np.flatnonzero(tracks[:, t] >= 0)[0], t]
                       for t in range(n_tracks)]) if n_tracks else np.zeros(0)
     order = np.argsort(first, kind="stable")
     if max_frequency is not None:
-        lowest = np.nanmin(fields["frequency"], axis=0) if n_tracks else np.zeros(0)
+        lowest = np.nanmin(frequency, axis=0) if n_tracks else np.zeros(0)
         order = [t for t in order if lowest[t] <= max_frequency]
-    order = list(order)[: n_modes if n_modes is not None else None]
-    for name in fields:
-        fields[name] = fields[name][:, order]
-    whirl = whirl[:, order]
+    return list(order)[: n_modes if n_modes is not None else None]
 
-    harmonics = [float(n) for n in harmonics]
+
+def _dataset(speeds, fields, whirl, mode_whirl, abscissa, harmonics, critical) -> xr.Dataset:
+    """The Campbell Dataset (:func:`campbell`); a mode is unstable where its real part
+    exceeds STABILITY_TOLERANCE times its eigenvalue modulus |lambda| = 2 pi |f + i re/2pi|."""
+    n_speeds = len(speeds)
     lines = np.array([n * speeds / (2 * np.pi) for n in harmonics]).reshape(len(harmonics),
                                                                              n_speeds)
-    critical = critical_speeds(speeds, fields["frequency"], harmonics)
-    mode_whirl = [_majority_whirl(whirl[:, m]) for m in range(len(order))]
-    for c in critical:
-        i = int(np.searchsorted(speeds, c["speed"]))
-        i = min(max(i, 0), n_speeds - 1)
-        c["whirl"] = whirl[i, c["mode"]] if whirl[i, c["mode"]] != NONE else mode_whirl[c["mode"]]
-
     modulus = 2 * np.pi * np.hypot(fields["frequency"], fields["real_part"] / (2 * np.pi))
     unstable = np.where(np.isfinite(fields["real_part"]),
                         fields["real_part"] > STABILITY_TOLERANCE * modulus, False)
-    data = xr.Dataset(
+    modal = {name: (("speed", "mode"), fields[name], {"units": unit}) for name, unit in (
+        ("frequency", "Hz"), ("damping_ratio", "1"), ("log_decrement", "1"),
+        ("real_part", "1/s"), ("whirl_ratio", "1"))}
+    return xr.Dataset(
         {
-            "frequency": (("speed", "mode"), fields["frequency"], {"units": "Hz"}),
-            "damping_ratio": (("speed", "mode"), fields["damping_ratio"], {"units": "1"}),
-            "log_decrement": (("speed", "mode"), fields["log_decrement"], {"units": "1"}),
-            "real_part": (("speed", "mode"), fields["real_part"], {"units": "1/s"}),
-            "whirl_ratio": (("speed", "mode"), fields["whirl_ratio"], {"units": "1"}),
+            **modal,
             "whirl": (("speed", "mode"), whirl.astype(str)),
             "unstable": (("speed", "mode"), unstable),
             "mode_whirl": (("mode",), np.array(mode_whirl, dtype=str)),
@@ -248,12 +267,11 @@ def campbell(state_matrix, speeds, x_rows=None, z_rows=None, *, harmonics=(1,),
         },
         coords={"speed": ("speed", speeds, {"units": "rad/s"}),
                 "speed_rpm": ("speed", speeds / RPM, {"units": "rpm"}),
-                "mode": np.arange(len(order)), "harmonic": harmonics,
+                "mode": np.arange(len(mode_whirl)), "harmonic": harmonics,
                 "critical": np.arange(len(critical))},
         attrs={"title": "Campbell diagram", "whirl_convention":
                "forward = orbit turning with the spin about +y (z dx/dt - x dz/dt > 0)"},
     )
-    return data
 
 
 def to_json(data: xr.Dataset) -> dict:

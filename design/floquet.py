@@ -262,11 +262,6 @@ class Monodromy:
         return float(np.max(np.abs(np.linalg.eigvals(self(period, p)))))
 
 
-def floquet_exponents(multipliers, period: float) -> np.ndarray:
-    """Characteristic exponents log(mu) / T (1/s); Re > 0 is growth."""
-    return np.log(np.asarray(multipliers, dtype=complex)) / period
-
-
 def _base_rotation_point(frequency, amplitude, monodromy, parameters, frequency_index,
                          amplitude_index):
     p = np.array(parameters, dtype=float)

@@ -93,26 +93,11 @@ class Modes:
     def __len__(self) -> int:
         return len(self.eigenvalues)
 
-    def to_dict(self) -> dict:
-        """JSON-ready: frequencies in Hz, damping ratios, log decrements, whirl directions."""
-        return {
-            "frequencies_hz": [float(f) for f in self.frequencies],
-            "damping_ratios": [float(z) for z in self.damping_ratios],
-            "log_decrements": [_finite_or_none(d) for d in self.log_decrements],
-            "whirl": list(self.whirl),
-            "unstable": [bool(u) for u in self.unstable],
-        }
-
 
 def is_unstable(eigenvalues) -> np.ndarray:
     """True where Re(lambda) > STABILITY_TOLERANCE * |lambda|."""
     lam = np.asarray(eigenvalues, dtype=complex)
     return lam.real > STABILITY_TOLERANCE * np.abs(lam)
-
-
-def _finite_or_none(value):
-    value = float(value)
-    return value if np.isfinite(value) else None
 
 
 def _as_square(matrix, name="state_matrix") -> np.ndarray:
@@ -280,15 +265,3 @@ def mac(vector_a, vector_b) -> float:
     b = np.asarray(vector_b, dtype=complex).ravel()
     denominator = np.vdot(a, a).real * np.vdot(b, b).real
     return float(abs(np.vdot(a, b)) ** 2 / denominator) if denominator > 0 else 0.0
-
-
-def mac_matrix(vectors_a, vectors_b) -> np.ndarray:
-    """MAC between every column of ``vectors_a`` and every column of ``vectors_b``."""
-    a = np.asarray(vectors_a, dtype=complex)
-    b = np.asarray(vectors_b, dtype=complex)
-    cross = np.abs(a.conj().T @ b) ** 2
-    na = np.sum(np.abs(a) ** 2, axis=0)
-    nb = np.sum(np.abs(b) ** 2, axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = cross / np.outer(na, nb)
-    return np.nan_to_num(out)

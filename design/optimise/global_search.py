@@ -54,15 +54,6 @@ def feasible(result: dict, enforced) -> bool:
         math.isfinite(result["objective"])
 
 
-def local_client(workers: int):
-    """A local Dask cluster of ``workers`` single-threaded processes (caches survive
-    between generations)."""
-    from dask.distributed import Client, LocalCluster
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
-    return Client(cluster)
-
-
 def decision_key(values: dict) -> tuple:
     """Memo key of a design: its physical decision values, exactly (floats round-trip
     through the CSV log via repr)."""

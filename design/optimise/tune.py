@@ -77,20 +77,62 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     evaluator = evaluator_for(str(problem.file))
     memo = read_memo(resume) if resume else {}
     log = IterationLog(problem, out / "iterations.csv")
-    enforced = problem.constraints.enforced
-    penalty = problem.global_search.penalty
+    baseline, base_result = _baseline(problem, evaluator, log, progress)
+    timings, solver_info, interrupted = _solve(
+        problem, evaluator, log, baseline, memo, progress, scheduler=scheduler,
+        workers=workers, global_search_on=global_search_on, gradient_on=gradient_on)
+    if interrupted:
+        progress("interrupted: writing the best design so far")
+    best = log.best
+    tuned_values = best["values"]
+    # the global search logs flat rows; evaluate the best design in full (details included)
+    tuned_result = best["result"] if "details" in best["result"] else evaluator.evaluate(tuned_values)
+    note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
+            + (" - PARTIAL: run interrupted" if interrupted else ""))
+    tuned_model, note = _write_tuned_model(problem, evaluator, tuned_values, out, note)
+    log.close()
+    timings["total_s"] = time.perf_counter() - start
+    notes = [note, "timings: " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items())]
+    if "gradient" in solver_info:
+        g = solver_info["gradient"]
+        notes.append(f"gradient solver (IPOPT, AD through {g['steps_per_window']} RK4 steps): "
+                     f"{g['status']}, {g['iterations']} iterations, surrogate {g['surrogate']:.4g}, "
+                     f"{g['solve_time']:.1f} s")
+    report = write_report(out, problem, evaluator, {"baseline": base_result, "tuned": tuned_result},
+                          {"baseline": baseline, "tuned": tuned_values},
+                          {"baseline": problem.model, "tuned": tuned_model}, log=log,
+                          notes=notes, figures=figures, partial=interrupted)
+    summary = _summary(problem, log, baseline, base_result, tuned_values, tuned_result,
+                       resume=resume, interrupted=interrupted, timings=timings,
+                       solver_info=solver_info, tuned_model=tuned_model, report=report, out=out)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
+    progress(f"tuned ({best['solver']}): objective {tuned_result['objective']:.4g}; wrote {tuned_model}, {report}")
+    return summary
 
+
+def _baseline(problem, evaluator, log, progress) -> tuple[dict, dict]:
+    """(values, result) of the model file's design, logged as the run's first row."""
+    enforced = problem.constraints.enforced
     baseline = baseline_values(problem)
     base_result = evaluator.evaluate(baseline)
-    log.add("baseline", 0, baseline, base_result, penalised(base_result, penalty, enforced),
+    log.add("baseline", 0, baseline, base_result,
+            penalised(base_result, problem.global_search.penalty, enforced),
             feasible(base_result, enforced))
     progress(f"baseline: objective {base_result['objective']:.4g}, "
              + ", ".join(f"{k} {v:.4g}" for k, v in base_result["objectives"].items()))
+    return baseline, base_result
+
+
+def _solve(problem, evaluator, log, baseline, memo, progress, *, scheduler, workers,
+           global_search_on, gradient_on) -> tuple[dict, dict, bool]:
+    """The global search then the gradient solver, each when enabled; returns (timings s,
+    solver information, interrupted).
+
+    SIGINT/SIGTERM are recorded (simulate.interrupt), not raised where CasADi may swallow
+    them: the global search stops at its next point or wait (design.sweep), IPOPT at its
+    next iteration (StopWhenRequested), a compiled transient after its chunk (partial run,
+    which Evaluator.transient turns into KeyboardInterrupt)."""
     timings, interrupted, solver_info = {}, False, {}
-    # SIGINT/SIGTERM are recorded (simulate.interrupt), not raised where CasADi may swallow
-    # them: the global search stops at its next point or wait (design.sweep), IPOPT at its
-    # next iteration (StopWhenRequested), a compiled transient after its chunk (partial run,
-    # which Evaluator.transient turns into KeyboardInterrupt)
     with interrupt.stop_requests():
         try:
             if global_search_on and problem.global_search.generations >= 0:
@@ -113,20 +155,18 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
         except KeyboardInterrupt:
             interrupted = True
         interrupted = interrupted or interrupt.requested()
-    if interrupted:
-        progress("interrupted: writing the best design so far")
-    best = log.best
-    tuned_values = best["values"]
-    # the global search logs flat rows; evaluate the best design in full (details included)
-    tuned_result = best["result"] if "details" in best["result"] else evaluator.evaluate(tuned_values)
-    overrides, units = model_overrides(evaluator, tuned_values)
-    note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
-            + (" - PARTIAL: run interrupted" if interrupted else ""))
+    return timings, solver_info, interrupted
+
+
+def _write_tuned_model(problem, evaluator, values, out, note) -> tuple[Path, str]:
+    """Write ``<model stem>_tuned.toml`` of the design ``values`` (a coupled-mode section
+    design as an appended filter); returns (its path, the note with the section's values)."""
+    overrides, units = model_overrides(evaluator, values)
     append = None
     if evaluator.section is not None:
         from .tdb_mode import section_table
-        section = evaluator.section_values(tuned_values)
-        coefficients = set(evaluator.section_parameters(tuned_values))
+        section = evaluator.section_values(values)
+        coefficients = set(evaluator.section_parameters(values))
         overrides = {k: v for k, v in overrides.items() if k not in coefficients}
         append = {evaluator.section["controller"]: [section_table(
             {k: float(v) for k, v in section.items()})]}
@@ -135,32 +175,26 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     tuned_model = write_tuned_model(problem.model, overrides, units,
                                     out / f"{Path(problem.model).stem}_tuned.toml", note,
                                     append_filters=append)
-    log.close()
-    timings["total_s"] = time.perf_counter() - start
-    notes = [note, "timings: " + ", ".join(f"{k} {v:.1f}" for k, v in timings.items())]
-    if "gradient" in solver_info:
-        g = solver_info["gradient"]
-        notes.append(f"gradient solver (IPOPT, AD through {g['steps_per_window']} RK4 steps): "
-                     f"{g['status']}, {g['iterations']} iterations, surrogate {g['surrogate']:.4g}, "
-                     f"{g['solve_time']:.1f} s")
-    report = write_report(out, problem, evaluator, {"baseline": base_result, "tuned": tuned_result},
-                          {"baseline": baseline, "tuned": tuned_values},
-                          {"baseline": problem.model, "tuned": tuned_model}, log=log,
-                          notes=notes, figures=figures, partial=interrupted)
-    summary = {"baseline": {"values": baseline, "objectives": base_result["objectives"],
-                            "constraints": base_result["constraints"], "details": base_result["details"]},
-               "tuned": {"values": tuned_values, "objectives": tuned_result["objectives"],
-                         "constraints": tuned_result["constraints"], "details": tuned_result["details"],
-                         "solver": best["solver"], "merit": best["merit"],
-                         "feasible": feasible(tuned_result, enforced)},
-               "evaluations": len(log.rows), "computed_evaluations": len(log.rows) - log.reused,
-               "reused_evaluations": log.reused, "resumed_from": str(resume) if resume else None,
-               "interrupted": interrupted, "partial": interrupted, "timings": timings,
-               "solvers": solver_info, "model": str(tuned_model), "report": str(report),
-               "log": str(out / "iterations.csv")}
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=_json_default))
-    progress(f"tuned ({best['solver']}): objective {tuned_result['objective']:.4g}; wrote {tuned_model}, {report}")
-    return summary
+    return tuned_model, note
+
+
+def _summary(problem, log, baseline, base_result, tuned_values, tuned_result, *, resume,
+             interrupted, timings, solver_info, tuned_model, report, out) -> dict:
+    """The content of ``summary.json``: both designs, the evaluation counts, the files."""
+    best = log.best
+    return {"baseline": {"values": baseline, "objectives": base_result["objectives"],
+                         "constraints": base_result["constraints"],
+                         "details": base_result["details"]},
+            "tuned": {"values": tuned_values, "objectives": tuned_result["objectives"],
+                      "constraints": tuned_result["constraints"],
+                      "details": tuned_result["details"],
+                      "solver": best["solver"], "merit": best["merit"],
+                      "feasible": feasible(tuned_result, problem.constraints.enforced)},
+            "evaluations": len(log.rows), "computed_evaluations": len(log.rows) - log.reused,
+            "reused_evaluations": log.reused, "resumed_from": str(resume) if resume else None,
+            "interrupted": interrupted, "partial": interrupted, "timings": timings,
+            "solvers": solver_info, "model": str(tuned_model), "report": str(report),
+            "log": str(out / "iterations.csv")}
 
 
 def _json_default(value):

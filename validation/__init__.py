@@ -1,4 +1,4 @@
-"""The academic rig validation study (issue 5): run the seed's scenarios, compare with the seed.
+"""The academic rig validation study: run the seed's scenarios, compare with the seed.
 
 ``onboard report examples/academic_rig`` (``onboard/commands/report.py``) calls
 :func:`run_study` then :func:`write_report`. The study is one model file and one controller for
@@ -8,7 +8,7 @@ per scenario. Levels of a test series are parameter overrides of one compiled bu
 
 One module per concept; this package re-exports the names its users import:
 
-- :mod:`.seed`: the seed's reference values (:data:`SEED`) and issue 5's tolerances;
+- :mod:`.seed`: the seed's reference values (:data:`SEED`) and the acceptance tolerances;
 - :mod:`.plans`: the runs (:class:`Run`), the fast and full plans (:func:`plan`) and the
   AMBs-off ensemble;
 - :mod:`.runs`: one run: its build (:class:`_Builds`), integration (:func:`simulate_run`,
@@ -16,7 +16,7 @@ One module per concept; this package re-exports the names its users import:
 - :mod:`.study`: the study loop under signals (:func:`run_study`, :class:`StudyResults`);
 - :mod:`.static`: figures of the model file without a simulation (Tables 4.1, 4.3, lever
   rule, hand calculation of the drop; :func:`static_figures`);
-- :mod:`.criteria`: issue 5's acceptance lines and the reasons of a miss (:func:`acceptance`);
+- :mod:`.criteria`: the acceptance lines and the reasons of a miss (:func:`acceptance`);
 - :mod:`.plots`: the PNG figures (:func:`make_figures`);
 - :mod:`.writer`: the Markdown report, complete or partial (:func:`write_report`).
 """

@@ -7,9 +7,9 @@ Two plans (:func:`plan`):
 
 - fast (default; measured 22 s with the compiled libraries cached, 28 s from an empty
   cache, 23 runs, of which the AMBs-off ensemble's 4 extra runs take 4.3 s and the dashpot
-  drop 0.4 s plus one build; 17 s before those 5 runs): the drop at rest; the harmonic 20 Hz standstill
-  series at the seed's six levels with the seed's 5 s per level; the shock series at 9 500
-  rpm with the first three of the ten shocks per level; AMBs off under 1.1 G for 1 s after
+  drop 0.4 s plus one build): the drop at rest; the harmonic 20 Hz standstill series at
+  the seed's six levels with the seed's 5 s per level; the shock series at 9 500 rpm with
+  the first three of the ten shocks per level; AMBs off under 1.1 G for 1 s after
   the 0.5 s ramp, as an ensemble of :data:`AMB_OFF_MEMBERS` runs (below); and a diagnosis of
   the contact loads: the drop, the 3.1 G shocks and the AMBs-off test again with the rotor
   kept rigid (4 modes, one more build), and the drop with the seed's series-dashpot reading

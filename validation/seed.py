@@ -1,4 +1,4 @@
-"""The seed's reference values and issue 5's acceptance tolerances.
+"""The seed's reference values and the acceptance tolerances of the validation study.
 
 Seed figures (:data:`SEED`) are copied from the seed's tables (Tables 4.1, 4.3, 4.8, 4.10 and
 4.2.2 / 4.6.1 text; /work/shared/reference/academic_rig.md): they are the reference, never
@@ -38,7 +38,7 @@ SEED = {
     "amb_off_peak": 1500.0,
 }
 
-#: issue 5 acceptance tolerances (relative)
+#: acceptance tolerances (relative)
 TOLERANCE = {"table_4_1": 0.03, "table_4_3": 0.005, "drop_peak": 0.30, "resting": 0.10,
              "harmonic_displacement": 0.20, "shock_displacement": 0.20, "shock_load": 0.30,
              "amb_off": 0.40}

@@ -1,12 +1,11 @@
 """``onboard report RIG_DIR [--full] [--out DIR] [--progress/--no-progress]``
 
-Runs the academic rig's validation study (:mod:`validation`): the drop at rest,
-the harmonic 20 Hz standstill series, the shock series at 9 500 rpm and the AMBs-off test
-(a fast subset by default; the seed's full durations plus the harmonic runs at speed with
+Runs the academic rig's validation study (:mod:`onboard.validation`): the drop at rest, the
+harmonic 20 Hz standstill series, the shock series at 9 500 rpm and the AMBs-off test (a fast
+subset by default; the seed's full durations plus the harmonic runs at speed with
 ``--full``), then writes ``DIR/academic_rig.md`` (``academic_rig_full.md`` with ``--full``;
-default DIR: docs/validation) and its PNG
-figures in ``DIR/<same stem>_figures``: the seed's values and onboard's side by side and
-issue 5's acceptance table with PASS/MISS per line and the reason of each miss.
+default DIR: docs/validation) and its PNG figures in ``DIR/<same stem>_figures``: the
+seed's values and onboard's side by side and the acceptance table with PASS/MISS per line and the reason of each miss.
 
 RIG_DIR holds ``model.toml`` and ``scenarios/`` (examples/academic_rig). Exit code 0 when the
 report is written (misses are reported, not errors); 2 on bad input. Ctrl-C or SIGTERM

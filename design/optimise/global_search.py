@@ -69,64 +69,23 @@ def global_search(problem, log, *, scheduler=None, workers: int | None = None,
     (``log.reused`` counts them). Returns the best row's design."""
     from scipy.optimize import differential_evolution
 
-    from onboard.design.sweep import run_sweep
-
     settings = problem.global_search
     n = len(problem.variables)
-    problem_file = str(problem.file)
     client, own = scheduler, False
-    n_workers = workers or settings.workers or 2
     if scheduler is None or scheduler == "processes":
         # local process pool; the evaluator is built here first, so that the forked workers
         # inherit it (no rebuild per generation)
-        evaluator_for(problem_file)
+        evaluator_for(str(problem.file))
         client = "processes"
     elif isinstance(scheduler, str) and scheduler.startswith(("tcp://", "tls://", "inproc://")):
         from dask.distributed import Client
         client, own = Client(scheduler), True
-    generation = [0]
-
-    def population_merit(x):
-        x = np.atleast_2d(np.asarray(x, dtype=float))
-        if x.shape[0] != n:
-            x = x.T
-        memo_rows = memo if memo is not None else {}
-        points = [problem.physical(x[:, s]) for s in range(x.shape[1])]
-        missing = [s for s in range(x.shape[1]) if decision_key(points[s]) not in memo_rows]
-        computed = {}
-        if missing:
-            samples = {f"z{k}": np.clip(x[k, missing], 0.0, 1.0) for k in range(n)}
-            data = run_sweep(evaluate_point, samples=samples, fixed={"problem_file": problem_file},
-                             scheduler=client, workers=n_workers, progress=False,
-                             description="global search")
-            for j, s in enumerate(missing):
-                computed[s] = {name: float(data[name].values[j]) for name in data.data_vars
-                               if name not in ("error", "done")}
-        merits = []
-        for s in range(x.shape[1]):
-            if s in computed:
-                row = computed[s]
-            else:
-                row = dict(memo_rows[decision_key(points[s])])
-                log.reused = getattr(log, "reused", 0) + 1
-            if not row or not math.isfinite(row.get("merit", math.nan)):
-                row = {"merit": 1e12, "objective": math.inf}
-            result = _unflatten(row)
-            values = points[s]
-            log.add("global", generation[0], values, result, row["merit"],
-                    feasible(result, problem.constraints.enforced))
-            merits.append(row["merit"])
-        if progress:
-            best = log.best
-            progress(f"global search: generation {generation[0]}, {len(log.rows)} evaluations, "
-                     f"best merit {best['merit']:.4g}" if best else "global search")
-        generation[0] += 1
-        return np.asarray(merits)
-
+    merit = _PopulationMerit(problem, log, memo if memo is not None else {}, client,
+                             workers or settings.workers or 2, progress)
     start = np.clip(problem.unit(baseline_values(problem)), 0.0, 1.0)
     try:
         result = differential_evolution(
-            population_merit, bounds=[(0.0, 1.0)] * n, seed=settings.seed,
+            merit, bounds=[(0.0, 1.0)] * n, seed=settings.seed,
             popsize=settings.population, maxiter=settings.generations, tol=settings.tolerance,
             polish=False, updating="deferred", vectorized=True, x0=start, init="latinhypercube")
     finally:
@@ -137,6 +96,59 @@ def global_search(problem, log, *, scheduler=None, workers: int | None = None,
                 cluster.close()
     return {"unit": list(result.x), "values": problem.physical(result.x), "merit": float(result.fun),
             "generations": int(result.nit), "evaluations": len(log.rows)}
+
+
+class _PopulationMerit:
+    """The vectorised objective of differential evolution: the merits of one generation's
+    population (unit-cube columns), the designs not in ``memo`` evaluated on the sweep
+    executor; every design is logged, a failed one with merit 1e12."""
+
+    def __init__(self, problem, log, memo, client, workers, progress):
+        self.problem, self.log, self.memo = problem, log, memo
+        self.client, self.workers, self.progress = client, workers, progress
+        self.generation = 0
+
+    def __call__(self, x) -> np.ndarray:
+        problem, log = self.problem, self.log
+        n = len(problem.variables)
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if x.shape[0] != n:
+            x = x.T
+        points = [problem.physical(x[:, s]) for s in range(x.shape[1])]
+        missing = [s for s in range(x.shape[1]) if decision_key(points[s]) not in self.memo]
+        computed = self._evaluate(x, missing) if missing else {}
+        merits = []
+        for s in range(x.shape[1]):
+            if s in computed:
+                row = computed[s]
+            else:
+                row = dict(self.memo[decision_key(points[s])])
+                log.reused = getattr(log, "reused", 0) + 1
+            if not row or not math.isfinite(row.get("merit", math.nan)):
+                row = {"merit": 1e12, "objective": math.inf}
+            result = _unflatten(row)
+            log.add("global", self.generation, points[s], result, row["merit"],
+                    feasible(result, problem.constraints.enforced))
+            merits.append(row["merit"])
+        if self.progress:
+            best = log.best
+            self.progress(f"global search: generation {self.generation}, {len(log.rows)} "
+                          f"evaluations, best merit {best['merit']:.4g}" if best
+                          else "global search")
+        self.generation += 1
+        return np.asarray(merits)
+
+    def _evaluate(self, x, missing) -> dict:
+        """{column: flat row} of the population columns ``missing``, one sweep."""
+        from onboard.design.sweep import run_sweep
+
+        n = len(self.problem.variables)
+        samples = {f"z{k}": np.clip(x[k, missing], 0.0, 1.0) for k in range(n)}
+        data = run_sweep(evaluate_point, samples=samples,
+                         fixed={"problem_file": str(self.problem.file)}, scheduler=self.client,
+                         workers=self.workers, progress=False, description="global search")
+        return {s: {name: float(data[name].values[j]) for name in data.data_vars
+                    if name not in ("error", "done")} for j, s in enumerate(missing)}
 
 
 def baseline_values(problem) -> dict:

@@ -100,6 +100,33 @@ def is_unstable(eigenvalues) -> np.ndarray:
     return lam.real > STABILITY_TOLERANCE * np.abs(lam)
 
 
+def _eigenpairs(a):
+    """(eigenvalues, unit-norm eigenvectors, oscillatory) of A: one eigenvalue per complex
+    pair (Im > 0) and each real one (made exactly real), sorted by |Im| then by Re."""
+    values, vectors = np.linalg.eig(a)
+    scale = np.maximum(np.abs(values), 1e-300)
+    oscillatory = np.abs(values.imag) > OSCILLATORY_TOLERANCE * scale
+    keep = (values.imag > 0) | ~oscillatory
+    values, vectors, oscillatory = values[keep], vectors[:, keep], oscillatory[keep]
+    values = np.where(oscillatory, values, values.real + 0j)
+    order = np.lexsort((values.real, np.abs(values.imag)))
+    values, vectors, oscillatory = values[order], vectors[:, order], oscillatory[order]
+    return values, vectors / np.linalg.norm(vectors, axis=0, keepdims=True), oscillatory
+
+
+def _classify(ratios, whirl, shapes_x, shapes_z, oscillatory, sense, planar_tolerance,
+              motion_tolerance) -> None:
+    """Fill the whirl ratio and label of each oscillatory mode whose lateral amplitude
+    sqrt(sum |x|^2 + |z|^2) exceeds ``motion_tolerance`` times the largest (in place)."""
+    amplitude = np.sqrt(np.sum(np.abs(shapes_x) ** 2 + np.abs(shapes_z) ** 2, axis=0))
+    largest = float(np.max(amplitude)) if len(amplitude) else 0.0
+    for k in range(len(ratios)):
+        if not oscillatory[k] or amplitude[k] <= motion_tolerance * largest:
+            continue
+        ratios[k] = sense * whirl_ratio(shapes_x[:, k], shapes_z[:, k])
+        whirl[k] = classify_whirl(ratios[k], planar_tolerance)
+
+
 def _as_square(matrix, name="state_matrix") -> np.ndarray:
     a = np.asarray(matrix, dtype=float)
     if a.ndim != 2 or a.shape[0] != a.shape[1] or a.shape[0] == 0:
@@ -182,16 +209,7 @@ def modal_analysis(state_matrix, x_rows=None, z_rows=None, *, spin_direction: fl
     if (cx is None) != (cz is None) or (cx is not None and cx.shape != cz.shape):
         raise InputError(None, "z_rows", None if cz is None else cz.shape,
                          "x_rows and z_rows both given, with the same shape")
-    values, vectors = np.linalg.eig(a)
-    scale = np.maximum(np.abs(values), 1e-300)
-    oscillatory = np.abs(values.imag) > OSCILLATORY_TOLERANCE * scale
-    keep = (values.imag > 0) | ~oscillatory
-    values, vectors, oscillatory = values[keep], vectors[:, keep], oscillatory[keep]
-    values = np.where(oscillatory, values, values.real + 0j)
-    order = np.lexsort((values.real, np.abs(values.imag)))
-    values, vectors, oscillatory = values[order], vectors[:, order], oscillatory[order]
-    vectors = vectors / np.linalg.norm(vectors, axis=0, keepdims=True)
-
+    values, vectors, oscillatory = _eigenpairs(a)
     frequencies = values.imag / (2 * np.pi)
     modulus = np.abs(values)
     natural = modulus / (2 * np.pi)
@@ -200,24 +218,15 @@ def modal_analysis(state_matrix, x_rows=None, z_rows=None, *, spin_direction: fl
         log_decrement = np.where(oscillatory,
                                  -2 * np.pi * values.real / np.where(oscillatory, values.imag, 1.0),
                                  np.inf)
-
-    if cx is not None:
-        vectors = _rotate_degenerate(values, vectors, oscillatory, cx, cz)
-
     ratios = np.full(len(values), np.nan)
     whirl = [NONE] * len(values)
     shapes_x = shapes_z = None
     if cx is not None:
+        vectors = _rotate_degenerate(values, vectors, oscillatory, cx, cz)
         shapes_x = cx @ vectors
         shapes_z = cz @ vectors
-        amplitude = np.sqrt(np.sum(np.abs(shapes_x) ** 2 + np.abs(shapes_z) ** 2, axis=0))
-        largest = float(np.max(amplitude)) if len(amplitude) else 0.0
-        sense = 1.0 if spin_direction >= 0 else -1.0
-        for k in range(len(values)):
-            if not oscillatory[k] or amplitude[k] <= motion_tolerance * largest:
-                continue
-            ratios[k] = sense * whirl_ratio(shapes_x[:, k], shapes_z[:, k])
-            whirl[k] = classify_whirl(ratios[k], planar_tolerance)
+        _classify(ratios, whirl, shapes_x, shapes_z, oscillatory,
+                  1.0 if spin_direction >= 0 else -1.0, planar_tolerance, motion_tolerance)
 
     return Modes(eigenvalues=values, frequencies=frequencies, natural_frequencies=natural,
                  damping_ratios=damping, log_decrements=log_decrement, whirl_ratios=ratios,

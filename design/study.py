@@ -65,6 +65,38 @@ def load(model_path, base_motion=None):
     return model, system, Linearizer(system)
 
 
+def _line_stiffness(model, lin, line, overrides, f, speed_rpm):
+    """The bearing's equivalent stiffness (N/m) and damping (N s/m) of action line ``line``
+    over ``f`` (Hz; Figure 2.13, k_i N/A and k_x N/m at the equilibrium's static current A),
+    and the line's summary figures (stiffness and damping at the 1X frequency speed/60 Hz
+    when spinning)."""
+    from onboard.codegen import amb as amb_physics
+    from onboard.codegen import controller as controller_module
+
+    amb_name, line_name = line.split(".", 1)
+    amb_object, controller = _controller(model, line_name, overrides)
+    bias = overrides.get(f"ambs.{amb_name}.bias_current", amb_object.bias_current)
+    bandwidth = overrides.get(f"ambs.{amb_name}.amplifier_bandwidth",
+                              amb_object.amplifier_bandwidth)
+    static = lin.static_currents.get(line, 0.0)
+    k_i = float(amb_physics.current_stiffness(amb_object.electromagnet, bias))
+    k_x = float(amb_physics.negative_stiffness(amb_object.electromagnet, bias, static))
+    tf = controller_module.transfer_function(controller)
+    amplifier = lambda s, fb=bandwidth: 1.0 / (1.0 + s / (2 * np.pi * fb))
+    data = sensitivity_module.equivalent_stiffness_damping(f, tf, k_i, k_x, amplifier)
+    data.attrs.update({"current_stiffness": k_i, "negative_stiffness": k_x,
+                       "static_current": static})
+    figures = {}
+    running = abs(speed_rpm) / 60.0   # Hz, the 1X frequency
+    if running > 0:
+        at_speed = sensitivity_module.equivalent_stiffness_damping(
+            [running], tf, k_i, k_x, amplifier)
+        figures = {"stiffness_at_1x_N_per_m": float(at_speed["stiffness"][0]),
+                   "damping_at_1x_N_s_per_m": float(at_speed["damping"][0])}
+    figures.update({"current_stiffness_N_per_A": k_i, "negative_stiffness_N_per_m": k_x})
+    return data, figures
+
+
 def _check_overrides(system, overrides, file=None):
     for name in overrides:
         if name not in system.parameter_names:
@@ -158,9 +190,6 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
 
     Returns (stiffness Dataset (line, frequency), sensitivity Dataset, summary dict).
     """
-    from onboard.codegen import amb as amb_physics
-    from onboard.codegen import controller as controller_module
-
     model, system, linearizer = load(model_path)
     overrides = dict(overrides or {})
     _check_overrides(system, overrides)
@@ -179,28 +208,8 @@ def sensitivity(model_path, speed_rpm: float, overrides=None, frequencies=None):
                                          sensitivity_module.sensitivity_mimo(2j * np.pi * f, a, b, c))
     stiffness, per_line = [], {}
     for line in lin.lines:
-        amb_name, line_name = line.split(".", 1)
-        amb_object, controller = _controller(model, line_name, overrides)
-        bias = overrides.get(f"ambs.{amb_name}.bias_current", amb_object.bias_current)
-        bandwidth = overrides.get(f"ambs.{amb_name}.amplifier_bandwidth",
-                                  amb_object.amplifier_bandwidth)
-        static = lin.static_currents.get(line, 0.0)
-        k_i = float(amb_physics.current_stiffness(amb_object.electromagnet, bias))
-        k_x = float(amb_physics.negative_stiffness(amb_object.electromagnet, bias, static))
-        tf = controller_module.transfer_function(controller)
-        amplifier = lambda s, fb=bandwidth: 1.0 / (1.0 + s / (2 * np.pi * fb))
-        data = sensitivity_module.equivalent_stiffness_damping(f, tf, k_i, k_x, amplifier)
-        data.attrs.update({"current_stiffness": k_i, "negative_stiffness": k_x,
-                           "static_current": static})
+        data, per_line[line] = _line_stiffness(model, lin, line, overrides, f, speed_rpm)
         stiffness.append(data.expand_dims(line=[line]))
-        running = abs(speed_rpm) / 60.0   # Hz, the 1X frequency
-        if running > 0:
-            at_speed = sensitivity_module.equivalent_stiffness_damping(
-                [running], tf, k_i, k_x, amplifier)
-            per_line[line] = {"stiffness_at_1x_N_per_m": float(at_speed["stiffness"][0]),
-                              "damping_at_1x_N_s_per_m": float(at_speed["damping"][0])}
-        per_line.setdefault(line, {}).update({"current_stiffness_N_per_A": k_i,
-                                              "negative_stiffness_N_per_m": k_x})
     stiffness = xr.concat(stiffness, dim="line", combine_attrs="drop")
     summary = {
         "model": str(model_path), "speed_rpm": float(speed_rpm),

@@ -4,8 +4,8 @@ the ``onboard`` facade and its commands.
 Oracle: the import statements themselves (``ast``, module-level and inside functions alike)
 of every module of each layer's folder; a relative import is resolved against the module's
 installed name (``onboard.<layer>....``). A layer may import itself and any layer below it.
-The attributes of the root package itself (``from onboard import __version__``: metadata in
-onboard/__init__.py, which every ``import onboard.<layer>`` runs anyway) belong to no layer;
+The root package's metadata (``from onboard import __version__``, which every ``import
+onboard.<layer>`` runs anyway) belongs to no layer; every other name of the root package and
 its submodules (onboard.cli, onboard.commands) are the facade.
 """
 
@@ -42,9 +42,8 @@ def _rank(dotted: str) -> int | None:
         return None
     if len(parts) > 1 and parts[1] in LAYERS:
         return LAYERS[parts[1]][1]
-    if len(parts) == 1 or not ((ROOT / "onboard" / f"{parts[1]}.py").exists()
-                               or (ROOT / "onboard" / parts[1]).is_dir()):
-        return None                   # the root package or one of its attributes
+    if len(parts) == 1 or (len(parts) == 2 and parts[1].startswith("__")):
+        return None                   # the root package or its metadata (__version__)
     return FACADE_RANK
 
 
@@ -96,6 +95,7 @@ def test_the_scan_sees_every_layer_and_resolves_relative_imports():
         (1, "onboard.codegen"), (2, "onboard.design")]
     assert _rank("onboard.validation.plans") == 4 and _rank("onboard.cli") == FACADE_RANK
     assert _rank("numpy") is None and _rank("onboard.__version__") is None
+    assert _rank("onboard.prepare") == FACADE_RANK
 
 
 #: upward imports known today, each with the reason it is still there

@@ -4,7 +4,7 @@
 The levitated rotor is inside the clearances, so the model's TDB elements (and the
 scenario's ``tdb.*`` overrides) are left out: their states and smoothed laws are NaN-prone in Newton's
 iterations and carry no force at the equilibrium. The closed loop is linearised with
-design.linearise (the same CasADi model as the simulator) and its eigenvalues are checked.
+simulate.linearise (the same CasADi model as the simulator) and its eigenvalues are checked.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def levitated_system(scenario):
 
 
 def check_stability(scenario, system=None, speeds_count: int = 5):
-    """Linearised stability of the levitated rotor of a scenario (design.linearise).
+    """Linearised stability of the levitated rotor of a scenario (simulate.linearise).
 
     Returns None when the closed loop is stable at every checked speed (the scenario's
     constant speed, or ``speeds_count`` speeds across a ramp) or when the check does not
@@ -51,7 +51,7 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
     import numpy as np
 
     from onboard.codegen.errors import InputError
-    from onboard.design.linearise import Linearizer
+    from onboard.simulate.linearise import Linearizer
     from onboard.simulate.prepared import scenario_parameters
 
     model = scenario.model
@@ -96,6 +96,6 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
                 file, field, gains,
                 f"controllers that keep the levitated rotor stable: at {rpm:.6g} rpm the "
                 f"linearised closed loop has a mode at {abs(worst.imag) / (2 * math.pi):.4g} Hz "
-                f"growing at {worst.real:.4g} 1/s (design.linearise; --no-stability-check "
+                f"growing at {worst.real:.4g} 1/s (simulate.linearise; --no-stability-check "
                 "to run anyway)")
     return None

@@ -1,7 +1,7 @@
 """Modal analysis of a linear(ised) state-space model x' = A x.
 
 Written against plain matrices so that it serves any source of A: a model built by hand, the
-Jacobian of the compiled right-hand side (``design.linearise``), or a reduced model.
+Jacobian of the compiled right-hand side (``simulate.linearise``), or a reduced model.
 
 Conventions (docs/ARCHITECTURE.md, seed 2.1): spin axis y, lateral x (horizontal) and z
 (vertical). A rotation about +y (right-handed) turns z into x, so the angular momentum of an

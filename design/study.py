@@ -17,7 +17,7 @@ from onboard.codegen.errors import InputError
 
 from . import campbell as campbell_module
 from . import sensitivity as sensitivity_module
-from .linearise import Linearizer
+from onboard.simulate.linearise import Linearizer
 from .modal import modal_analysis
 
 RPM = 2 * math.pi / 60.0

@@ -8,7 +8,7 @@ scenario's parameter values; every caller then shares it:
     sim.run(parameters={...}, x0=None, t=None)     -> simulate.run.RunResult
     sim.equilibrium(parameters={...})              -> levitated static state x (SI)
     sim.initial_state(parameters={...})            -> the scenario's start (x0)
-    sim.linearise(parameters={...}, speed=...)     -> design.linearise.Linearisation
+    sim.linearise(parameters={...}, speed=...)     -> simulate.linearise.Linearisation
 
 ``parameters`` are p overrides {name: SI value} on top of the scenario's own (speed profile,
 AMB shutdown, [overrides]); one compiled library serves a whole study. The system is
@@ -213,8 +213,8 @@ class Simulation:
 
     def linearise(self, parameters: dict | None = None, speed: float | None = None, **options):
         """The linearised closed loop about the levitated equilibrium
-        (:class:`design.linearise.Linearizer` on this system; contact elements excluded)."""
-        from onboard.design.linearise import Linearizer   # the design layer's analysis
+        (:class:`simulate.linearise.Linearizer` on this system; contact elements excluded)."""
+        from .linearise import Linearizer
 
         if self._linearizer is None:
             system = self.system

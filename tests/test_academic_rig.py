@@ -328,11 +328,11 @@ def engine_systems(model):
 
 def test_engine_linearisation_equals_the_design_plant(model, linear, engine_systems):
     # Oracle: rig_plant assembles the closed loop by hand (python-control realisation,
-    # eq. 2.18 with Table 4.3 constants); design.linearise differentiates the engine's
+    # eq. 2.18 with Table 4.3 constants); simulate.linearise differentiates the engine's
     # CasADi right-hand side (nonlinear eq. 2.17, symbolic controller realisation). Without
     # gravity the equilibrium is centred with I_W = 0, so both are the same linear system:
     # equal eigenvalues (realisation-invariant) to 1e-6 relative.
-    from onboard.design.linearise import linearise
+    from onboard.simulate.linearise import linearise
     speed = 9500 * RPM
     lin = linearise(engine_systems[False], speed=speed)
     engine = np.linalg.eigvals(lin.state_matrix)
@@ -351,7 +351,7 @@ def test_engine_closed_loop_under_gravity_is_stable(engine_systems, rpm):
     # Oracle for the currents: a rigid rotor's weight shared by two bearings on 45/135 deg
     # lines, |I_W| = m g / 2 cos(45 deg) / |k_i| = 0.21 A on average (6.45 kg), within 30 %
     # at each bearing (the centre of mass is not mid-span).
-    from onboard.design.linearise import linearise
+    from onboard.simulate.linearise import linearise
     lin = linearise(engine_systems[True], speed=rpm * RPM)
     assert np.linalg.eigvals(lin.state_matrix).real.max() < 0.0
     expected = 6.453 * 9.80665 / 2 * math.cos(math.pi / 4) / 104.8

@@ -24,7 +24,7 @@ from conftest import RIG_ELECTROMAGNET, steel_shaft
 from onboard.codegen.model.load import load_model
 from onboard.codegen.rhs import build_system
 from onboard.design import sensitivity as sn
-from onboard.design.linearise import Linearizer
+from onboard.simulate.linearise import Linearizer
 from onboard.design.modal import modal_analysis
 
 KP, KD, FD, FA = 7000.0, 4.0, 3000.0, 2000.0   # A/m, A s/m, Hz, Hz

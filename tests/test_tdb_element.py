@@ -188,7 +188,7 @@ def test_four_dof_races_take_gravity_from_the_context():
 
 @pytest.mark.parametrize("law", ["contact_law", "hunt_crossley", "kelvin_voigt", "four_dof"])
 def test_jacobian_is_finite_in_and_out_of_contact(law):
-    """The compiled Jacobian (CVODES, design.linearise) must be finite for every law at the
+    """The compiled Jacobian (CVODES, simulate.linearise) must be finite for every law at the
     centred rotor (no contact: M_1 = z (F/C_s)^y F d_m at F = 0, whose derivative CasADi
     forms as 0 * inf) and in contact (rotor 10 um into the clearance at the bottom); it must
     also match central finite differences of the rhs there (relative 1e-5 of the largest

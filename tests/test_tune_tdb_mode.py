@@ -2,7 +2,7 @@
 
 Section polynomials against their closed-form values; the realisation through the
 controller's filter chain against the product C(s) F(s); on the academic rig, the
-closed-loop damping ratio of the coupled mode (design.linearise with the TDB contact
+closed-loop damping ratio of the coupled mode (simulate.linearise with the TDB contact
 stiffness k_eq) with and without the section, and zone A / stability without contact.
 """
 
@@ -17,7 +17,7 @@ from onboard.codegen.model.load import load_model
 from onboard.codegen.rhs import build_system
 from onboard.codegen.stations import Station
 from onboard.codegen.tdb.config import parse_tdbs
-from onboard.design.linearise import Linearizer
+from onboard.simulate.linearise import Linearizer
 from onboard.design.optimise import constraints as cons
 from onboard.design.optimise import tdb_mode
 

@@ -38,7 +38,7 @@ DAHL_STATES = ("ribbon_force_x", "ribbon_force_z")
 
 #: N: the load below which M_1 is evaluated at this floor. M_1 = z (F/C_s)^y F d_m (eq. 2.63 -
 #: 2.68) is C1 at F = 0 but its derivative, taken by CasADi as y (F/C_s)^(y-1) ... F, is
-#: 0 * inf = NaN there: the Jacobian (CVODES, design.linearise) of a rotor out of contact was
+#: 0 * inf = NaN there: the Jacobian (CVODES, simulate.linearise) of a rotor out of contact was
 #: NaN. At the floor M_1 is 1e-21 N m (rig bearing), 1e-16 of its value at the resting load.
 RESISTANCE_LOAD_FLOOR = 1e-9
 

@@ -1,6 +1,6 @@
 """Constraints of a design problem, each as g <= 0 (dimensionless).
 
-Linear (closed loop linearised about the equilibrium under gravity, :mod:`design.linearise`,
+Linear (closed loop linearised about the equilibrium under gravity, :mod:`simulate.linearise`,
 at each speed of the grid, unbalance off):
 
 * stability and damping: eigenvalues lambda of A(Omega); the damping ratio of an oscillatory

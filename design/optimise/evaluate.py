@@ -3,7 +3,7 @@
 :class:`Evaluator` builds, once per problem (per process), for each load case the scenario's
 system and compiled library (one build serves every design: the decision variables are
 entries of p) and, for the linear constraints, the model's system without TDBs with its
-:class:`design.linearise.Linearizer`. ``evaluate(values)`` with values {variable: physical
+:class:`simulate.linearise.Linearizer`. ``evaluate(values)`` with values {variable: physical
 value} returns every objective term, the weighted total and every constraint g (<= 0).
 
 The TDB clearance ratio r (TDB radial clearance / AMB nominal air gap g0) sets
@@ -56,7 +56,7 @@ class Evaluator:
         from onboard.codegen.model.load import load_model
         from onboard.codegen.rhs import build_system
         from onboard.codegen.tdb.config import parse_tdbs
-        from onboard.design.linearise import Linearizer
+        from onboard.simulate.linearise import Linearizer
         from onboard.simulate.prepared import prepare
         from onboard.simulate.scenario import load_scenario
 
@@ -138,7 +138,7 @@ class Evaluator:
         from onboard.codegen.rhs import build_system
         from onboard.codegen.stations import Station
         from onboard.codegen.tdb.config import parse_tdbs
-        from onboard.design.linearise import Linearizer
+        from onboard.simulate.linearise import Linearizer
         from . import tdb_mode
         frequency = switch.frequency
         mode = None

@@ -1,6 +1,6 @@
 """Damping of the first coupled rotor-TDB mode (issue 7 item 5, seed 5.2 future work).
 
-The coupled mode. The linear closed loop of :mod:`design.linearise` with the contact
+The coupled mode. The linear closed loop of :mod:`simulate.linearise` with the contact
 stiffness k_eq of each TDB's contact law at its station (a rotor resting in contact, seed
 4.4.2; k_eq = k_rd k_brg / (k_rd + k_brg), the series ribbon - ball bearing stiffness of
 :func:`codegen.tdb.normal_laws.series_stiffness`, docs/tdb.md) has, besides the levitation
@@ -122,7 +122,7 @@ def coupled_mode(linearizer, contact: dict, parameters=None, speed: float = 0.0,
                  share: float = 0.5, max_frequency: float = 2000.0,
                  near: float | None = None) -> CoupledMode:
     """The first coupled rotor-TDB mode (module docstring) of the closed loop of
-    ``linearizer`` (a :class:`design.linearise.Linearizer` whose system has the TDB stations)
+    ``linearizer`` (a :class:`simulate.linearise.Linearizer` whose system has the TDB stations)
     with ``contact`` {station: N/m}, at ``speed`` (rad/s): the lowest mode with a contact
     share >= ``share``, or with ``near`` (Hz) the mode of share >= ``share`` nearest to that
     frequency (to follow the mode of a baseline design when a controller section moves it)."""

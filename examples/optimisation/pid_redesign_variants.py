@@ -43,7 +43,7 @@ def main(argv=None) -> int:
     from onboard.codegen.rhs import build_system
     from onboard.codegen.stations import Station
     from onboard.codegen.tdb.config import parse_tdbs
-    from onboard.design.linearise import Linearizer
+    from onboard.simulate.linearise import Linearizer
     from onboard.design.optimise import tdb_mode
     from onboard.design.optimise.global_search import baseline_values, evaluator_for
     from onboard.design.optimise.problem import CLEARANCE_RATIO

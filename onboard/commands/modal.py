@@ -1,7 +1,7 @@
 """``onboard modal MODEL --speed RPM [--json]``: modes of the linearised closed loop.
 
 The closed loop (rotor, controllers, amplifiers, linearised AMB forces) is linearised about
-the levitated equilibrium under gravity at the given spin speed (design.linearise); the
+the levitated equilibrium under gravity at the given spin speed (simulate.linearise); the
 modes are listed with frequency (Hz), damping ratio, log decrement and whirl direction.
 """
 

@@ -9,7 +9,7 @@ SIGTERM; the results so far are written, marked ``partial``).
 
 Before the run (docs/reliability.md): ``--check`` validates the scenario, its model, its
 records and the stability of the levitated closed loop
-(:func:`design.levitation_check.check_stability`, design.linearise) and stops (exit 0, or
+(:func:`design.levitation_check.check_stability`, simulate.linearise) and stops (exit 0, or
 one line and exit 2); without it an unstable closed loop is a one-line warning on stdout
 before the run, which then stops as ``diverged`` (exit 3) with its results written.
 ``--no-stability-check`` skips the linearisation.

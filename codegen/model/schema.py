@@ -6,13 +6,16 @@ elements and the compiled right-hand side read only these objects.
 Frames and signs follow docs/ARCHITECTURE.md: spin axis y, lateral x (horizontal) and
 z (vertical, up); axial positions ``position`` are y coordinates in the base frame R (m).
 
-Parameters and structure
-------------------------
-Fields declared with :func:`parameter` are the quantities a design study may vary without a
-rebuild (controller gains and corners, unbalance, bias current, current limits, amplifier
+Declarations, parameters and structure
+--------------------------------------
+Each field read from a file is declared on its dataclass (:mod:`codegen.fields`): unit
+kind, file default, bound and role; :mod:`codegen.model.load` reads the tables from these
+declarations. Fields of role ``"parameter"`` are the quantities a design study may vary
+without a rebuild (controller gains and corners, unbalance, bias current, current limits, amplifier
 bandwidth, bearing coefficients, modal damping): the engine puts them in the parameter
-vector ``p``. :meth:`Model.parameters` lists them by dotted name;
-:meth:`Model.structure_hash` hashes every *other* field, i.e. what changes the compiled
+vector ``p``. :meth:`Model.parameters` lists them by dotted name, :meth:`Model.parameter_kinds`
+gives their unit kinds and :meth:`Model.parameter_specs` their declarations (for
+:func:`codegen.fields.check_override`); :meth:`Model.structure_hash` hashes every *other* field, i.e. what changes the compiled
 structure (mesh, geometry, numbers of states, force laws, which filters exist).
 
 Action-line angle convention
@@ -34,6 +37,9 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Mapping
 
+from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, REQUIRED, Spec, bound, choice, declare,
+                                    integer, is_parameter, quantity, spec_of, text)
+
 LINEAR = "linear"
 NONLINEAR = "nonlinear"
 FORCE_LAWS = (LINEAR, NONLINEAR)
@@ -41,23 +47,15 @@ FORCE_LAWS = (LINEAR, NONLINEAR)
 FILTER_KINDS = ("low_pass", "first_order_lag", "lead_lag", "notch", "transfer_function")
 
 
-def parameter(**kwargs):
-    """A dataclass field that belongs to the parameter vector p (not to the structure)."""
-    return field(metadata={"parameter": True}, **kwargs)
-
-
-def _is_parameter(f: dataclasses.Field) -> bool:
-    return bool(f.metadata.get("parameter", False))
-
-
 @dataclass(frozen=True)
 class Material:
     """Isotropic linear-elastic material."""
 
     name: str
-    density: float  # kg/m^3
-    young_modulus: float  # Pa
-    shear_modulus: float  # Pa; from the Poisson ratio as E / (2 (1 + nu)) when not given
+    density: float = quantity("density", positive=True)  # kg/m^3
+    young_modulus: float = quantity("modulus", positive=True)  # Pa
+    #: Pa; from the Poisson ratio as E / (2 (1 + nu)) when the file gives that instead
+    shear_modulus: float = quantity("modulus", positive=True, default=OPTIONAL)
 
     @property
     def poisson_ratio(self) -> float:
@@ -69,12 +67,14 @@ class Material:
 class ShaftSection:
     """A uniform tube of the shaft, meshed into ``elements`` equal Timoshenko elements."""
 
-    outer_diameter: float  # m
-    inner_diameter: float  # m (0 for a solid shaft)
-    length: float  # m
-    elements: int
-    material: str  # name of a Material of the model
-    shear_coefficient: float  # k_S of eq. A.58 (Cowper's value for a tube when not given)
+    outer_diameter: float = quantity("length", positive=True)  # m
+    inner_diameter: float = quantity("length", default=0.0, nonnegative=True,
+                                     python_default=REQUIRED)  # m (0: solid)
+    length: float = quantity("length", positive=True)  # m
+    elements: int = integer()
+    material: str = text()  # name of a Material of the model
+    #: k_S of eq. A.58 (Cowper's value for a tube when the file gives none)
+    shear_coefficient: float = quantity("dimensionless", positive=True, default=OPTIONAL)
 
     @property
     def element_length(self) -> float:
@@ -86,7 +86,7 @@ class Shaft:
     """The shaft as consecutive sections from ``start`` (y of the first node, m)."""
 
     sections: tuple[ShaftSection, ...]
-    start: float = 0.0  # m
+    start: float = quantity("length", default=0.0)  # m
 
     @property
     def length(self) -> float:
@@ -120,10 +120,11 @@ class Disc:
     """Rigid disc at a node (eq. A.1 disc matrices)."""
 
     name: str
-    position: float  # m
-    mass: float  # kg
-    diametral_inertia: float  # kg m^2 (about x or z through the centre)
-    polar_inertia: float  # kg m^2 (about the spin axis y)
+    position: float = quantity("length")  # m
+    mass: float = quantity("mass", positive=True)  # kg
+    #: kg m^2 (about x or z through the centre)
+    diametral_inertia: float = quantity("inertia", default=0.0, nonnegative=True)
+    polar_inertia: float = quantity("inertia", default=0.0, nonnegative=True)  # kg m^2 (spin axis y)
 
 
 @dataclass(frozen=True)
@@ -132,11 +133,11 @@ class AddedMass:
     (m); start == end is a point mass. Inertias are totals about the item's own centre."""
 
     name: str
-    start: float  # m
-    end: float  # m
-    mass: float  # kg
-    diametral_inertia: float  # kg m^2
-    polar_inertia: float  # kg m^2
+    start: float = quantity("length")  # m
+    end: float = quantity("length")  # m
+    mass: float = quantity("mass", positive=True)  # kg
+    diametral_inertia: float = quantity("inertia", default=0.0, nonnegative=True)  # kg m^2
+    polar_inertia: float = quantity("inertia", default=0.0, nonnegative=True)  # kg m^2
 
     @property
     def position(self) -> float:
@@ -148,9 +149,9 @@ class Unbalance:
     """Unbalance m e at ``position``; ``phase`` is its angle at spin angle zero (rad)."""
 
     name: str
-    position: float  # m
-    mass_radius: float = parameter()  # kg m
-    phase: float = parameter()  # rad
+    position: float = quantity("length")  # m
+    mass_radius: float = quantity("mass_radius", nonnegative=True, role="parameter")  # kg m
+    phase: float = quantity("angle", default=0.0, role="parameter")  # rad
 
 
 @dataclass(frozen=True)
@@ -158,29 +159,32 @@ class Sensor:
     """Displacement sensor plane at its own axial position (non-collocated)."""
 
     name: str
-    position: float  # m
+    position: float = quantity("length")  # m
 
 
 @dataclass(frozen=True)
 class Electromagnet:
     """Electromagnet data of seed Table 4.2 (eq. 2.16, 2.17)."""
 
-    pole_angle: float  # rad: alpha of eq. 2.17 (pi/8 on the rig), NOT the action-line angle
-    pole_area: float  # m^2: S
-    turns: int  # N, turns of one coil
-    air_gap: float  # m: nominal air gap g0
-    relative_permeability: float  # mu_r, dimensionless
-    iron_path_length: float  # m: L, mean iron length of the flux path
-    vacuum_permeability: float = 4e-7 * math.pi  # H/m: mu0 as printed in Table 4.2
+    #: rad: alpha of eq. 2.17 (pi/8 on the rig), NOT the action-line angle
+    pole_angle: float = quantity("angle", condition=bound(
+        lambda v: 0.0 <= v < 0.5 * math.pi, "a pole angle in [0, 90) deg"))
+    pole_area: float = quantity("area", positive=True)  # m^2: S
+    turns: int = integer()  # N, turns of one coil
+    air_gap: float = quantity("length", positive=True)  # m: nominal air gap g0
+    relative_permeability: float = quantity("dimensionless", positive=True)  # mu_r
+    iron_path_length: float = quantity("length", nonnegative=True)  # m: L, mean iron path
+    #: H/m: mu0 as printed in Table 4.2
+    vacuum_permeability: float = quantity("permeability", default=4e-7 * math.pi, positive=True)
 
 
 @dataclass(frozen=True)
 class ActionLine:
     """One differential pair of electromagnets of an AMB, with its SISO controller."""
 
-    name: str  # e.g. "DE_v45"
-    angle: float  # rad from the vertical, see the module docstring
-    controller: str  # name of a Controller of the model
+    name: str = text(default=OPTIONAL)  # e.g. "DE_v45" (default: AMB name _ index)
+    angle: float = quantity("angle")  # rad from the vertical, see the module docstring
+    controller: str = text()  # name of a Controller of the model
 
 
 @dataclass(frozen=True)
@@ -188,18 +192,30 @@ class AMB:
     """Radial active magnetic bearing: electromagnets, amplifier and sensor wiring."""
 
     name: str
-    position: float  # m, axial position of the magnet centre plane
-    sensor: str  # name of the Sensor feeding its controllers
+    position: float = quantity("length")  # m, axial position of the magnet centre plane
+    sensor: str = text()  # name of the Sensor feeding its controllers
     action_lines: tuple[ActionLine, ...]
     electromagnet: Electromagnet
-    force_law: str  # "linear" (eq. 2.18) or "nonlinear" (eq. 2.17)
-    bias_current: float = parameter()  # A: I0
-    current_min: float = parameter()  # A: lower limit of each coil current
-    current_max: float = parameter()  # A: upper limit of each coil current
-    amplifier_bandwidth: float = parameter()  # Hz: corner of the first-order amplifier
-    sampling_delay: float = parameter(default=0.0)  # s (0: no delay)
-    delay_pade_order: int = 0  # order of the Pade approximant of the delay (0: none)
-    weight_current: float = parameter(default=0.0)  # A: I_W of eq. 2.20 (static current)
+    force_law: str = choice(FORCE_LAWS)  # "linear" (eq. 2.18) or "nonlinear" (eq. 2.17)
+    bias_current: float = quantity("current", positive=True, role="parameter")  # A: I0
+    #: A: lower and upper limit of each coil current (the file's current_limits = [min, max])
+    current_min: float = quantity("current", role="parameter")
+    current_max: float = quantity("current", role="parameter")
+    #: Hz: corner of the first-order amplifier
+    amplifier_bandwidth: float = quantity("frequency", positive=True, role="parameter")
+    #: s (0: no delay)
+    sampling_delay: float = quantity("time", default=0.0, nonnegative=True, role="parameter")
+    #: order of the Pade approximant of the delay (0: none; file default 2 with a delay)
+    delay_pade_order: int = integer(default=OPTIONAL, minimum=0, python_default=0)
+    #: A: I_W of eq. 2.20 (static current)
+    weight_current: float = quantity("current", default=0.0, role="parameter")
+
+
+def _filter_quantity(kind: str, condition=None):
+    """A filter parameter: positive unless told; which kinds read it, and with which file
+    default, is said per filter kind by :mod:`codegen.model.load`; 0 in Python."""
+    return quantity(kind, condition=condition, positive=condition is None, role="parameter",
+                    python_default=0.0)
 
 
 @dataclass(frozen=True)
@@ -219,17 +235,20 @@ class Filter:
                                 of s (SI: s in rad/s)
     """
 
-    kind: str
-    order: int = 0  # low_pass only (1 or 2)
-    frequency: float = parameter(default=0.0)  # Hz (low_pass, notch)
-    damping_ratio: float = parameter(default=0.0)  # low_pass order 2, notch width
-    depth_damping: float = parameter(default=0.0)  # notch depth
-    zero_frequency: float = parameter(default=0.0)  # Hz (first_order_lag, lead_lag)
-    pole_frequency: float = parameter(default=0.0)  # Hz (first_order_lag, lead_lag)
-    zero_damping: float = parameter(default=0.0)  # lead_lag
-    pole_damping: float = parameter(default=0.0)  # lead_lag
-    numerator: tuple[float, ...] = parameter(default=())  # transfer_function
-    denominator: tuple[float, ...] = parameter(default=())  # transfer_function
+    kind: str = choice(FILTER_KINDS)
+    order: int = integer(minimum=1, maximum=2, python_default=0)  # low_pass only (1 or 2)
+    frequency: float = _filter_quantity("frequency")  # Hz (low_pass, notch)
+    damping_ratio: float = _filter_quantity("dimensionless")  # low_pass order 2, notch width
+    depth_damping: float = _filter_quantity("dimensionless", NONNEGATIVE)  # notch depth
+    zero_frequency: float = _filter_quantity("frequency")  # Hz (first_order_lag, lead_lag)
+    pole_frequency: float = _filter_quantity("frequency")  # Hz (first_order_lag, lead_lag)
+    zero_damping: float = _filter_quantity("dimensionless")  # lead_lag
+    pole_damping: float = _filter_quantity("dimensionless")  # lead_lag
+    #: transfer_function: coefficients in descending powers of s, plain SI numbers
+    numerator: tuple[float, ...] = declare(Spec("dimensionless", role="parameter"),
+                                           python_default=())
+    denominator: tuple[float, ...] = declare(Spec("dimensionless", role="parameter"),
+                                             python_default=())
 
     def used_fields(self) -> tuple[str, ...]:
         """The parameter fields this kind (and order) reads; the others are unused zeros."""
@@ -253,15 +272,18 @@ class Controller:
     """
 
     name: str
-    proportional_gain: float = parameter()  # A/m: K_P
-    integral_gain: float = parameter()  # A/(m s): K_I
-    derivative_gain: float = parameter()  # A s/m: K_D
-    derivative_filter_frequency: float = parameter()  # Hz: f_d, corner of the derivative
+    proportional_gain: float = quantity("proportional_gain", role="parameter")  # A/m: K_P
+    integral_gain: float = quantity("integral_gain", default=0.0, role="parameter",
+                                    python_default=REQUIRED)  # A/(m s): K_I
+    derivative_gain: float = quantity("derivative_gain", default=0.0, role="parameter",
+                                      python_default=REQUIRED)  # A s/m: K_D
+    #: Hz: f_d, corner of the derivative
+    derivative_filter_frequency: float = quantity("frequency", positive=True, role="parameter")
     filters: tuple[Filter, ...] = ()
     #: A s^2/m: K_ff, feedforward of the measured base acceleration along the action line
     #: (housing accelerometer, gravity excluded) added to the requested current; 0 = off
     #: (codegen.amb_element; seed chapter 5 future work)
-    base_acceleration_gain: float = parameter(default=0.0)
+    base_acceleration_gain: float = quantity("feedforward_gain", default=0.0, role="parameter")
     #: structure: the feedforward exists (its gain is in p) when the model file gives
     #: base_acceleration_gain (even 0); absent, the field changes nothing and is not in p
     base_acceleration_feedforward: bool = False
@@ -278,11 +300,11 @@ class LinearBearing:
     """Plain linear bearing (spring-damper to the base) at ``position``."""
 
     name: str
-    position: float  # m
-    stiffness_x: float = parameter()  # N/m
-    stiffness_z: float = parameter()  # N/m
-    damping_x: float = parameter(default=0.0)  # N s/m
-    damping_z: float = parameter(default=0.0)  # N s/m
+    position: float = quantity("length")  # m
+    stiffness_x: float = quantity("stiffness", nonnegative=True, role="parameter")  # N/m
+    stiffness_z: float = quantity("stiffness", nonnegative=True, role="parameter")  # N/m
+    damping_x: float = quantity("damping", default=0.0, nonnegative=True, role="parameter")  # N s/m
+    damping_z: float = quantity("damping", default=0.0, nonnegative=True, role="parameter")  # N s/m
 
 
 @dataclass(frozen=True)
@@ -290,8 +312,9 @@ class ModalReduction:
     """Pseudo-modal reduction of eq. 2.5 on the first ``modes`` modes of the non-rotating
     rotor on its bearings, with modal damping ratio ``damping_ratio`` on each."""
 
-    modes: int
-    damping_ratio: float = parameter(default=0.0)
+    modes: int = integer()
+    damping_ratio: float = quantity("dimensionless", default=0.0, role="parameter", condition=bound(
+        lambda v: 0.0 <= v < 1.0, "a modal damping ratio in [0, 1)"))
 
 
 @dataclass(frozen=True)
@@ -313,7 +336,7 @@ class Model:
     tdb_tables: Mapping[str, Mapping[str, Any]] = field(
         default_factory=lambda: MappingProxyType({}))  # raw [tdb.NAME] tables for codegen/tdb
     reduction: ModalReduction | None = None
-    gravity: bool = True
+    gravity: bool = declare(Spec("boolean", True))
     gravity_acceleration: float = 9.80665  # m/s^2, along -z of the base
 
     def __hash__(self) -> int:
@@ -340,9 +363,19 @@ class Model:
         """Every parameter field as ``{dotted name: value}``, e.g.
         ``"controllers.DE.proportional_gain"``, ``"unbalances.disc.mass_radius"``,
         ``"controllers.DE.filters.0.pole_frequency"``; tuples of floats give ``.0, .1...``."""
-        out: dict[str, float] = {}
-        _collect(self, "", out, parameters=True)
-        return out
+        return {name: float(value) for name, value, _ in _walk_parameters(self, "")}
+
+    def parameter_kinds(self) -> dict[str, str]:
+        """The codegen.units kind of every name of :meth:`parameters`, from the field
+        declarations, e.g. ``{"controllers.DE.proportional_gain": "proportional_gain",
+        "ambs.DE.amplifier_bandwidth": "frequency", ...}`` (transfer-function coefficients:
+        "dimensionless", plain SI numbers)."""
+        return {name: spec.kind for name, _, spec in _walk_parameters(self, "")}
+
+    def parameter_specs(self) -> dict[str, Spec]:
+        """The declaration (:class:`codegen.fields.Spec`: kind, bound) of every name of
+        :meth:`parameters`; see :func:`codegen.fields.check_override`."""
+        return {name: spec for name, _, spec in _walk_parameters(self, "")}
 
     def structure_hash(self) -> str:
         """sha256 of everything except the parameter fields, the file name and its hash."""
@@ -365,29 +398,29 @@ def _key_of(item) -> str | None:
     return getattr(item, "name", None)
 
 
-def _collect(obj, prefix: str, out: dict, parameters: bool) -> None:
+def _walk_parameters(obj, prefix: str):
+    """(dotted name, value, Spec) of every parameter field under ``obj``, in field order;
+    tuple parameters give one entry per item (``.0, .1, ...``)."""
     if dataclasses.is_dataclass(obj):
         used = obj.used_fields() if isinstance(obj, (Filter, Controller)) else None
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
             path = f"{prefix}{f.name}"
-            if _is_parameter(f) and used is not None and f.name not in used:
-                continue
-            if _is_parameter(f):
+            if not is_parameter(f):
+                yield from _walk_parameters(value, path + ".")
+            elif used is None or f.name in used:
                 if isinstance(value, tuple):
                     for i, v in enumerate(value):
-                        out[f"{path}.{i}"] = float(v)
+                        yield f"{path}.{i}", v, spec_of(f)
                 else:
-                    out[path] = float(value)
-            else:
-                _collect(value, path + ".", out, parameters)
+                    yield path, value, spec_of(f)
     elif isinstance(obj, Mapping):
         for key, value in obj.items():
-            _collect(value, f"{prefix}{key}.", out, parameters)
+            yield from _walk_parameters(value, f"{prefix}{key}.")
     elif isinstance(obj, tuple):
         for i, value in enumerate(obj):
             key = _key_of(value)
-            _collect(value, f"{prefix}{key if key is not None else i}.", out, parameters)
+            yield from _walk_parameters(value, f"{prefix}{key if key is not None else i}.")
 
 
 def _structure(obj):
@@ -397,7 +430,7 @@ def _structure(obj):
             if f.name in ("file", "file_hash"):
                 continue
             value = getattr(obj, f.name)
-            if _is_parameter(f):
+            if is_parameter(f):
                 # only the number of entries of a tuple parameter is structure
                 out[f.name] = ["p"] * len(value) if isinstance(value, tuple) else "p"
             else:

@@ -29,8 +29,15 @@ Layout of a model file (every table is optional unless marked; names are table k
                                   damping | damping_x + damping_z
     [tdb.NAME]                    kept raw in Model.tdb_tables, validated by codegen.tdb
 
-Any error is one line: ``InputError(file, field, value, expected)``.
+Units, defaults and bounds of the fields are declared once, on the dataclasses of
+:mod:`codegen.model.schema` (:mod:`codegen.fields`); each reader below reads its table with
+:func:`codegen.fields.read_table` from those declarations (plus the few file-only fields:
+disc and added-mass geometry, ``poisson_ratio``, ``current_limits``, the ``stiffness`` and
+``damping`` shorthands) and adds the checks that span fields or tables (references by name,
+positions on the shaft, inner below outer diameter). Any error is one line:
+``InputError(file, field, value, expected)``.
 """
+
 
 from __future__ import annotations
 
@@ -41,101 +48,24 @@ from pathlib import Path
 from types import MappingProxyType
 
 from onboard.codegen.errors import InputError
+from onboard.codegen.fields import (MISSING_TEXT, NONNEGATIVE, OPTIONAL, POSITIVE, REQUIRED,
+                                    Spec, bound, check_keys, check_value, read_table, specs_of)
 from onboard.codegen.model import schema
 from onboard.codegen.units import to_si
 
-MISSING = "<missing>"
+MISSING = MISSING_TEXT
 _POSITION_TOLERANCE = 1e-9  # m: positions this far outside the shaft are rounding, not errors
 
+TOP_KEYS = ("name", "description", "gravity", "reduction", "materials", "shaft", "discs",
+            "added_masses", "unbalances", "sensors", "electromagnets", "ambs", "controllers",
+            "linear_bearings", "tdb")
 
-class _Reader:
-    """Typed access to TOML tables that names the file and the dotted field on error."""
-
-    def __init__(self, file: str):
-        self.file = file
-
-    def error(self, field: str, value, expected: str) -> InputError:
-        return InputError(self.file, field, value, expected)
-
-    def keys(self, table: dict, allowed: tuple[str, ...], path: str) -> None:
-        for key in table:
-            if key not in allowed:
-                where = f"{path}.{key}" if path else key
-                raise self.error(where, table[key], "a known key, one of: " + ", ".join(allowed))
-
-    def table(self, parent: dict, key: str, path: str, required: bool = False) -> dict:
-        where = f"{path}.{key}" if path else key
-        if key not in parent:
-            if required:
-                raise self.error(where, MISSING, "a table")
-            return {}
-        value = parent[key]
-        if not isinstance(value, dict):
-            raise self.error(where, value, "a table")
-        return value
-
-    def quantity(self, table: dict, key: str, kind: str, path: str, *, default=None,
-                 positive: bool = False, nonnegative: bool = False) -> float:
-        where = f"{path}.{key}"
-        if key not in table:
-            if default is None:
-                raise self.error(where, MISSING, f"a value ({schema_kind_words(kind)})")
-            return float(default)
-        value = to_si(table[key], kind, file=self.file, field=where)
-        if positive and not value > 0.0:
-            raise self.error(where, table[key], f"a positive value ({schema_kind_words(kind)})")
-        if nonnegative and value < 0.0:
-            raise self.error(where, table[key], f"a non-negative value ({schema_kind_words(kind)})")
-        return value
-
-    def integer(self, table: dict, key: str, path: str, *, default=None, minimum: int = 1) -> int:
-        where = f"{path}.{key}"
-        if key not in table:
-            if default is None:
-                raise self.error(where, MISSING, f"an integer >= {minimum}")
-            return int(default)
-        value = table[key]
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise self.error(where, value, f"an integer >= {minimum}")
-        return value
-
-    def string(self, table: dict, key: str, path: str, *, default=None,
-               choices: tuple[str, ...] | None = None) -> str:
-        where = f"{path}.{key}"
-        if key not in table:
-            if default is None:
-                raise self.error(where, MISSING, "a string" + (
-                    f", one of: {', '.join(choices)}" if choices else ""))
-            return default
-        value = table[key]
-        if not isinstance(value, str) or (choices and value not in choices):
-            raise self.error(where, value, "a string" + (
-                f", one of: {', '.join(choices)}" if choices else ""))
-        return value
-
-    def boolean(self, table: dict, key: str, path: str, default: bool) -> bool:
-        if key not in table:
-            return default
-        value = table[key]
-        if not isinstance(value, bool):
-            raise self.error(f"{path}.{key}" if path else key, value, "true or false")
-        return value
-
-    def named_tables(self, parent: dict, key: str) -> list[tuple[str, dict, str]]:
-        """[(name, table, dotted path)] of the sub-tables of ``parent[key]``."""
-        out = []
-        for name, table in self.table(parent, key, "").items():
-            path = f"{key}.{name}"
-            if not isinstance(table, dict):
-                raise self.error(path, table, "a table")
-            out.append((name, table, path))
-        return out
-
-
-def schema_kind_words(kind: str) -> str:
-    from onboard.codegen.units import KINDS
-
-    return KINDS[kind][1]
+#: file-only fields (not dataclass fields): a tube given by its geometry and material
+_TUBE = {"outer_diameter": Spec("length", bound=POSITIVE),
+         "inner_diameter": Spec("length", 0.0, NONNEGATIVE),
+         "material": Spec("string")}
+_POISSON = Spec("dimensionless", OPTIONAL,
+                bound(lambda v: -1.0 < v < 0.5, "a Poisson ratio in (-1, 0.5)"))
 
 
 def cowper_shear_coefficient(poisson_ratio: float, inner_over_outer: float) -> float:
@@ -157,9 +87,73 @@ def tube_mass_and_inertias(density, outer_diameter, inner_diameter, length):
     return mass, diametral, polar
 
 
-TOP_KEYS = ("name", "description", "gravity", "reduction", "materials", "shaft", "discs",
-            "added_masses", "unbalances", "sensors", "electromagnets", "ambs", "controllers",
-            "linear_bearings", "tdb")
+class _Context:
+    """What the table readers share: the file, the materials and the shaft's span."""
+
+    def __init__(self, file: str | None):
+        self.file = file
+        self.materials: dict[str, schema.Material] = {}
+        self.shaft: schema.Shaft | None = None
+
+    def error(self, field: str, value, expected: str) -> InputError:
+        return InputError(self.file, field, value, expected)
+
+    def read(self, table: dict, specs: dict, path: str, skip=()) -> dict:
+        return read_table(table, specs, file=self.file, path=path, skip=tuple(skip))
+
+    def named_tables(self, data: dict, key: str) -> list[tuple[str, dict, str]]:
+        """[(name, table, dotted path)] of the sub-tables of ``data[key]``."""
+        parent = data.get(key, {})
+        if not isinstance(parent, dict):
+            raise self.error(key, parent, "a table")
+        out = []
+        for name, table in parent.items():
+            if not isinstance(table, dict):
+                raise self.error(f"{key}.{name}", table, "a table")
+            out.append((name, table, f"{key}.{name}"))
+        return out
+
+    def array_of_tables(self, table: dict, key: str, path: str, expected: str, *,
+                        required: bool = True) -> list[tuple[dict, str]]:
+        """[(table, path)] of the array of tables ``table[key]``."""
+        items = table.get(key, MISSING if required else [])
+        if not isinstance(items, list) or (required and not items):
+            raise self.error(f"{path}.{key}", items, expected)
+        out = []
+        for i, item in enumerate(items):
+            where = f"{path}.{key}[{i}]"
+            if not isinstance(item, dict):
+                raise self.error(where, item, "a table")
+            out.append((item, where))
+        return out
+
+    def inside(self, value: float, field: str, raw) -> float:
+        """``value`` (m), checked to be an axial position on the shaft."""
+        shaft = self.shaft
+        if not (shaft.start - _POSITION_TOLERANCE <= value <= shaft.end + _POSITION_TOLERANCE):
+            raise self.error(field, raw, f"a position on the shaft, between {shaft.start:g} m "
+                             f"and {shaft.end:g} m")
+        return value
+
+    def positions(self, values: dict, table: dict, path: str, keys=("position",)) -> None:
+        for key in keys:
+            if key in values:
+                self.inside(values[key], f"{path}.{key}", table.get(key))
+
+    def reference(self, name: str, known, field: str, what: str) -> str:
+        if name not in known:
+            raise self.error(field, name, f"the name of a [{what}.NAME] table"
+                             + (f", one of: {', '.join(known)}" if known else " (none defined)"))
+        return name
+
+    def tube(self, values: dict, table: dict, path: str) -> schema.Material:
+        """Checks the inner diameter is below the outer one; returns the tube's material."""
+        if values["inner_diameter"] >= values["outer_diameter"]:
+            raise self.error(f"{path}.inner_diameter", table["inner_diameter"],
+                             f"an inner diameter below the outer diameter "
+                             f"{values['outer_diameter']:g} m")
+        return self.materials[self.reference(values["material"], self.materials,
+                                             f"{path}.material", "materials")]
 
 
 def load_model(path) -> schema.Model:
@@ -179,66 +173,42 @@ def load_model(path) -> schema.Model:
 
 def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "") -> schema.Model:
     """Validate the parsed TOML ``data`` of a model file and build the Model."""
-    r = _Reader(file)
-    r.keys(data, TOP_KEYS, "")
-    name = r.string(data, "name", "").strip() if "name" in data else None
+    c = _Context(file)
+    check_keys(data, TOP_KEYS, file=file)
+    name = check_value(data["name"], Spec("string"), file=file, field="name").strip() \
+        if "name" in data else None
     if not name:
-        raise r.error("name", data.get("name", MISSING), "a non-empty model name")
-    gravity = r.boolean(data, "gravity", "", True)
-
-    materials = _materials(r, data)
-    shaft = _shaft(r, data, materials)
-
-    def inside(value: float, field: str, raw) -> None:
-        if not (shaft.start - _POSITION_TOLERANCE <= value <= shaft.end + _POSITION_TOLERANCE):
-            raise r.error(field, raw, f"a position on the shaft, between {shaft.start:g} m "
-                          f"and {shaft.end:g} m")
-
-    def position(table, path, key="position"):
-        value = r.quantity(table, key, "length", path)
-        inside(value, f"{path}.{key}", table[key])
-        return value
-
-    discs = tuple(_disc(r, name_, t, p, materials, position) for name_, t, p in r.named_tables(data, "discs"))
-    added = tuple(_added_mass(r, name_, t, p, materials, position)
-                  for name_, t, p in r.named_tables(data, "added_masses"))
-    unbalances = []
-    for uname, t, p in r.named_tables(data, "unbalances"):
-        r.keys(t, ("position", "mass_radius", "phase"), p)
-        unbalances.append(schema.Unbalance(
-            name=uname, position=position(t, p),
-            mass_radius=r.quantity(t, "mass_radius", "mass_radius", p, nonnegative=True),
-            phase=r.quantity(t, "phase", "angle", p, default=0.0)))
-    sensors = []
-    for sname, t, p in r.named_tables(data, "sensors"):
-        r.keys(t, ("position",), p)
-        sensors.append(schema.Sensor(name=sname, position=position(t, p)))
-    controllers = _controllers(r, data)
-    electromagnets = {ename: _electromagnet(r, t, p)
-                      for ename, t, p in r.named_tables(data, "electromagnets")}
-    ambs = tuple(_amb(r, aname, t, p, position, electromagnets, controllers,
-                      {s.name for s in sensors}) for aname, t, p in r.named_tables(data, "ambs"))
-    bearings = tuple(_linear_bearing(r, bname, t, p, position)
-                     for bname, t, p in r.named_tables(data, "linear_bearings"))
-    tdb_tables = {tname: MappingProxyType(dict(t)) for tname, t, p in r.named_tables(data, "tdb")}
-    _check_tdbs(r, tdb_tables, ambs, inside)
-    reduction = _reduction(r, data, shaft)
-
+        raise c.error("name", data.get("name", MISSING), "a non-empty model name")
+    gravity = check_value(data.get("gravity", True), specs_of(schema.Model)["gravity"],
+                          file=file, field="gravity")
+    c.materials = _materials(c, data)
+    c.shaft = _shaft(c, data)
+    parts = {key: tuple(reader(c, n, t, p) for n, t, p in c.named_tables(data, key))
+             for key, reader in (("discs", _disc), ("added_masses", _added_mass),
+                                 ("unbalances", _unbalance), ("sensors", _sensor))}
+    controllers = {n: _controller(c, n, t, p) for n, t, p in c.named_tables(data, "controllers")}
+    electromagnets = {n: schema.Electromagnet(**c.read(t, specs_of(schema.Electromagnet), p))
+                      for n, t, p in c.named_tables(data, "electromagnets")}
+    sensor_names = [s.name for s in parts["sensors"]]
+    ambs = tuple(_amb(c, n, t, p, electromagnets, controllers, sensor_names)
+                 for n, t, p in c.named_tables(data, "ambs"))
+    bearings = tuple(_linear_bearing(c, n, t, p) for n, t, p in c.named_tables(data, "linear_bearings"))
+    tdb_tables = {n: MappingProxyType(dict(t)) for n, t, _ in c.named_tables(data, "tdb")}
+    _check_tdbs(c, tdb_tables, ambs)
+    reduction = _reduction(c, data)
     used = {line.controller for amb in ambs for line in amb.action_lines}
     for cname in controllers:
         if cname not in used:
-            raise r.error(f"controllers.{cname}", cname,
+            raise c.error(f"controllers.{cname}", cname,
                           "a controller used by an action line (ambs.NAME.action_lines.controller)")
-
     return schema.Model(
-        name=name, file=file, file_hash=file_hash, materials=MappingProxyType(materials),
-        shaft=shaft, discs=discs, added_masses=added, unbalances=tuple(unbalances),
-        sensors=tuple(sensors), ambs=ambs, controllers=MappingProxyType(controllers),
+        name=name, file=file, file_hash=file_hash, materials=MappingProxyType(c.materials),
+        shaft=c.shaft, **parts, ambs=ambs, controllers=MappingProxyType(controllers),
         linear_bearings=bearings, tdb_tables=MappingProxyType(tdb_tables), reduction=reduction,
         gravity=gravity)
 
 
-def _check_tdbs(r: _Reader, tables, ambs, inside) -> None:
+def _check_tdbs(c: _Context, tables, ambs) -> None:
     """Validate the ``[tdb.NAME]`` tables at load time (codegen.tdb.config, one-line errors
     for every scenario that uses the model, not only the TDB kinds) and check the geometry
     that makes a touchdown bearing a touchdown bearing: it sits on the shaft, and the rotor
@@ -253,309 +223,238 @@ def _check_tdbs(r: _Reader, tables, ambs, inside) -> None:
 
     gaps = [(amb.electromagnet.air_gap, amb.name) for amb in ambs]
     for name, table in tables.items():
-        config = parse_tdb(name, table, r.file)
+        config = parse_tdb(name, table, c.file)
         where = f"tdb.{name}"
-        inside(config.position, f"{where}.position", table.get("position"))
+        c.inside(config.position, f"{where}.position", table.get("position"))
         if not gaps:
             continue
         gap, amb_name = min(gaps)
         travel = config["clearance"] + math.hypot(config.values.get("misalignment_x", 0.0),
                                                   config.values.get("misalignment_z", 0.0))
         if not travel < gap:
-            raise r.error(f"{where}.clearance", table.get("clearance"),
+            raise c.error(f"{where}.clearance", table.get("clearance"),
                           f"a clearance (+ misalignment, {travel * 1e6:.4g} um) smaller than "
                           f"the AMB air gap ({amb_name}: {gap * 1e6:.4g} um), so the rotor "
                           "lands on the TDB before it touches a pole")
 
 
-def _materials(r: _Reader, data: dict) -> dict[str, schema.Material]:
+def _materials(c: _Context, data: dict) -> dict[str, schema.Material]:
+    """[materials.NAME]: density, young_modulus and exactly one of shear_modulus and
+    poisson_ratio (G = E / (2 (1 + nu)), isotropic elasticity)."""
+    specs = dict(specs_of(schema.Material, exclude=("name",)), poisson_ratio=_POISSON)
     materials = {}
-    for mname, t, p in r.named_tables(data, "materials"):
-        r.keys(t, ("density", "young_modulus", "shear_modulus", "poisson_ratio"), p)
-        density = r.quantity(t, "density", "density", p, positive=True)
-        young = r.quantity(t, "young_modulus", "modulus", p, positive=True)
+    for name, t, p in c.named_tables(data, "materials"):
+        values = c.read(t, specs, p)
         if ("shear_modulus" in t) == ("poisson_ratio" in t):
-            raise r.error(f"{p}.shear_modulus", t.get("shear_modulus", MISSING),
+            raise c.error(f"{p}.shear_modulus", t.get("shear_modulus", MISSING),
                           "exactly one of shear_modulus and poisson_ratio")
-        if "shear_modulus" in t:
-            shear = r.quantity(t, "shear_modulus", "modulus", p, positive=True)
-        else:
-            nu = r.quantity(t, "poisson_ratio", "dimensionless", p)
-            if not -1.0 < nu < 0.5:
-                raise r.error(f"{p}.poisson_ratio", t["poisson_ratio"], "a Poisson ratio in (-1, 0.5)")
-            shear = young / (2.0 * (1.0 + nu))
-        materials[mname] = schema.Material(mname, density, young, shear)
+        nu = values.pop("poisson_ratio", None)
+        if nu is not None:
+            values["shear_modulus"] = values["young_modulus"] / (2.0 * (1.0 + nu))
+        materials[name] = schema.Material(name, **values)
     return materials
 
 
-def _material_ref(r, t, p, materials, key="material") -> schema.Material:
-    mname = r.string(t, key, p)
-    if mname not in materials:
-        raise r.error(f"{p}.{key}", mname, "the name of a [materials.NAME] table"
-                      + (f", one of: {', '.join(materials)}" if materials else " (none defined)"))
-    return materials[mname]
-
-
-def _shaft(r: _Reader, data: dict, materials) -> schema.Shaft:
-    t = r.table(data, "shaft", "", required=True)
-    r.keys(t, ("start", "sections"), "shaft")
-    start = r.quantity(t, "start", "length", "shaft", default=0.0)
-    raw_sections = t.get("sections", MISSING)
-    if not isinstance(raw_sections, list) or not raw_sections:
-        raise r.error("shaft.sections", raw_sections, "a non-empty array of [[shaft.sections]] tables")
+def _shaft(c: _Context, data: dict) -> schema.Shaft:
+    """[shaft] and its [[shaft.sections]]; the shear coefficient defaults to Cowper's."""
+    t = data.get("shaft", MISSING)
+    if not isinstance(t, dict):
+        raise c.error("shaft", t, "a table")
+    start = c.read(t, specs_of(schema.Shaft), "shaft", skip=("sections",))["start"]
     sections = []
-    for i, s in enumerate(raw_sections):
-        p = f"shaft.sections[{i}]"
-        if not isinstance(s, dict):
-            raise r.error(p, s, "a table")
-        r.keys(s, ("outer_diameter", "inner_diameter", "length", "elements", "material",
-                   "shear_coefficient"), p)
-        outer = r.quantity(s, "outer_diameter", "length", p, positive=True)
-        inner = r.quantity(s, "inner_diameter", "length", p, default=0.0, nonnegative=True)
-        if inner >= outer:
-            raise r.error(f"{p}.inner_diameter", s["inner_diameter"],
-                          f"an inner diameter below the outer diameter {outer:g} m")
-        length = r.quantity(s, "length", "length", p, positive=True)
-        elements = r.integer(s, "elements", p)
-        material = _material_ref(r, s, p, materials)
-        if "shear_coefficient" in s:
-            shear = r.quantity(s, "shear_coefficient", "dimensionless", p, positive=True)
-        else:
-            shear = cowper_shear_coefficient(material.poisson_ratio, inner / outer)
-        sections.append(schema.ShaftSection(outer, inner, length, elements, material.name, shear))
+    for s, p in c.array_of_tables(t, "sections", "shaft",
+                                  "a non-empty array of [[shaft.sections]] tables"):
+        values = c.read(s, specs_of(schema.ShaftSection), p)
+        material = c.tube(values, s, p)
+        if "shear_coefficient" not in values:
+            values["shear_coefficient"] = cowper_shear_coefficient(
+                material.poisson_ratio, values["inner_diameter"] / values["outer_diameter"])
+        sections.append(schema.ShaftSection(**values))
     return schema.Shaft(tuple(sections), start)
 
 
-def _disc(r, name, t, p, materials, position) -> schema.Disc:
-    r.keys(t, ("position", "mass", "diametral_inertia", "polar_inertia", "outer_diameter",
-               "inner_diameter", "thickness", "material"), p)
-    y = position(t, p)
+def _disc(c: _Context, name: str, t: dict, p: str) -> schema.Disc:
+    """[discs.NAME]: position and mass (+ inertias), or a tube's geometry and material."""
+    mass_specs = specs_of(schema.Disc, exclude=("name", "position"))
+    tube_specs = dict(_TUBE, thickness=Spec("length", bound=POSITIVE))
+    specs = {"position": specs_of(schema.Disc)["position"]}
+    specs.update(mass_specs if "mass" in t else tube_specs)
+    other = tube_specs if "mass" in t else mass_specs
+    values = c.read(t, specs, p, skip=[k for k in other if k not in specs])
+    c.positions(values, t, p)
     if "mass" in t:
-        mass = r.quantity(t, "mass", "mass", p, positive=True)
-        diametral = r.quantity(t, "diametral_inertia", "inertia", p, default=0.0, nonnegative=True)
-        polar = r.quantity(t, "polar_inertia", "inertia", p, default=0.0, nonnegative=True)
-    else:
-        outer = r.quantity(t, "outer_diameter", "length", p, positive=True)
-        inner = r.quantity(t, "inner_diameter", "length", p, default=0.0, nonnegative=True)
-        if inner >= outer:
-            raise r.error(f"{p}.inner_diameter", t["inner_diameter"],
-                          f"an inner diameter below the outer diameter {outer:g} m")
-        thickness = r.quantity(t, "thickness", "length", p, positive=True)
-        material = _material_ref(r, t, p, materials)
-        mass, diametral, polar = tube_mass_and_inertias(material.density, outer, inner, thickness)
-    return schema.Disc(name, y, mass, diametral, polar)
+        return schema.Disc(name, **values)
+    material = c.tube(values, t, p)
+    return schema.Disc(name, values["position"], *tube_mass_and_inertias(
+        material.density, values["outer_diameter"], values["inner_diameter"], values["thickness"]))
 
 
-def _added_mass(r, name, t, p, materials, position) -> schema.AddedMass:
-    r.keys(t, ("position", "start", "end", "mass", "diametral_inertia", "polar_inertia",
-               "outer_diameter", "inner_diameter", "material"), p)
-    if "position" in t:
-        if "start" in t or "end" in t:
-            raise r.error(f"{p}.position", t["position"], "either position or start and end, not both")
-        start = end = position(t, p)
-    else:
-        start = position(t, p, "start")
-        end = position(t, p, "end")
-        if end < start:
-            raise r.error(f"{p}.end", t["end"], f"an end position not before start = {start:g} m")
+def _added_mass(c: _Context, name: str, t: dict, p: str) -> schema.AddedMass:
+    """[added_masses.NAME]: start and end (or one position) and mass (+ inertias), or the
+    geometry and material of a tube from start to end."""
+    ends = specs_of(schema.AddedMass, exclude=("name", "mass", "diametral_inertia", "polar_inertia"))
+    mass_specs = specs_of(schema.AddedMass, exclude=("name", "start", "end"))
+    allowed = ("position", "start", "end") + tuple(mass_specs) + tuple(_TUBE)
+    if "position" in t and ("start" in t or "end" in t):
+        raise c.error(f"{p}.position", t["position"], "either position or start and end, not both")
+    specs = {"position": ends["start"]} if "position" in t else ends
+    values = c.read(t, specs, p, skip=[k for k in allowed if k not in specs])
+    c.positions(values, t, p, ("position", "start", "end"))
+    start, end = (values["position"],) * 2 if "position" in values else (values["start"], values["end"])
+    if end < start:
+        raise c.error(f"{p}.end", t["end"], f"an end position not before start = {start:g} m")
+    if "mass" not in t and end <= start:
+        raise c.error(f"{p}.mass", MISSING, "a mass, or a span (start < end) with diameters and material")
+    specs = mass_specs if "mass" in t else _TUBE
+    values = c.read(t, specs, p, skip=[k for k in allowed if k not in specs])
     if "mass" in t:
-        mass = r.quantity(t, "mass", "mass", p, positive=True)
-        diametral = r.quantity(t, "diametral_inertia", "inertia", p, default=0.0, nonnegative=True)
-        polar = r.quantity(t, "polar_inertia", "inertia", p, default=0.0, nonnegative=True)
-    else:
-        if end <= start:
-            raise r.error(f"{p}.mass", MISSING, "a mass, or a span (start < end) with diameters and material")
-        outer = r.quantity(t, "outer_diameter", "length", p, positive=True)
-        inner = r.quantity(t, "inner_diameter", "length", p, default=0.0, nonnegative=True)
-        if inner >= outer:
-            raise r.error(f"{p}.inner_diameter", t["inner_diameter"],
-                          f"an inner diameter below the outer diameter {outer:g} m")
-        material = _material_ref(r, t, p, materials)
-        mass, diametral, polar = tube_mass_and_inertias(material.density, outer, inner, end - start)
-    return schema.AddedMass(name, start, end, mass, diametral, polar)
+        return schema.AddedMass(name, start, end, **values)
+    material = c.tube(values, t, p)
+    return schema.AddedMass(name, start, end, *tube_mass_and_inertias(
+        material.density, values["outer_diameter"], values["inner_diameter"], end - start))
 
 
-def _electromagnet(r, t, p) -> schema.Electromagnet:
-    r.keys(t, ("pole_angle", "pole_area", "turns", "air_gap", "relative_permeability",
-               "iron_path_length", "vacuum_permeability"), p)
-    pole_angle = r.quantity(t, "pole_angle", "angle", p)
-    if not 0.0 <= pole_angle < 0.5 * math.pi:
-        raise r.error(f"{p}.pole_angle", t["pole_angle"], "a pole angle in [0, 90) deg")
-    return schema.Electromagnet(
-        pole_angle=pole_angle,
-        pole_area=r.quantity(t, "pole_area", "area", p, positive=True),
-        turns=r.integer(t, "turns", p),
-        air_gap=r.quantity(t, "air_gap", "length", p, positive=True),
-        relative_permeability=r.quantity(t, "relative_permeability", "dimensionless", p, positive=True),
-        iron_path_length=r.quantity(t, "iron_path_length", "length", p, nonnegative=True),
-        vacuum_permeability=r.quantity(t, "vacuum_permeability", "permeability", p,
-                                       default=4e-7 * math.pi, positive=True))
+def _unbalance(c: _Context, name: str, t: dict, p: str) -> schema.Unbalance:
+    values = c.read(t, specs_of(schema.Unbalance, exclude=("name",)), p)
+    c.positions(values, t, p)
+    return schema.Unbalance(name, **values)
 
 
-def _amb(r, name, t, p, position, electromagnets, controllers, sensor_names) -> schema.AMB:
-    r.keys(t, ("position", "sensor", "electromagnet", "bias_current", "current_limits",
-               "amplifier_bandwidth", "force_law", "sampling_delay", "delay_pade_order",
-               "weight_current", "action_lines"), p)
-    y = position(t, p)
-    sensor = r.string(t, "sensor", p)
-    if sensor not in sensor_names:
-        raise r.error(f"{p}.sensor", sensor, "the name of a [sensors.NAME] table"
-                      + (f", one of: {', '.join(sorted(sensor_names))}" if sensor_names else " (none defined)"))
+def _sensor(c: _Context, name: str, t: dict, p: str) -> schema.Sensor:
+    values = c.read(t, specs_of(schema.Sensor, exclude=("name",)), p)
+    c.positions(values, t, p)
+    return schema.Sensor(name, **values)
+
+
+_AMB_FROM_FILE = ("name", "current_min", "current_max", "action_lines", "electromagnet")
+_CURRENT = Spec("current")
+
+
+def _amb(c: _Context, name: str, t: dict, p: str, electromagnets, controllers,
+         sensor_names) -> schema.AMB:
+    """[ambs.NAME]: the declared fields, current_limits = [min, max], an electromagnet (name
+    or inline table) and its [[ambs.NAME.action_lines]]."""
+    values = c.read(t, specs_of(schema.AMB, exclude=_AMB_FROM_FILE), p,
+                    skip=("electromagnet", "current_limits", "action_lines"))
+    c.positions(values, t, p)
+    c.reference(values["sensor"], sorted(sensor_names), f"{p}.sensor", "sensors")
     magnet = t.get("electromagnet", MISSING)
     if isinstance(magnet, str):
         if magnet not in electromagnets:
-            raise r.error(f"{p}.electromagnet", magnet, "the name of an [electromagnets.NAME] table"
+            raise c.error(f"{p}.electromagnet", magnet, "the name of an [electromagnets.NAME] table"
                           " or an inline table")
         electromagnet = electromagnets[magnet]
     elif isinstance(magnet, dict):
-        electromagnet = _electromagnet(r, magnet, f"{p}.electromagnet")
+        electromagnet = schema.Electromagnet(
+            **c.read(magnet, specs_of(schema.Electromagnet), f"{p}.electromagnet"))
     else:
-        raise r.error(f"{p}.electromagnet", magnet, "an electromagnet name or table")
-    bias = r.quantity(t, "bias_current", "current", p, positive=True)
+        raise c.error(f"{p}.electromagnet", magnet, "an electromagnet name or table")
     limits = t.get("current_limits", MISSING)
     if not isinstance(limits, list) or len(limits) != 2:
-        raise r.error(f"{p}.current_limits", limits, "[min, max] coil currents, e.g. ['0 A', '3 A']")
-    low = to_si(limits[0], "current", file=r.file, field=f"{p}.current_limits[0]")
-    high = to_si(limits[1], "current", file=r.file, field=f"{p}.current_limits[1]")
-    if not low <= bias < high or low >= high:
-        raise r.error(f"{p}.current_limits", limits,
-                      f"min <= bias current ({bias:g} A) < max")
-    bandwidth = r.quantity(t, "amplifier_bandwidth", "frequency", p, positive=True)
-    law = r.string(t, "force_law", p, choices=schema.FORCE_LAWS)
-    delay = r.quantity(t, "sampling_delay", "time", p, default=0.0, nonnegative=True)
-    order = r.integer(t, "delay_pade_order", p, default=2 if delay > 0 else 0, minimum=0)
-    if delay > 0 and order == 0:
-        raise r.error(f"{p}.delay_pade_order", 0, "an order >= 1 when sampling_delay > 0")
-    weight = r.quantity(t, "weight_current", "current", p, default=0.0)
-    raw_lines = t.get("action_lines", MISSING)
-    if not isinstance(raw_lines, list) or not raw_lines:
-        raise r.error(f"{p}.action_lines", raw_lines, "a non-empty array of [[ambs.NAME.action_lines]]")
+        raise c.error(f"{p}.current_limits", limits, "[min, max] coil currents, e.g. ['0 A', '3 A']")
+    low, high = (check_value(limits[i], _CURRENT, file=c.file, field=f"{p}.current_limits[{i}]")
+                 for i in (0, 1))
+    if not low <= values["bias_current"] < high or low >= high:
+        raise c.error(f"{p}.current_limits", limits,
+                      f"min <= bias current ({values['bias_current']:g} A) < max")
+    delay = values["sampling_delay"]
+    values.setdefault("delay_pade_order", 2 if delay > 0 else 0)
+    if delay > 0 and values["delay_pade_order"] == 0:
+        raise c.error(f"{p}.delay_pade_order", 0, "an order >= 1 when sampling_delay > 0")
     lines = []
-    for i, line in enumerate(raw_lines):
-        lp = f"{p}.action_lines[{i}]"
-        if not isinstance(line, dict):
-            raise r.error(lp, line, "a table")
-        r.keys(line, ("name", "angle", "controller"), lp)
-        controller = r.string(line, "controller", lp)
-        if controller not in controllers:
-            raise r.error(f"{lp}.controller", controller, "the name of a [controllers.NAME] table"
-                          + (f", one of: {', '.join(controllers)}" if controllers else " (none defined)"))
-        lines.append(schema.ActionLine(
-            name=r.string(line, "name", lp, default=f"{name}_{i}"),
-            angle=r.quantity(line, "angle", "angle", lp), controller=controller))
-    return schema.AMB(name=name, position=y, sensor=sensor, action_lines=tuple(lines),
-                      electromagnet=electromagnet, force_law=law, bias_current=bias,
-                      current_min=low, current_max=high, amplifier_bandwidth=bandwidth,
-                      sampling_delay=delay, delay_pade_order=order, weight_current=weight)
+    for i, (line, lp) in enumerate(c.array_of_tables(
+            t, "action_lines", p, "a non-empty array of [[ambs.NAME.action_lines]]")):
+        line_values = c.read(line, specs_of(schema.ActionLine), lp)
+        c.reference(line_values["controller"], list(controllers), f"{lp}.controller", "controllers")
+        line_values.setdefault("name", f"{name}_{i}")
+        lines.append(schema.ActionLine(**line_values))
+    return schema.AMB(name=name, action_lines=tuple(lines), electromagnet=electromagnet,
+                      current_min=low, current_max=high, **values)
 
 
+#: filter kind -> {field: changes to its declaration in schema.Filter} (file defaults)
 _FILTER_FIELDS = {
-    "low_pass": ("order", "frequency", "damping_ratio"),
-    "first_order_lag": ("zero_frequency", "pole_frequency"),
-    "lead_lag": ("zero_frequency", "pole_frequency", "zero_damping", "pole_damping"),
-    "notch": ("frequency", "damping_ratio", "depth_damping"),
-    "transfer_function": ("numerator", "denominator"),
+    "low_pass": {"order": {"default": 1}, "frequency": {}, "damping_ratio": None},
+    "first_order_lag": {"zero_frequency": {}, "pole_frequency": {}},
+    "lead_lag": {"zero_frequency": {}, "pole_frequency": {}, "zero_damping": {}, "pole_damping": {}},
+    "notch": {"frequency": {}, "damping_ratio": {}, "depth_damping": {"default": 0.0}},
+    "transfer_function": {},
 }
 
 
-def _filter(r, t, p) -> schema.Filter:
-    kind = r.string(t, "kind", p, choices=schema.FILTER_KINDS)
-    r.keys(t, ("kind",) + _FILTER_FIELDS[kind], p)
-    if kind == "low_pass":
-        order = r.integer(t, "order", p, default=1)
-        if order not in (1, 2):
-            raise r.error(f"{p}.order", order, "1 or 2")
-        return schema.Filter(kind, order=order,
-                             frequency=r.quantity(t, "frequency", "frequency", p, positive=True),
-                             damping_ratio=r.quantity(t, "damping_ratio", "dimensionless", p,
-                                                      default=(math.sqrt(0.5) if order == 2 else 0.0),
-                                                      positive=order == 2))
-    if kind == "first_order_lag":
-        return schema.Filter(kind, zero_frequency=r.quantity(t, "zero_frequency", "frequency", p, positive=True),
-                             pole_frequency=r.quantity(t, "pole_frequency", "frequency", p, positive=True))
-    if kind == "lead_lag":
-        return schema.Filter(kind, zero_frequency=r.quantity(t, "zero_frequency", "frequency", p, positive=True),
-                             pole_frequency=r.quantity(t, "pole_frequency", "frequency", p, positive=True),
-                             zero_damping=r.quantity(t, "zero_damping", "dimensionless", p, positive=True),
-                             pole_damping=r.quantity(t, "pole_damping", "dimensionless", p, positive=True))
-    if kind == "notch":
-        return schema.Filter(kind, frequency=r.quantity(t, "frequency", "frequency", p, positive=True),
-                             damping_ratio=r.quantity(t, "damping_ratio", "dimensionless", p, positive=True),
-                             depth_damping=r.quantity(t, "depth_damping", "dimensionless", p,
-                                                      default=0.0, nonnegative=True))
-    coefficients = {}
-    for key in ("numerator", "denominator"):
+def _filter_specs(kind: str, order) -> dict[str, Spec]:
+    """The declarations a filter of ``kind`` is read with: low_pass's damping_ratio is
+    sqrt(1/2) (Butterworth) and positive at order 2, unused (0) at order 1."""
+    declared = specs_of(schema.Filter)
+    specs = {"kind": declared["kind"]}
+    for key, changes in _FILTER_FIELDS[kind].items():
+        if changes is None:  # low_pass damping_ratio
+            changes = ({"default": math.sqrt(0.5)} if order == 2
+                       else {"default": 0.0, "bound": None})
+        specs[key] = declared[key].replace(**changes)
+    return specs
+
+
+def _filter(c: _Context, t: dict, p: str) -> schema.Filter:
+    kind = check_value(t.get("kind", MISSING), specs_of(schema.Filter)["kind"],
+                       file=c.file, field=f"{p}.kind")
+    order = t.get("order", 1)
+    coefficients = ("numerator", "denominator") if kind == "transfer_function" else ()
+    values = c.read(t, _filter_specs(kind, order), p, skip=coefficients)
+    if not coefficients:
+        return schema.Filter(**values)
+    for key in coefficients:
         value = t.get(key, MISSING)
         if (not isinstance(value, list) or not value
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                            for v in value)):
-            raise r.error(f"{p}.{key}", value, "a non-empty array of finite numbers (descending powers of s)")
-        coefficients[key] = tuple(float(v) for v in value)
-    den = coefficients["denominator"]
-    if den[0] == 0.0 or len(coefficients["numerator"]) > len(den):
-        raise r.error(f"{p}.denominator", list(den),
+            raise c.error(f"{p}.{key}", value, "a non-empty array of finite numbers (descending powers of s)")
+        values[key] = tuple(float(v) for v in value)
+    den = values["denominator"]
+    if den[0] == 0.0 or len(values["numerator"]) > len(den):
+        raise c.error(f"{p}.denominator", list(den),
                       "a proper transfer function: leading coefficient non-zero, degree >= numerator's")
-    return schema.Filter(kind, numerator=coefficients["numerator"], denominator=den)
+    return schema.Filter(**values)
 
 
-def _controllers(r, data) -> dict[str, schema.Controller]:
-    out = {}
-    for cname, t, p in r.named_tables(data, "controllers"):
-        r.keys(t, ("proportional_gain", "integral_gain", "derivative_gain",
-                   "derivative_filter_frequency", "filters", "base_acceleration_gain"), p)
-        raw_filters = t.get("filters", [])
-        if not isinstance(raw_filters, list):
-            raise r.error(f"{p}.filters", raw_filters, "an array of [[controllers.NAME.filters]] tables")
-        filters = []
-        for i, f in enumerate(raw_filters):
-            fp = f"{p}.filters[{i}]"
-            if not isinstance(f, dict):
-                raise r.error(fp, f, "a table")
-            filters.append(_filter(r, f, fp))
-        out[cname] = schema.Controller(
-            name=cname,
-            proportional_gain=r.quantity(t, "proportional_gain", "proportional_gain", p),
-            integral_gain=r.quantity(t, "integral_gain", "integral_gain", p, default=0.0),
-            derivative_gain=r.quantity(t, "derivative_gain", "derivative_gain", p, default=0.0),
-            derivative_filter_frequency=r.quantity(t, "derivative_filter_frequency", "frequency", p,
-                                                   positive=True),
-            filters=tuple(filters),
-            base_acceleration_gain=r.quantity(t, "base_acceleration_gain", "feedforward_gain", p,
-                                              default=0.0),
-            base_acceleration_feedforward="base_acceleration_gain" in t)
-    return out
+def _controller(c: _Context, name: str, t: dict, p: str) -> schema.Controller:
+    """[controllers.NAME] and its [[controllers.NAME.filters]]; the base-acceleration
+    feedforward exists when the file gives its gain."""
+    specs = specs_of(schema.Controller, exclude=("name", "filters", "base_acceleration_feedforward"))
+    values = c.read(t, specs, p, skip=("filters",))
+    filters = tuple(_filter(c, f, fp) for f, fp in c.array_of_tables(
+        t, "filters", p, "an array of [[controllers.NAME.filters]] tables", required=False))
+    return schema.Controller(name=name, filters=filters,
+                             base_acceleration_feedforward="base_acceleration_gain" in t, **values)
 
 
-def _linear_bearing(r, name, t, p, position) -> schema.LinearBearing:
-    r.keys(t, ("position", "stiffness", "stiffness_x", "stiffness_z", "damping", "damping_x",
-               "damping_z"), p)
-    y = position(t, p)
-    values = {}
-    for quantity, kind in (("stiffness", "stiffness"), ("damping", "damping")):
+def _linear_bearing(c: _Context, name: str, t: dict, p: str) -> schema.LinearBearing:
+    """[linear_bearings.NAME]: stiffness (damping) for both axes or stiffness_x and
+    stiffness_z (damping_x and damping_z)."""
+    declared = specs_of(schema.LinearBearing, exclude=("name",))
+    specs = {"position": declared["position"]}
+    for quantity in ("stiffness", "damping"):
         if quantity in t:
             if f"{quantity}_x" in t or f"{quantity}_z" in t:
-                raise r.error(f"{p}.{quantity}", t[quantity],
+                raise c.error(f"{p}.{quantity}", t[quantity],
                               f"either {quantity} or {quantity}_x and {quantity}_z, not both")
-            value = r.quantity(t, quantity, kind, p, nonnegative=True)
-            values[f"{quantity}_x"] = values[f"{quantity}_z"] = value
+            specs[quantity] = declared[f"{quantity}_x"].replace(default=REQUIRED)
         else:
-            default = None if quantity == "stiffness" else 0.0
-            for axis in ("x", "z"):
-                values[f"{quantity}_{axis}"] = r.quantity(t, f"{quantity}_{axis}", kind, p,
-                                                          default=default, nonnegative=True)
-    return schema.LinearBearing(name=name, position=y, **values)
+            specs.update({k: declared[k] for k in (f"{quantity}_x", f"{quantity}_z")})
+    allowed = ("stiffness", "stiffness_x", "stiffness_z", "damping", "damping_x", "damping_z")
+    values = c.read(t, specs, p, skip=[k for k in allowed if k not in specs])
+    c.positions(values, t, p)
+    for quantity in ("stiffness", "damping"):
+        if quantity in values:
+            values[f"{quantity}_x"] = values[f"{quantity}_z"] = values.pop(quantity)
+    return schema.LinearBearing(name=name, **values)
 
 
-def _reduction(r, data, shaft) -> schema.ModalReduction | None:
+def _reduction(c: _Context, data: dict) -> schema.ModalReduction | None:
     if "reduction" not in data:
         return None
-    t = r.table(data, "reduction", "")
-    r.keys(t, ("modes", "damping_ratio"), "reduction")
-    dofs = 4 * (shaft.element_count + 1)
-    modes = r.integer(t, "modes", "reduction")
-    if modes > dofs:
-        raise r.error("reduction.modes", modes, f"at most the {dofs} DOFs of the mesh")
-    damping = r.quantity(t, "damping_ratio", "dimensionless", "reduction", default=0.0, nonnegative=True)
-    if damping >= 1.0:
-        raise r.error("reduction.damping_ratio", t["damping_ratio"], "a modal damping ratio in [0, 1)")
-    return schema.ModalReduction(modes, damping)
+    values = c.read(data["reduction"], specs_of(schema.ModalReduction), "reduction")
+    dofs = 4 * (c.shaft.element_count + 1)
+    if values["modes"] > dofs:
+        raise c.error("reduction.modes", values["modes"], f"at most the {dofs} DOFs of the mesh")
+    return schema.ModalReduction(**values)

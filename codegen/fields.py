@@ -113,29 +113,29 @@ class Spec:
             words = "one of: " + ", ".join(self.choices)
         elif self.kind == "integer":
             words = _integer_words(self.minimum, self.maximum)
-        elif self.kind == "string":
-            words = "a string"
-        elif self.kind == "boolean":
-            words = "true or false"
-        elif self.kind == "plain":
-            words = f"a plain number in {self.unit}"
+        elif self.kind in ("string", "boolean"):
+            words = self.kind_words()
         elif self.bound is not None:
-            words = self.bound.words + (f" ({_kind_words(self.kind)})" if self.bound.of_kind else "")
+            words = self.bound.words + (f" ({self.kind_words()})" if self.bound.of_kind else "")
+        elif self.kind == "plain":
+            words = self.kind_words()
         else:
-            words = f"a value ({_kind_words(self.kind)})"
+            words = f"a value ({self.kind_words()})"
         return words + (" or false" if self.allow_false else "")
+
+    def kind_words(self) -> str:
+        """The kind in words: "a length", "a plain number in N/m^1.5", "true or false"."""
+        if self.kind in KINDS:
+            return KINDS[self.kind][1]
+        return {"plain": f"a plain number in {self.unit}", "number": "a number",
+                "base_si": "a number (SI) or a quantity with a unit", "string": "a string",
+                "boolean": "true or false"}.get(self.kind, self.kind)
 
 
 def _integer_words(minimum, maximum) -> str:
     if maximum is not None:
         return f"an integer {minimum}..{maximum}"
     return f"an integer >= {minimum}" if minimum is not None else "an integer"
-
-
-def _kind_words(kind: str) -> str:
-    if kind in KINDS:
-        return KINDS[kind][1]
-    return {"number": "a number", "base_si": "a number (SI) or a quantity with a unit"}.get(kind, kind)
 
 
 # ---- declaring on dataclass fields ------------------------------------------------------
@@ -226,7 +226,7 @@ def check_value(raw, spec: Spec, *, file=None, field: str = "<value>"):
     else:  # plain, number
         if isinstance(raw, bool) or not isinstance(raw, (int, float)) or (
                 kind == "plain" and not math.isfinite(raw)):
-            raise InputError(file, field, raw, spec.expected())
+            raise InputError(file, field, raw, spec.kind_words())
         value = float(raw) if kind == "plain" else raw
     if spec.bound is not None and not spec.bound.test(value):
         raise InputError(file, field, raw, spec.expected())

@@ -56,7 +56,8 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from onboard.codegen.errors import InputError
-from onboard.codegen.units import to_si
+from onboard.codegen.fields import (NONNEGATIVE, POSITIVE, REQUIRED, Spec, bound, check_value,
+                                    read_table)
 from onboard.codegen.tdb import ball_bearing as bb
 from onboard.codegen.tdb.normal_laws import (RESTITUTION_MODELS, SERIES_DAMPING,
                                      restitution_damping_factor)
@@ -67,12 +68,46 @@ FRICTION_LAWS = ("coulomb", "stribeck")
 RIBBON_MODELS = ("kelvin_voigt", "dahl")
 BEARING_MODELS = ("linear", "hertz")
 
-# kinds unknown to codegen.units: plain SI numbers only
-_PLAIN = {"hertz_stiffness": "N/m^1.5", "rotational_damping": "N m s/rad",
-          "inverse_length": "1/m", "velocity_factor": "s/m", "count": "balls"}
+#: units pint cannot check here: plain SI numbers only
+_PLAIN_UNITS = {"hertz_stiffness": "N/m^1.5", "rotational_damping": "N m s/rad",
+                "inverse_length": "1/m", "velocity_factor": "s/m"}
+
+_CONDITIONS = {
+    "positive": POSITIVE,
+    "nonnegative": NONNEGATIVE,
+    "any": None,
+    "restitution": bound(lambda v: 0 < v < 1, "a coefficient of restitution in (0, 1)"),
+    "poisson": bound(lambda v: 0 <= v < 0.5, "a Poisson ratio in [0, 0.5)"),
+    "conformity": bound(lambda v: 0.5 < v < 1, "a groove conformity in (0.5, 1), e.g. 0.52"),
+    "kramer": bound(lambda v: bb.DAMPING_RATIO_RANGE[0] <= v <= bb.DAMPING_RATIO_RANGE[1],
+                    "c/k in [0.25e-5, 2.5e-5] s (eq. 2.52)"),
+    "count": bound(lambda v: v > 0 and v == int(v), "a positive whole number"),
+}
+#: TDB fields that are structure (the others are parameters of p, see codegen.tdb.element)
+_STRUCTURE = ("position", "initial_speed")
+
+
+def _spec(kind: str, default, condition, role: str = "parameter") -> Spec:
+    """One TDB field: a codegen.units kind, a plain-number kind of _PLAIN_UNITS ("count":
+    a whole number of balls) or "choice" (condition = the choices, a structure switch);
+    default None = required."""
+    default = REQUIRED if default is None else default
+    if kind == "choice":
+        return Spec("choice", default, choices=condition)
+    if kind == "count":
+        return Spec("plain", default, _CONDITIONS["count"], role, unit="balls")
+    if kind in _PLAIN_UNITS:
+        return Spec("plain", default, _CONDITIONS[condition], role, unit=_PLAIN_UNITS[kind])
+    return Spec(kind, default, _CONDITIONS[condition], role)
+
+
+def _specs(table: dict, role: str = "parameter") -> dict[str, Spec]:
+    return {key: _spec(*spec, role="structure" if key in _STRUCTURE else role)
+            for key, spec in table.items()}
+
 
 # field -> (kind, default or None if required, condition)
-_COMMON = {
+_COMMON = _specs({
     "position": ("length", None, "any"),
     "law": ("choice", "contact_law", LAWS),
     "clearance": ("length", None, "positive"),
@@ -95,8 +130,8 @@ _COMMON = {
     "spin_reference_speed": ("angular_speed", 1.0, "positive"),
     "initial_speed": ("angular_speed", 0.0, "any"),
     "entry_smoothing": ("length", 1e-7, "positive"),
-}
-_LAW_FIELDS = {
+})
+_LAW_FIELDS = {law: _specs(fields) for law, fields in {
     "contact_law": {
         "ribbon_stiffness": ("stiffness", None, "positive"),
         "ribbon_damping": ("damping", None, "nonnegative"),
@@ -144,8 +179,9 @@ _LAW_FIELDS = {
         "dahl_d": ("inverse_length", 0.0, "any"),
         "dahl_reference_velocity": ("velocity", 1e-4, "positive"),
     },
-}
-_BALL_BEARING = {
+}.items()}
+#: geometry of the ball bearing, turned into k_brg, c_brg, K_b, J_eq (not themselves in p)
+_BALL_BEARING = _specs({
     "ball_diameter": ("length", None, "positive"),
     "pitch_diameter": ("length", None, "positive"),
     "balls": ("count", None, "positive"),
@@ -162,19 +198,7 @@ _BALL_BEARING = {
     "inner_race_mass": ("mass", math.nan, "positive"),
     "inner_race_diameter": ("length", math.nan, "positive"),   # d_ir, outer surface of the ring
     "ball_density": ("density", math.nan, "positive"),
-}
-_CONDITIONS = {
-    "positive": (lambda v: v > 0, "a positive value"),
-    "nonnegative": (lambda v: v >= 0, "a value >= 0"),
-    "any": (lambda v: True, "a number"),
-    "restitution": (lambda v: 0 < v < 1, "a coefficient of restitution in (0, 1)"),
-    "poisson": (lambda v: 0 <= v < 0.5, "a Poisson ratio in [0, 0.5)"),
-    "conformity": (lambda v: 0.5 < v < 1, "a groove conformity in (0.5, 1), e.g. 0.52"),
-    "kramer": (lambda v: bb.DAMPING_RATIO_RANGE[0] <= v <= bb.DAMPING_RATIO_RANGE[1],
-               "c/k in [0.25e-5, 2.5e-5] s (eq. 2.52)"),
-}
-
-
+}, role="structure")
 @dataclass(frozen=True)
 class TdbConfig:
     """A validated TDB: structure switches (strings) and numeric values (SI floats).
@@ -204,43 +228,8 @@ class TdbConfig:
         return self.values["position"]
 
 
-def _value(raw, key, spec, file, where):
-    kind, default, condition = spec
-    field_name = f"{where}.{key}"
-    if raw is None:
-        if default is None:
-            raise InputError(file, field_name, "<missing>", _expected(kind, condition))
-        return default
-    if kind == "choice":
-        if raw not in condition:
-            raise InputError(file, field_name, raw, "one of " + ", ".join(condition))
-        return raw
-    if kind in _PLAIN:
-        if isinstance(raw, bool) or not isinstance(raw, (int, float)) or not math.isfinite(raw):
-            raise InputError(file, field_name, raw, f"a plain number in {_PLAIN[kind]}")
-        value = float(raw)
-        if kind == "count" and value != int(value):
-            raise InputError(file, field_name, raw, "a whole number")
-    else:
-        value = to_si(raw, kind, file=file, field=field_name)
-    test, words = _CONDITIONS[condition]
-    if not test(value):
-        raise InputError(file, field_name, raw, words)
-    return value
-
-
-def _expected(kind, condition):
-    if kind == "choice":
-        return "one of " + ", ".join(condition)
-    return _CONDITIONS[condition][1]
-
-
 def _read(table, specs, file, where, skip=()):
-    for key in table:
-        if key not in specs and key not in skip:
-            raise InputError(file, f"{where}.{key}", table[key],
-                             "a known field: " + ", ".join(sorted(specs)))
-    return {key: _value(table.get(key), key, spec, file, where) for key, spec in specs.items()}
+    return read_table(table, specs, file=file, path=where, skip=skip)
 
 
 def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
@@ -248,9 +237,7 @@ def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
     where = f"tdb.{name}"
     if not isinstance(table, Mapping):
         raise InputError(file, where, table, "a table of TDB fields")
-    law = table.get("law", "contact_law")
-    if law not in LAWS:
-        raise InputError(file, f"{where}.law", law, "one of " + ", ".join(LAWS))
+    law = check_value(table.get("law", "contact_law"), _COMMON["law"], file=file, field=f"{where}.law")
     specs = dict(_COMMON)
     specs.update(_LAW_FIELDS[law])
     values = _read(table, specs, file, where, skip=("ball_bearing",))
@@ -349,10 +336,14 @@ def field_kind(law: str, key: str) -> str | None:
     ``tdb.NAME.KEY`` are converted and dimension-checked with it."""
     from onboard.codegen.units import KINDS
 
-    spec = _LAW_FIELDS.get(law, {}).get(key) or _COMMON.get(key)
-    if spec is None or spec[0] not in KINDS:
-        return None
-    return spec[0]
+    spec = field_spec(law, key)
+    return spec.kind if spec is not None and spec.kind in KINDS else None
+
+
+def field_spec(law: str, key: str) -> Spec | None:
+    """The declaration (:class:`codegen.fields.Spec`) of field ``key`` of a TDB with contact
+    ``law`` (None for unknown keys), for :func:`codegen.fields.check_value`."""
+    return _LAW_FIELDS.get(law, {}).get(key) or _COMMON.get(key)
 
 
 def parse_tdbs(tables: Mapping[str, Mapping[str, Any]], file=None) -> list[TdbConfig]:

@@ -36,8 +36,10 @@ import casadi
 import numpy as np
 
 from onboard.codegen.errors import InputError
+from onboard.codegen.fields import (OPTIONAL, REQUIRED, Spec, bound, check_declared, choice,
+                                    declare, integer, quantity)
 from onboard.codegen.forces import Parameter
-from onboard.codegen.units import STANDARD_GRAVITY, parse_unit, to_si
+from onboard.codegen.units import STANDARD_GRAVITY, parse_unit
 
 TRANSLATIONS = ("x0", "y0", "z0")
 ROTATIONS = ("omega_x", "omega_y", "omega_z")
@@ -70,16 +72,23 @@ def _fmax(a, b):
     return casadi.fmax(a, b) if _symbolic(a, b) else np.maximum(a, b)
 
 
-def _check_component(component, file=None, field="component"):
-    if component not in COMPONENTS:
-        raise InputError(file, field, component, "one of: " + ", ".join(COMPONENTS))
+#: the declarations shared by the motion items (codegen.fields); amplitudes, peaks and
+#: values are "number" here: their kind follows the component (and the amplitude's order)
+NAME_SPEC = Spec("string", bound=bound(str.isidentifier, "a name made of letters, digits and _"))
+_START = dict(default=0.0, nonnegative=True, role="parameter")
+
+
+def _number(**kwargs):
+    """An amplitude, peak or value in SI; its file kind follows the component, see
+    :data:`codegen.base_motion_file._KINDS`."""
+    return declare(Spec("number", role="parameter"), **kwargs)
 
 
 @dataclass(frozen=True)
 class MotionParameter(Parameter):
     """A base-motion entry of p: a :class:`codegen.forces.Parameter` (``.name``, ``.default``,
-    ``.unit``) that also unpacks as ``name, default, unit``, the tuple form older callers
-    (simulate.scenario, design.base_rotation) use."""
+    ``.unit``) that also unpacks as ``name, default, unit``, the tuple form simulate.scenario and
+    design.base_rotation use."""
 
     def __iter__(self):
         return iter((self.name, self.default, self.unit))
@@ -146,24 +155,18 @@ class Sine(Motion):
     r is :func:`ramp_envelope` over ``ramp_time`` (0: no ramp), like the seed's 30 s ramp
     (4.3.1). Derivatives are exact (product rule with the envelope)."""
 
-    name: str
-    component: str
-    amplitude: float
-    frequency: float  # Hz
-    amplitude_order: int = 2
-    phase: float = 0.0  # rad
-    ramp_time: float = 0.0  # s
-    start_time: float = 0.0  # s
+    name: str = declare(NAME_SPEC)
+    component: str = choice(COMPONENTS)
+    amplitude: float = _number()
+    frequency: float = quantity("frequency", positive=True, role="parameter")  # Hz
+    #: 0 (displacement), 1 (velocity) or 2 (acceleration); the file names the amplitude so
+    amplitude_order: int = integer(default=2, minimum=0, maximum=2)
+    phase: float = quantity("angle", default=0.0, role="parameter")  # rad
+    ramp_time: float = quantity("time", **_START)  # s
+    start_time: float = quantity("time", **_START)  # s
 
     def __post_init__(self):
-        _check_component(self.component, field=f"{self.name}.component")
-        if self.amplitude_order not in (0, 1, 2):
-            raise InputError(None, f"{self.name}.amplitude_order", self.amplitude_order,
-                             "0 (displacement), 1 (velocity) or 2 (acceleration)")
-        if not self.frequency > 0:
-            raise InputError(None, f"{self.name}.frequency", self.frequency, "a positive frequency in Hz")
-        if self.ramp_time < 0:
-            raise InputError(None, f"{self.name}.ramp_time", self.ramp_time, "a ramp time >= 0 s")
+        check_declared(self, path=self.name)
 
     @property
     def ramped(self) -> bool:
@@ -240,6 +243,14 @@ def pulse(shape: str, tau, peak, duration):
     return x_in + v_in * after, v_in, a_in * inside
 
 
+def check_period(count: int, period: float, duration: float, *, file=None, field: str,
+                 raw=None) -> None:
+    """Pulses of a train must not overlap: period >= duration (s) when count > 1."""
+    if count > 1 and period < duration:
+        raise InputError(file, field, period if raw is None else raw,
+                         f"a period >= the pulse duration {duration:g} s")
+
+
 @dataclass(frozen=True)
 class ShockTrain(Motion):
     """``count`` pulses of ``shape`` (half_sine or haversine), peak ``peak`` of the component's
@@ -247,26 +258,20 @@ class ShockTrain(Motion):
     ``duration``, the k-th starting at start_time + k period. The seed's impulse tests: 10
     shocks of 0.02 s, one second apart, up to 3.1 G vertical (4.3.2)."""
 
-    name: str
-    component: str
-    shape: str
-    peak: float
-    duration: float  # s
-    count: int = 1
-    period: float = 1.0  # s
-    start_time: float = 0.0  # s
+    name: str = declare(NAME_SPEC)
+    component: str = choice(COMPONENTS)
+    shape: str = choice(SHAPES, default="half_sine", python_default=REQUIRED)
+    peak: float = _number()
+    duration: float = quantity("time", positive=True, role="parameter")  # s
+    count: int = integer(default=1)
+    #: s; the file default is max(duration, 1 s)
+    period: float = quantity("time", default=OPTIONAL, positive=True, role="parameter",
+                             python_default=1.0)
+    start_time: float = quantity("time", **_START)  # s
 
     def __post_init__(self):
-        _check_component(self.component, field=f"{self.name}.component")
-        if self.shape not in SHAPES:
-            raise InputError(None, f"{self.name}.shape", self.shape, "one of: " + ", ".join(SHAPES))
-        if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
-            raise InputError(None, f"{self.name}.count", self.count, "an integer >= 1")
-        if not self.duration > 0:
-            raise InputError(None, f"{self.name}.duration", self.duration, "a positive duration in s")
-        if self.count > 1 and self.period < self.duration:
-            raise InputError(None, f"{self.name}.period", self.period,
-                             f"a period >= the pulse duration {self.duration:g} s")
+        check_declared(self, path=self.name)
+        check_period(self.count, self.period, self.duration, field=f"{self.name}.period")
 
     def parameter_defaults(self):
         unit = "m/s**2" if self.component in TRANSLATIONS else "rad/s**2"
@@ -290,16 +295,16 @@ class ShockTrain(Motion):
 class Constant(Motion):
     """A constant highest rate from ``start_time``: a translation's acceleration (m/s^2;
     x = a tau^2 / 2, v = a tau) or a rotation's angular velocity (rad/s; angle = w tau,
-    omega_dot = 0, a step at start_time). For the issue's constant-acceleration and constant
-    base-rotation tests."""
+    omega_dot = 0, a step at start_time): constant-acceleration and constant base-rotation
+    cases."""
 
-    name: str
-    component: str
-    value: float
-    start_time: float = 0.0
+    name: str = declare(NAME_SPEC)
+    component: str = choice(COMPONENTS)
+    value: float = _number()
+    start_time: float = quantity("time", **_START)  # s
 
     def __post_init__(self):
-        _check_component(self.component)
+        check_declared(self, path=self.name)
 
     def parameter_defaults(self):
         unit = "m/s**2" if self.component in TRANSLATIONS else "rad/s"
@@ -388,8 +393,8 @@ class Accelerogram(Motion):
     channels: tuple[Channel, ...]
     step: float
     first_time: float = 0.0
-    scale: float = 1.0
-    start_time: float = 0.0
+    scale: float = quantity("dimensionless", default=1.0, role="parameter")
+    start_time: float = quantity("time", **_START)  # s
     file: str | None = None
 
     def parameter_defaults(self):
@@ -574,97 +579,12 @@ class BaseMotion:
 
 # ---- from scenario tables ----------------------------------------------------------------------
 
-_SINE_KEYS = ("type", "name", "component", "displacement", "velocity", "acceleration",
-              "frequency", "phase", "ramp_time", "start_time")
-_SHOCK_KEYS = ("type", "name", "component", "shape", "peak", "duration", "count", "period",
-               "start_time")
-_CONSTANT_KEYS = ("type", "name", "component", "value", "start_time")
-_RECORD_KEYS = ("type", "name", "file", "scale", "start_time", "baseline_order")
-TYPES = ("sine", "shock", "constant", "accelerogram")
+def motion_from_table(table: dict, **kwargs) -> Motion:
+    """One ``[[base_motion]]`` table of a scenario file -> a Motion; see
+    :func:`codegen.base_motion_file.motion_from_table` (keywords file, path, base_dir, index)."""
+    from onboard.codegen.base_motion_file import motion_from_table as read
 
-
-def _keys(table, allowed, file, path):
-    for key in table:
-        if key not in allowed:
-            raise InputError(file, f"{path}.{key}", table[key], "a known key, one of: " + ", ".join(allowed))
-
-
-def _time(table, key, file, path, default=0.0, positive=False):
-    if key not in table:
-        if default is None:
-            raise InputError(file, f"{path}.{key}", "<missing>", "a time, e.g. '20 ms'")
-        return default
-    value = to_si(table[key], "time", file=file, field=f"{path}.{key}")
-    if (positive and not value > 0) or value < 0:
-        raise InputError(file, f"{path}.{key}", table[key], "a positive time" if positive else "a time >= 0")
-    return value
-
-
-def motion_from_table(table: dict, *, file=None, path: str = "base_motion[0]",
-                      base_dir: Path | None = None, index: int = 0) -> Motion:
-    """One ``[[base_motion]]`` table of a scenario file -> a Motion (see simulate.scenario)."""
-    if not isinstance(table, dict):
-        raise InputError(file, path, table, "a table")
-    kind = table.get("type", "<missing>")
-    if kind not in TYPES:
-        raise InputError(file, f"{path}.type", kind, "one of: " + ", ".join(TYPES))
-    name = table.get("name", f"base{index}")
-    if not isinstance(name, str) or not name.isidentifier():
-        raise InputError(file, f"{path}.name", name, "a name made of letters, digits and _")
-    if kind == "accelerogram":
-        _keys(table, _RECORD_KEYS, file, path)
-        record = table.get("file", "<missing>")
-        if "file" not in table or not isinstance(record, str):
-            raise InputError(file, f"{path}.file", record, "a CSV file name (relative to the scenario)")
-        record_path = (base_dir / record) if base_dir is not None else Path(record)
-        order = table.get("baseline_order")
-        if order is not None and (isinstance(order, bool) or not isinstance(order, int) or not 0 <= order <= 3):
-            raise InputError(file, f"{path}.baseline_order", order, "an integer 0..3 (or absent: none)")
-        scale = to_si(table.get("scale", 1.0), "dimensionless", file=file, field=f"{path}.scale")
-        return read_accelerogram(record_path, name=name, scale=scale,
-                                 start_time=_time(table, "start_time", file, path),
-                                 baseline_order=order)
-    component = table.get("component", "<missing>")
-    _check_component(component, file, f"{path}.component")
-    translation = component in TRANSLATIONS
-    if kind == "sine":
-        _keys(table, _SINE_KEYS, file, path)
-        given = [k for k in ("displacement", "velocity", "acceleration") if k in table]
-        if len(given) != 1:
-            raise InputError(file, f"{path}.acceleration", table.get("acceleration", "<missing>"),
-                             "exactly one amplitude: displacement, velocity or acceleration")
-        order = ("displacement", "velocity", "acceleration").index(given[0])
-        kinds = (("length", "velocity", "acceleration") if translation
-                 else ("angle", "angular_speed", "angular_acceleration"))
-        amplitude = to_si(table[given[0]], kinds[order], file=file, field=f"{path}.{given[0]}")
-        frequency = to_si(table.get("frequency", "<missing>"), "frequency", file=file, field=f"{path}.frequency")
-        if not frequency > 0:
-            raise InputError(file, f"{path}.frequency", table["frequency"], "a positive frequency")
-        return Sine(name, component, amplitude, frequency, order,
-                    phase=to_si(table.get("phase", 0.0), "angle", file=file, field=f"{path}.phase"),
-                    ramp_time=_time(table, "ramp_time", file, path),
-                    start_time=_time(table, "start_time", file, path))
-    if kind == "shock":
-        _keys(table, _SHOCK_KEYS, file, path)
-        shape = table.get("shape", "half_sine")
-        if shape not in SHAPES:
-            raise InputError(file, f"{path}.shape", shape, "one of: " + ", ".join(SHAPES))
-        peak = to_si(table.get("peak", "<missing>"),
-                     "acceleration" if translation else "angular_acceleration",
-                     file=file, field=f"{path}.peak")
-        count = table.get("count", 1)
-        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-            raise InputError(file, f"{path}.count", count, "an integer >= 1")
-        duration = _time(table, "duration", file, path, default=None, positive=True)
-        period = _time(table, "period", file, path, default=max(duration, 1.0), positive=True)
-        if count > 1 and period < duration:
-            raise InputError(file, f"{path}.period", table.get("period"), f"a period >= the duration {duration:g} s")
-        return ShockTrain(name, component, shape, peak, duration, count, period,
-                          _time(table, "start_time", file, path))
-    _keys(table, _CONSTANT_KEYS, file, path)
-    value = to_si(table.get("value", "<missing>"), "acceleration" if translation else "angular_speed",
-                  file=file, field=f"{path}.value")
-    return Constant(name, component, value, _time(table, "start_time", file, path))
+    return read(table, **kwargs)
 
 
 __all__ = ["COMPONENTS", "TRANSLATIONS", "ROTATIONS", "Sine", "ShockTrain", "Constant",

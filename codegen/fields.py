@@ -113,9 +113,9 @@ class Spec:
             words = "one of: " + ", ".join(self.choices)
         elif self.kind == "integer":
             words = _integer_words(self.minimum, self.maximum)
-        elif self.kind in ("string", "boolean"):
+        elif self.kind == "boolean" or (self.kind == "string" and self.bound is None):
             words = self.kind_words()
-        elif self.bound is not None:
+        elif self.bound is not None:  # (a string's bound says what it names)
             words = self.bound.words + (f" ({self.kind_words()})" if self.bound.of_kind else "")
         elif self.kind == "plain":
             words = self.kind_words()
@@ -218,7 +218,7 @@ def check_value(raw, spec: Spec, *, file=None, field: str = "<value>"):
     elif kind in ("string", "choice"):
         if not isinstance(raw, str) or (kind == "choice" and raw not in spec.choices):
             raise InputError(file, field, raw, spec.expected())
-        return raw
+        value = raw
     elif kind == "boolean":
         if not isinstance(raw, bool):
             raise InputError(file, field, raw, spec.expected())
@@ -264,17 +264,19 @@ def read_table(table: Mapping, specs: Mapping[str, Spec], *, file=None, path: st
 
 def check_declared(obj, *, path: str, file=None) -> None:
     """Check the fields of a dataclass instance built in Python against their declarations
-    (the same conditions a file is read with); quantities are taken as SI already."""
+    (the same conditions a file is read with): integers, strings, choices and booleans as
+    in a file, numbers (taken as SI) against their bound; symbolic values are not checked."""
     for f in dataclasses.fields(obj):
         spec = spec_of(f)
         if spec is None:
             continue
         value = getattr(obj, f.name)
-        if spec.kind in KINDS and isinstance(value, (int, float)) and not isinstance(value, bool):
-            if spec.bound is not None and not spec.bound.test(value):
-                raise InputError(file, f"{path}.{f.name}", value, spec.expected())
-        elif spec.kind not in KINDS:
-            check_value(value, spec, file=file, field=f"{path}.{f.name}")
+        where = f"{path}.{f.name}"
+        if spec.kind in ("integer", "string", "choice", "boolean"):
+            check_value(value, spec, file=file, field=where)
+        elif (isinstance(value, (int, float)) and not isinstance(value, bool)
+              and spec.bound is not None and not spec.bound.test(value)):
+            raise InputError(file, where, value, spec.expected())
 
 
 def check_override(model, name: str, value, *, file=None, field: str | None = None) -> float:

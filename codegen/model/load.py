@@ -51,7 +51,6 @@ from onboard.codegen.errors import InputError
 from onboard.codegen.fields import (MISSING_TEXT, NONNEGATIVE, OPTIONAL, POSITIVE, REQUIRED,
                                     Spec, bound, check_keys, check_value, read_table, specs_of)
 from onboard.codegen.model import schema
-from onboard.codegen.units import to_si
 
 MISSING = MISSING_TEXT
 _POSITION_TOLERANCE = 1e-9  # m: positions this far outside the shaft are rounding, not errors

@@ -1,0 +1,87 @@
+"""``[[base_motion]]`` tables of a scenario file -> :mod:`codegen.base_motion` items.
+
+Each item type reads the fields its dataclass declares (:mod:`codegen.fields`: unit kind,
+file default, bound), so the checks of a file and of a Python-built item are the same
+declarations; what is particular to the file is said here: ``type`` picks the dataclass,
+``name`` defaults to ``base<index>``, a sine names its amplitude by the derivative it is
+the peak of (``displacement``, ``velocity`` or ``acceleration`` = amplitude_order 0, 1, 2),
+the unit kind of an amplitude, a peak or a value follows the component (translation or
+rotation), a shock's period defaults to max(duration, 1 s) and an accelerogram gives its
+CSV ``file`` (relative to the scenario) and an optional ``baseline_order`` 0..3.
+Errors are one line, ``InputError(file, field, value, expected)``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from onboard.codegen.base_motion import (NAME_SPEC, TRANSLATIONS, Accelerogram, Constant, Motion,
+                                         ShockTrain, Sine, check_period, read_accelerogram)
+from onboard.codegen.errors import InputError
+from onboard.codegen.fields import OPTIONAL, Spec, bound, check_value, read_table, specs_of
+
+TYPES = ("sine", "shock", "constant", "accelerogram")
+_TYPE = Spec("choice", choices=TYPES)
+AMPLITUDES = ("displacement", "velocity", "acceleration")   # the sine's amplitude_order 0, 1, 2
+#: unit kinds of a translation's and a rotation's sine amplitudes (by order), shock peak and
+#: constant value
+_KINDS = {True: {"amplitude": ("length", "velocity", "acceleration"), "peak": "acceleration",
+                 "value": "acceleration"},
+          False: {"amplitude": ("angle", "angular_speed", "angular_acceleration"),
+                  "peak": "angular_acceleration", "value": "angular_speed"}}
+_FILE = Spec("string", bound=bound(bool, "a CSV file name (relative to the scenario)"))
+_BASELINE = Spec("integer", OPTIONAL, minimum=0, maximum=3)
+
+
+def motion_from_table(table: dict, *, file=None, path: str = "base_motion[0]",
+                      base_dir: Path | None = None, index: int = 0) -> Motion:
+    """One ``[[base_motion]]`` table of a scenario file -> a Motion (see simulate.scenario):
+    ``type`` (sine, shock, constant, accelerogram), ``name`` (default ``base<index>``) and
+    the fields the item's dataclass declares (units, defaults, bounds)."""
+    if not isinstance(table, dict):
+        raise InputError(file, path, table, "a table")
+    kind = check_value(table.get("type", "<missing>"), _TYPE, file=file, field=f"{path}.type")
+    name = check_value(table.get("name", f"base{index}"), NAME_SPEC, file=file, field=f"{path}.name")
+    if kind == "accelerogram":
+        return _accelerogram(table, name, file, path, base_dir)
+    component = check_value(table.get("component", "<missing>"), specs_of(Sine)["component"],
+                            file=file, field=f"{path}.component")
+    kinds = _KINDS[component in TRANSLATIONS]
+    if kind == "sine":
+        return _sine(table, name, component, kinds, file, path)
+    specs = specs_of(ShockTrain if kind == "shock" else Constant, exclude=("name", "component"))
+    amplitude = "peak" if kind == "shock" else "value"
+    specs[amplitude] = specs[amplitude].replace(kind=kinds[amplitude])
+    values = read_table(table, specs, file=file, path=path, skip=("type", "name", "component"))
+    if kind == "constant":
+        return Constant(name, component, **values)
+    values.setdefault("period", max(values["duration"], 1.0))
+    check_period(values["count"], values["period"], values["duration"], file=file,
+                 field=f"{path}.period", raw=table.get("period"))
+    return ShockTrain(name, component, **values)
+
+
+def _sine(table, name, component, kinds, file, path) -> Sine:
+    """The amplitude is given as exactly one of displacement, velocity, acceleration."""
+    given = [k for k in AMPLITUDES if k in table]
+    if len(given) != 1:
+        raise InputError(file, f"{path}.acceleration", table.get("acceleration", "<missing>"),
+                         "exactly one amplitude: displacement, velocity or acceleration")
+    order = AMPLITUDES.index(given[0])
+    declared = specs_of(Sine, exclude=("name", "component", "amplitude_order"))
+    specs = {given[0]: declared.pop("amplitude").replace(kind=kinds["amplitude"][order])}
+    specs.update(declared)
+    others = tuple(k for k in AMPLITUDES if k != given[0])
+    values = read_table(table, specs, file=file, path=path, skip=("type", "name", "component") + others)
+    return Sine(name, component, values.pop(given[0]), amplitude_order=order, **values)
+
+
+def _accelerogram(table, name, file, path, base_dir) -> Accelerogram:
+    """A recorded CSV (path relative to the scenario file) and its declared scale and start."""
+    specs = dict(file=_FILE, **specs_of(Accelerogram, exclude=("name",)), baseline_order=_BASELINE)
+    values = read_table(table, specs, file=file, path=path, skip=("type", "name"))
+    record = values["file"]
+    record_path = (base_dir / record) if base_dir is not None else Path(record)
+    return read_accelerogram(record_path, name=name, scale=values["scale"],
+                             start_time=values["start_time"],
+                             baseline_order=values.get("baseline_order"))

@@ -59,10 +59,11 @@ OPTIONAL = _Marker("OPTIONAL")   # may be absent; then it is absent from read_ta
 
 #: kinds that are not quantities of codegen.units:
 #: integer (int, not bool, within minimum..maximum), string, choice (one of Spec.choices),
-#: boolean, plain (a finite int/float in the SI unit Spec.unit, for units pint cannot
-#: check), number (an int/float, not bool, the bound decides), base_si (a quantity of a
-#: kind not known in advance: codegen.units.to_base_si)
-VALUE_KINDS = ("integer", "string", "choice", "boolean", "plain", "number", "base_si")
+#: boolean, literal (one of Spec.choices, of any TOML type: true, "report", false),
+#: plain (a finite int/float in the SI unit Spec.unit, for units pint cannot check),
+#: number (an int/float, not bool, the bound decides), base_si (a quantity of a kind not
+#: known in advance: codegen.units.to_base_si)
+VALUE_KINDS = ("integer", "string", "choice", "boolean", "literal", "plain", "number", "base_si")
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,8 @@ class Spec:
         """What the field expects, in words (the end of the one-line error)."""
         if self.kind == "choice":
             words = "one of: " + ", ".join(self.choices)
+        elif self.kind == "literal":
+            words = "one of: " + ", ".join(_toml(c) for c in self.choices)
         elif self.kind == "integer":
             words = _integer_words(self.minimum, self.maximum)
         elif self.kind == "boolean" or (self.kind == "string" and self.bound is None):
@@ -130,6 +133,10 @@ class Spec:
         return {"plain": f"a plain number in {self.unit}", "number": "a number",
                 "base_si": "a number (SI) or a quantity with a unit", "string": "a string",
                 "boolean": "true or false"}.get(self.kind, self.kind)
+
+
+def _toml(value) -> str:
+    return ("true" if value else "false") if isinstance(value, bool) else repr(value)
 
 
 def _integer_words(minimum, maximum) -> str:
@@ -223,10 +230,14 @@ def check_value(raw, spec: Spec, *, file=None, field: str = "<value>"):
         if not isinstance(raw, bool):
             raise InputError(file, field, raw, spec.expected())
         return raw
+    elif kind == "literal":
+        if not any(type(raw) is type(c) and raw == c for c in spec.choices):
+            raise InputError(file, field, raw, spec.expected())
+        return raw
     else:  # plain, number
         if isinstance(raw, bool) or not isinstance(raw, (int, float)) or (
                 kind == "plain" and not math.isfinite(raw)):
-            raise InputError(file, field, raw, spec.kind_words())
+            raise InputError(file, field, raw, spec.kind_words() if kind == "plain" else spec.expected())
         value = float(raw) if kind == "plain" else raw
     if spec.bound is not None and not spec.bound.test(value):
         raise InputError(file, field, raw, spec.expected())
@@ -272,7 +283,7 @@ def check_declared(obj, *, path: str, file=None) -> None:
             continue
         value = getattr(obj, f.name)
         where = f"{path}.{f.name}"
-        if spec.kind in ("integer", "string", "choice", "boolean"):
+        if spec.kind in ("integer", "string", "choice", "boolean", "literal"):
             check_value(value, spec, file=file, field=where)
         elif (isinstance(value, (int, float)) and not isinstance(value, bool)
               and spec.bound is not None and not spec.bound.test(value)):

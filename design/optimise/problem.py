@@ -65,7 +65,13 @@ units)::
     surrogate = "log_sum_exp"           # or "p_norm"
     sharpness = 100.0                   # log-sum-exp: k in units of 1/reference; p-norm: p
 
-Every error is :class:`codegen.errors.InputError` (one line).
+Each field's unit kind, default and bound is declared once, on the dataclasses below
+(:mod:`codegen.fields`); every table is read from those declarations with
+:func:`codegen.fields.read_table`, plus the checks that span fields (bounds of a variable,
+windows inside the run, references to load cases). Bounds and initial values of variables
+are quantities of any kind (``"1.5 kA/m"``, ``"2 kHz"``) converted to base SI units, since
+their kind depends on the parameter named. Every error is
+:class:`codegen.errors.InputError` (one line).
 """
 
 from __future__ import annotations
@@ -76,7 +82,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from onboard.codegen.errors import InputError
-from onboard.codegen.units import to_base_si, to_si
+from onboard.codegen.fields import (OPTIONAL, POSITIVE, REQUIRED, Spec, bound,
+                                    check_keys, check_value, choice, declare, integer, quantity,
+                                    read_table, specs_of)
 
 CLEARANCE_RATIO = "tdb_clearance_ratio"
 SECTION_PREFIX = "tdb_mode_damping."          # variables of the coupled-mode section
@@ -84,17 +92,23 @@ SECTION_FIELDS = ("frequency", "width", "gain", "phase")
 OBJECTIVE_KINDS = ("peak_contact_load", "peak_displacement", "control_effort")
 SCALES = ("log", "linear")
 SURROGATES = ("log_sum_exp", "p_norm")
-RPM = 2.0 * math.pi / 60.0
+
+
+def _any_quantity(default=REQUIRED, condition=None, **kwargs):
+    """A number in SI or a quantity of any kind, in base SI units (codegen.units.to_base_si)."""
+    return declare(Spec("base_si", default, condition), **kwargs)
 
 
 @dataclass(frozen=True)
 class Variable:
     """A decision variable: a system parameter (SI) or the TDB clearance ratio (-)."""
 
-    name: str
-    lower: float
-    upper: float
-    scale: str = "linear"
+    name: str = declare(Spec("string", bound=bound(bool, (
+        "a parameter name (dotted, e.g. controllers.pid.proportional_gain) "
+        f"or {CLEARANCE_RATIO}"))))
+    lower: float = _any_quantity()
+    upper: float = _any_quantity()
+    scale: str = choice(SCALES, default="linear")
 
     def to_unit(self, value: float) -> float:
         """Physical value -> position in [0, 1] (log or linear)."""
@@ -111,37 +125,52 @@ class Variable:
         return self.lower + unit * (self.upper - self.lower)
 
 
+_PATH_WORDS = "a file path (relative to the problem file)"
+#: a [start, end] pair of times (s); read by _pair
+_TIMES = Spec("time")
+
+
 @dataclass(frozen=True)
 class LoadCase:
-    name: str
-    scenario: Path
-    end: float            # s, simulated from 0 to end
-    window: tuple         # (t0, t1) s, objective window
-    weight: float = 1.0
-    gradient_window: tuple | None = None   # (t0, t1) s of the differentiable simulation
+    name: str = declare(Spec("string", bound=bound(bool, "a unique load-case name")))
+    scenario: Path = declare(Spec("string", bound=bound(bool, _PATH_WORDS)))
+    end: float = quantity("time", positive=True)   # s, simulated from 0 to end
+    window: tuple = declare(_TIMES, python_default=REQUIRED)   # (t0, t1) s, objective window
+    weight: float = _any_quantity(1.0)
+    #: (t0, t1) s of the differentiable simulation (default: the objective window)
+    gradient_window: tuple | None = declare(_TIMES.replace(default=OPTIONAL), python_default=None)
 
 
 @dataclass(frozen=True)
 class Objective:
-    kind: str
-    load_case: str
+    kind: str = choice(OBJECTIVE_KINDS)
+    load_case: str = declare(Spec("string"))
     target: str | None    # TDB name (contact load) or station name (displacement)
-    weight: float
-    reference: float      # SI, normalises the term
+    weight: float = _any_quantity(1.0, bound(lambda v: v >= 0, "a weight >= 0"),
+                                  python_default=REQUIRED)
+    #: SI, normalises the term; default by kind (_REFERENCES)
+    reference: float = _any_quantity(OPTIONAL, POSITIVE)
 
     @property
     def label(self) -> str:
         return f"{self.kind}.{self.load_case}" + (f".{self.target}" if self.target else "")
 
 
+#: a constraint switch: true (enforced), "report" (computed, not enforced) or false
+_SWITCH = Spec("literal", True, choices=(True, "report", False))
+
+
 @dataclass(frozen=True)
 class Constraints:
-    speeds: tuple                     # rad/s
-    min_damping_ratio: float | None = 0.001
-    max_sensitivity: float | None = 3.0
-    current_saturation: bool = True
-    amb_load_capacity: bool = True
-    tdb_static_capacity: bool = True
+    speeds: tuple                     # rad/s, the grid of speed_points speeds
+    min_damping_ratio: float | None = declare(Spec(
+        "number", 0.001, bound(lambda v: 0 <= v < 1, "a damping ratio in [0, 1)"), allow_false=True))
+    max_sensitivity: float | None = declare(Spec(
+        "number", 3.0, bound(lambda v: v > 1, "a sensitivity peak above 1"), allow_false=True))
+    #: enforced: true, "report" (computed, not enforced: listed in reported) or false
+    current_saturation: bool = declare(_SWITCH)
+    amb_load_capacity: bool = declare(_SWITCH)
+    tdb_static_capacity: bool = declare(_SWITCH)
     sensitivity_frequencies: tuple = (1.0, 5000.0, 1200)   # Hz, Hz, points (log grid)
     reported: tuple = ()              # constraint kinds computed and reported, not enforced
 
@@ -154,20 +183,20 @@ class Constraints:
 
 @dataclass(frozen=True)
 class GlobalSearch:
-    seed: int = 1
-    population: int = 6
-    generations: int = 8
-    tolerance: float = 0.0
-    workers: int | None = None
-    penalty: float = 100.0
+    seed: int = integer(default=1, minimum=0)
+    population: int = integer(default=6, minimum=2)    # per variable (scipy's popsize)
+    generations: int = integer(default=8, minimum=0)
+    tolerance: float = _any_quantity(0.0)
+    workers: int | None = integer(default=OPTIONAL, minimum=1, python_default=None)
+    penalty: float = _any_quantity(100.0, POSITIVE)
 
 
 @dataclass(frozen=True)
 class Gradient:
-    iterations: int = 10
-    step: float = 5e-6
-    surrogate: str = "log_sum_exp"
-    sharpness: float = 100.0
+    iterations: int = integer(default=10, minimum=0)
+    step: float = quantity("time", default=5e-6, positive=True)   # s, fixed RK4 step
+    surrogate: str = choice(SURROGATES, default="log_sum_exp")
+    sharpness: float = _any_quantity(100.0, POSITIVE)   # log-sum-exp k or p-norm p
 
 
 @dataclass(frozen=True)
@@ -177,11 +206,13 @@ class TdbModeDamping:
     variables (frequency None: the first coupled mode's, computed at the problem's highest
     speed)."""
 
-    controller: str
-    frequency: float | None = None   # Hz
-    width: float = 0.3               # damping ratio of the section
-    gain: float = 1.0                # |F| at the centre
-    phase: float = 0.0               # rad, phase lead at the centre
+    controller: str = declare(Spec("string", bound=bound(
+        bool, "the name of the controller that gets the section")))
+    frequency: float | None = quantity("frequency", default=OPTIONAL, positive=True,
+                                       python_default=None)   # Hz
+    width: float = _any_quantity(0.3, POSITIVE)     # damping ratio of the section
+    gain: float = _any_quantity(1.0, POSITIVE)      # |F| at the centre
+    phase: float = quantity("angle", default=0.0)   # rad, phase lead at the centre
 
     def fixed(self, frequency_default: float) -> dict:
         return {"frequency": self.frequency if self.frequency is not None else frequency_default,
@@ -215,42 +246,63 @@ class Problem:
         return [v.to_unit(values[v.name]) for v in self.variables]
 
 
-def _keys(file, table, allowed, path):
-    for key in table:
-        if key not in allowed:
-            raise InputError(file, f"{path}.{key}" if path else key, table[key],
-                             f"one of the keys {', '.join(allowed)}")
+_TOP_KEYS = ("model", "variables", "load_cases", "objectives", "constraints", "global_search",
+             "gradient", "initial", "tdb_mode_damping")
+MISSING = "<missing>"
+#: objective kind -> (key naming its target, what the target is); the others have none
+_TARGETS = {"peak_contact_load": ("tdb", "the name of a TDB of the model"),
+            "peak_displacement": ("station", "an output station, e.g. 'tdb.DE' or 'sensor.DE'")}
+#: objective kind -> default reference (SI: N, m, A)
+_REFERENCES = {"peak_contact_load": 100.0, "peak_displacement": 1e-4, "control_effort": 1.0}
+_SPEED = Spec("angular_speed")
+_FREQUENCY = Spec("frequency")
 
 
-def _number(file, table, key, path, *, default=None, positive=False, kind=None):
-    if key not in table:
-        if default is None:
-            raise InputError(file, f"{path}.{key}", "<missing>", "a value")
-        return default
-    value = table[key]
-    number = to_si(value, kind, file=file, field=f"{path}.{key}") if kind else \
-        to_base_si(value, file=file, field=f"{path}.{key}")
-    if positive and not number > 0:
-        raise InputError(file, f"{path}.{key}", value, "a positive value")
-    return number
+class _Reader:
+    """The problem file and its folder, shared by the table readers."""
 
+    def __init__(self, file: Path):
+        self.file = file
+        self.base = file.resolve().parent
 
-def _path(file, base, value, field_name):
-    if not isinstance(value, str) or not value:
-        raise InputError(file, field_name, value, "a file path (relative to the problem file)")
-    path = (base / value).resolve()
-    if not path.is_file():
-        raise InputError(file, field_name, value, "an existing file")
-    return path
+    def error(self, field: str, value, expected: str) -> InputError:
+        return InputError(self.file, field, value, expected)
 
+    def read(self, table: dict, cls_or_specs, path: str, skip=(), exclude=()) -> dict:
+        specs = cls_or_specs if isinstance(cls_or_specs, dict) else specs_of(cls_or_specs, exclude=exclude)
+        return read_table(table, specs, file=self.file, path=path, skip=tuple(skip))
 
-def _list_of_tables(file, data, key, required=True):
-    items = data.get(key, [])
-    if not isinstance(items, list) or not all(isinstance(t, dict) for t in items) \
-            or (required and not items):
-        raise InputError(file, key, "<missing>" if key not in data else data[key],
-                         f"one or more [[{key}]] tables")
-    return items
+    def value(self, raw, spec: Spec, field: str):
+        return check_value(raw, spec, file=self.file, field=field)
+
+    def path(self, value, field: str) -> Path:
+        """An existing file, ``value`` relative to the problem file."""
+        if not isinstance(value, str) or not value:
+            raise self.error(field, value, _PATH_WORDS)
+        path = (self.base / value).resolve()
+        if not path.is_file():
+            raise self.error(field, value, "an existing file")
+        return path
+
+    def tables(self, data: dict, key: str) -> list[tuple[dict, str]]:
+        """[(table, path)] of the one or more ``[[key]]`` tables."""
+        items = data.get(key, [])
+        if not isinstance(items, list) or not all(isinstance(t, dict) for t in items) or not items:
+            raise self.error(key, MISSING if key not in data else data[key],
+                             f"one or more [[{key}]] tables")
+        return [(t, f"{key}.{k}") for k, t in enumerate(items)]
+
+    def section(self, data: dict, key: str) -> dict:
+        table = data.get(key, {})
+        if not isinstance(table, dict):
+            raise self.error(key, table, f"a [{key}] table")
+        return table
+
+    def pair(self, raw, spec: Spec, field: str, expected: str) -> tuple:
+        """A [low, high] list of two values of ``spec`` (both named ``field`` on error)."""
+        if not isinstance(raw, list) or len(raw) != 2:
+            raise self.error(field, raw, expected)
+        return tuple(self.value(item, spec, field) for item in raw)
 
 
 def load_problem(path) -> Problem:
@@ -262,221 +314,148 @@ def load_problem(path) -> Problem:
         data = tomllib.loads(file.read_text())
     except tomllib.TOMLDecodeError as error:
         raise InputError(file, "toml", str(error), "valid TOML") from None
-    base = file.resolve().parent
-    _keys(file, data, ("model", "variables", "load_cases", "objectives", "constraints",
-                       "global_search", "gradient", "initial", "tdb_mode_damping"), "")
+    r = _Reader(file)
+    check_keys(data, _TOP_KEYS, file=file)
     if "model" not in data:
-        raise InputError(file, "model", "<missing>", "the path of a model TOML file")
-    model = _path(file, base, data["model"], "model")
-
-    variables, names = [], set()
-    for k, t in enumerate(_list_of_tables(file, data, "variables")):
-        p = f"variables.{k}"
-        _keys(file, t, ("name", "lower", "upper", "scale"), p)
-        name = t.get("name")
-        if not isinstance(name, str) or not name:
-            raise InputError(file, f"{p}.name", name if "name" in t else "<missing>",
-                             "a parameter name (dotted, e.g. controllers.pid.proportional_gain) "
-                             f"or {CLEARANCE_RATIO}")
-        if name in names:
-            raise InputError(file, f"{p}.name", name, "a variable not already listed")
-        names.add(name)
-        scale = t.get("scale", "linear")
-        if scale not in SCALES:
-            raise InputError(file, f"{p}.scale", scale, "'log' or 'linear'")
-        lower = _number(file, t, "lower", p)
-        upper = _number(file, t, "upper", p)
-        if not upper > lower:
-            raise InputError(file, f"{p}.upper", t["upper"], f"a value above lower ({lower})")
-        if scale == "log" and not lower > 0:
-            raise InputError(file, f"{p}.lower", t["lower"], "a positive bound (log scale)")
-        if name.startswith(SECTION_PREFIX):
-            if "tdb_mode_damping" not in data:
-                raise InputError(file, f"{p}.name", name,
-                                 "a [tdb_mode_damping] table switching the section on")
-            if name.removeprefix(SECTION_PREFIX) not in SECTION_FIELDS:
-                raise InputError(file, f"{p}.name", name,
-                                 f"one of {', '.join(SECTION_PREFIX + f for f in SECTION_FIELDS)}")
-        if name == CLEARANCE_RATIO and not (0 < lower and upper < 1):
-            raise InputError(file, f"{p}.lower", t["lower"],
-                             "clearance-ratio bounds inside (0, 1): TDB clearance below the air gap")
-        variables.append(Variable(name, lower, upper, scale))
-
-    load_cases = []
-    for k, t in enumerate(_list_of_tables(file, data, "load_cases")):
-        p = f"load_cases.{k}"
-        _keys(file, t, ("name", "scenario", "end", "window", "weight", "gradient_window"), p)
-        name = t.get("name")
-        if not isinstance(name, str) or not name or name in {c.name for c in load_cases}:
-            raise InputError(file, f"{p}.name", name if "name" in t else "<missing>",
-                             "a unique load-case name")
-        scenario = _path(file, base, t.get("scenario"), f"{p}.scenario")
-        end = _number(file, t, "end", p, positive=True, kind="time")
-        window = t.get("window", [0.0, end])
-        if not isinstance(window, list) or len(window) != 2:
-            raise InputError(file, f"{p}.window", window, "[start, end] times")
-        w0 = to_si(window[0], "time", file=file, field=f"{p}.window")
-        w1 = to_si(window[1], "time", file=file, field=f"{p}.window")
-        if not (0 <= w0 < w1 <= end + 1e-12):
-            raise InputError(file, f"{p}.window", window, f"0 <= start < end <= {end} s")
-        weight = _number(file, t, "weight", p, default=1.0)
-        gradient_window = None
-        if "gradient_window" in t:
-            gw = t["gradient_window"]
-            if not isinstance(gw, list) or len(gw) != 2:
-                raise InputError(file, f"{p}.gradient_window", gw, "[start, end] times")
-            g0 = to_si(gw[0], "time", file=file, field=f"{p}.gradient_window")
-            g1 = to_si(gw[1], "time", file=file, field=f"{p}.gradient_window")
-            if not (0 < g0 < g1 <= end + 1e-12):
-                raise InputError(file, f"{p}.gradient_window", gw, f"0 < start < end <= {end} s")
-            gradient_window = (g0, g1)
-        load_cases.append(LoadCase(name, scenario, end, (w0, w1), weight, gradient_window))
-    case_names = [c.name for c in load_cases]
-
-    objectives = []
-    for k, t in enumerate(_list_of_tables(file, data, "objectives")):
-        p = f"objectives.{k}"
-        _keys(file, t, ("kind", "load_case", "tdb", "station", "weight", "reference"), p)
-        kind = t.get("kind")
-        if kind not in OBJECTIVE_KINDS:
-            raise InputError(file, f"{p}.kind", kind if "kind" in t else "<missing>",
-                             f"one of {', '.join(OBJECTIVE_KINDS)}")
-        case = t.get("load_case")
-        if case not in case_names:
-            raise InputError(file, f"{p}.load_case", case if "load_case" in t else "<missing>",
-                             f"a load case of the file ({', '.join(case_names)})")
-        target = None
-        if kind == "peak_contact_load":
-            target = t.get("tdb")
-            if not isinstance(target, str):
-                raise InputError(file, f"{p}.tdb", target if "tdb" in t else "<missing>",
-                                 "the name of a TDB of the model")
-            default_reference = 100.0
-        elif kind == "peak_displacement":
-            target = t.get("station")
-            if not isinstance(target, str):
-                raise InputError(file, f"{p}.station", target if "station" in t else "<missing>",
-                                 "an output station, e.g. 'tdb.DE' or 'sensor.DE'")
-            default_reference = 1e-4
-        else:
-            default_reference = 1.0
-        weight = _number(file, t, "weight", p, default=1.0)
-        if weight < 0:
-            raise InputError(file, f"{p}.weight", t["weight"], "a weight >= 0")
-        reference = _number(file, t, "reference", p, default=default_reference, positive=True)
-        objectives.append(Objective(kind, case, target, weight, reference))
-
-    c = data.get("constraints", {})
-    if not isinstance(c, dict):
-        raise InputError(file, "constraints", c, "a [constraints] table")
-    _keys(file, c, ("speeds", "speed_points", "min_damping_ratio", "max_sensitivity",
-                    "current_saturation", "amb_load_capacity", "tdb_static_capacity",
-                    "sensitivity_frequencies", "report"), "constraints")
-    speeds = c.get("speeds", ["0 rpm", "0 rpm"])
-    if not isinstance(speeds, list) or len(speeds) != 2:
-        raise InputError(file, "constraints.speeds", speeds, "[lowest, highest] speeds, e.g. ['0 rpm', '9500 rpm']")
-    s0 = to_si(speeds[0], "angular_speed", file=file, field="constraints.speeds")
-    s1 = to_si(speeds[1], "angular_speed", file=file, field="constraints.speeds")
-    if s1 < s0:
-        raise InputError(file, "constraints.speeds", speeds, "lowest <= highest")
-    points = c.get("speed_points", 5)
-    if not isinstance(points, int) or isinstance(points, bool) or points < 1:
-        raise InputError(file, "constraints.speed_points", points, "an integer >= 1")
-    grid = tuple(s0 + (s1 - s0) * i / max(points - 1, 1) for i in range(points)) if s1 > s0 else (s0,)
-    reported = []
-    for key in ("current_saturation", "amb_load_capacity", "tdb_static_capacity"):
-        if key in c and not (isinstance(c[key], bool) or c[key] == "report"):
-            raise InputError(file, f"constraints.{key}", c[key],
-                             "true (enforced), 'report' (computed, not enforced) or false")
-        if c.get(key) == "report":
-            reported.append(key)
-    extra = c.get("report", [])
-    if not isinstance(extra, list) or not all(isinstance(n, str) for n in extra):
-        raise InputError(file, "constraints.report", extra,
-                         "a list of constraint names computed but not enforced, e.g. "
-                         "['current_saturation.shock']")
-    reported += extra
-    zeta = c.get("min_damping_ratio", 0.001)
-    if zeta is not False and not (isinstance(zeta, (int, float)) and not isinstance(zeta, bool) and 0 <= zeta < 1):
-        raise InputError(file, "constraints.min_damping_ratio", zeta, "a damping ratio in [0, 1) or false")
-    peak = c.get("max_sensitivity", 3.0)
-    if peak is not False and not (isinstance(peak, (int, float)) and not isinstance(peak, bool) and peak > 1):
-        raise InputError(file, "constraints.max_sensitivity", peak, "a sensitivity peak above 1 or false")
-    freq = c.get("sensitivity_frequencies", [1.0, 5000.0, 1200])
-    if not (isinstance(freq, list) and len(freq) == 3 and isinstance(freq[2], int) and freq[2] >= 10):
-        raise InputError(file, "constraints.sensitivity_frequencies", freq,
-                         "[lowest Hz, highest Hz, points >= 10]")
-    f0 = to_si(freq[0], "frequency", file=file, field="constraints.sensitivity_frequencies")
-    f1 = to_si(freq[1], "frequency", file=file, field="constraints.sensitivity_frequencies")
-    if not 0 < f0 < f1:
-        raise InputError(file, "constraints.sensitivity_frequencies", freq, "0 < lowest < highest")
-    constraints = Constraints(grid, None if zeta is False else float(zeta),
-                              None if peak is False else float(peak),
-                              c.get("current_saturation", True) is not False,
-                              c.get("amb_load_capacity", True) is not False,
-                              c.get("tdb_static_capacity", True) is not False, (f0, f1, freq[2]),
-                              tuple(reported))
-
-    g = data.get("global_search", {})
-    if not isinstance(g, dict):
-        raise InputError(file, "global_search", g, "a [global_search] table")
-    _keys(file, g, ("seed", "population", "generations", "tolerance", "workers", "penalty"),
-          "global_search")
-    for key, minimum in (("seed", 0), ("population", 2), ("generations", 0), ("workers", 1)):
-        if key in g and not (isinstance(g[key], int) and not isinstance(g[key], bool) and g[key] >= minimum):
-            raise InputError(file, f"global_search.{key}", g[key], f"an integer >= {minimum}")
-    search = GlobalSearch(seed=g.get("seed", 1), population=g.get("population", 6),
-                          generations=g.get("generations", 8),
-                          tolerance=_number(file, g, "tolerance", "global_search", default=0.0),
-                          workers=g.get("workers"),
-                          penalty=_number(file, g, "penalty", "global_search", default=100.0,
-                                          positive=True))
-
-    d = data.get("gradient", {})
-    if not isinstance(d, dict):
-        raise InputError(file, "gradient", d, "a [gradient] table")
-    _keys(file, d, ("iterations", "step", "surrogate", "sharpness"), "gradient")
-    if "iterations" in d and not (isinstance(d["iterations"], int) and d["iterations"] >= 0):
-        raise InputError(file, "gradient.iterations", d["iterations"], "an integer >= 0")
-    surrogate = d.get("surrogate", "log_sum_exp")
-    if surrogate not in SURROGATES:
-        raise InputError(file, "gradient.surrogate", surrogate, "'log_sum_exp' or 'p_norm'")
-    sharpness = _number(file, d, "sharpness", "gradient", default=100.0, positive=True)
-    if surrogate == "p_norm" and sharpness < 1:
-        raise InputError(file, "gradient.sharpness", d.get("sharpness"), "p >= 1 for a p-norm")
-    gradient = Gradient(iterations=d.get("iterations", 10),
-                        step=_number(file, d, "step", "gradient", default=5e-6, positive=True,
-                                     kind="time"),
-                        surrogate=surrogate, sharpness=sharpness)
-
-    initial = {}
-    raw = data.get("initial", {})
-    if not isinstance(raw, dict):
-        raise InputError(file, "initial", raw, "an [initial] table of variable = value")
-    by_name = {v.name: v for v in variables}
-    for name, value in raw.items():
-        if name not in by_name:
-            raise InputError(file, f"initial.{name}", value, "a variable of the problem")
-        number = to_base_si(value, file=file, field=f"initial.{name}")
-        v = by_name[name]
-        if not v.lower <= number <= v.upper:
-            raise InputError(file, f"initial.{name}", value, f"a value within [{v.lower}, {v.upper}]")
-        initial[name] = number
+        raise r.error("model", MISSING, "the path of a model TOML file")
+    model = r.path(data["model"], "model")
+    variables = _variables(r, data)
+    load_cases = _load_cases(r, data)
+    objectives = _objectives(r, data, [c.name for c in load_cases])
+    constraints = _constraints(r, r.section(data, "constraints"))
+    search = GlobalSearch(**r.read(r.section(data, "global_search"), GlobalSearch, "global_search"))
+    gradient = _gradient(r, r.section(data, "gradient"))
+    initial = _initial(r, data, variables)
     section = None
     if "tdb_mode_damping" in data:
-        t = data["tdb_mode_damping"]
-        if not isinstance(t, dict):
-            raise InputError(file, "tdb_mode_damping", t, "a [tdb_mode_damping] table")
-        _keys(file, t, ("controller",) + SECTION_FIELDS, "tdb_mode_damping")
-        if not isinstance(t.get("controller"), str) or not t["controller"]:
-            raise InputError(file, "tdb_mode_damping.controller", t.get("controller", "<missing>"),
-                             "the name of the controller that gets the section")
-        section = TdbModeDamping(
-            controller=t["controller"],
-            frequency=(_number(file, t, "frequency", "tdb_mode_damping", positive=True,
-                               kind="frequency") if "frequency" in t else None),
-            width=_number(file, t, "width", "tdb_mode_damping", default=0.3, positive=True),
-            gain=_number(file, t, "gain", "tdb_mode_damping", default=1.0, positive=True),
-            phase=_number(file, t, "phase", "tdb_mode_damping", default=0.0, kind="angle"))
+        section = TdbModeDamping(**r.read(r.section(data, "tdb_mode_damping"), TdbModeDamping,
+                                          "tdb_mode_damping"))
     return Problem(file, model, tuple(variables), tuple(load_cases), tuple(objectives),
                    constraints, search, gradient, initial, section)
+
+
+def _variables(r: _Reader, data: dict) -> list[Variable]:
+    """[[variables]]: unique names, lower < upper, positive bounds on a log scale; section
+    variables need the [tdb_mode_damping] table; the clearance ratio stays inside (0, 1)."""
+    out: list[Variable] = []
+    for t, p in r.tables(data, "variables"):
+        v = r.read(t, Variable, p)
+        name, lower, upper = v["name"], v["lower"], v["upper"]
+        if name in {variable.name for variable in out}:
+            raise r.error(f"{p}.name", name, "a variable not already listed")
+        if not upper > lower:
+            raise r.error(f"{p}.upper", t["upper"], f"a value above lower ({lower})")
+        if v["scale"] == "log" and not lower > 0:
+            raise r.error(f"{p}.lower", t["lower"], "a positive bound (log scale)")
+        if name.startswith(SECTION_PREFIX):
+            if "tdb_mode_damping" not in data:
+                raise r.error(f"{p}.name", name, "a [tdb_mode_damping] table switching the section on")
+            if name.removeprefix(SECTION_PREFIX) not in SECTION_FIELDS:
+                raise r.error(f"{p}.name", name,
+                              f"one of {', '.join(SECTION_PREFIX + f for f in SECTION_FIELDS)}")
+        if name == CLEARANCE_RATIO and not (0 < lower and upper < 1):
+            raise r.error(f"{p}.lower", t["lower"],
+                          "clearance-ratio bounds inside (0, 1): TDB clearance below the air gap")
+        out.append(Variable(**v))
+    return out
+
+
+def _load_cases(r: _Reader, data: dict) -> list[LoadCase]:
+    """[[load_cases]]: a unique name, an existing scenario, the objective window inside
+    [0, end] and the gradient window inside (0, end] (s)."""
+    out: list[LoadCase] = []
+    windows = ("window", "gradient_window")
+    for t, p in r.tables(data, "load_cases"):
+        v = r.read(t, LoadCase, p, skip=windows, exclude=windows)
+        if v["name"] in {case.name for case in out}:
+            raise r.error(f"{p}.name", v["name"], "a unique load-case name")
+        v["scenario"] = r.path(v["scenario"], f"{p}.scenario")
+        end = v["end"]
+        window = t.get("window", [0.0, end])
+        v["window"] = r.pair(window, _TIMES, f"{p}.window", "[start, end] times")
+        if not 0 <= v["window"][0] < v["window"][1] <= end + 1e-12:
+            raise r.error(f"{p}.window", window, f"0 <= start < end <= {end} s")
+        if "gradient_window" in t:
+            gw = t["gradient_window"]
+            v["gradient_window"] = r.pair(gw, _TIMES, f"{p}.gradient_window", "[start, end] times")
+            if not 0 < v["gradient_window"][0] < v["gradient_window"][1] <= end + 1e-12:
+                raise r.error(f"{p}.gradient_window", gw, f"0 < start < end <= {end} s")
+        out.append(LoadCase(**v))
+    return out
+
+
+def _objectives(r: _Reader, data: dict, case_names: list[str]) -> list[Objective]:
+    """[[objectives]]: a kind, one of the load cases, the target its kind needs (a TDB, a
+    station) and a reference defaulting by kind."""
+    out = []
+    for t, p in r.tables(data, "objectives"):
+        kind = r.value(t.get("kind", MISSING), specs_of(Objective)["kind"], f"{p}.kind")
+        v = r.read(t, Objective, p, skip=("tdb", "station"))
+        if v["load_case"] not in case_names:
+            raise r.error(f"{p}.load_case", v["load_case"],
+                          f"a load case of the file ({', '.join(case_names)})")
+        target = None
+        if kind in _TARGETS:
+            key, words = _TARGETS[kind]
+            target = t.get(key)
+            if not isinstance(target, str):
+                raise r.error(f"{p}.{key}", target if key in t else MISSING, words)
+        v.setdefault("reference", _REFERENCES[kind])
+        out.append(Objective(target=target, **v))
+    return out
+
+
+def _constraints(r: _Reader, c: dict) -> Constraints:
+    """[constraints]: the speed grid (rad/s), the switches, the sensitivity grid (Hz)."""
+    switches = ("current_saturation", "amb_load_capacity", "tdb_static_capacity")
+    specs = dict(specs_of(Constraints), speed_points=Spec("integer", 5, minimum=1))
+    v = r.read(c, specs, "constraints", skip=("speeds", "sensitivity_frequencies", "report"))
+    speeds = c.get("speeds", ["0 rpm", "0 rpm"])
+    s0, s1 = r.pair(speeds, _SPEED, "constraints.speeds",
+                    "[lowest, highest] speeds, e.g. ['0 rpm', '9500 rpm']")
+    if s1 < s0:
+        raise r.error("constraints.speeds", speeds, "lowest <= highest")
+    points = v["speed_points"]
+    grid = tuple(s0 + (s1 - s0) * i / max(points - 1, 1) for i in range(points)) if s1 > s0 else (s0,)
+    extra = c.get("report", [])
+    if not isinstance(extra, list) or not all(isinstance(n, str) for n in extra):
+        raise r.error("constraints.report", extra,
+                      "a list of constraint names computed but not enforced, e.g. "
+                      "['current_saturation.shock']")
+    reported = [key for key in switches if v[key] == "report"] + extra
+    freq = c.get("sensitivity_frequencies", [1.0, 5000.0, 1200])
+    if not (isinstance(freq, list) and len(freq) == 3 and isinstance(freq[2], int) and freq[2] >= 10):
+        raise r.error("constraints.sensitivity_frequencies", freq, "[lowest Hz, highest Hz, points >= 10]")
+    f0, f1 = r.pair(freq[:2], _FREQUENCY, "constraints.sensitivity_frequencies", "")
+    if not 0 < f0 < f1:
+        raise r.error("constraints.sensitivity_frequencies", freq, "0 < lowest < highest")
+    zeta, peak = v["min_damping_ratio"], v["max_sensitivity"]
+    return Constraints(grid, None if zeta is False else float(zeta),
+                       None if peak is False else float(peak),
+                       *(v[key] is not False for key in switches), (f0, f1, freq[2]),
+                       tuple(reported))
+
+
+def _gradient(r: _Reader, d: dict) -> Gradient:
+    v = r.read(d, Gradient, "gradient")
+    if v["surrogate"] == "p_norm" and v["sharpness"] < 1:
+        raise r.error("gradient.sharpness", d.get("sharpness"), "p >= 1 for a p-norm")
+    return Gradient(**v)
+
+
+def _initial(r: _Reader, data: dict, variables: list[Variable]) -> dict:
+    """[initial]: variable = start value (base SI), inside the variable's bounds."""
+    raw = data.get("initial", {})
+    if not isinstance(raw, dict):
+        raise r.error("initial", raw, "an [initial] table of variable = value")
+    by_name = {v.name: v for v in variables}
+    initial = {}
+    for name, value in raw.items():
+        if name not in by_name:
+            raise r.error(f"initial.{name}", value, "a variable of the problem")
+        number = r.value(value, specs_of(Variable)["lower"], f"initial.{name}")
+        v = by_name[name]
+        if not v.lower <= number <= v.upper:
+            raise r.error(f"initial.{name}", value, f"a value within [{v.lower}, {v.upper}]")
+        initial[name] = number
+    return initial

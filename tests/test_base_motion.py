@@ -270,3 +270,36 @@ def test_ramp_time_zero_in_p_is_a_step_not_a_division_by_zero():
     b = plain.contributions(times)["z0"]
     for u, v in zip(a, b):
         np.testing.assert_allclose(u, v, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("build, table, field, expected", [
+    (lambda: Sine("s", "z0", G, -20.0), {"type": "sine", "name": "s", "component": "z0",
+                                         "acceleration": "1 G", "frequency": "-20 Hz"},
+     "frequency", "a positive value (a frequency)"),
+    (lambda: Sine("s", "z0", G, 20.0, ramp_time=-1.0), {"type": "sine", "name": "s", "component": "z0",
+                                                        "acceleration": "1 G", "frequency": "20 Hz",
+                                                        "ramp_time": "-1 s"},
+     "ramp_time", "a non-negative value (a time)"),
+    (lambda: ShockTrain("s", "z0", "square", G, 0.02), {"type": "shock", "name": "s", "component": "z0",
+                                                        "shape": "square", "peak": "1 G",
+                                                        "duration": "20 ms"},
+     "shape", "one of: half_sine, haversine"),
+    (lambda: ShockTrain("s", "z0", "half_sine", G, 0.02, count=0), {
+        "type": "shock", "name": "s", "component": "z0", "peak": "1 G", "duration": "20 ms",
+        "count": 0}, "count", "an integer >= 1"),
+    (lambda: ShockTrain("s", "z0", "half_sine", G, 0.5, count=2, period=0.1), {
+        "type": "shock", "name": "s", "component": "z0", "peak": "1 G", "duration": "0.5 s",
+        "count": 2, "period": "0.1 s"}, "period", "a period >= the pulse duration 0.5 s"),
+    (lambda: Constant("s", "q0", 1.0), {"type": "constant", "name": "s", "component": "q0", "value": 1.0},
+     "component", "one of: x0, y0, z0"),
+])
+def test_items_built_in_python_and_read_from_a_file_check_the_same_declarations(
+        build, table, field, expected):
+    """One declaration per field: a Python-built item names ITEM.FIELD, a file table
+    base_motion[0].FIELD, with the same expectation."""
+    with pytest.raises(InputError) as built:
+        build()
+    assert built.value.field == f"s.{field}" and expected in built.value.expected
+    with pytest.raises(InputError) as read:
+        motion_from_table(table, file="s.toml")
+    assert read.value.field == f"base_motion[0].{field}" and expected in read.value.expected

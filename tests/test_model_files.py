@@ -245,3 +245,42 @@ def test_simply_supported_example_is_slender_enough_for_the_euler_bernoulli_test
         assert 0 < 1 - timoshenko / euler < 1.5e-3
     # the 1e10 N/m supports are at least 1e5 times stiffer than the beam at mid-span
     assert all(b.stiffness_z > 1e5 * 48 * e * inertia / length**3 for b in model.linear_bearings)
+
+
+MODEL_FILES = sorted(EXAMPLES.glob("*.toml")) + [EXAMPLES.parents[0] / "academic_rig" / "model.toml"]
+
+
+@pytest.mark.parametrize("path", MODEL_FILES, ids=[p.stem for p in MODEL_FILES])
+def test_every_parameter_has_a_declared_unit_kind(path):
+    """Model.parameter_kinds() (from the field declarations) names exactly the parameters,
+    each with a codegen.units kind, so scenario overrides need no table of their own."""
+    from onboard.codegen.units import KINDS
+
+    model = load_model(path)
+    kinds = model.parameter_kinds()
+    assert list(kinds) == list(model.parameters())
+    assert set(kinds.values()) <= set(KINDS)
+    for name, kind in kinds.items():
+        last = name.split(".")[-1]
+        expected = {"proportional_gain": "proportional_gain", "bias_current": "current",
+                    "amplifier_bandwidth": "frequency", "mass_radius": "mass_radius",
+                    "phase": "angle", "stiffness_x": "stiffness", "damping_z": "damping",
+                    "base_acceleration_gain": "feedforward_gain"}.get(last)
+        assert expected is None or kind == expected, (name, kind)
+
+
+def test_check_override_converts_and_checks_like_the_file(tmp_path):
+    from onboard.codegen.model import check_override
+
+    model = load_model(write(tmp_path, BASE))
+    assert check_override(model, "ambs.A.amplifier_bandwidth", "18000 rpm") == pytest.approx(300.0)
+    assert check_override(model, "controllers.pid.proportional_gain", "7 kA/m") == pytest.approx(7000.0)
+    assert check_override(model, "controllers.pid.filters.0.damping_ratio", 0.5) == 0.5
+    for name, value, field in (("unbalances.u.mass_radius", "17 kg", "overrides.u"),
+                               ("ambs.A.bias_current", "-1 A", "overrides.bias"),
+                               ("controllers.pid.filters.0.frequency", 0.0, "overrides.f"),
+                               ("controllers.pid.proportional_gian", 1.0, "overrides.typo")):
+        with pytest.raises(InputError) as info:
+            check_override(model, name, value, file="s.toml", field=field)
+        assert info.value.field == field and "\n" not in str(info.value)
+        assert str(info.value).startswith(f"s.toml: {field} = ")

@@ -1,8 +1,10 @@
 """Validation of the model file's ``[tdb.NAME]`` tables -> :class:`TdbConfig` (SI units).
 
 The model loader keeps each raw table in ``Model.tdb_tables[NAME]``; :func:`parse_tdb`
-checks it field by field and raises :class:`codegen.errors.InputError` (one line) on an
-unknown field, a missing one, a wrong unit or an out-of-range value. Quantities are plain
+reads it with :func:`codegen.fields.read_table` from the field declarations below (kind,
+default, condition, role) and raises :class:`codegen.errors.InputError` (one line) on an
+unknown field, a missing one, a wrong unit or an out-of-range value; :func:`field_spec`
+gives a field's declaration for scenario overrides ``tdb.NAME.FIELD``. Quantities are plain
 numbers (SI) or strings with a unit (``"100 um"``, ``"3e6 N/m"``), see :mod:`codegen.units`;
 the few kinds pint cannot check here (N/m^1.5, N m s/rad, 1/m) take plain SI numbers.
 

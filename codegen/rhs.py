@@ -534,9 +534,10 @@ def build(assembled, elements=(), n_modes=None, base_motion=None, unbalances=(),
 def model_elements(model, amb_reduction_stiffness: dict | None = None,
                    current_smoothing: float = 0.0, tdbs=None) -> list[ForceElement]:
     """Force elements of a :class:`codegen.model.schema.Model`: linear bearings, AMBs (see
-    :func:`codegen.amb_element.amb_elements` for the two options) and TDBs
+    :func:`codegen.amb_element.amb_elements` for the two options), TDBs
     (:func:`codegen.tdb.element.tdb_elements`; ``tdbs``: the names of the TDBs to include,
-    None: all, ``()``: none, e.g. for a linear analysis of the levitated rotor)."""
+    None: all, ``()``: none, e.g. for a linear analysis of the levitated rotor) and the
+    elements of the registered element tables (:mod:`codegen.element_tables`)."""
     from onboard.codegen.linear_bearing import LinearBearing
     elements: list[ForceElement] = []
     for b in model.linear_bearings:
@@ -549,7 +550,8 @@ def model_elements(model, amb_reduction_stiffness: dict | None = None,
     if model.tdb_tables and (tdbs is None or tdbs):
         from onboard.codegen.tdb.element import tdb_elements
         elements += tdb_elements(model, tdbs)
-    return elements
+    from onboard.codegen.element_tables import build_elements
+    return elements + build_elements(model)
 
 
 def build_system(model, extra_elements=(), base_motion=None, n_modes=None,

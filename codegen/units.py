@@ -60,6 +60,23 @@ KINDS: dict[str, tuple[str, str, str]] = {
     "dimensionless": ("dimensionless", "a plain number", "'0.3'"),
 }
 
+#: SI unit strings that parameters declare (codegen.forces.Parameter.unit) -> their kind;
+#: "Hz" is a frequency and "rad/s" a rotational speed (see the module docstring)
+_KIND_OF_UNIT = {"m/s^2": "acceleration", "rad/s^2": "angular_acceleration", "1": "dimensionless",
+                 "": "dimensionless", "N*s/m": "damping", "N s/m": "damping"}
+
+
+def kind_of_unit(unit: str) -> str:
+    """The kind of :data:`KINDS` whose SI unit is ``unit`` (as parameters declare it, e.g.
+    ``"m/s**2"``, ``"Hz"``, ``"rad"``); raises ValueError for a unit without a kind."""
+    if unit in _KIND_OF_UNIT:
+        return _KIND_OF_UNIT[unit]
+    for kind, (si_unit, _, _) in KINDS.items():
+        if si_unit == unit:
+            return kind
+    raise ValueError(f"no quantity kind has the SI unit {unit!r}")
+
+
 _ANGULAR_NAMES = ("radian", "revolution", "degree", "turn", "grade", "arcminute",
                   "arcsecond", "revolutions_per")
 _G_TOKEN = re.compile(r"(?<![A-Za-z_])G(?![A-Za-z_])")

@@ -46,9 +46,11 @@ from typing import Mapping
 
 from onboard.codegen.base_motion import BaseMotion, motion_from_table
 from onboard.codegen.errors import InputError
+from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, POSITIVE, Spec, bound, read_table)
 from onboard.codegen.model import load_model
 from onboard.codegen.model.schema import Model
-from onboard.codegen.units import to_base_si, to_si
+
+from .overrides import check_overrides
 
 SOLVER_METHODS = ("dopri5", "rk4", "rk5", "cvodes")
 
@@ -180,70 +182,35 @@ class Scenario:
 
 # ---- loading ---------------------------------------------------------------------------------
 
-TOP_KEYS = ("model", "name", "description", "duration", "output_step", "tdbs",
-            "initial_state", "gravity_follows_base", "solver", "speed", "base_motion",
-            "amb_shutdown", "overrides")
-
-
-def _keys(file, table, allowed, path):
-    for key in table:
-        if key not in allowed:
-            where = f"{path}.{key}" if path else key
-            raise InputError(file, where, table[key], "a known key, one of: " + ", ".join(allowed))
-
-
-def _quantity(file, table, key, kind, path, default=None, positive=False, nonnegative=False):
-    where = f"{path}.{key}" if path else key
-    if key not in table:
-        if default is None:
-            raise InputError(file, where, "<missing>", f"a value ({kind.replace('_', ' ')})")
-        return default
-    value = to_si(table[key], kind, file=file, field=where)
-    if positive and not value > 0:
-        raise InputError(file, where, table[key], f"a positive value ({kind.replace('_', ' ')})")
-    if nonnegative and value < 0:
-        raise InputError(file, where, table[key], f"a value >= 0 ({kind.replace('_', ' ')})")
-    return value
-
-
-#: last component of a model parameter name -> quantity kind of codegen.units (checked
-#: dimension, rpm -> Hz for frequencies); e.g. "controllers.DE.filters.0.pole_frequency"
-_PARAMETER_KINDS = {
-    "amplifier_bandwidth": "frequency", "bias_current": "current", "current_max": "current",
-    "current_min": "current", "weight_current": "current", "sampling_delay": "time",
-    "shutdown_time": "time", "shutdown_decay": "time",
-    "proportional_gain": "proportional_gain", "integral_gain": "integral_gain",
-    "derivative_gain": "derivative_gain", "derivative_filter_frequency": "frequency",
-    "frequency": "frequency", "zero_frequency": "frequency", "pole_frequency": "frequency",
-    "damping_ratio": "dimensionless", "zero_damping": "dimensionless",
-    "pole_damping": "dimensionless", "depth_damping": "dimensionless",
-    "stiffness_x": "stiffness", "stiffness_z": "stiffness", "damping_x": "damping",
-    "damping_z": "damping", "mass_radius": "mass_radius", "phase": "angle",
+#: the declarations of the scenario file's fields (codegen.fields): one reader, one-line errors
+TOP = {
+    "model": Spec("string"),
+    "name": Spec("string", default=OPTIONAL, bound=bound(bool, "a non-empty string")),
+    "description": Spec("string", default=""),
+    "duration": Spec("time", bound=POSITIVE),
+    "output_step": Spec("time", bound=POSITIVE),
+    "initial_state": Spec("choice", default=OPTIONAL, choices=INITIAL_STATES),
+    "gravity_follows_base": Spec("boolean", default=False),
 }
-
-#: SI unit strings of base-motion parameters -> quantity kind
-_UNIT_KINDS = {"m/s**2": "acceleration", "m/s^2": "acceleration", "Hz": "frequency",
-               "rad": "angle", "s": "time", "m": "length", "m/s": "velocity",
-               "rad/s": "angular_speed", "rad/s**2": "angular_acceleration",
-               "rad/s^2": "angular_acceleration", "1": "dimensionless", "": "dimensionless"}
-
-
-def override_kind(name: str, unit: str | None = None) -> str | None:
-    """The quantity kind of an override: from the base-motion parameter's ``unit``, else from
-    the last component of a model parameter name; None when unknown."""
-    if unit is not None and unit in _UNIT_KINDS:
-        return _UNIT_KINDS[unit]
-    return _PARAMETER_KINDS.get(name.rsplit(".", 1)[-1])
-
-
-def override_value(value, *, file=None, field_name="overrides", kind: str | None = None) -> float:
-    """An override in SI. With a known ``kind`` the value is converted and its dimension
-    checked like the model file's own field (:func:`codegen.units.to_si`: "18000 rpm" for a
-    frequency is 300 Hz, "17 kg" for a mass_radius is an error); without one,
-    :func:`codegen.units.to_base_si` (base SI units; Hz stays 1/s)."""
-    if kind is not None:
-        return to_si(value, kind, file=file, field=field_name)
-    return to_base_si(value, file=file, field=field_name)
+SECTIONS = ("tdbs", "solver", "speed", "base_motion", "amb_shutdown", "overrides")
+_TOLERANCE = bound(lambda v: 0.0 < v < 1.0, "a tolerance in (0, 1)")
+SOLVER = {
+    "method": Spec("choice", default="dopri5", choices=SOLVER_METHODS),
+    "rtol": Spec("number", default=1e-6, bound=_TOLERANCE),
+    "atol": Spec("number", default=1e-9, bound=_TOLERANCE),
+    "step": Spec("time", default=5e-6, bound=POSITIVE),
+    "max_step": Spec("time", default=math.inf, bound=POSITIVE),
+}
+CONSTANT_SPEED = {"profile": Spec("choice", choices=("constant",)),
+                  "speed": Spec("angular_speed")}
+RAMP = {"profile": Spec("choice", choices=("ramp",)),
+        "initial": Spec("angular_speed", default=0.0),
+        "rate": Spec("angular_acceleration", bound=bound(lambda v: v != 0.0,
+                                                         "a non-zero ramp rate, e.g. '50 rpm/s'")),
+        "max": Spec("angular_speed"),
+        "start_time": Spec("time", default=0.0, bound=NONNEGATIVE)}
+SHUTDOWN = {"time": Spec("time", bound=NONNEGATIVE),
+            "decay_time": Spec("time", default=0.0, bound=NONNEGATIVE)}
 
 
 def _read_toml(path: Path) -> tuple[bytes, dict]:
@@ -258,21 +225,18 @@ def _read_toml(path: Path) -> tuple[bytes, dict]:
         raise InputError(file, "<syntax>", str(exc), "valid TOML") from None
 
 
-def _model(file, data, base_dir: Path):
-    model_ref = data.get("model", "<missing>")
-    if not isinstance(model_ref, str):
-        raise InputError(file, "model", model_ref, "the model file, relative to the scenario file")
-    model_path = base_dir / model_ref
+def _model(file, reference: str, base_dir: Path):
+    model_path = base_dir / reference
     if not model_path.is_file():
-        raise InputError(file, "model", model_ref, f"an existing model file (looked for {model_path})")
+        raise InputError(file, "model", reference, f"an existing model file (looked for {model_path})")
     return model_path, load_model(model_path)
 
 
-def _text(file, data, key, default) -> str:
-    value = data.get(key, default)
-    if not isinstance(value, str) or (key == "name" and not value):
-        raise InputError(file, key, value, "a non-empty string" if key == "name" else "a string")
-    return value
+def _table(file, data, key):
+    table = data.get(key, {})
+    if not isinstance(table, dict):
+        raise InputError(file, key, table, "a table")
+    return table
 
 
 def _base_motion(file, data, base_dir: Path) -> BaseMotion:
@@ -305,158 +269,63 @@ def _tdbs(file, data, model) -> tuple[str, ...] | None:
     return tuple(names)
 
 
-def _choice(file, data, key, choices, default):
-    value = data.get(key, default)
-    if value is not default and value not in choices:
-        raise InputError(file, key, value, "one of: " + ", ".join(map(str, choices)))
-    return value
-
-
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file and the model it refers to."""
     path = Path(path)
     file = str(path)
     raw, data = _read_toml(path)
-    _keys(file, data, TOP_KEYS, "")
-    model_path, model = _model(file, data, path.parent)
-    duration = _quantity(file, data, "duration", "time", "", positive=True)
-    output_step = _quantity(file, data, "output_step", "time", "", positive=True)
-    if output_step > duration:
-        raise InputError(file, "output_step", data["output_step"], f"at most the duration {duration:g} s")
+    top = read_table(data, TOP, file=file, skip=SECTIONS)
+    if top["output_step"] > top["duration"]:
+        raise InputError(file, "output_step", data["output_step"],
+                         f"at most the duration {top['duration']:g} s")
+    model_path, model = _model(file, top["model"], path.parent)
     base_motion = _base_motion(file, data, path.parent)
     shutdown = _shutdown(file, data, model)
-    if shutdown is not None and not shutdown.time < duration:
+    if shutdown is not None and not shutdown.time < top["duration"]:
         raise InputError(file, "amb_shutdown.time", shutdown.time,
-                         f"a time before the end of the run ({duration:g} s)")
-    follows = data.get("gravity_follows_base", False)
-    if not isinstance(follows, bool):
-        raise InputError(file, "gravity_follows_base", follows, "true or false")
+                         f"a time before the end of the run ({top['duration']:g} s)")
     if model.tdb_tables:
         from onboard.codegen.tdb.config import parse_tdbs
         parse_tdbs(model.tdb_tables, model.file)      # the TDB tables' errors at load time
-    return Scenario(name=_text(file, data, "name", path.stem), file=file,
+    overrides = check_overrides(_table(file, data, "overrides"), model, base_motion, file=file)
+    return Scenario(name=top.get("name", path.stem), file=file,
                     file_hash=hashlib.sha256(raw).hexdigest(), model_file=str(model_path),
-                    model=model, duration=duration, output_step=output_step,
-                    solver=_solver(file, data), speed=_speed(file, data),
-                    base_motion=base_motion, amb_shutdown=shutdown,
-                    overrides=MappingProxyType(_overrides(file, data, model, base_motion)),
-                    tdbs=_tdbs(file, data, model),
-                    initial_state=_choice(file, data, "initial_state", INITIAL_STATES, None),
-                    gravity_follows_base=follows,
-                    description=_text(file, data, "description", ""))
-
-
-def _solver(file, data) -> Solver:
-    if "solver" not in data:
-        return Solver()
-    t = data["solver"]
-    if not isinstance(t, dict):
-        raise InputError(file, "solver", t, "a table")
-    _keys(file, t, ("method", "rtol", "atol", "step", "max_step"), "solver")
-    method = t.get("method", "dopri5")
-    if method not in SOLVER_METHODS:
-        raise InputError(file, "solver.method", method, "one of: " + ", ".join(SOLVER_METHODS))
-    tolerances = {}
-    for key, default in (("rtol", 1e-6), ("atol", 1e-9)):
-        value = t.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1:
-            raise InputError(file, f"solver.{key}", value, "a tolerance in (0, 1)")
-        tolerances[key] = float(value)
-    step = _quantity(file, t, "step", "time", "solver", default=5e-6, positive=True)
-    max_step = _quantity(file, t, "max_step", "time", "solver", default=math.inf, positive=True)
-    return Solver(method, tolerances["rtol"], tolerances["atol"], step, max_step)
+                    model=model, duration=top["duration"], output_step=top["output_step"],
+                    solver=Solver(**read_table(_table(file, data, "solver"), SOLVER, file=file,
+                                               path="solver")),
+                    speed=_speed(file, data), base_motion=base_motion, amb_shutdown=shutdown,
+                    overrides=MappingProxyType(overrides), tdbs=_tdbs(file, data, model),
+                    initial_state=top.get("initial_state"),
+                    gravity_follows_base=top["gravity_follows_base"],
+                    description=top["description"])
 
 
 def _speed(file, data) -> SpeedProfile:
     if "speed" not in data:
         return SpeedProfile("constant", 0.0)
-    t = data["speed"]
-    if not isinstance(t, dict):
-        raise InputError(file, "speed", t, "a table")
+    t = _table(file, data, "speed")
     profile = t.get("profile", "constant")
     if profile == "constant":
-        _keys(file, t, ("profile", "speed"), "speed")
-        return SpeedProfile("constant", _quantity(file, t, "speed", "angular_speed", "speed"))
-    if profile == "ramp":
-        _keys(file, t, ("profile", "initial", "rate", "max", "start_time"), "speed")
-        initial = _quantity(file, t, "initial", "angular_speed", "speed", default=0.0)
-        rate = _quantity(file, t, "rate", "angular_acceleration", "speed")
-        if rate == 0:
-            raise InputError(file, "speed.rate", t["rate"], "a non-zero ramp rate, e.g. '50 rpm/s'")
-        maximum = _quantity(file, t, "max", "angular_speed", "speed")
-        if (maximum - initial) * rate <= 0:
-            raise InputError(file, "speed.max", t["max"], "a speed the ramp reaches (beyond the initial speed)")
-        start = _quantity(file, t, "start_time", "time", "speed", default=0.0, nonnegative=True)
-        return SpeedProfile("ramp", initial, rate, maximum, start)
-    raise InputError(file, "speed.profile", profile, "one of: constant, ramp")
+        v = read_table(dict(t, profile=profile), CONSTANT_SPEED, file=file, path="speed")
+        return SpeedProfile("constant", v["speed"])
+    if profile != "ramp":
+        raise InputError(file, "speed.profile", profile, "one of: constant, ramp")
+    v = read_table(t, RAMP, file=file, path="speed")
+    if (v["max"] - v["initial"]) * v["rate"] <= 0:
+        raise InputError(file, "speed.max", t["max"], "a speed the ramp reaches (beyond the initial speed)")
+    return SpeedProfile("ramp", v["initial"], v["rate"], v["max"], v["start_time"])
 
 
 def _shutdown(file, data, model) -> AMBShutdown | None:
     if "amb_shutdown" not in data:
         return None
-    t = data["amb_shutdown"]
-    if not isinstance(t, dict):
-        raise InputError(file, "amb_shutdown", t, "a table")
-    _keys(file, t, ("time", "decay_time", "ambs"), "amb_shutdown")
+    t = _table(file, data, "amb_shutdown")
+    v = read_table(t, SHUTDOWN, file=file, path="amb_shutdown", skip=("ambs",))
     if not model.ambs:
         raise InputError(file, "amb_shutdown", "[amb_shutdown]", "a model with AMBs to shut down")
-    time = _quantity(file, t, "time", "time", "amb_shutdown", nonnegative=True)
-    decay = _quantity(file, t, "decay_time", "time", "amb_shutdown", default=0.0, nonnegative=True)
     names = [amb.name for amb in model.ambs]
     chosen = t.get("ambs", names)
     if not isinstance(chosen, list) or not all(isinstance(n, str) and n in names for n in chosen) or not chosen:
         raise InputError(file, "amb_shutdown.ambs", chosen, "a list of AMB names of the model, from: "
-                         + (", ".join(names) if names else "(none)"))
-    return AMBShutdown(time, decay, tuple(chosen))
-
-
-def _overrides(file, data, model, base_motion) -> dict[str, float]:
-    t = data.get("overrides", {})
-    if not isinstance(t, dict):
-        raise InputError(file, "overrides", t, "a table of \"parameter.name\" = value")
-    motion_units = {item.name: item.unit for item in base_motion.parameters()}
-    known = set(model.parameters()) | set(motion_units)
-    out = {}
-    flat = _flatten(t)
-    for key, value in flat.items():
-        where = f"overrides.{key}"
-        if key not in known and not _tdb_field(model, key):
-            raise InputError(file, where, value, "a parameter of the model, of the base motion "
-                             "or of a TDB, e.g. " + ", ".join(sorted(known)[:4]) + ", ...")
-        if key.startswith("tdb."):
-            kind = _tdb_override_kind(model, key)
-        else:
-            kind = override_kind(key, motion_units.get(key))
-        out[key] = override_value(value, file=file, field_name=where, kind=kind)
-    return out
-
-
-def _tdb_field(model, key: str) -> bool:
-    """``tdb.NAME.FIELD`` names a TDB of the model (its field is checked against the built
-    system's p by simulate.prepared)."""
-    parts = key.split(".")
-    return len(parts) == 3 and parts[0] == "tdb" and parts[1] in model.tdb_tables
-
-
-def _tdb_override_kind(model, key: str) -> str | None:
-    """Kind of an override ``tdb.NAME.FIELD`` from the TDB's law in the model file (its unit
-    was not checked before: "5 kg" for a clearance went through as 5 m)."""
-    from onboard.codegen.tdb.config import field_kind
-
-    parts = key.split(".")
-    table = model.tdb_tables.get(parts[1]) if len(parts) == 3 else None
-    if table is None:
-        return None
-    return field_kind(table.get("law", "contact_law"), parts[2])
-
-
-def _flatten(table, prefix=""):
-    """TOML dotted keys without quotes come back as nested tables; flatten them."""
-    out = {}
-    for key, value in table.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            out.update(_flatten(value, name + "."))
-        else:
-            out[name] = value
-    return out
+                         + ", ".join(names))
+    return AMBShutdown(v["time"], v["decay_time"], tuple(chosen))

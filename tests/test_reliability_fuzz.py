@@ -270,12 +270,16 @@ def test_override_with_a_wrong_dimension_is_refused(tmp_path, name, value, field
 
 
 def test_override_frequency_in_rpm_is_converted_to_hz():
-    """'18000 rpm' for a filter corner (Hz) is 300 Hz: 18000 / 60 exactly. The first wave
-    converted overrides to base units, giving 1885 (rad/s)."""
-    from onboard.simulate.scenario import override_kind, override_value
+    """'18000 rpm' for a filter corner (Hz) is 300 Hz: 18000 / 60 exactly (a conversion to
+    base units would give 1885, rad/s)."""
+    from onboard.codegen.base_motion import BaseMotion
+    from onboard.codegen.model import load_model
+    from onboard.simulate.overrides import check_overrides
 
-    kind = override_kind("controllers.augmented_pid.derivative_filter_frequency")
-    assert override_value("18000 rpm", kind=kind) == pytest.approx(300.0, rel=1e-15)
+    model = load_model(EXAMPLES / "models" / "benchmark_amb_rotor.toml")
+    name = "controllers.augmented_pid.derivative_filter_frequency"
+    values = check_overrides({name: "18000 rpm"}, model, BaseMotion())
+    assert values[name] == pytest.approx(300.0, rel=1e-15)
 
 
 # ------------------------------------------------------------------ real subprocesses

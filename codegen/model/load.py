@@ -172,8 +172,10 @@ def load_model(path) -> schema.Model:
 
 def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "") -> schema.Model:
     """Validate the parsed TOML ``data`` of a model file and build the Model."""
+    from onboard.codegen import element_tables
+
     c = _Context(file)
-    check_keys(data, TOP_KEYS, file=file)
+    check_keys(data, TOP_KEYS + tuple(element_tables.TABLES), file=file)
     name = check_value(data["name"], Spec("string"), file=file, field="name").strip() \
         if "name" in data else None
     if not name:
@@ -204,7 +206,7 @@ def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "")
         name=name, file=file, file_hash=file_hash, materials=MappingProxyType(c.materials),
         shaft=c.shaft, **parts, ambs=ambs, controllers=MappingProxyType(controllers),
         linear_bearings=bearings, tdb_tables=MappingProxyType(tdb_tables), reduction=reduction,
-        gravity=gravity)
+        gravity=gravity, element_tables=MappingProxyType(element_tables.read_tables(data, file)))
 
 
 def _check_tdbs(c: _Context, tables, ambs) -> None:

@@ -335,6 +335,10 @@ class Model:
     linear_bearings: tuple[LinearBearing, ...] = ()
     tdb_tables: Mapping[str, Mapping[str, Any]] = field(
         default_factory=lambda: MappingProxyType({}))  # raw [tdb.NAME] tables for codegen/tdb
+    #: {KEY: {NAME: {field: SI value}}} of the registered element tables
+    #: (codegen.element_tables: force elements a model file declares by a table)
+    element_tables: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(
+        default_factory=lambda: MappingProxyType({}))
     reduction: ModalReduction | None = None
     gravity: bool = declare(Spec("boolean", True))
     gravity_acceleration: float = 9.80665  # m/s^2, along -z of the base

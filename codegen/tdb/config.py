@@ -332,16 +332,6 @@ def _bearing_from_geometry(table, values, file, where):
             ball_mass, g["ball_diameter"], g["pitch_diameter"], int(g["balls"]))
 
 
-def field_kind(law: str, key: str) -> str | None:
-    """The codegen.units quantity kind of field ``key`` of a TDB with contact ``law``
-    (None for choices, plain-number fields and unknown keys). Scenario overrides
-    ``tdb.NAME.KEY`` are converted and dimension-checked with it."""
-    from onboard.codegen.units import KINDS
-
-    spec = field_spec(law, key)
-    return spec.kind if spec is not None and spec.kind in KINDS else None
-
-
 def field_spec(law: str, key: str) -> Spec | None:
     """The declaration (:class:`codegen.fields.Spec`) of field ``key`` of a TDB with contact
     ``law`` (None for unknown keys), for :func:`codegen.fields.check_value`."""

@@ -9,6 +9,13 @@ one registration::
 
     register(ElementTable("seals", SEAL_FIELDS, lambda model, name, values: Seal(name, **values)))
 
+The module is imported, and so registered, by whoever uses it first (a test, a script), or
+for every model file through an entry point of the group ``onboard.element_tables`` in the
+pyproject.toml of the package that ships it (onboard's own or a third party's)::
+
+    [project.entry-points."onboard.element_tables"]
+    seals = "mypackage.seal"
+
 Model files then take ``[seals.NAME]`` tables. The model loader validates each with the
 declarations (:func:`codegen.fields.read_table`: unknown or missing fields, units, bounds, as
 one-line errors) and keeps the values (SI) in ``Model.element_tables["seals"]["NAME"]``;
@@ -37,6 +44,20 @@ class ElementTable:
 
 
 TABLES: dict[str, ElementTable] = {}
+_ENTRY_POINTS_LOADED = False
+
+
+def _tables() -> dict[str, ElementTable]:
+    """The registry, after importing the modules of the ``onboard.element_tables`` entry
+    points (once per process)."""
+    global _ENTRY_POINTS_LOADED
+    if not _ENTRY_POINTS_LOADED:
+        from importlib.metadata import entry_points
+
+        _ENTRY_POINTS_LOADED = True
+        for point in entry_points(group="onboard.element_tables"):
+            point.load()
+    return TABLES
 
 
 def register(table: ElementTable, *, replace: bool = False) -> ElementTable:
@@ -51,13 +72,18 @@ def unregister(key: str) -> None:
     TABLES.pop(key, None)
 
 
+def keys() -> tuple[str, ...]:
+    """The table keys a model file may use for registered elements."""
+    return tuple(_tables())
+
+
 def read_tables(data: Mapping, file: str | None) -> dict[str, dict[str, dict]]:
     """{key: {name: {field: SI value}}} of the registered tables present in a model file's
     TOML data, each validated against its declarations (one-line InputError)."""
     from onboard.codegen.fields import read_table
 
     out: dict[str, dict[str, dict]] = {}
-    for key, table in TABLES.items():
+    for key, table in _tables().items():
         if key not in data:
             continue
         entries = data[key]
@@ -75,7 +101,7 @@ def read_tables(data: Mapping, file: str | None) -> dict[str, dict[str, dict]]:
 def build_elements(model) -> list:
     """The force elements of the model's registered tables, in registration order."""
     elements = []
-    for key, table in TABLES.items():
+    for key, table in _tables().items():
         for name, values in (getattr(model, "element_tables", {}) or {}).get(key, {}).items():
             elements.append(table.build(model, name, values))
     return elements
@@ -85,7 +111,7 @@ def override_kind(model, name: str) -> str | None:
     """The declared kind of ``KEY.NAME.FIELD`` when it names a field of a registered table
     of the model, else None."""
     parts = name.split(".")
-    if len(parts) != 3 or parts[0] not in TABLES:
+    if len(parts) != 3 or parts[0] not in _tables():
         return None
     if parts[1] not in (getattr(model, "element_tables", {}) or {}).get(parts[0], {}):
         return None

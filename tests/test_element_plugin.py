@@ -131,3 +131,33 @@ def test_cross_coupled_seal_destabilises_at_the_classical_threshold(tmp_path, se
     expected = _rigid_translation_eigenvalues(factor * threshold, c_total, c_total)
     assert (abscissa > 0) == grows, abscissa
     assert abscissa == pytest.approx(np.max(expected.real), abs=2e-3 * np.max(np.abs(expected)))
+
+
+def test_entry_points_register_their_tables_before_a_model_is_read(monkeypatch, tmp_path):
+    """A package ships an element through an entry point of the group
+    ``onboard.element_tables``: its module is imported (and registers) the first time a model
+    file is read, so the model file may use its table."""
+    import importlib.metadata
+
+    loaded = []
+
+    class Point:
+        def load(self):
+            loaded.append("seals")
+            element_tables.register(element_tables.ElementTable(
+                "seals", SEAL_FIELDS, lambda model, name, values: Seal(name, **values)))
+
+    def entry_points(group):
+        return [Point()] if group == "onboard.element_tables" else []
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+    monkeypatch.setattr(element_tables, "_ENTRY_POINTS_LOADED", False)
+    try:
+        from onboard.codegen.model import load_model
+
+        _files(tmp_path, 1e5)
+        model = load_model(tmp_path / "model.toml")
+        assert loaded == ["seals"]
+        assert model.element_tables["seals"]["centre"]["stiffness_xz"] == pytest.approx(1e5)
+    finally:
+        element_tables.unregister("seals")

@@ -175,7 +175,7 @@ def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "")
     from onboard.codegen import element_tables
 
     c = _Context(file)
-    check_keys(data, TOP_KEYS + tuple(element_tables.TABLES), file=file)
+    check_keys(data, TOP_KEYS + element_tables.keys(), file=file)
     name = check_value(data["name"], Spec("string"), file=file, field="name").strip() \
         if "name" in data else None
     if not name:

@@ -60,12 +60,12 @@ import numpy as np
 
 from onboard.codegen.assembly import assemble_model
 from onboard.codegen.errors import InputError
-from onboard.codegen.forces import (BaseKinematics, Context, ForceElement, StationMotion,
+from onboard.codegen.forces import (BaseKinematics, Context, ForceElement, Output, StationMotion,
                                     check_element_result)
 from onboard.codegen.parameters import parameter_table
 from onboard.codegen.reduction import modal_basis, project, reduction_stiffness
 from onboard.codegen.stations import Station
-from onboard.codegen.system import OutputSpec, System
+from onboard.codegen.system import System
 
 #: keyword names of ``derivation.elements.force_coefficients`` / ``matrix_coefficients``
 KINEMATIC_NAMES = ("x0", "y0", "z0", "x0_dot", "y0_dot", "z0_dot", "x0_ddot", "y0_ddot",
@@ -340,7 +340,7 @@ def _modal_force(basis, sym: _Symbols, matrix_terms, vector_terms, assembled, un
 class _ElementTerms:
     """What the force elements add: the modal force including their station forces, their
     state derivatives in element order, the station motions, and the merged element
-    outputs ({name: OutputSpec}, {name: [values]})."""
+    outputs ({name: Output}, {name: [values]})."""
 
     force: Any
     state_derivatives: list
@@ -355,8 +355,8 @@ def _merge_output(e, out, values, specs: dict, merged: dict):
     values and their labels of the first dim."""
     spec = specs.get(out.name)
     if spec is None:
-        specs[out.name] = OutputSpec(out.name, tuple(out.dims),
-                                     {d: list(out.coords[d]) for d in out.dims}, out.unit)
+        specs[out.name] = Output(out.name, tuple(out.dims),
+                                 {d: list(out.coords[d]) for d in out.dims}, out.unit)
         merged[out.name] = values
         return
     same_inner = all(list(out.coords[d]) == spec.coords[d] for d in spec.dims[1:])
@@ -426,12 +426,12 @@ def _output_function(sym: _Symbols, stations: dict, terms: _ElementTerms):
                                     (motions[s].x, motions[s].z)]) if station_names \
         else casadi.SX(0, 1)
     axes = {"base_axis": ["x", "y", "z"]}
-    layout = [OutputSpec("displacement", ("station", "axis"),
+    layout = [Output("displacement", ("station", "axis"),
                          {"station": station_names, "axis": ["x", "z"]}, "m"),
-              OutputSpec("speed", (), {}, "rad/s"),
-              OutputSpec("spin_angle", (), {}, "rad"),
-              OutputSpec("base_acceleration", ("base_axis",), dict(axes), "m/s^2"),
-              OutputSpec("gravity", ("base_axis",), dict(axes), "m/s^2")]
+              Output("speed", (), {}, "rad/s"),
+              Output("spin_angle", (), {}, "rad"),
+              Output("base_acceleration", ("base_axis",), dict(axes), "m/s^2"),
+              Output("gravity", ("base_axis",), dict(axes), "m/s^2")]
     values = [displacement, sym.omega, sym.spin,
               casadi.vertcat(*[casadi.SX(a) for a in sym.base.acceleration]),
               casadi.vertcat(*[casadi.SX(g) for g in sym.gravity_vector])]

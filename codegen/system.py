@@ -1,5 +1,6 @@
 """The built model: :class:`System` (CasADi Functions and the layouts of x, p and the outputs)
-and :class:`OutputSpec` (one named output of the ``outputs`` Function).
+(its ``output_layout`` is a list of :class:`codegen.forces.Output`, one per output of the
+``outputs`` Function, in order).
 
 :func:`codegen.rhs.build` makes them; see :mod:`codegen.rhs` for the layouts of x and p and
 the equation (eq. 2.5) that ``rhs`` evaluates.
@@ -15,25 +16,6 @@ import casadi
 import numpy as np
 
 from onboard.codegen.errors import InputError
-
-
-@dataclass
-class OutputSpec:
-    """One output of ``System.outputs``: its values are the row-major flattening of an array
-    with axes ``dims`` labelled by ``coords`` {dim: labels}, in ``unit`` (SI); no dims: a
-    scalar."""
-
-    name: str
-    dims: tuple
-    coords: dict
-    unit: str
-
-    @property
-    def size(self):
-        n = 1
-        for d in self.dims:
-            n *= len(self.coords[d])
-        return n
 
 
 @dataclass

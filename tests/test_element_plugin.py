@@ -51,13 +51,11 @@ class Seal(ForceElement):
                                                                    f"{self.name}.z")}, "N")]
 
     def evaluate(self, ctx):
-        m, p = ctx.stations[self.name], ctx.parameters
-        fx = -(p["stiffness_xx"] * m.x + p["stiffness_xz"] * m.z
-               + p["damping_xx"] * m.x_dot + p["damping_xz"] * m.z_dot)
-        fz = -(p["stiffness_zx"] * m.x + p["stiffness_zz"] * m.z
-               + p["damping_zx"] * m.x_dot + p["damping_zz"] * m.z_dot)
-        return ElementResult(forces={self.name: StationForce(fx, fz)},
-                             outputs={"seal_force": [fx, fz]})
+        motion, p = ctx.stations[self.name], ctx.parameters
+        d, v = (motion.x, motion.z), (motion.x_dot, motion.z_dot)
+        f = [-sum(p[f"stiffness_{a}{b}"] * d[j] + p[f"damping_{a}{b}"] * v[j]
+                  for j, b in enumerate("xz")) for a in "xz"]
+        return ElementResult(forces={self.name: StationForce(*f)}, outputs={"seal_force": f})
 
 
 SEAL_FIELDS = {"position": Spec("length"),

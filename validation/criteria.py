@@ -23,7 +23,7 @@ def _rel(value, reference):
 
 def series(results: StudyResults, group: str, key: str, scale: float = 1.0):
     """(levels G, values) of a test series, in the plan's order."""
-    runs = [r for r in results.runs if r.group == group]
+    runs = results.group(group)
     return (np.array([r.level for r in runs]),
             np.array([results.metrics[r.name][key] * scale for r in runs]))
 
@@ -139,7 +139,7 @@ def _drop_lines(results: StudyResults, lines: _Lines) -> None:
 
 def _harmonic_lines(results: StudyResults, lines: _Lines) -> None:
     """Harmonic 20 Hz standstill: the level (G) at which contact starts, the displacements."""
-    if not any(r.group == "harmonic_0rpm" for r in results.runs):
+    if not results.group("harmonic_0rpm"):
         return
     levels, de = series(results, "harmonic_0rpm", "peak_load_DE")
     _, nde = series(results, "harmonic_0rpm", "peak_load_NDE")
@@ -153,7 +153,7 @@ def _harmonic_lines(results: StudyResults, lines: _Lines) -> None:
 
 def _shock_lines(results: StudyResults, lines: _Lines) -> None:
     """Shocks at 9 500 rpm: the displacements and the DE load (N) at the top level, 3.1 G."""
-    if not any(r.group == "shock_9500rpm" for r in results.runs):
+    if not results.group("shock_9500rpm"):
         return
     levels = lines.add_displacement("shock", "shock_9500rpm", "shock 9 500 rpm",
                                     "Table 4.10 Num")

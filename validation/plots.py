@@ -44,7 +44,7 @@ def _series_figures(results: StudyResults, plt, save) -> None:
     acceleration level (G) of the harmonic and shock series, with the seed's."""
     for group, prefix, title in (("harmonic_0rpm", "harmonic", "Harmonic 20 Hz, standstill"),
                                  ("shock_9500rpm", "shock", "Shocks at 9 500 rpm")):
-        if not any(r.group == group for r in results.runs):
+        if not results.group(group):
             continue
         levels_seed = SEED[f"{prefix}_levels"]
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4))

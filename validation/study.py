@@ -30,6 +30,10 @@ class StudyResults:
     total_wall_time: float = 0.0
     partial: bool = False             # interrupted (SIGINT/SIGTERM): only finished runs kept
 
+    def group(self, name: str) -> list:
+        """The runs of one group of the plan, in plan order."""
+        return [r for r in self.runs if r.group == name]
+
 
 def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
               progress: bool | None = None, static: bool = True) -> StudyResults:

@@ -109,30 +109,34 @@ def _drop_section(results: StudyResults) -> list[str]:
     return lines
 
 
+def _loads(metrics: dict) -> str:
+    """"DE / NDE" peak loads (N) of one run's metrics."""
+    return f"{metrics['peak_load_DE']:.1f} / {metrics['peak_load_NDE']:.1f}"
+
+
+#: rigid diagnosis run -> (the file's run, label, the seed's peak loads in N)
+_RIGID_PAIRS = {"rigid_drop_at_rest": ("drop_at_rest", "drop at rest", "about 370 at DE"),
+                "rigid_shock_9500rpm_3.1G": ("shock_9500rpm_3.1G", "shock 3.1 G, 9 500 rpm",
+                                             "582 / 312"),
+                "rigid_amb_off_1.1G": ("amb_off_1.1G", "AMBs off, 1.1 G (unperturbed run)",
+                                       "about 1 500")}
+
+
 def _rigid_section(results: StudyResults) -> list[str]:
     """Diagnosis: peak loads (N) of the file's runs against the rotor kept rigid."""
-    m = results.metrics
-    rigid = [r for r in results.runs if r.group == "rigid"]
-    if not rigid:
+    if not results.group("rigid"):
         return []
-    lines = []
-    pairs = {"rigid_drop_at_rest": ("drop_at_rest", "drop at rest", "about 370 at DE"),
-             "rigid_shock_9500rpm_3.1G": ("shock_9500rpm_3.1G", "shock 3.1 G, 9 500 rpm",
-                                          "582 / 312"),
-             "rigid_amb_off_1.1G": ("amb_off_1.1G", "AMBs off, 1.1 G (unperturbed run)",
-                                    "about 1 500")}
-    lines += ["## Diagnosis: the same file with the rotor kept rigid (4 modes)", "",
+    lines = ["## Diagnosis: the same file with the rotor kept rigid (4 modes)", "",
               "Peak TDB normal loads DE / NDE (N). The contact law is the file's; only the "
               "number of modes kept changes (the file's reduction is converged: "
               "[drop_investigation.md](drop_investigation.md)).", "",
               "| test | flexible (model file) | rigid (4 modes) | seed |", "|---|---|---|---|"]
-    for r in rigid:
-        flexible, label, seed = pairs.get(r.name, (None, r.name, "-"))
-        a = m.get(flexible)
-        b = m[r.name]
-        left = "-" if a is None else f"{a['peak_load_DE']:.1f} / {a['peak_load_NDE']:.1f}"
-        lines.append(f"| {label} | {left} | {b['peak_load_DE']:.1f} / "
-                     f"{b['peak_load_NDE']:.1f} | {seed} |")
+    for r in results.group("rigid"):
+        flexible, label, seed = _RIGID_PAIRS.get(r.name, (None, r.name, "-"))
+        a = results.metrics.get(flexible)
+        b = results.metrics[r.name]
+        left = "-" if a is None else _loads(a)
+        lines.append(f"| {label} | {left} | {_loads(b)} | {seed} |")
     lines.append("")
     return lines
 
@@ -140,11 +144,11 @@ def _rigid_section(results: StudyResults) -> list[str]:
 def _dashpot_section(results: StudyResults) -> list[str]:
     """Diagnosis: the drop with the seed's series-dashpot reading of c_eq (N s/m)."""
     m = results.metrics
-    if "dashpots_drop_at_rest" not in m:
+    v = m.get("dashpots_drop_at_rest")
+    if v is None:
         return []
     lines = []
     c = equivalent_dampings(results.rig_dir / "model.toml")
-    v = m["dashpots_drop_at_rest"]
     a = m.get("drop_at_rest")
 
     def ceq(reading):
@@ -159,14 +163,13 @@ def _dashpot_section(results: StudyResults) -> list[str]:
               "|---|---|---|---|"]
     if a is not None:
         lines.append(f"| model file (first-order impedance) | {ceq('impedance')} | "
-                     f"{a['peak_load_DE']:.1f} / {a['peak_load_NDE']:.1f} | about 370 at DE |")
+                     f"{_loads(a)} | about 370 at DE |")
     if "rigid_drop_at_rest" in m:
         b = m["rigid_drop_at_rest"]
         lines.append(f"| rotor kept rigid (4 modes), first-order impedance | "
-                     f"{ceq('impedance')} | {b['peak_load_DE']:.1f} / "
-                     f"{b['peak_load_NDE']:.1f} | about 370 at DE |")
+                     f"{ceq('impedance')} | {_loads(b)} | about 370 at DE |")
     lines.append(f"| series dashpots (in memory) | {ceq('dashpots')} | "
-                 f"{v['peak_load_DE']:.1f} / {v['peak_load_NDE']:.1f} | about 370 at DE |")
+                 f"{_loads(v)} | about 370 at DE |")
     lines.append("")
     return lines
 
@@ -182,7 +185,7 @@ def _series_sections(results: StudyResults) -> list[str]:
             ("shock_9500rpm", "Shocks of 20 ms at 9 500 rpm (Table 4.10, numerical rows)",
              ("shock_levels", "shock_displacement_DE", "shock_displacement_NDE",
               "shock_load_DE", "shock_load_NDE"))):
-        runs = [r for r in results.runs if r.group == group]
+        runs = results.group(group)
         if not runs:
             continue
         seed = {k: dict(zip(SEED[seed_keys[0]], SEED[k])) for k in seed_keys[1:]}
@@ -244,7 +247,7 @@ def _amb_off_section(results: StudyResults) -> list[str]:
 def _speed_section(results: StudyResults) -> list[str]:
     """Harmonic 1.1 G at speed (full study): displacements, loads, currents, late contact."""
     m = results.metrics
-    speed_runs = [r for r in results.runs if r.group == "harmonic_speed"]
+    speed_runs = results.group("harmonic_speed")
     if not speed_runs:
         return []
     lines = ["## Harmonic 1.1 G at speed (scenario files' ramp and hold)", "",

@@ -19,7 +19,8 @@ from scipy.optimize import linear_sum_assignment
 
 from onboard.codegen.errors import InputError
 
-from .modal import BACKWARD, FORWARD, NONE, PLANAR, STABILITY_TOLERANCE, Modes, modal_analysis
+from .modal import (BACKWARD, FORWARD, NONE, PLANAR, REAL, STABILITY_TOLERANCE, Modes,
+                    modal_analysis)
 
 RPM = 2 * np.pi / 60.0  # rad/s per rpm
 
@@ -102,9 +103,14 @@ def track_modes(mode_sets: Sequence[Modes], eigenvalue_weight: float = 1.0) -> n
 
 
 def _majority_whirl(labels) -> str:
+    """The whirl of a track: the more frequent of forward and backward over the speeds, else
+    planar, else real (overdamped at every speed), else none."""
     counted = Counter(l for l in labels if l in (FORWARD, BACKWARD))
     if not counted:
-        return PLANAR if any(l == PLANAR for l in labels) else NONE
+        for label in (PLANAR, REAL):
+            if any(l == label for l in labels):
+                return label
+        return NONE
     return counted.most_common(1)[0][0]
 
 

@@ -48,9 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if not getattr(args, "_run", None):
+    if not getattr(args, "_run", None):  # `onboard` alone asks what there is to run
         parser.print_help()
-        return 1
+        return 0
     try:
         return int(args._run(args) or 0)
     except InputError as error:

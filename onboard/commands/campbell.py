@@ -22,10 +22,17 @@ def add_arguments(parser):
     parser.add_argument("--out", metavar="FILE.nc", help="write the Dataset to netCDF")
     parser.add_argument("--harmonics", default="1", metavar="N[,N...]",
                         help="excitation orders of the nX lines (default 1)")
-    parser.add_argument("--max-frequency", type=float, default=None, metavar="HZ")
+    parser.add_argument("--max-frequency", type=float, default=None, metavar="HZ",
+                        help="keep only modes whose lowest frequency is at most this "
+                             "(default: all modes)")
     parser.add_argument("--min-frequency", type=float, default=1.0, metavar="HZ",
                         help="drop modes that stay below this frequency (default 1 Hz)")
-    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter (SI), e.g. "
+                             "controllers.pid.derivative_gain=4; repeatable")
+    parser.add_argument("--all-modes", action="store_true",
+                        help="plot up to the highest mode instead of the band that holds "
+                             "the critical speeds")
 
 
 def run(args) -> int:
@@ -42,7 +49,8 @@ def run(args) -> int:
                           harmonics=harmonics, max_frequency=args.max_frequency,
                           min_frequency=args.min_frequency)
     if args.plot:
-        cb.plot(data, args.plot, title=f"Campbell diagram: {args.model}")
+        cb.plot(data, args.plot, title=f"Campbell diagram: {args.model}",
+                all_modes=args.all_modes)
     if args.out:
         out = data.copy()
         out["unstable"] = out["unstable"].astype("int8")

@@ -2,7 +2,9 @@
 
 The closed loop (rotor, controllers, amplifiers, linearised AMB forces) is linearised about
 the levitated equilibrium under gravity at the given spin speed (simulate.linearise); the
-modes are listed with frequency (Hz), damping ratio, log decrement and whirl direction.
+modes are listed with frequency (Hz), damping ratio, log decrement, decay rate -Re(lambda)
+(1/s) and whirl direction; a real pole (or a pair too damped to complete a cycle, damping
+ratio >= 0.999) is listed as "0 (real)" with whirl "real" and its decay rate.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ def add_arguments(parser):
                              "seed 4.4.2), e.g. amb.DE=2e6")
     parser.add_argument("--min-frequency", type=float, default=1.0, metavar="HZ",
                         help="hide modes below this damped frequency (default 1 Hz)")
-    parser.add_argument("--max-frequency", type=float, default=None, metavar="HZ")
+    parser.add_argument("--max-frequency", type=float, default=None, metavar="HZ",
+                        help="hide modes above this damped frequency (default: none hidden)")
 
 
 def run(args) -> int:
@@ -39,11 +42,14 @@ def run(args) -> int:
         return 0
     print(f"{result['model']} at {result['speed_rpm']:g} rpm "
           f"(spectral abscissa {result['spectral_abscissa']:.4g} 1/s)")
-    print(f"{'mode':>4} {'freq (Hz)':>11} {'damping':>9} {'log dec':>9}  whirl")
+    print(f"{'mode':>4} {'freq (Hz)':>11} {'damping':>9} {'log dec':>9} {'decay (1/s)':>12}  whirl")
     for k, (f, z, d, w, u) in enumerate(zip(result["frequencies_hz"], result["damping_ratios"],
                                             result["log_decrements"], result["whirl"],
                                             result["unstable"])):
-        print(f"{k:>4} {f:11.3f} {z:9.4f} {d:9.4f}  {w}{'  UNSTABLE' if u else ''}")
+        decay = d * f   # -Re(lambda) = delta Im(lambda) / (2 pi)
+        shown = f"{'0 (real)':>11} {z:9.4f} {'-':>9}" if w == "real" else \
+            f"{f:11.3f} {z:9.4f} {d:9.4f}"
+        print(f"{k:>4} {shown} {decay:12.4g}  {w}{'  UNSTABLE' if u else ''}")
     if result["static_currents_A"]:
         print("static control currents (A): " + ", ".join(
             f"{k} {v:.4f}" for k, v in result["static_currents_A"].items()))

@@ -18,12 +18,17 @@ HELP = "ISO 14839-3 sensitivity peaks and zones, equivalent stiffness/damping pe
 
 def add_arguments(parser):
     parser.add_argument("model", help="model TOML file")
-    parser.add_argument("--speed", type=float, required=True, metavar="RPM")
-    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--speed", type=float, required=True, metavar="RPM",
+                        help="spin speed in rpm at which the loop is linearised")
+    parser.add_argument("--json", action="store_true",
+                        help="print the peaks (linear, dB), their frequencies (Hz) and zones "
+                             "per action line and the MIMO peak as JSON")
     parser.add_argument("--plot", metavar="FILE", help="write |S| and Figure 2.13 curves")
     parser.add_argument("--frequencies", default="1:5000:600", metavar="FMIN:FMAX:N",
                         help="log-spaced frequency grid in Hz (default 1:5000:600)")
-    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a parameter (SI), e.g. "
+                             "controllers.pid.derivative_gain=4; repeatable")
 
 
 def run(args) -> int:

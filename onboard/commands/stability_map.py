@@ -12,15 +12,20 @@ HELP = "Floquet stability map for harmonic base rotation, or spectral abscissa o
 
 def add_arguments(parser):
     parser.add_argument("spec", help="stability-map TOML specification")
-    parser.add_argument("--plot", metavar="FILE")
-    parser.add_argument("--out", metavar="FILE.nc")
+    parser.add_argument("--plot", metavar="FILE",
+                        help="write the map (PNG, PDF...): growth rate or spectral abscissa "
+                             "in 1/s on a colour scale centred on zero, stability boundary")
+    parser.add_argument("--out", metavar="FILE.nc",
+                        help="write the map to netCDF (checkpointed while it runs; see "
+                             "--resume)")
     parser.add_argument("--scheduler", default=None,
                         help="'serial', or a Dask scheduler address tcp://host:port "
                              "(default: local processes)")
     parser.add_argument("--workers", type=int, default=None, help="local processes")
     parser.add_argument("--resume", action="store_true",
                         help="continue a partial --out file (points already done are kept)")
-    parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="do not draw the progress bar")
 
 
 def run(args) -> int:

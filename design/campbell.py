@@ -19,7 +19,7 @@ from scipy.optimize import linear_sum_assignment
 
 from onboard.codegen.errors import InputError
 
-from .modal import (BACKWARD, FORWARD, NONE, PLANAR, REAL, STABILITY_TOLERANCE, Modes,
+from .modal import (BACKWARD, FORWARD, NONE, PLANAR, STABILITY_TOLERANCE, Modes,
                     modal_analysis)
 
 RPM = 2 * np.pi / 60.0  # rad/s per rpm
@@ -104,13 +104,10 @@ def track_modes(mode_sets: Sequence[Modes], eigenvalue_weight: float = 1.0) -> n
 
 def _majority_whirl(labels) -> str:
     """The whirl of a track: the more frequent of forward and backward over the speeds, else
-    planar, else real (overdamped at every speed), else none."""
+    planar if any, else none."""
     counted = Counter(l for l in labels if l in (FORWARD, BACKWARD))
     if not counted:
-        for label in (PLANAR, REAL):
-            if any(l == label for l in labels):
-                return label
-        return NONE
+        return PLANAR if any(l == PLANAR for l in labels) else NONE
     return counted.most_common(1)[0][0]
 
 
@@ -305,38 +302,95 @@ def to_json(data: xr.Dataset) -> dict:
     return out
 
 
-def plot(data: xr.Dataset, path=None, *, title: str = "Campbell diagram"):
-    """Campbell plot: forward solid, backward dashed, unstable points as red crosses,
-    nX lines dotted, critical speeds as circles. Saved to ``path`` if given (Agg backend)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+#: line style of a mode by its whirl; colours come from a 20-colour cycle
+_WHIRL_STYLES = {FORWARD: "-", BACKWARD: "--", PLANAR: "-.", NONE: ":"}
+
+
+def band_limit(data: xr.Dataset, margin: float = 1.3) -> float:
+    """Top of the frequency band (Hz) a Campbell plot shows by default: ``margin`` times
+    the highest of the critical-speed frequencies n Omega_c / (2 pi) and the nX lines at
+    the top speed, so the critical speeds and the excitation they come from fill the plot."""
+    tops = [float(np.nanmax(data["harmonic_line"].values))] if data.sizes["harmonic"] else []
+    if data.sizes["critical"]:
+        tops.append(float(np.max(data["critical_harmonic"].values
+                                 * data["critical_speed"].values / (2 * np.pi))))
+    finite = data["frequency"].values[np.isfinite(data["frequency"].values)]
+    top = max(tops) if tops else (float(np.max(finite)) if finite.size else 1.0)
+    return margin * max(top, 1e-9)
+
+
+def _label_critical_speeds(ax, rpm, freqs, span):
+    """One 'NNNN rpm' label per group of critical speeds closer than 3 % of the speed span
+    (e.g. a forward/backward pair), the group's speed range when it holds several."""
+    order = np.argsort(rpm)
+    groups, current = [], [order[0]]
+    for k in order[1:]:
+        if rpm[k] - rpm[current[-1]] <= 0.03 * span:
+            current.append(k)
+        else:
+            groups.append(current)
+            current = [k]
+    groups.append(current)
+    right = ax.get_xlim()[1]
+    for n, group in enumerate(groups):
+        lo, hi = float(np.min(rpm[group])), float(np.max(rpm[group]))
+        text = f"{lo:.0f} rpm" if hi - lo < 0.5 else f"{lo:.0f}-{hi:.0f} rpm"
+        near_end = hi > right - 0.15 * span   # below-left there, else below-right
+        ax.annotate(text, (hi if not near_end else lo, float(np.min(freqs[group]))),
+                    textcoords="offset points", xytext=(-6 if near_end else 6, -10 - 8 * (n % 2)),
+                    ha="right" if near_end else "left", fontsize=7,
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                          "alpha": 0.8})
+
+
+def plot(data: xr.Dataset, path=None, *, title: str = "Campbell diagram",
+         all_modes: bool = False):
+    """Campbell plot: damped frequency (Hz) of each tracked mode against spin speed (rpm),
+    forward solid, backward dashed, planar dash-dot, none dotted, unstable points as
+    red crosses, nX lines n Omega / (2 pi) black dotted, critical speeds as circles with
+    their speed in rpm. By default the frequency axis stops at :func:`band_limit` (the band
+    that holds the critical speeds) and only the modes in it are drawn; ``all_modes`` draws
+    every mode up to the highest. The legend sits outside the axes. Saved to ``path`` at
+    simulate.plots.DPI if given (Agg backend)."""
+    from onboard.simulate.plots import plt, save_figure
 
     rpm = data["speed_rpm"].values
-    fig, ax = plt.subplots(figsize=(7, 5))
+    freq = data["frequency"].values
+    finite = freq[np.isfinite(freq)]
+    top = 1.05 * float(np.max(finite)) if all_modes and finite.size else band_limit(data)
+    fig, ax = plt.subplots(figsize=(8.5, 5))
+    tab20 = plt.get_cmap("tab20").colors
+    colours = tab20[0::2] + tab20[1::2]   # the ten strong colours, then their light tones
     for m in range(data.sizes["mode"]):
-        style = {"forward": "-", "backward": "--"}.get(str(data["mode_whirl"].values[m]), ":")
-        ax.plot(rpm, data["frequency"].values[:, m], style, lw=1.4,
-                label=f"mode {m} ({data['mode_whirl'].values[m]})")
-        bad = data["unstable"].values[:, m]
-        if np.any(bad):
-            ax.plot(rpm[bad], data["frequency"].values[bad, m], "rx", ms=6)
+        column = freq[:, m]
+        if not np.any(column[np.isfinite(column)] <= top):
+            continue
+        whirl = str(data["mode_whirl"].values[m])
+        ax.plot(rpm, column, _WHIRL_STYLES.get(whirl, ":"), color=colours[m % len(colours)],
+                lw=1.4, label=f"mode {m} {whirl} ({np.nanmin(column):.3g}-"
+                              f"{np.nanmax(column):.3g} Hz)")
+    bad = data["unstable"].values & np.isfinite(freq)
+    if np.any(bad):
+        ax.plot(np.broadcast_to(rpm[:, None], freq.shape)[bad], freq[bad], "rx", ms=6,
+                label="unstable")
     for h in range(data.sizes["harmonic"]):
-        ax.plot(rpm, data["harmonic_line"].values[h], "k:", lw=1.0)
-        ax.annotate(f"{data['harmonic'].values[h]:g}X", (rpm[-1], data["harmonic_line"].values[h][-1]))
+        line = data["harmonic_line"].values[h]
+        ax.plot(rpm, line, "k:", lw=1.0)
+        inside = np.flatnonzero(line <= top)   # label where the line leaves the plot
+        if inside.size:
+            k = int(inside[-1])
+            ax.annotate(f"{data['harmonic'].values[h]:g}X", (rpm[k], line[k]),
+                        textcoords="offset points", xytext=(-14, 4), fontsize=8)
+    ax.set_xlim(rpm[0], rpm[-1] if rpm[-1] > rpm[0] else rpm[0] + 1.0)
     if data.sizes["critical"]:
+        speeds = data["critical_speed_rpm"].values
         freqs = data["critical_harmonic"].values * data["critical_speed"].values / (2 * np.pi)
-        ax.plot(data["critical_speed_rpm"].values, freqs, "ko", mfc="none", label="critical speeds")
-    finite = data["frequency"].values[np.isfinite(data["frequency"].values)]
-    if finite.size:
-        ax.set_ylim(0, 1.1 * float(np.max(finite)))
+        ax.plot(speeds, freqs, "ko", mfc="none", label="critical speeds")
+        _label_critical_speeds(ax, speeds, freqs, float(rpm[-1] - rpm[0]) or 1.0)
+    ax.set_ylim(0, top)
     ax.set_xlabel("spin speed (rpm)")
-    ax.set_ylabel("frequency (Hz)")
-    ax.set_title(title)
+    ax.set_ylabel("damped natural frequency (Hz)")
+    ax.set_title(title + ("" if all_modes else " (band of the critical speeds)"), fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    return save_figure(fig, path, close=True)

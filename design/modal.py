@@ -31,7 +31,7 @@ FORWARD = "forward"
 BACKWARD = "backward"
 PLANAR = "planar"   # straight-line orbit: no whirl sense (e.g. degenerate pair at standstill)
 NONE = "none"       # no lateral motion at the stations (e.g. a controller mode)
-REAL = "real"       # a real pole, or a pair too damped to complete a cycle: no whirl sense
+REAL = "real"       # a real eigenvalue: a non-oscillating motion, no whirl sense
 
 #: Re(lambda) above this fraction of |lambda| marks a mode unstable: eig round-off on an undamped
 #: mode is about 1e-14 |lambda|; a physical growth rate is many orders larger.
@@ -41,8 +41,9 @@ STABILITY_TOLERANCE = 1e-9
 OSCILLATORY_TOLERANCE = 1e-7
 
 #: A pair with damping ratio zeta at or above this (log decrement above 140, |Im lambda| below
-#: 4.5 % of |lambda|) does not complete a visible cycle: it is a pair of real poles that the
-#: gyroscopic coupling split into a complex pair (exactly real at standstill), labelled REAL.
+#: 4.5 % of |lambda|) is *overdamped* in practice: it decays before completing a cycle. Such
+#: pairs are usually two real poles (x and z) that the gyroscopic coupling splits into a
+#: complex pair (exactly real at standstill); their whirl sense is that of the split.
 OVERDAMPED_DAMPING = 0.999
 
 #: Eigenvalues closer than this fraction of |lambda| form a degenerate cluster (e.g. the
@@ -71,8 +72,8 @@ class Modes:
     whirl_ratios : ndarray (n_modes,)
         w in [-1, 1] (module docstring); NaN when no lateral outputs were given.
     whirl : list of str
-        "forward", "backward", "planar", "real" (a real pole, or a pair with damping ratio
-        at least OVERDAMPED_DAMPING: no whirl sense) or "none" (no lateral motion).
+        "forward", "backward", "planar", "real" (a real eigenvalue with lateral motion) or
+        "none" (no lateral motion).
     vectors : complex ndarray (n_states, n_modes)
         State eigenvectors, unit 2-norm.
     shapes_x, shapes_z : complex ndarray (n_stations, n_modes) or None
@@ -90,6 +91,11 @@ class Modes:
     shapes_x: np.ndarray | None = None
     shapes_z: np.ndarray | None = None
     oscillatory: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+
+    @property
+    def overdamped(self) -> np.ndarray:
+        """True for real eigenvalues and pairs with damping ratio >= OVERDAMPED_DAMPING."""
+        return ~self.oscillatory | (self.damping_ratios >= OVERDAMPED_DAMPING)
 
     @property
     def unstable(self) -> np.ndarray:
@@ -121,21 +127,22 @@ def _eigenpairs(a):
     return values, vectors / np.linalg.norm(vectors, axis=0, keepdims=True), oscillatory
 
 
-def _classify(ratios, whirl, shapes_x, shapes_z, oscillatory, damping, sense,
-              planar_tolerance, motion_tolerance) -> None:
+def _classify(ratios, whirl, shapes_x, shapes_z, oscillatory, sense, planar_tolerance,
+              motion_tolerance) -> None:
     """Fill the whirl ratio and label of each mode whose lateral amplitude
     sqrt(sum |x|^2 + |z|^2) exceeds ``motion_tolerance`` times the largest (in place): the
-    whirl ratio of the oscillatory ones, the label REAL for real poles and for pairs with
-    damping ratio >= OVERDAMPED_DAMPING, classify_whirl of the ratio for the others."""
+    whirl ratio and :func:`classify_whirl` label of an oscillatory mode, REAL for a real
+    eigenvalue."""
     amplitude = np.sqrt(np.sum(np.abs(shapes_x) ** 2 + np.abs(shapes_z) ** 2, axis=0))
     largest = float(np.max(amplitude)) if len(amplitude) else 0.0
     for k in range(len(ratios)):
         if amplitude[k] <= motion_tolerance * largest:
             continue
-        if oscillatory[k]:
-            ratios[k] = sense * whirl_ratio(shapes_x[:, k], shapes_z[:, k])
-        real = not oscillatory[k] or damping[k] >= OVERDAMPED_DAMPING
-        whirl[k] = REAL if real else classify_whirl(ratios[k], planar_tolerance)
+        if not oscillatory[k]:
+            whirl[k] = REAL
+            continue
+        ratios[k] = sense * whirl_ratio(shapes_x[:, k], shapes_z[:, k])
+        whirl[k] = classify_whirl(ratios[k], planar_tolerance)
 
 
 def _as_square(matrix, name="state_matrix") -> np.ndarray:
@@ -236,7 +243,7 @@ def modal_analysis(state_matrix, x_rows=None, z_rows=None, *, spin_direction: fl
         vectors = _rotate_degenerate(values, vectors, oscillatory, cx, cz)
         shapes_x = cx @ vectors
         shapes_z = cz @ vectors
-        _classify(ratios, whirl, shapes_x, shapes_z, oscillatory, damping,
+        _classify(ratios, whirl, shapes_x, shapes_z, oscillatory,
                   1.0 if spin_direction >= 0 else -1.0, planar_tolerance, motion_tolerance)
 
     return Modes(eigenvalues=values, frequencies=frequencies, natural_frequencies=natural,

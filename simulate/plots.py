@@ -33,13 +33,26 @@ import numpy as np  # noqa: E402
 #: plotted as micrometres (m -> um), the scale rotordynamicists read
 _LENGTH_SCALE = 1e6
 
+#: resolution of every figure onboard writes (dots per inch): 150 dpi keeps the 6-8 pt
+#: legend and tick labels legible when the figure is printed or pasted into a report
+DPI = 150
 
-def _finish(fig, path):
+
+def save_figure(fig, path, close: bool = False):
+    """Lay ``fig`` out and write it to ``path`` (parent folders made) at :data:`DPI`, with
+    the legends drawn outside the axes kept inside the picture; returns ``fig``."""
+    fig.set_dpi(DPI)
     fig.tight_layout()
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=DPI, bbox_inches="tight")
+        if close:
+            plt.close(fig)
     return fig
+
+
+def _finish(fig, path):
+    return save_figure(fig, path)
 
 
 def _series(variable):

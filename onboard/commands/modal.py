@@ -3,8 +3,9 @@
 The closed loop (rotor, controllers, amplifiers, linearised AMB forces) is linearised about
 the levitated equilibrium under gravity at the given spin speed (simulate.linearise); the
 modes are listed with frequency (Hz), damping ratio, log decrement, decay rate -Re(lambda)
-(1/s) and whirl direction; a real pole (or a pair too damped to complete a cycle, damping
-ratio >= 0.999) is listed as "0 (real)" with whirl "real" and its decay rate.
+(1/s) and whirl direction. A pair with damping ratio >= 0.999 (design.modal.OVERDAMPED_DAMPING,
+in practice two real poles split by the gyroscopic coupling) is marked "overdamped": it
+decays before completing a cycle of its (slow) whirl.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ def add_arguments(parser):
 
 def run(args) -> int:
     from onboard.design import study
+    from onboard.design.modal import OVERDAMPED_DAMPING
 
     result = study.modal(args.model, args.speed, study.parse_overrides(args.set),
                          min_frequency=args.min_frequency, max_frequency=args.max_frequency,
@@ -47,9 +49,9 @@ def run(args) -> int:
                                             result["log_decrements"], result["whirl"],
                                             result["unstable"])):
         decay = d * f   # -Re(lambda) = delta Im(lambda) / (2 pi)
-        shown = f"{'0 (real)':>11} {z:9.4f} {'-':>9}" if w == "real" else \
-            f"{f:11.3f} {z:9.4f} {d:9.4f}"
-        print(f"{k:>4} {shown} {decay:12.4g}  {w}{'  UNSTABLE' if u else ''}")
+        note = ", overdamped" if z >= OVERDAMPED_DAMPING else ""
+        print(f"{k:>4} {f:11.3f} {z:9.4f} {d:9.4f} {decay:12.4g}  {w}{note}"
+              f"{'  UNSTABLE' if u else ''}")
     if result["static_currents_A"]:
         print("static control currents (A): " + ", ".join(
             f"{k} {v:.4f}" for k, v in result["static_currents_A"].items()))

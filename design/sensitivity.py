@@ -297,48 +297,82 @@ def close_loop(plant_a, plant_b, plant_c, controller_a, controller_b, controller
     return a, b, c
 
 
-def plot(stiffness: xr.Dataset | None = None, sensitivity: xr.Dataset | None = None, path=None):
-    """Figure 2.13 style (|H|, phase, k, c) and |S| in dB with the ISO zone limits."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+#: shading of the ISO 14839-3 zones on the |S| panel (A green to D red)
+_ZONE_COLOURS = {"A": "#d9f0d3", "B": "#fff2c2", "C": "#fdd9b5", "D": "#f7c4c4"}
+_LINE_STYLES = ("-", "--", "-.", ":")
+
+
+def _stiffness_panels(ax_k, ax_phase, stiffness):
+    """Seed Figure 2.13 of one action line: k = Re H and c w = Im H (MN/m, linear) and the
+    phase of H (deg) with the band 0 - 90 deg (k > 0 and c > 0) shaded."""
+    f = stiffness["frequency"].values
+    ax_k.semilogx(f, stiffness["stiffness"].values * 1e-6, label="stiffness k = Re H")
+    ax_k.semilogx(f, stiffness["damping"].values * 2 * np.pi * f * 1e-6, "--",
+                  label="damping x frequency c w = Im H")
+    ax_k.axhline(0, color="k", lw=0.5)
+    ax_k.set_ylabel("dynamic stiffness (MN/m)")
+    ax_k.legend(fontsize=7, loc="upper left")
+    phase = np.degrees(np.unwrap(np.radians(stiffness["phase"].values)))  # no 360 deg jumps
+    ax_phase.semilogx(f, phase)
+    ax_phase.axhspan(0, 90, color="0.9", label="k > 0 and c > 0")
+    low, high = min(-180.0, float(np.nanmin(phase))), max(180.0, float(np.nanmax(phase)))
+    ax_phase.set_ylim(low, high)
+    ax_phase.set_yticks(np.arange(90 * np.ceil(low / 90), high + 1, 90))
+    ax_phase.set_ylabel("phase of H (deg)")
+    ax_phase.legend(fontsize=7, loc="lower left")
+
+
+def _sensitivity_panel(ax, sensitivity):
+    """|S| (dB) of every action line with its peak marked, on the ISO 14839-3 zones."""
+    f = sensitivity["frequency"].values
+    top = max(float(np.nanmax(sensitivity["magnitude_db"].values)), to_db(5.0)) + 3.0
+    bottom = float(np.nanmin(sensitivity["magnitude_db"].values)) - 2.0
+    edges = [bottom] + [float(to_db(limit)) for _, limit in ISO_14839_3_LIMITS] + [top]
+    for k, zone in enumerate("ABCD"):
+        ax.axhspan(edges[k], edges[k + 1], color=_ZONE_COLOURS[zone], zorder=0)
+        ax.annotate(f"zone {zone}", (1.0, min(edges[k + 1], top) - 0.4),
+                    xycoords=("axes fraction", "data"), xytext=(-4, 0),
+                    textcoords="offset points", ha="right", va="top", fontsize=7)
+    for k, name in enumerate(sensitivity["line"].values):
+        colour = f"C{k % 10}"
+        ax.semilogx(f, sensitivity["magnitude_db"].values[:, k], _LINE_STYLES[k % 4],
+                    color=colour, lw=1.1,
+                    label=f"{name}: peak {float(sensitivity['peak_db'][k]):.1f} dB at "
+                          f"{float(sensitivity['peak_frequency'][k]):.0f} Hz, zone "
+                          f"{sensitivity['zone'].values[k]}")
+        ax.plot(float(sensitivity["peak_frequency"][k]), float(sensitivity["peak_db"][k]),
+                "v", color=colour, ms=5)
+    ax.set_ylim(bottom, top)
+    ax.set_ylabel("sensitivity |S| (dB)")
+    ax.legend(fontsize=7, loc="lower right", title="action line (loop broken at its input)",
+              title_fontsize=7)
+
+
+def plot(stiffness: xr.Dataset | None = None, sensitivity: xr.Dataset | None = None, path=None,
+         *, title: str = "AMB robustness"):
+    """Seed Figure 2.13 of one action line (k and c w in MN/m, phase of H in deg; H from
+    :func:`bearing_dynamic_stiffness`) and |S| in dB of every action line on the ISO 14839-3
+    zones (A < 9.5 dB, B < 12 dB, C < 14 dB, D above), each peak marked, against frequency
+    (Hz). The stiffness panels name their action line (``stiffness["line"]``) in the title.
+    Saved to ``path`` at simulate.plots.DPI if given."""
+    from onboard.simulate.plots import plt, save_figure
 
     rows = (stiffness is not None) * 2 + (sensitivity is not None)
-    fig, axes = plt.subplots(max(rows, 1), 1, figsize=(7, 2.6 * max(rows, 1)), squeeze=False)
+    fig, axes = plt.subplots(max(rows, 1), 1, figsize=(8, 2.8 * max(rows, 1)), squeeze=False,
+                             sharex=True)
     axes = list(axes[:, 0])
     if stiffness is not None:
-        f = stiffness["frequency"].values
-        ax = axes.pop(0)
-        ax.semilogx(f, stiffness["stiffness"].values, label="k = Re H (N/m)")
-        ax.semilogx(f, stiffness["damping"].values * 2 * np.pi * f, label="c w = Im H (N/m)")
-        ax.axhline(0, color="k", lw=0.5)
-        scale = float(np.nanmax(np.abs(stiffness["stiffness"].values[:1]))) or 1.0
-        ax.set_yscale("symlog", linthresh=max(scale, 1.0))   # linear around the static value
-        ax.legend(fontsize=7)
-        ax.set_ylabel("N/m")
-        ax.grid(True, alpha=0.3)
-        ax = axes.pop(0)
-        ax.semilogx(f, stiffness["phase"].values)
-        ax.axhspan(0, 90, color="0.9")
-        ax.set_ylabel("phase of H (deg)")
-        ax.grid(True, alpha=0.3)
+        ax_k, ax_phase = axes[0], axes[1]
+        _stiffness_panels(ax_k, ax_phase, stiffness)
+        line = stiffness["line"].values if "line" in stiffness.coords else None
+        if line is not None and np.ndim(line) == 0:
+            ax_k.set_title(f"bearing dynamic stiffness H of action line {line} "
+                           "(seed Figure 2.13)", fontsize=9)
     if sensitivity is not None:
-        ax = axes.pop(0)
-        f = sensitivity["frequency"].values
-        for k, name in enumerate(sensitivity["line"].values):
-            ax.semilogx(f, sensitivity["magnitude_db"].values[:, k],
-                        label=f"{name}: peak {float(sensitivity['peak_db'][k]):.1f} dB, "
-                              f"zone {sensitivity['zone'].values[k]}")
-        for zone, limit in ISO_14839_3_LIMITS:
-            ax.axhline(to_db(limit), ls=":", color="k", lw=0.8)
-            ax.annotate(f"{zone}/{chr(ord(zone) + 1)}", (f[0], to_db(limit)), fontsize=7)
-        ax.set_ylabel("|S| (dB)")
-        ax.legend(fontsize=7)
-        ax.grid(True, alpha=0.3)
-    axes_all = fig.get_axes()
-    axes_all[-1].set_xlabel("frequency (Hz)")
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+        _sensitivity_panel(axes[-1], sensitivity)
+        axes[-1].set_title("sensitivity function, ISO 14839-3 zones", fontsize=9)
+    for ax in fig.get_axes():
+        ax.grid(True, which="both", alpha=0.25)
+    axes[-1].set_xlabel("frequency (Hz)")
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path, close=True)

@@ -50,7 +50,8 @@ def run(args) -> int:
         args.model, args.speed, study.parse_overrides(args.set),
         frequencies=np.geomspace(f_min, f_max, n))
     if args.plot:
-        sn.plot(stiffness.isel(line=0), report, args.plot)
+        sn.plot(stiffness.isel(line=0), report, args.plot,
+                title=f"AMB robustness: {args.model} at {args.speed:g} rpm")
     if args.json:
         print(json.dumps(summary, indent=1))
         return 0

@@ -216,8 +216,12 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
             resume=resume, description="spectral abscissa map")
         data["stable"] = data["spectral_abscissa"] < 0.0
         data.attrs.update({"x_parameter": spec.x.parameter, "y_parameter": spec.y.parameter})
+        for short, axis in ((x_short, spec.x), (y_short, spec.y)):
+            unit = system.parameter_units[system.parameter_index(axis.parameter)]
+            data[short].attrs.update({"units": unit or "1", "long_name": axis.parameter})
     data.attrs.update({"model": str(spec.model), "spec": str(spec.file), "kind": spec.kind,
                        "speed_rad_s": spec.speed})
+    describe(data)
     if output is not None:
         out = data.copy()
         out["done"] = out["done"].astype("int8")
@@ -228,11 +232,83 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
     return data
 
 
-def plot(data: xr.Dataset, path):
-    if data.attrs.get("kind") == "base_rotation":
-        # f ln|mu| (1/s) rather than |mu|: |mu| = exp(alpha / f) of a stable loop tends to 1
-        # as f grows, which hides the tongues; the growth rate is period-independent
-        return floquet.plot_map(data, "growth_rate", path, level=0.0,
-                                title=f"growth rate f ln|mu| (1/s), {data.attrs['axis']}")
-    return floquet.plot_map(data, "spectral_abscissa", path, level=0.0,
-                            title="closed-loop spectral abscissa (1/s)")
+#: (long_name, units) of the variables and coordinates of a stability map
+DESCRIPTIONS = {
+    "frequency": ("base-rotation frequency f", "Hz"),
+    "amplitude": ("base-rotation amplitude a (angular rate)", "rad/s"),
+    "largest_multiplier": ("largest Floquet multiplier modulus |mu| over one base period", "1"),
+    "growth_rate": ("Floquet growth rate f ln|mu|", "1/s"),
+    "unstable": ("parametrically unstable: |mu| > 1", "1"),
+    "spectral_abscissa": ("closed-loop spectral abscissa max Re(lambda)", "1/s"),
+    "min_damping_ratio": ("smallest damping ratio -Re(lambda)/|lambda| of the closed loop", "1"),
+    "stable": ("asymptotically stable: spectral abscissa < 0", "1"),
+    "done": ("point evaluated", "1"),
+    "error": ("error message of a failed point (empty when it succeeded)", "1"),
+}
+
+
+def describe(data: xr.Dataset) -> xr.Dataset:
+    """Give every variable and coordinate of a stability map a ``long_name`` and ``units``
+    (:data:`DESCRIPTIONS`; a controller axis keeps the parameter name and unit set by
+    :func:`run`), in place; returns ``data``."""
+    for name in list(data.data_vars) + list(data.coords):
+        long_name, unit = DESCRIPTIONS.get(name, (name.replace("_", " "), "1"))
+        data[name].attrs.setdefault("long_name", long_name)
+        data[name].attrs.setdefault("units", unit)
+    return data
+
+
+def _axis_label(data, dim) -> str:
+    attrs = data[dim].attrs
+    return f"{attrs.get('long_name', dim)} ({attrs.get('units', '1')})"
+
+
+def plot(data: xr.Dataset, path=None):
+    """The map's growth rate f ln|mu| (base rotation) or spectral abscissa (controller), in
+    1/s, on a diverging colour scale centred on zero (blue stable, red unstable), the
+    stability boundary (rate 0) as a black contour, and, when no point is unstable, a note
+    saying so with the range of the rate. Axis labels carry the units. f ln|mu| rather than
+    |mu|: |mu| = exp(alpha / f) of a stable loop tends to 1 as f grows, which hides the
+    tongues; the growth rate is period-independent. Saved to ``path`` at
+    simulate.plots.DPI if given; returns the Figure."""
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    from onboard.simulate.plots import plt, save_figure
+
+    base = data.attrs.get("kind") == "base_rotation"
+    name = "growth_rate" if base else "spectral_abscissa"
+    field = data[name]
+    xdim, ydim = field.dims
+    z = field.values.T
+    finite = z[np.isfinite(z)]
+    extent = float(np.max(np.abs(finite))) if finite.size else 1.0
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    mesh = ax.pcolormesh(data[xdim].values, data[ydim].values, z, shading="auto",
+                         cmap="RdBu_r", norm=Normalize(-extent, extent))
+    label = "growth rate f ln|mu| (1/s)" if base else "spectral abscissa max Re(lambda) (1/s)"
+    fig.colorbar(mesh, ax=ax, label=label + ": < 0 stable, > 0 unstable")
+    handles = []
+    if finite.size and np.min(finite) < 0.0 < np.max(finite):
+        ax.contour(data[xdim].values, data[ydim].values, z, levels=[0.0], colors="k",
+                   linewidths=1.4)
+        handles.append(Line2D([], [], color="k", lw=1.4,
+                              label="stability boundary (rate 0); red side unstable"))
+    elif finite.size and np.max(finite) < 0.0:
+        ax.text(0.5, 0.5, f"no instability in this map\nrate from {np.min(finite):.5g} to "
+                f"{np.max(finite):.5g} 1/s\n(spread {np.ptp(finite):.3g} 1/s)",
+                transform=ax.transAxes, ha="center", va="center", fontsize=9,
+                bbox={"boxstyle": "round", "fc": "white", "ec": "0.5", "alpha": 0.9})
+    failed = int(data.attrs.get("failed_points", 0))
+    if failed:
+        handles.append(Line2D([], [], color="none", label=f"{failed} failed point(s): blank"))
+    if handles:
+        ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.13))
+    ax.set_xlabel(_axis_label(data, xdim))
+    ax.set_ylabel(_axis_label(data, ydim))
+    speed = float(data.attrs.get("speed_rad_s", 0.0)) * 30.0 / np.pi
+    what = f"Floquet map, base rotation {data.attrs.get('axis', '')}" if base else \
+        "closed-loop stability over two controller parameters"
+    ax.set_title(f"{what} at {speed:.0f} rpm\n{Path(data.attrs.get('model', '')).name}",
+                 fontsize=9)
+    return save_figure(fig, path, close=True)

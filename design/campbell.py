@@ -239,6 +239,31 @@ def _kept_tracks(frequency, tracks, max_frequency, n_modes) -> list:
     return list(order)[: n_modes if n_modes is not None else None]
 
 
+#: (long_name, units) of every variable and coordinate of the Campbell Dataset
+DESCRIPTIONS = {
+    "frequency": ("damped natural frequency Im(lambda) / (2 pi) of the tracked mode", "Hz"),
+    "damping_ratio": ("damping ratio -Re(lambda) / |lambda|", "1"),
+    "log_decrement": ("logarithmic decrement -2 pi Re(lambda) / Im(lambda)", "1"),
+    "real_part": ("real part of the eigenvalue Re(lambda)", "1/s"),
+    "whirl_ratio": ("whirl ratio (+1 circular forward, -1 circular backward)", "1"),
+    "whirl": ("whirl direction of the mode at the speed", "1"),
+    "unstable": ("mode unstable at the speed", "1"),
+    "mode_whirl": ("whirl direction of the track (majority over the speeds)", "1"),
+    "spectral_abscissa": ("largest real part of all eigenvalues", "1/s"),
+    "harmonic_line": ("nX excitation line n Omega / (2 pi)", "Hz"),
+    "critical_speed": ("critical speed: crossing of a mode with an nX line", "rad/s"),
+    "critical_speed_rpm": ("critical speed", "rpm"),
+    "critical_mode": ("track of the critical speed", "1"),
+    "critical_harmonic": ("order n of the nX line of the critical speed", "1"),
+    "critical_whirl": ("whirl direction at the critical speed", "1"),
+    "speed": ("spin speed Omega", "rad/s"),
+    "speed_rpm": ("spin speed Omega", "rpm"),
+    "mode": ("tracked mode (ordered by frequency at its first speed)", "1"),
+    "harmonic": ("order n of the nX excitation line", "1"),
+    "critical": ("critical speed index", "1"),
+}
+
+
 def _dataset(speeds, fields, whirl, mode_whirl, abscissa, harmonics, critical) -> xr.Dataset:
     """The Campbell Dataset (:func:`campbell`); a mode is unstable where its real part
     exceeds STABILITY_TOLERANCE times its eigenvalue modulus |lambda| = 2 pi |f + i re/2pi|."""
@@ -251,7 +276,7 @@ def _dataset(speeds, fields, whirl, mode_whirl, abscissa, harmonics, critical) -
     modal = {name: (("speed", "mode"), fields[name], {"units": unit}) for name, unit in (
         ("frequency", "Hz"), ("damping_ratio", "1"), ("log_decrement", "1"),
         ("real_part", "1/s"), ("whirl_ratio", "1"))}
-    return xr.Dataset(
+    data = xr.Dataset(
         {
             **modal,
             "whirl": (("speed", "mode"), whirl.astype(str)),
@@ -275,6 +300,18 @@ def _dataset(speeds, fields, whirl, mode_whirl, abscissa, harmonics, critical) -
         attrs={"title": "Campbell diagram", "whirl_convention":
                "forward = orbit turning with the spin about +y (z dx/dt - x dz/dt > 0)"},
     )
+    return describe(data)
+
+
+def describe(data: xr.Dataset) -> xr.Dataset:
+    """Give every variable and coordinate of a Campbell Dataset its ``long_name`` and
+    ``units`` (:data:`DESCRIPTIONS`; e.g. again after a selection renumbered the modes), in
+    place; returns ``data``."""
+    for name in list(data.data_vars) + list(data.coords):
+        long_name, unit = DESCRIPTIONS.get(name, (name.replace("_", " "), "1"))
+        data.variables[name].attrs.setdefault("long_name", long_name)
+        data.variables[name].attrs.setdefault("units", unit)
+    return data
 
 
 def to_json(data: xr.Dataset) -> dict:

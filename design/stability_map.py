@@ -253,8 +253,8 @@ def describe(data: xr.Dataset) -> xr.Dataset:
     :func:`run`), in place; returns ``data``."""
     for name in list(data.data_vars) + list(data.coords):
         long_name, unit = DESCRIPTIONS.get(name, (name.replace("_", " "), "1"))
-        data[name].attrs.setdefault("long_name", long_name)
-        data[name].attrs.setdefault("units", unit)
+        data.variables[name].attrs.setdefault("long_name", long_name)
+        data.variables[name].attrs.setdefault("units", unit)
     return data
 
 

@@ -8,6 +8,13 @@ vector of the compiled ``outputs`` Function (each output flattened in C order). 
 the variable's ``units`` attribute. Outputs with a conventional display unit are converted
 (``speed``: rad/s -> rpm), the conversion recorded in the attributes.
 
+Variable attributes follow the CF conventions: every variable and coordinate has
+``long_name`` and ``units`` (:data:`LONG_NAMES`; label coordinates such as ``station`` have
+units "1"). The state vector (``state`` or ``final_state``, dim ``state_name``) mixes units:
+its ``units`` says so and its ``state_units`` attribute (JSON list) gives the unit of each
+state, in the order of ``state_name``. :func:`describe` fills in what a writer left out and
+runs in :func:`write_netcdf`.
+
 Provenance attributes (all strings or numbers, as netCDF requires): ``model_file_hash``,
 ``model_structure_hash``, ``scenario`` (the scenario text), ``solver`` (JSON of the solver
 settings), ``onboard_version``, ``casadi_version``, ``status`` (completed / partial /
@@ -31,6 +38,62 @@ import xarray as xr
 DISPLAY_UNITS = {"speed": ("rad/s", "rpm", 60.0 / (2.0 * math.pi))}
 
 STATUSES = ("completed", "partial", "diverged")
+
+#: long_name of the outputs and coordinates the builders declare; other names get their
+#: own name with spaces for underscores
+LONG_NAMES = {
+    "time": "time",
+    "displacement": "lateral rotor displacement at the station (x horizontal, z vertical)",
+    "speed": "rotor spin speed",
+    "spin_angle": "rotor spin angle",
+    "base_acceleration": "acceleration of the base (the rotor's housing) in the base frame",
+    "gravity": "gravitational acceleration in the base frame",
+    "control_current": "control current i_c of the action line",
+    "requested_current": "control current requested by the controller",
+    "coil_current": "current in each coil of the action line",
+    "amb_force": "AMB force of the action line on the rotor",
+    "amb_displacement": "rotor displacement along the action line",
+    "contact_force_normal": "TDB contact normal force",
+    "contact_force_tangential": "TDB contact tangential (friction) force",
+    "penetration": "TDB contact penetration",
+    "tdb_speed": "TDB inner-race spin speed",
+    "friction_coefficient": "TDB contact friction coefficient",
+    "state": "state vector of the compiled model",
+    "final_state": "state vector of the compiled model at the last output time",
+    "station": "rotor station",
+    "axis": "lateral axis (x horizontal, z vertical)",
+    "base_axis": "axis of the base frame",
+    "action_line": "AMB action line",
+    "coil": "electromagnet coil of the action line",
+    "tdb": "touchdown bearing",
+    "state_name": "state of the compiled model",
+}
+
+#: ``units`` of a state vector variable, whose states have different units
+MIXED_UNITS = "mixed: state_units[k] is the unit of state_name[k]"
+
+
+def _long_name(name: str) -> str:
+    return LONG_NAMES.get(name, name.replace("_", " "))
+
+
+def describe(dataset: xr.Dataset) -> xr.Dataset:
+    """Give every variable and coordinate of a results Dataset a ``long_name`` and ``units``
+    (label coordinates: "1"), and every state-vector variable (dim ``state_name``) the
+    ``state_units`` list (from the dataset attribute of that name) with ``units``
+    :data:`MIXED_UNITS`; in place, what is already there is kept. Returns ``dataset``."""
+    state_units = dataset.attrs.get("state_units")
+    for name in list(dataset.data_vars) + list(dataset.coords):
+        attrs = dataset.variables[name].attrs
+        attrs.setdefault("long_name", _long_name(name))
+        if name in dataset.data_vars and "state_name" in dataset[name].dims:
+            if "state_units" not in attrs and state_units is not None \
+                    and len(json.loads(state_units)) == dataset.sizes["state_name"]:
+                attrs["state_units"] = state_units
+            if "state_units" in attrs:
+                attrs["units"] = MIXED_UNITS
+        attrs.setdefault("units", "1")
+    return dataset
 
 
 def _onboard_version() -> str:
@@ -112,14 +175,16 @@ def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=
                     raise ValueError(f"dimension {d!r} has different labels in two outputs; "
                                      "rename one of the dimensions")
             else:
-                coords[d] = (d, labels)
-        variables[name] = (("time",) + dims, values, {"units": unit})
+                coords[d] = (d, labels, {"long_name": _long_name(d), "units": "1"})
+        variables[name] = (("time",) + dims, values,
+                           {"long_name": _long_name(name), "units": unit or "1"})
     if x is not None and state_names is not None:
         x = np.asarray(x, dtype=float).reshape(len(t), len(state_names))
-        coords["state_name"] = ("state_name", [str(s) for s in state_names])
-        attrs = {"units": "SI (see state_units)"}
+        coords["state_name"] = ("state_name", [str(s) for s in state_names],
+                                {"long_name": _long_name("state_name"), "units": "1"})
+        attrs = {"long_name": _long_name("state"), "units": "SI (each state in its own unit)"}
         if state_units is not None:
-            attrs["state_units"] = json.dumps(list(state_units))
+            attrs.update({"units": MIXED_UNITS, "state_units": json.dumps(list(state_units))})
         variables["state"] = (("time", "state_name"), x, attrs)
     dataset = xr.Dataset(variables, coords=coords)
     attrs = {
@@ -131,6 +196,8 @@ def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=
     }
     if conversions:
         attrs["unit_conversions"] = json.dumps(conversions)
+    if state_units is not None:   # for a final_state added later (simulate.run)
+        attrs["state_units"] = json.dumps([str(u) for u in state_units])
     for key, value in (attributes or {}).items():
         attrs[key] = _attribute_value(value)
     dataset.attrs.update(attrs)
@@ -146,7 +213,9 @@ def _attribute_value(value):
 
 
 def write_netcdf(dataset: xr.Dataset, path) -> Path:
-    """Write atomically (temporary file in the same directory, then ``os.replace``)."""
+    """Write atomically (temporary file in the same directory, then ``os.replace``), with
+    the attributes :func:`describe` completes."""
+    describe(dataset)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")

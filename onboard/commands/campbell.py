@@ -52,7 +52,7 @@ def run(args) -> int:
         cb.plot(data, args.plot, title=f"Campbell diagram: {args.model}",
                 all_modes=args.all_modes)
     if args.out:
-        out = data.copy()
+        out = cb.describe(data.copy())
         out["unstable"] = out["unstable"].astype("int8")
         out.to_netcdf(args.out)
     doc = cb.to_json(data)

@@ -1,4 +1,4 @@
-"""Plots of a results Dataset (matplotlib, Agg backend; issue 3, item 9).
+"""Plots of a results Dataset (matplotlib, Agg backend).
 
 ``time_traces``      every (or the chosen) output variable against time, one panel each;
 ``orbit``            the displacement orbit (x, z) at a station, with the clearance circle;
@@ -6,14 +6,18 @@
 ``linearity_map``    seed Figure 2.10: the relative deviation of the linear AMB law (eq. 2.18)
                      from the nonlinear one (eq. 2.17) over displacement x control current,
                      the 10 % limit as a contour, and the simulated trajectory on it;
-``tdb_orbits``       touchdown bearings (issue 4): the rotor orbit at each TDB plane inside
+``tdb_orbits``       touchdown bearings: the rotor orbit at each TDB plane inside
                      its clearance circle, centred at the misalignment offsets;
 ``tdb_normal_loads``  contact normal force of each TDB against time;
 ``tdb_speeds``       TDB inner-race speed with the rotor speed (and the rolling-without-
                      slip limit Omega R_r / R_ir) against time;
 ``force_deflection`` normal force against penetration (the contact's hysteresis loops);
 ``save_all``         the standard set for a run, written as PNG files into a directory
-                     (with the TDB set when the results hold TDB outputs).
+                     (with the TDB set when the results hold TDB outputs and the
+                     synchronous response of :mod:`simulate.runup` for a run-up).
+
+Time traces and orbits start after the lift-off transient (:func:`lift_off_end`) unless
+asked otherwise; every figure is written at :data:`DPI` (:func:`save_figure`).
 
 Every function returns the ``matplotlib.figure.Figure`` and writes it when ``path`` is given.
 """
@@ -66,52 +70,116 @@ def _series(variable):
     return labels, stacked.values
 
 
-def time_traces(dataset, names=None, path=None, max_series: int = 12):
-    """One panel per variable (time in s), each series labelled by its coordinates."""
-    names = list(names) if names else [n for n in dataset.data_vars
-                                       if dataset[n].dims[:1] == ("time",) and n != "state"]
+def lift_off_end(dataset, floor: float = 1e-7) -> float:
+    """End (s) of the lift-off transient of a run that starts off its levitated position.
+
+    For each displacement series: its deviation from the median of the run's second half,
+    ``late`` the second half's half peak-to-peak (m). A series lifts off when its largest
+    deviation over the first 20 % of the run exceeds 3 late + ``floor``; its lift-off ends
+    when the deviation stays below max(5 % of that peak, late) up to mid-run, if that
+    happens within the first 30 % of the run. The result is the latest such end, 0 for a
+    run that starts levitated (attribute ``initial_state``) or has no lift-off.
+    """
+    if "levitated" in str(dataset.attrs.get("initial_state", "")) or "displacement" not in \
+            dataset or dataset.sizes.get("time", 0) < 16:
+        return 0.0
+    t = dataset["time"].values
+    _, values = _series(dataset["displacement"])
+    half, early = len(t) // 2, max(int(0.2 * len(t)), 1)
+    deviation = np.abs(values - np.median(values[half:], axis=0))
+    late = np.ptp(values[half:], axis=0) / 2
+    end = 0.0
+    for c in range(values.shape[1]):
+        peak = float(np.max(deviation[:early, c]))
+        if peak <= 3 * late[c] + floor:
+            continue
+        # largest deviation from each sample to mid-run: below the threshold from then on
+        ahead = np.maximum.accumulate(deviation[:half, c][::-1])[::-1]
+        settled = np.flatnonzero(ahead <= max(0.05 * peak, late[c]))
+        if settled.size and t[settled[0]] - t[0] <= 0.3 * (t[-1] - t[0]):
+            end = max(end, float(t[settled[0]]))
+    return end
+
+
+def time_traces(dataset, names=None, path=None, max_series: int = 12,
+                start: float | None = None):
+    """One panel per variable against time (s), each series labelled by its coordinates,
+    lengths in um. ``start`` (s): first time shown; default :func:`lift_off_end` (the traces
+    of a run that starts from rest would be dominated by the lift-off); 0 shows the whole
+    run. Without ``names``, variables constant over the shown time are listed in the title
+    instead of drawn."""
+    t_all = dataset["time"].values
+    start = lift_off_end(dataset) if start is None else float(start)
+    shown_times = t_all >= start
+    candidates = list(names) if names else [n for n in dataset.data_vars
+                                            if dataset[n].dims[:1] == ("time",)
+                                            and n != "state"]
+    constant = [] if names else [n for n in candidates if shown_times.any() and np.all(
+        np.ptp(_series(dataset[n])[1][shown_times], axis=0) == 0.0)]
+    names = [n for n in candidates if n not in constant] or candidates
     fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.2 * max(len(names), 1)),
                              sharex=True, squeeze=False)
-    t = dataset["time"].values
+    t = t_all[shown_times]
     for ax, name in zip(axes[:, 0], names):
         variable = dataset[name]
         labels, values = _series(variable)
         unit = variable.attrs.get("units", "")
         scale = _LENGTH_SCALE if unit == "m" else 1.0
         shown = "um" if unit == "m" else unit
-        for label, column in list(zip(labels, values.T))[:max_series]:
+        for label, column in list(zip(labels, values[shown_times].T))[:max_series]:
             ax.plot(t, column * scale, lw=0.8, label=label)
-        ax.set_ylabel(f"{name} ({shown})")
+        ax.set_ylabel(f"{name} ({shown})", fontsize=8)
         if len(labels) > 1:
-            ax.legend(fontsize=6, ncol=min(len(labels), 4), loc="upper right")
+            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time (s)")
+    notes = []
     status = dataset.attrs.get("status", "")
     if status and status != "completed":
-        fig.suptitle(f"run {status}: {dataset.attrs.get('message', '')}", fontsize=8)
+        notes.append(f"run {status}: {dataset.attrs.get('message', '')}")
+    if len(t_all) and start > t_all[0]:
+        notes.append(f"from t = {start:.3g} s, after the lift-off transient")
+    if constant:
+        notes.append("constant: " + ", ".join(constant))
+    if notes:
+        fig.suptitle("; ".join(notes), fontsize=8)
     return _finish(fig, path)
 
 
 def orbit(dataset, station: str, clearance: float | None = None, path=None,
-          variable: str = "displacement"):
-    """Orbit z against x at ``station`` (um); ``clearance`` (m) draws the clearance circle."""
+          variable: str = "displacement", centre=(0.0, 0.0), start: float | None = None,
+          clearance_label: str = "clearance"):
+    """Orbit z against x at ``station`` (um) from ``start`` (s; default
+    :func:`lift_off_end`); ``clearance`` (m) draws the clearance circle of that radius about
+    ``centre`` (x, z in m) on top of the orbit, with the axes holding it whole, when the
+    orbit reaches at least 10 % of it (else the legend gives the fraction it reaches)."""
+    start = lift_off_end(dataset) if start is None else float(start)
+    keep = dataset["time"].values >= start
     data = dataset[variable].sel(station=station)
-    x = data.sel(axis="x").values * _LENGTH_SCALE
-    z = data.sel(axis="z").values * _LENGTH_SCALE
-    fig, ax = plt.subplots(figsize=(5, 5))
-    ax.plot(x, z, lw=0.7)
+    x = data.sel(axis="x").values[keep] * _LENGTH_SCALE
+    z = data.sel(axis="z").values[keep] * _LENGTH_SCALE
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    ax.plot(x, z, lw=0.7, color="C0", label="orbit")
     if len(x):
-        ax.plot(x[0], z[0], "o", ms=4, label="start")
-        ax.plot(x[-1], z[-1], "s", ms=4, label="end")
+        ax.plot(x[0], z[0], "o", ms=4, color="C1", label=f"start (t = {start:.3g} s)")
+        ax.plot(x[-1], z[-1], "s", ms=4, color="C2", label="end")
     if clearance is not None:
-        angle = np.linspace(0, 2 * math.pi, 361)
         r = clearance * _LENGTH_SCALE
-        ax.plot(r * np.cos(angle), r * np.sin(angle), "k--", lw=1, label="clearance")
+        cx, cz = centre[0] * _LENGTH_SCALE, centre[1] * _LENGTH_SCALE
+        reach = float(np.max(np.hypot(x - cx, z - cz))) / r if len(x) else 0.0
+        if reach >= 0.1:
+            angle = np.linspace(0, 2 * math.pi, 361)
+            ax.plot(cx + r * np.cos(angle), cz + r * np.sin(angle), "k--", lw=1.2, zorder=5,
+                    label=clearance_label)
+        else:   # drawn, the circle would shrink the orbit to a dot
+            ax.plot([], [], " ", label=f"{clearance_label} {r:.4g} um: the orbit reaches "
+                                       f"{100 * reach:.2g} % of it")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x (um)")
-    ax.set_ylabel("z (um)")
-    ax.set_title(f"orbit at {station}")
-    ax.legend(fontsize=7)
+    ax.set_xlabel("x, horizontal (um)")
+    ax.set_ylabel("z, vertical (um)")
+    ax.set_title(f"orbit at {station}" + (f", {clearance_label} radius {clearance * 1e6:.4g} um"
+                                          if clearance is not None else ""), fontsize=9)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
     ax.grid(alpha=0.3)
     return _finish(fig, path)
 
@@ -221,7 +289,7 @@ def action_line_displacement(dataset, station: str, angle: float):
     return math.sin(angle) * data.sel(axis="x").values + math.cos(angle) * data.sel(axis="z").values
 
 
-# ---- touchdown bearings (issue 4, item 6) -----------------------------------------------
+# ---- touchdown bearings -------------------------------------------------------------------
 
 #: results variables of the TDB force element (codegen.tdb.element)
 TDB_VARIABLES = ("contact_force_normal", "penetration", "tdb_speed")
@@ -302,7 +370,7 @@ def tdb_orbits(dataset, geometry: dict | None = None, path=None, model=None):
             angle = np.linspace(0, 2 * math.pi, 361)
             ax.plot((cx + clearance * np.cos(angle)) * _LENGTH_SCALE,
                     (cz + clearance * np.sin(angle)) * _LENGTH_SCALE, "k--", lw=1,
-                    label="clearance")
+                    zorder=5, label="clearance")
             ax.plot(cx * _LENGTH_SCALE, cz * _LENGTH_SCALE, "k+", ms=8, label="TDB centre")
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x (um)")
@@ -399,49 +467,87 @@ def save_tdb(dataset, directory, model=None) -> list:
     return written
 
 
+def station_clearances(dataset, model=None) -> dict:
+    """{station: (radius (m), centre (x, z) (m), label)} of the circles an orbit is drawn in:
+    the TDB clearance about the misalignment offsets at each ``tdb.NAME`` station
+    (:func:`tdb_geometry`) and the nominal air gap at each AMB station."""
+    out = {}
+    if "tdb" in dataset.dims:
+        for name, (clearance, cx, cz) in tdb_geometry(dataset, model).items():
+            station = _tdb_station(dataset, name)
+            if station is not None:
+                out[station] = (clearance, (cx, cz), "TDB clearance")
+    for bearing in getattr(model, "ambs", ()) if model is not None else ():
+        station = _amb_station(dataset, bearing)
+        if station is not None and station not in out:
+            out[station] = (float(bearing.electromagnet.air_gap), (0.0, 0.0), "AMB air gap")
+    return out
+
+
+def _save_orbits(dataset, directory, model, clearances) -> list:
+    circles = station_clearances(dataset, model)
+    for station, radius in (clearances or {}).items():
+        circles[station] = (radius, (0.0, 0.0), "clearance")
+    written = []
+    for station in dataset["station"].values:
+        path = directory / f"orbit_{station}.png"
+        radius, centre, label = circles.get(str(station), (None, (0.0, 0.0), "clearance"))
+        plt.close(orbit(dataset, str(station), radius, path=path, centre=centre,
+                        clearance_label=label))
+        written.append(path)
+    return written
+
+
+def _save_linearity(dataset, directory, model) -> list:
+    written = []
+    labels = [str(v) for v in dataset["action_line"].values]
+    for bearing in getattr(model, "ambs", ()):
+        station = _amb_station(dataset, bearing)
+        for line in bearing.action_lines:
+            label = _match_label(labels, bearing.name, line.name)
+            if label is None or (station is None and "amb_displacement" not in dataset):
+                continue
+            if "amb_displacement" in dataset:  # the builder's own projection
+                x = dataset["amb_displacement"].sel(action_line=label).values
+            else:
+                x = action_line_displacement(dataset, station, line.angle)
+            i_c = dataset["control_current"].sel(action_line=label).values
+            path = directory / f"linearity_{label}.png"
+            plt.close(linearity_map(bearing.electromagnet, _bias(bearing), x, i_c, path=path,
+                                    title=f"magnetic linearity, action line {label}"))
+            written.append(path)
+    return written
+
+
 def save_all(dataset, directory, model=None, clearances: dict | None = None) -> list:
     """Write the standard figures of a run into ``directory``; returns the file paths.
 
-    ``model`` (a :class:`codegen.model.schema.Model`) enables the linearity maps (one per AMB
-    action line whose control current is in the results); ``clearances`` {station: m} adds
-    the clearance circles to the orbits. Results with TDB outputs also get
+    Time traces (from the end of the lift-off), one orbit per station in its clearance
+    circle (:func:`station_clearances`; ``clearances`` {station: m} adds or replaces
+    circles centred at 0), a spectrogram, for a run-up the synchronous response against
+    speed (:func:`simulate.runup.run_up`), with ``model`` (a
+    :class:`codegen.model.schema.Model`) the linearity maps (one per AMB action line whose
+    control current is in the results), and for results with TDB outputs
     :func:`save_tdb`'s figures.
     """
+    from .runup import is_run_up, run_up
+
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    written = []
-    fig = time_traces(dataset, path=directory / "time_traces.png")
-    plt.close(fig)
-    written.append(directory / "time_traces.png")
+    written = [directory / "time_traces.png"]
+    plt.close(time_traces(dataset, path=written[0]))
     if "displacement" in dataset and dataset.sizes.get("time", 0):
-        for station in dataset["station"].values:
-            path = directory / f"orbit_{station}.png"
-            fig = orbit(dataset, str(station), (clearances or {}).get(str(station)), path=path)
-            plt.close(fig)
-            written.append(path)
+        written += _save_orbits(dataset, directory, model, clearances)
         first = str(dataset["station"].values[0])
         path = directory / f"spectrogram_{first}_z.png"
-        fig = spectrogram(dataset, "displacement", {"station": first, "axis": "z"}, path=path)
-        plt.close(fig)
+        plt.close(spectrogram(dataset, "displacement", {"station": first, "axis": "z"},
+                              path=path))
         written.append(path)
+        if is_run_up(dataset):
+            written.append(directory / "run_up.png")
+            plt.close(run_up(dataset, path=written[-1]))
     if model is not None and "control_current" in dataset and dataset.sizes.get("time", 0):
-        labels = [str(v) for v in dataset["action_line"].values]
-        for bearing in getattr(model, "ambs", ()):
-            station = _amb_station(dataset, bearing)
-            for line in bearing.action_lines:
-                label = _match_label(labels, bearing.name, line.name)
-                if label is None or (station is None and "amb_displacement" not in dataset):
-                    continue
-                if "amb_displacement" in dataset:  # the builder's own projection
-                    x = dataset["amb_displacement"].sel(action_line=label).values
-                else:
-                    x = action_line_displacement(dataset, station, line.angle)
-                i_c = dataset["control_current"].sel(action_line=label).values
-                path = directory / f"linearity_{label}.png"
-                fig = linearity_map(bearing.electromagnet, _bias(bearing), x, i_c, path=path,
-                                    title=f"magnetic linearity, action line {label}")
-                plt.close(fig)
-                written.append(path)
+        written += _save_linearity(dataset, directory, model)
     written += save_tdb(dataset, directory, model)
     return written
 

@@ -1,4 +1,4 @@
-"""Results of a simulation as an ``xarray.Dataset`` written to netCDF (issue 3, item 9).
+"""Results of a simulation as an ``xarray.Dataset`` written to netCDF.
 
 The writer is generic over the named outputs the right-hand-side builder declares: every
 output spec (``name``, ``dims``, ``coords``, ``unit``; e.g. ``displacement`` with dims

@@ -108,7 +108,10 @@ def linear_range(data: xr.Dataset, current: float = 0.0) -> tuple[float, float]:
 
 
 def plot(data: xr.Dataset, path=None, *, title: str = "AMB linearity (seed Figure 2.10)"):
-    """(a) deviation in % (clipped to +-50 %) with the +-limit contours; (b) linear zone grey."""
+    """(a) deviation in % (clipped to +-50 %) with the +-limit contours; (b) linear zone grey;
+    displacement in um, control current in A. Returns the Figure; with ``path`` it is also
+    written at simulate.plots.DPI and closed (without, the caller lays it out and saves it:
+    the academic-rig report does, at its own resolution)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -129,8 +132,8 @@ def plot(data: xr.Dataset, path=None, *, title: str = "AMB linearity (seed Figur
         ax.set_xlabel("displacement (um)")
         ax.set_ylabel("control current (A)")
     fig.suptitle(title)
-    fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
+        from onboard.simulate.plots import save_figure
+        return save_figure(fig, path, close=True)
+    fig.tight_layout()
     return fig

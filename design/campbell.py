@@ -356,6 +356,12 @@ def band_limit(data: xr.Dataset, margin: float = 1.3) -> float:
     return margin * max(top, 1e-9)
 
 
+def _hz(value: float) -> str:
+    """A frequency (Hz) to three significant digits, without an exponent: 0.0305, 19.5, 1063."""
+    digits = 2 - int(np.floor(np.log10(abs(value)))) if value else 0
+    return f"{value:.{max(digits, 0)}f}"
+
+
 def _label_critical_speeds(ax, rpm, freqs, span):
     """One 'NNNN rpm' label per group of critical speeds closer than 3 % of the speed span
     (e.g. a forward/backward pair), the group's speed range when it holds several."""
@@ -368,13 +374,16 @@ def _label_critical_speeds(ax, rpm, freqs, span):
             groups.append(current)
             current = [k]
     groups.append(current)
-    right = ax.get_xlim()[1]
+    right, top = ax.get_xlim()[1], ax.get_ylim()[1]
     for n, group in enumerate(groups):
         lo, hi = float(np.min(rpm[group])), float(np.max(rpm[group]))
         text = f"{lo:.0f} rpm" if hi - lo < 0.5 else f"{lo:.0f}-{hi:.0f} rpm"
-        near_end = hi > right - 0.15 * span   # below-left there, else below-right
+        near_end = hi > right - 0.15 * span   # left of the point there, else right
+        low = float(np.min(freqs[group])) < 0.1 * top   # above the point there, else below
         ax.annotate(text, (hi if not near_end else lo, float(np.min(freqs[group]))),
-                    textcoords="offset points", xytext=(-6 if near_end else 6, -10 - 8 * (n % 2)),
+                    textcoords="offset points",
+                    xytext=(-6 if near_end else 6, (6 + 8 * (n % 2)) if low else
+                            (-10 - 8 * (n % 2))),
                     ha="right" if near_end else "left", fontsize=7,
                     bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
                           "alpha": 0.8})
@@ -404,8 +413,8 @@ def plot(data: xr.Dataset, path=None, *, title: str = "Campbell diagram",
             continue
         whirl = str(data["mode_whirl"].values[m])
         ax.plot(rpm, column, _WHIRL_STYLES.get(whirl, ":"), color=colours[m % len(colours)],
-                lw=1.4, label=f"mode {m} {whirl} ({np.nanmin(column):.3g}-"
-                              f"{np.nanmax(column):.3g} Hz)")
+                lw=1.4, label=f"mode {m} {whirl} ({_hz(np.nanmin(column))}-"
+                              f"{_hz(np.nanmax(column))} Hz)")
     bad = data["unstable"].values & np.isfinite(freq)
     if np.any(bad):
         ax.plot(np.broadcast_to(rpm[:, None], freq.shape)[bad], freq[bad], "rx", ms=6,

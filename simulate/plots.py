@@ -141,8 +141,8 @@ def time_traces(dataset, names=None, path=None, max_series: int = 12,
         notes.append(f"from t = {start:.3g} s, after the lift-off transient")
     if constant:
         notes.append("constant: " + ", ".join(constant))
-    if notes:
-        fig.suptitle("; ".join(notes), fontsize=8)
+    if notes:   # above the first panel: bbox_inches="tight" keeps it in the picture
+        fig.suptitle("; ".join(notes), fontsize=8, y=1.0, va="bottom")
     return _finish(fig, path)
 
 

@@ -64,7 +64,7 @@ class SolverSettings:
         RMS norm over the states of e_i / (atol_i + rtol |x_i|)); atol is a number or one
         number per state (states of different units: m, A, N, rad/s).
     step : fixed step of ``rk4`` / ``rk5`` in s (the seed used 5 us).
-    h_min, h_max : bounds of the adaptive step in s.
+    h_min, max_step : bounds of the adaptive step in s.
     max_steps : steps allowed in one chunk.
     state_limit : |x_i| beyond this stops the run as diverged (scalar or one per state).
     """
@@ -74,14 +74,14 @@ class SolverSettings:
     atol: float = 1e-9
     step: float = 5e-6
     h_min: float = 1e-13
-    h_max: float = math.inf
+    max_step: float = math.inf
     max_steps: int = 50_000_000
     state_limit: object = math.inf
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise InputError(None, "solver.method", self.method, f"one of {', '.join(METHODS)}")
-        for name in ("rtol", "step", "h_max"):
+        for name in ("rtol", "step", "max_step"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value > 0):
                 raise InputError(None, f"solver.{name}", value, "a positive number")
@@ -188,7 +188,7 @@ class _CDriver:
         self.atol = np.ascontiguousarray(np.broadcast_to(
             np.asarray(settings.atol, dtype=float), (nx,)).copy())
         self.settings = np.array([settings.rtol, float(np.min(self.atol)), settings.step,
-                                  settings.h_min, min(settings.h_max, 1e300),
+                                  settings.h_min, min(settings.max_step, 1e300),
                                   float(settings.max_steps)])
         self.limit = np.ascontiguousarray(np.broadcast_to(
             np.asarray(settings.state_limit, dtype=float), (nx,)).copy())
@@ -289,12 +289,12 @@ class _PythonDriver:
                     d0 = np.sqrt(np.mean((self.x / sc) ** 2))
                     d1 = np.sqrt(np.mean((self.K[0] / sc) ** 2))
                     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-                    h0 = min(h0, s.h_max)
+                    h0 = min(h0, s.max_step)
                     f1 = self.f(self.t + h0, self.x + h0 * self.K[0])
                     d2 = np.sqrt(np.mean(((f1 - self.K[0]) / sc) ** 2)) / h0
                     h1 = (max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15)
                           else (0.01 / max(d1, d2)) ** 0.2)
-                    self.h = min(100 * h0, h1, s.h_max)
+                    self.h = min(100 * h0, h1, s.max_step)
                 self.mode = 1
             for to in t_out:
                 while self.t < to:
@@ -304,7 +304,7 @@ class _PythonDriver:
                     if self.mode == 2:
                         self.K[0] = self.K[6]
                         self.mode = 1
-                    h = min(self.h, s.h_max)
+                    h = min(self.h, s.max_step)
                     t, x, K = self.t, self.x, self.K
                     for i in range(1, 6):
                         K[i] = self.f(t + _C[i] * h, x + h * (_A[i] @ K[:i]))
@@ -436,8 +436,8 @@ class _CvodesDriver:
             opts = {"abstol": float(np.min(np.asarray(self.s.atol, dtype=float))),
                     "reltol": self.s.rtol, "max_num_steps": 10 ** 9,
                     "newton_scheme": "direct", "linear_solver": "csparse"}
-            if math.isfinite(self.s.h_max):
-                opts["max_step_size"] = self.s.h_max
+            if math.isfinite(self.s.max_step):
+                opts["max_step_size"] = self.s.max_step
             try:
                 solver = casadi.integrator("cvodes_chunk", "cvodes", self.dae, self.t, grid, opts)
                 result = solver(x0=self.x, p=self.p)

@@ -96,7 +96,7 @@ class Solver:
         from onboard.simulate.integrate import SolverSettings
 
         return SolverSettings(method=self.method, rtol=self.rtol, atol=self.atol,
-                              step=self.step, h_max=self.max_step)
+                              step=self.step, max_step=self.max_step)
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from pathlib import Path
 import casadi
 
 from . import cache
+from .driver import Driver, status_defines
 
 #: -O3 -march=native: measured 0.078 vs 0.100 (-O3) vs 0.121 (-O2) s per simulated second on
 #: the 40-element AMB benchmark (bench/bench_shock.py); the CPU model enters the cache key so
@@ -93,8 +94,9 @@ class CompiledLibrary:
     """Loaded Functions and where they came from.
 
     ``functions`` maps name -> casadi.Function (``casadi.external`` when compiled, else the
-    original). ``compile_time`` is the wall time of C generation plus compilation in s
-    (0 on a cache hit). ``driver`` is the ctypes handle of the library (None uncompiled).
+    original). ``compile_time`` is the wall time of the compiler in s and ``codegen_time``
+    that of the C generation (both 0 on a cache hit). ``driver`` is the
+    :class:`driver.Driver` of a library built with the integration driver, else None.
     """
 
     functions: dict
@@ -151,7 +153,7 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
         name -> casadi.Function; each Function is generated under its own ``name()``, which
         must equal the key.
     structure_key : str
-        The caller's description of the structure (e.g. part C's model structure hash).
+        The caller's description of the structure (e.g. the model structure hash).
     extra_sources : sequence of path
         C files compiled into the same library (their content enters the key).
     defines : dict
@@ -161,6 +163,8 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
     generate_jacobians : sequence of str
         Names of functions whose ``jacobian()`` is generated as well (``jac_<name>``), so that
         ``casadi.external`` offers derivatives (CVODES uses them).
+    load_driver : bool
+        The library holds ``c_templates/driver.c``: load it as a :class:`driver.Driver`.
     """
     for name, function in functions.items():
         if function.name() != name:
@@ -169,67 +173,95 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
     if compiler is None:
         _warn_fallback("no C compiler (or ONBOARD_NO_COMPILER=1)")
         return CompiledLibrary(functions=dict(functions), compiled=False)
-    flags = tuple(flags or default_flags())
-    defines = dict(defines or {})
-    extra_sources = [Path(s) for s in extra_sources]
-    key = cache.make_key({
-        "structure": structure_key,
-        "functions": _function_hash(functions),
-        "jacobians": sorted(generate_jacobians),
-        "onboard": _onboard_version(),
-        "casadi": casadi.__version__,
-        "compiler": [compiler, compiler_version(compiler)],
-        "cpu": cpu_identity(),
-        "flags": flags,
-        "defines": defines,
-        "sources": [hashlib.sha256(s.read_bytes()).hexdigest() for s in extra_sources],
-    })
+    build = _Build(functions, structure_key, compiler, tuple(flags or default_flags()),
+                   dict(defines or {}), [Path(s) for s in extra_sources],
+                   sorted(generate_jacobians))
     root = cache.cache_root()
-    final = cache.entry_dir(key, root)
+    final = cache.entry_dir(build.key, root)
     manifest = cache.read_valid_manifest(final)
     cache_hit = manifest is not None
-    codegen_time = compile_time = 0.0
     if not cache_hit:
-        build = cache.new_build_dir(key, root)
+        final, manifest = build.run(root)
+    library = final / cache.LIBRARY_NAME
+    loaded = {name: casadi.external(name, str(library)) for name in functions}
+    return CompiledLibrary(functions=loaded, compiled=True, library=library, key=build.key,
+                           cache_hit=cache_hit, compile_time=build.compile_time,
+                           codegen_time=build.codegen_time, compiler=compiler,
+                           flags=build.flags, manifest=manifest,
+                           driver=Driver(ctypes.CDLL(str(library))) if load_driver else None)
+
+
+@dataclass
+class _Build:
+    """What one library is built from, its cache key, and the build itself (times in s)."""
+
+    functions: dict
+    structure_key: str
+    compiler: str
+    flags: tuple
+    defines: dict
+    extra_sources: list
+    jacobians: list
+    codegen_time: float = 0.0
+    compile_time: float = 0.0
+
+    @property
+    def key(self) -> str:
+        return cache.make_key({
+            "structure": self.structure_key,
+            "functions": _function_hash(self.functions),
+            "jacobians": self.jacobians,
+            "onboard": _onboard_version(),
+            "casadi": casadi.__version__,
+            "compiler": [self.compiler, compiler_version(self.compiler)],
+            "cpu": cpu_identity(),
+            "flags": self.flags,
+            "defines": self.defines,
+            "sources": [hashlib.sha256(s.read_bytes()).hexdigest() for s in self.extra_sources],
+        })
+
+    def run(self, root: Path) -> tuple[Path, dict]:
+        """Generate, compile and publish into the cache; returns (entry, manifest)."""
+        key = self.key
+        directory = cache.new_build_dir(key, root)
         try:
-            start = time.perf_counter()
-            generator = casadi.CodeGenerator("functions.c", {"with_header": False})
-            for name in functions:
-                generator.add(functions[name])
-                if name in generate_jacobians:
-                    generator.add(functions[name].jacobian())
-            generator.generate(str(build) + os.sep)
-            codegen_time = time.perf_counter() - start
-            sources = [build / "functions.c"]
-            for extra in extra_sources:
-                shutil.copy(extra, build / extra.name)
-                sources.append(build / extra.name)
-            command = [compiler, *flags, *[f"-D{k}={v}" for k, v in defines.items()],
-                       "-o", str(build / cache.LIBRARY_NAME), *map(str, sources), "-lm"]
+            command = self._generate(directory)
             start = time.perf_counter()
             result = subprocess.run(command, capture_output=True, text=True)
-            compile_time = time.perf_counter() - start
+            self.compile_time = time.perf_counter() - start
             if result.returncode != 0:
                 raise RuntimeError("C compilation failed: " + " ".join(command) + "\n"
                                    + result.stderr[-4000:])
-            cache.write_manifest(build, {
-                "key": key, "structure_key": structure_key, "functions": sorted(functions),
+            cache.write_manifest(directory, {
+                "key": key, "structure_key": self.structure_key,
+                "functions": sorted(self.functions),
                 "onboard_version": _onboard_version(), "casadi_version": casadi.__version__,
-                "compiler": compiler, "compiler_version": compiler_version(compiler),
-                "flags": list(flags), "defines": defines, "command": command,
-                "codegen_time_s": codegen_time, "compile_time_s": compile_time,
+                "compiler": self.compiler, "compiler_version": compiler_version(self.compiler),
+                "flags": list(self.flags), "defines": self.defines, "command": command,
+                "codegen_time_s": self.codegen_time, "compile_time_s": self.compile_time,
             })
-            final, manifest = cache.publish(build, key, root)
+            return cache.publish(directory, key, root)
         finally:
-            if build.exists():
-                shutil.rmtree(build, ignore_errors=True)
-    library = final / cache.LIBRARY_NAME
-    loaded = {name: casadi.external(name, str(library)) for name in functions}
-    driver = ctypes.CDLL(str(library)) if load_driver else None
-    return CompiledLibrary(functions=loaded, compiled=True, library=library, key=key,
-                           cache_hit=cache_hit, compile_time=compile_time,
-                           codegen_time=codegen_time, compiler=compiler, flags=flags,
-                           manifest=manifest, driver=driver)
+            if directory.exists():
+                shutil.rmtree(directory, ignore_errors=True)
+
+    def _generate(self, directory: Path) -> list:
+        """Write the C of the Functions (and copy the extra sources) into ``directory``;
+        returns the compiler command."""
+        start = time.perf_counter()
+        generator = casadi.CodeGenerator("functions.c", {"with_header": False})
+        for name in self.functions:
+            generator.add(self.functions[name])
+            if name in self.jacobians:
+                generator.add(self.functions[name].jacobian())
+        generator.generate(str(directory) + os.sep)
+        self.codegen_time = time.perf_counter() - start
+        sources = [directory / "functions.c"]
+        for extra in self.extra_sources:
+            shutil.copy(extra, directory / extra.name)
+            sources.append(directory / extra.name)
+        return [self.compiler, *self.flags, *[f"-D{k}={v}" for k, v in self.defines.items()],
+                "-o", str(directory / cache.LIBRARY_NAME), *map(str, sources), "-lm"]
 
 
 # --------------------------------------------------------------------------- system form
@@ -313,9 +345,9 @@ def compile_system(rhs: casadi.Function, outputs: casadi.Function | None = None,
 
     ``jacobian=True`` adds ``jac_onboard_rhs`` (:func:`state_jacobian_function`), which
     ``casadi.external`` picks up as the derivative of ``onboard_rhs`` (CVODES needs it).
-    Returns ``(SystemFunctions, CompiledLibrary)``; ``CompiledLibrary.driver`` is the ctypes
-    handle exposing ``onboard_integrate`` (see ``c_templates/driver.c``), or the library is
-    uncompiled (``compiled=False``) when no compiler is available.
+    Returns ``(SystemFunctions, CompiledLibrary)``; ``CompiledLibrary.driver`` is the
+    :class:`driver.Driver` of ``c_templates/driver.c``, or the library is uncompiled
+    (``compiled=False``, ``driver`` None) when no compiler is available.
     """
     system = system_functions(rhs, outputs)
     functions = {RHS_NAME: system.rhs, OUT_NAME: system.out}
@@ -323,6 +355,7 @@ def compile_system(rhs: casadi.Function, outputs: casadi.Function | None = None,
         functions["jac_" + RHS_NAME] = state_jacobian_function(system.rhs)
     library = compile_functions(
         functions, structure_key,
-        extra_sources=[DRIVER_SOURCE], defines={"ONBOARD_RHS": RHS_NAME, "ONBOARD_OUT": OUT_NAME},
+        extra_sources=[DRIVER_SOURCE],
+        defines={"ONBOARD_RHS": RHS_NAME, "ONBOARD_OUT": OUT_NAME, **status_defines()},
         flags=flags, load_driver=True)
     return system, library

@@ -1,6 +1,9 @@
-"""Integration of ``rhs(t, x, u, p)`` in compiled code, in chunks of time (issue 3, item 7).
+"""Integration of ``rhs(t, x, u, p)`` through output times, in chunks of time.
 
-Python hands the compiled code chunks of output times, never single steps. Methods:
+Python hands the integration chunks of output times, never single steps; one loop
+(:meth:`Integrator.run`) does the chunks of every run: their length (about
+``chunk_wall_time`` of wall time each, so progress updates and Ctrl-C wait at most that
+long), the totals, the progress bar, stop requests and the divergence message. Methods:
 
 ``dopri5``  Dormand-Prince 5(4), PI step control, dense output at the output times
             (the default; chosen by measurement, see ``bench/``),
@@ -10,8 +13,9 @@ Python hands the compiled code chunks of output times, never single steps. Metho
             Jacobian ``jac_onboard_rhs``, for stiff cases.
 
 The first three run in the C driver ``codegen/c_templates/driver.c`` compiled together with
-the CasADi C of the right-hand side; without a compiler the same algorithms run in Python on
-CasADi's own evaluation (:class:`_PythonDriver`, same tableau, same step control).
+the CasADi C of the right-hand side (:mod:`codegen.driver` is its Python side); without a
+compiler they run on CasADi's own evaluation (:mod:`simulate.fallback`: scipy's RK45 for
+``dopri5``, the same fixed steps for ``rk4`` / ``rk5``).
 
 Exogenous inputs u(t) (e.g. an accelerogram) are a table (t_k, u_k) interpolated linearly in
 time inside the driver and held constant outside it. This keeps recorded signals out of the
@@ -25,7 +29,6 @@ the state component that blew up.
 
 from __future__ import annotations
 
-import ctypes
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -33,26 +36,28 @@ from dataclasses import asdict, dataclass, field
 import casadi
 import numpy as np
 
+from onboard.codegen.driver import Call, Status, pointer
 from onboard.codegen.errors import InputError
 
-METHODS = ("dopri5", "rk4", "rk5", "cvodes")
-_METHOD_CODE = {"dopri5": 0, "rk4": 1, "rk5": 2}
-STATUS_TEXT = {0: "ok", 1: "non-finite state", 2: "state beyond its limit",
-               3: "step size below h_min", 4: "too many steps in one chunk",
-               5: "evaluation of rhs or outputs failed"}
+from . import interrupt
+from .chunk import Chunk, first_bad, per_state
+from .fallback import AdaptiveFallback, FixedStepFallback
+from .progress import Progress
 
-# What to try, per stop status: the fixes a rotordynamics user can act on.
+METHODS = ("dopri5", "rk4", "rk5", "cvodes")
+INTERRUPTED = "interrupted (Ctrl-C or SIGTERM)"
+
+_RUNAWAY_HINT = ("check the model with `onboard simulate --check` (an unstable controller or "
+                 "a wrong sign makes the rotor run away); for a contact stiffer than the step "
+                 "allows, lower [solver] max_step or step, or use method = \"cvodes\"")
+#: What to try, per stop status: the fixes a rotordynamics user can act on.
 STATUS_HINT = {
-    1: "check the model with `onboard simulate --check` (an unstable controller or a wrong "
-       "sign makes the rotor run away); for a contact stiffer than the step allows, lower "
-       "[solver] max_step or step, or use method = \"cvodes\"",
-    2: "check the model with `onboard simulate --check` (an unstable controller or a wrong "
-       "sign makes the rotor run away); for a contact stiffer than the step allows, lower "
-       "[solver] max_step or step, or use method = \"cvodes\"",
-    3: "the system is stiff here (hard contact, high modes): use method = \"cvodes\", keep "
-       "fewer modes, or soften the contact smoothing",
-    4: "raise [solver] max_step or use method = \"cvodes\" for a stiff system",
-    5: "a force law was evaluated outside its domain; check the model's fields",
+    Status.NONFINITE: _RUNAWAY_HINT,
+    Status.LIMIT: _RUNAWAY_HINT,
+    Status.HMIN: "the system is stiff here (hard contact, high modes): use method = "
+                 "\"cvodes\", keep fewer modes, or soften the contact smoothing",
+    Status.MAXSTEPS: "raise [solver] max_step or use method = \"cvodes\" for a stiff system",
+    Status.EVAL: "a force law was evaluated outside its domain; check the model's fields",
 }
 
 
@@ -102,22 +107,6 @@ class SolverSettings:
 
 
 @dataclass
-class Chunk:
-    """What one call of the compiled driver returned."""
-
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    status: int
-    n_steps: int
-    n_rejected: int
-    n_rhs: int
-    bad_component: int
-    t_bad: float
-    wall_time: float
-
-
-@dataclass
 class Solution:
     """Outputs at the requested times, with statistics and the final status.
 
@@ -139,14 +128,7 @@ class Solution:
     stats: dict = field(default_factory=dict)
 
 
-# ------------------------------------------------------------------------- C driver (ctypes)
-_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
-
-
-def _ptr(array: np.ndarray):
-    return array.ctypes.data_as(_DOUBLE_P)
-
-
+# ------------------------------------------------------------------------- drivers
 class _InputTable:
     def __init__(self, nu: int, u_table):
         if u_table is None:
@@ -167,31 +149,25 @@ class _InputTable:
 
 
 class _CDriver:
-    """Holds the driver state buffer between chunks; one instance per run."""
+    """The compiled driver of a library; holds its state buffer between chunks."""
 
     def __init__(self, library, system, settings: SolverSettings, t0, x0, p, table: _InputTable):
-        self.lib = library.driver
-        fn = self.lib.onboard_integrate
-        fn.restype = ctypes.c_int
-        fn.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int, _DOUBLE_P,
-                       ctypes.c_int, _DOUBLE_P, _DOUBLE_P, ctypes.c_int, _DOUBLE_P, _DOUBLE_P,
-                       _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P, _DOUBLE_P]
-        self.fn = fn
+        self.driver = library.driver
         self.system = system
-        self.method = _METHOD_CODE[settings.method]
         nx = system.nx
-        self.state = np.zeros(self.lib.onboard_state_size(nx))
-        self.state[0] = t0
-        self.state[5:5 + nx] = x0
+        # arrays the call structure points into: kept alive with the instance
+        self.state = self.driver.new_state(t0, x0)
         self.p = np.ascontiguousarray(p, dtype=float)
         self.table = table
-        self.atol = np.ascontiguousarray(np.broadcast_to(
-            np.asarray(settings.atol, dtype=float), (nx,)).copy())
-        self.settings = np.array([settings.rtol, float(np.min(self.atol)), settings.step,
-                                  settings.h_min, min(settings.max_step, 1e300),
-                                  float(settings.max_steps)])
-        self.limit = np.ascontiguousarray(np.broadcast_to(
-            np.asarray(settings.state_limit, dtype=float), (nx,)).copy())
+        self.atol = per_state(settings.atol, nx)
+        self.limit = per_state(settings.state_limit, nx)
+        self.call = Call(
+            method=self.driver.method_codes[settings.method], nx=nx, nu=system.nu,
+            ny=system.ny, p=pointer(self.p), n_table=len(table.t), t_table=pointer(table.t),
+            u_table=pointer(table.u), rtol=settings.rtol, atol=pointer(self.atol),
+            h_fixed=settings.step, h_min=settings.h_min, h_max=settings.max_step,
+            max_steps=settings.max_steps, x_limit=pointer(self.limit),
+            state=pointer(self.state))
 
     def advance(self, t_out: np.ndarray) -> Chunk:
         nx, ny = self.system.nx, self.system.ny
@@ -199,197 +175,20 @@ class _CDriver:
         n = len(t_out)
         x_out = np.zeros((n, nx))
         y_out = np.zeros((n, max(ny, 1)))
-        info = np.zeros(8)
+        call = self.call
+        call.n_out, call.t_out = n, pointer(t_out)
+        call.x_out, call.y_out = pointer(x_out), pointer(y_out)
         start = time.perf_counter()
-        status = self.fn(self.method, nx, self.system.nu, ny, _ptr(self.p),
-                         len(self.table.t), _ptr(self.table.t), _ptr(self.table.u),
-                         n, _ptr(t_out), _ptr(self.settings), _ptr(self.atol), _ptr(self.limit),
-                         _ptr(self.state), _ptr(x_out), _ptr(y_out), _ptr(info))
+        status = self.driver.integrate(call)
         wall = time.perf_counter() - start
-        done = int(info[0])
-        return Chunk(t=t_out[:done], x=x_out[:done], y=y_out[:done, :ny], status=int(status),
-                     n_steps=int(info[1]), n_rejected=int(info[2]), n_rhs=int(info[3]),
-                     bad_component=int(info[4]), t_bad=float(info[5]), wall_time=wall)
+        done = call.n_done
+        return Chunk(t=t_out[:done], x=x_out[:done], y=y_out[:done, :ny], status=status,
+                     n_steps=call.n_steps, n_rejected=call.n_rejected, n_rhs=call.n_rhs,
+                     bad_component=call.bad_component, t_bad=call.t_bad, wall_time=wall)
 
     @property
     def current_state(self):
-        nx = self.system.nx
-        return float(self.state[0]), self.state[5:5 + nx].copy()
-
-
-# ---------------------------------------------------------------- Python mirror of the driver
-_A = [[], [1 / 5], [3 / 40, 9 / 40], [44 / 45, -56 / 15, 32 / 9],
-      [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
-      [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]]
-_A = [np.array(row) for row in _A]   # once, not at every stage of every step
-_C = [0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1]
-_B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
-_E = np.array([-71 / 57600, 0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
-_P = np.array([
-    [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0, 0, 0, 0],
-    [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-    [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423]])
-
-
-class _PythonDriver:
-    """The C driver's algorithms on CasADi's own evaluation (no compiler)."""
-
-    def __init__(self, system, settings: SolverSettings, t0, x0, p, table: _InputTable):
-        self.system, self.s, self.table = system, settings, table
-        self.p = np.asarray(p, dtype=float)
-        self.t = float(t0)
-        self.x = np.array(x0, dtype=float)
-        self.h = 0.0
-        self.err_old = 1e-4
-        self.mode = 0
-        self.K = np.zeros((7, system.nx))
-        self.t_old, self.x_old = self.t, self.x.copy()
-        self.limit = np.broadcast_to(np.asarray(settings.state_limit, dtype=float), (system.nx,))
-        self.atol = np.broadcast_to(np.asarray(settings.atol, dtype=float), (system.nx,))
-        self.n_rhs = 0
-
-    def f(self, t, x):
-        self.n_rhs += 1
-        return np.asarray(self.system.rhs(t, x, self.table(t), self.p)).ravel()
-
-    def y(self, t, x):
-        if self.system.ny == 0:
-            return np.zeros(0)
-        return np.asarray(self.system.out(t, x, self.table(t), self.p)).ravel()
-
-    def _bad(self, x):
-        for i, v in enumerate(x):
-            if not np.isfinite(v):
-                return i, 1
-            if abs(v) > self.limit[i]:
-                return i, 2
-        return -1, 0
-
-    def advance(self, t_out) -> Chunk:
-        start = time.perf_counter()
-        self.n_rhs = 0
-        t_out = np.asarray(t_out, dtype=float)
-        xs, ys = [], []
-        steps = rejected = 0
-        status, bad, t_bad = 0, -1, math.nan
-        s = self.s
-        if s.method == "dopri5":
-            if self.mode == 0:
-                bad, status = self._bad(self.x)
-                if status:
-                    t_bad = self.t
-                    return self._chunk(t_out, xs, ys, status, steps, rejected, bad, t_bad, start)
-                self.K[0] = self.f(self.t, self.x)
-                if self.h <= 0:
-                    sc = self.atol + s.rtol * np.abs(self.x)
-                    d0 = np.sqrt(np.mean((self.x / sc) ** 2))
-                    d1 = np.sqrt(np.mean((self.K[0] / sc) ** 2))
-                    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-                    h0 = min(h0, s.max_step)
-                    f1 = self.f(self.t + h0, self.x + h0 * self.K[0])
-                    d2 = np.sqrt(np.mean(((f1 - self.K[0]) / sc) ** 2)) / h0
-                    h1 = (max(1e-6, h0 * 1e-3) if (d1 <= 1e-15 and d2 <= 1e-15)
-                          else (0.01 / max(d1, d2)) ** 0.2)
-                    self.h = min(100 * h0, h1, s.max_step)
-                self.mode = 1
-            for to in t_out:
-                while self.t < to:
-                    if steps + rejected >= s.max_steps:
-                        status, t_bad = 4, self.t
-                        return self._chunk(t_out, xs, ys, status, steps, rejected, bad, t_bad, start)
-                    if self.mode == 2:
-                        self.K[0] = self.K[6]
-                        self.mode = 1
-                    h = min(self.h, s.max_step)
-                    t, x, K = self.t, self.x, self.K
-                    for i in range(1, 6):
-                        K[i] = self.f(t + _C[i] * h, x + h * (_A[i] @ K[:i]))
-                    xn = x + h * (_B[:6] @ K[:6])
-                    K[6] = self.f(t + h, xn)
-                    scaled = h * (_E @ K) / (self.atol + s.rtol * np.maximum(np.abs(x), np.abs(xn)))
-                    err = float(np.sqrt(np.mean(scaled ** 2)))
-                    if not (np.isfinite(err) and err <= 1.0):
-                        rejected += 1
-                        self.h = h * (max(0.2, 0.9 * err ** -0.14) if np.isfinite(err) else 0.25)
-                        if self.h < s.h_min:
-                            t_bad = t
-                            bad, kind = self._bad(xn)
-                            status = 1 if kind == 1 else 3
-                            if status == 3:
-                                bad = int(np.argmax(np.abs(scaled)))
-                            return self._chunk(t_out, xs, ys, status, steps, rejected, bad,
-                                               t_bad, start)
-                        continue
-                    fac = 5.0 if err == 0 else 0.9 * err ** -0.14 * self.err_old ** 0.08
-                    fac = min(5.0, max(0.2, fac))
-                    self.err_old = max(err, 1e-4)
-                    steps += 1
-                    self.t_old, self.x_old = t, x.copy()
-                    self.t, self.x = t + h, xn
-                    self.mode = 2
-                    self.h = h * fac
-                    bad, status = self._bad(self.x)
-                    if status:
-                        t_bad = self.t
-                        return self._chunk(t_out, xs, ys, status, steps, rejected, bad, t_bad, start)
-                if to == self.t or self.mode != 2:
-                    xo = self.x.copy()
-                else:
-                    hh = self.t - self.t_old
-                    sig = (to - self.t_old) / hh
-                    xo = self.x_old + hh * (self.K.T @ (_P @ sig ** np.arange(1, 5)))
-                xs.append(xo)
-                ys.append(self.y(to, xo))
-        else:
-            bad, status = self._bad(self.x)
-            if status:
-                return self._chunk(t_out, xs, ys, status, steps, rejected, bad, self.t, start)
-            for to in t_out:
-                dt = to - self.t
-                if dt > 0:
-                    n = max(1, math.ceil(dt / s.step - 1e-9))
-                    hs = dt / n
-                    t0 = self.t
-                    for k in range(n):
-                        ts, x = t0 + k * hs, self.x
-                        if s.method == "rk4":
-                            k1 = self.f(ts, x)
-                            k2 = self.f(ts + hs / 2, x + hs / 2 * k1)
-                            k3 = self.f(ts + hs / 2, x + hs / 2 * k2)
-                            k4 = self.f(ts + hs, x + hs * k3)
-                            self.x = x + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-                        else:
-                            K = np.zeros((6, len(x)))
-                            K[0] = self.f(ts, x)
-                            for i in range(1, 6):
-                                K[i] = self.f(ts + _C[i] * hs, x + hs * (_A[i] @ K[:i]))
-                            self.x = x + hs * (_B[:6] @ K)
-                        steps += 1
-                        bad, status = self._bad(self.x)
-                        if status:
-                            self.t = to if k + 1 == n else t0 + (k + 1) * hs
-                            return self._chunk(t_out, xs, ys, status, steps, rejected, bad,
-                                               self.t, start)
-                    self.t = to
-                xs.append(self.x.copy())
-                ys.append(self.y(to, self.x))
-        return self._chunk(t_out, xs, ys, status, steps, rejected, bad, t_bad, start)
-
-    def _chunk(self, t_out, xs, ys, status, steps, rejected, bad, t_bad, start):
-        n = len(xs)
-        nx, ny = self.system.nx, self.system.ny
-        return Chunk(t=np.asarray(t_out[:n]), x=np.array(xs).reshape(n, nx),
-                     y=np.array(ys).reshape(n, ny), status=status, n_steps=steps,
-                     n_rejected=rejected, n_rhs=self.n_rhs, bad_component=bad, t_bad=t_bad,
-                     wall_time=time.perf_counter() - start)
-
-    @property
-    def current_state(self):
-        return self.t, self.x.copy()
+        return self.driver.read_state(self.state, self.system.nx)
 
 
 # ---------------------------------------------------------------------------- CVODES driver
@@ -408,7 +207,7 @@ class _CvodesDriver:
         self.p = np.asarray(p, dtype=float)
         self.t = float(t0)
         self.x = np.array(x0, dtype=float)
-        self.limit = np.broadcast_to(np.asarray(settings.state_limit, dtype=float), (system.nx,))
+        self.limit = per_state(settings.state_limit, system.nx)
         t = casadi.MX.sym("t")
         x = casadi.MX.sym("x", system.nx)
         pp = casadi.MX.sym("p", system.np)
@@ -430,7 +229,7 @@ class _CvodesDriver:
         xs = np.zeros((len(t_out), self.system.nx))
         head = len(t_out) - len(grid)
         xs[:head] = self.x
-        status, bad, t_bad, steps = 0, -1, math.nan, 0
+        status, bad, t_bad, steps = Status.OK, -1, math.nan, 0
         if len(grid):
             # CVODES takes one absolute tolerance here: the smallest of a per-state atol
             opts = {"abstol": float(np.min(np.asarray(self.s.atol, dtype=float))),
@@ -445,17 +244,13 @@ class _CvodesDriver:
                 stats = solver.stats()
                 steps = int(stats.get("nsteps", 0))
             except RuntimeError:
-                status, t_bad = 3, self.t
+                status, t_bad = Status.HMIN, self.t
                 xs = xs[:head]
         n = len(xs)
-        for j in range(len(xs)):
-            row = xs[j]
-            bad_idx = np.flatnonzero(~np.isfinite(row) | (np.abs(row) > self.limit))
-            if bad_idx.size:
-                bad = int(bad_idx[0])
-                status = 1 if not np.isfinite(row[bad]) else 2
-                t_bad = float(t_out[j])
-                n = j
+        for j, row in enumerate(xs):
+            index, why = first_bad(row, self.limit)
+            if why:
+                bad, status, t_bad, n = index, why, float(t_out[j]), j
                 break
         xs = xs[:n]
         if n:
@@ -497,13 +292,16 @@ class Integrator:
         table = _InputTable(system.nu, u_table)
         self.system, self.settings = system, settings
         self.t_last = float(t0)
+        compiled = library is not None and library.compiled
         if settings.method == "cvodes":
-            self.driver = _CvodesDriver(library if (library and library.compiled) else None,
-                                        system, settings, t0, x0, p, table)
-        elif library is not None and library.compiled:
+            self.driver = _CvodesDriver(library if compiled else None, system, settings, t0, x0,
+                                        p, table)
+        elif compiled:
             self.driver = _CDriver(library, system, settings, t0, x0, p, table)
+        elif settings.method == "dopri5":
+            self.driver = AdaptiveFallback(system, settings, t0, x0, p, table)
         else:
-            self.driver = _PythonDriver(system, settings, t0, x0, p, table)
+            self.driver = FixedStepFallback(system, settings, t0, x0, p, table)
 
     def advance(self, t_out) -> Chunk:
         """Integrate through the output times ``t_out`` (ascending, >= the last output)."""
@@ -518,7 +316,99 @@ class Integrator:
 
     @property
     def current_state(self):
+        """(time in s, state) where the driver stands."""
         return self.driver.current_state
+
+    def run(self, t_out, *, progress=False, chunk_wall_time: float = 0.25,
+            first_chunk_duration: float = 1e-3, chunk_outputs: int | None = None,
+            state_names=None) -> Solution:
+        """Integrate through all output times ``t_out`` (s), chunk after chunk.
+
+        The first chunk spans ``first_chunk_duration`` (s) of output times; each next one is
+        scaled by ``chunk_wall_time / wall time of the last chunk`` (within x0.25 .. x4, at
+        least one output), so that a chunk takes about ``chunk_wall_time`` s.
+        ``chunk_outputs`` fixes the chunk length instead (CVODES restarts at every chunk,
+        so its results depend on the chunk boundaries; the other methods' do not).
+        ``progress``: the progress bar (True, False, None: on a terminal). SIGINT / SIGTERM
+        stop the run after the chunk in flight (status "partial"); a divergence stops it
+        with a one-line message naming the time and the state (``state_names``).
+        """
+        t_out = np.asarray(t_out, dtype=float).ravel()
+        schedule = _ChunkSchedule(t_out, chunk_wall_time, first_chunk_duration, chunk_outputs)
+        parts = _Parts(self.system)
+        duration = float(t_out[-1] - t_out[0]) if t_out.size else 0.0
+        with Progress(duration, progress) as bar, interrupt.stop_requests():
+            try:
+                index = 0
+                while index < t_out.size:
+                    chunk = self.advance(t_out[index:index + schedule.length])
+                    index += schedule.length
+                    parts.add(chunk)
+                    if chunk.t.size:
+                        bar.update_to(float(chunk.t[-1] - t_out[0]))
+                    if chunk.status != Status.OK:
+                        parts.diverged(chunk, divergence_message(
+                            chunk, state_names, self.current_state[1],
+                            self.settings.state_limit))
+                        break
+                    if interrupt.requested():
+                        parts.status, parts.message = "partial", INTERRUPTED
+                        break
+                    schedule.adapt(chunk.wall_time)
+            except KeyboardInterrupt:
+                parts.status, parts.message = "partial", INTERRUPTED
+        return parts.solution()
+
+
+class _ChunkSchedule:
+    """Number of output times in the next chunk (see :meth:`Integrator.run`)."""
+
+    def __init__(self, t_out, chunk_wall_time, first_chunk_duration, chunk_outputs):
+        self.fixed = chunk_outputs is not None
+        self.chunk_wall_time = chunk_wall_time
+        if self.fixed:
+            self.length = int(chunk_outputs)
+        else:
+            dt_out = float(np.median(np.diff(t_out))) if t_out.size > 1 else 1.0
+            self.length = max(1, int(round(first_chunk_duration / dt_out)))
+
+    def adapt(self, wall_time: float) -> None:
+        if not self.fixed and wall_time > 0:
+            factor = min(4.0, max(0.25, self.chunk_wall_time / wall_time))
+            self.length = max(1, int(self.length * factor))
+
+
+class _Parts:
+    """The chunks of a run so far, their totals and the run's status."""
+
+    def __init__(self, system):
+        self.system = system
+        self.ts, self.xs, self.ys = [], [], []
+        self.totals = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "wall_time": 0.0,
+                       "chunks": 0}
+        self.status, self.message = "completed", ""
+        self.bad_component, self.t_bad = -1, math.nan
+
+    def add(self, chunk: Chunk) -> None:
+        self.ts.append(chunk.t); self.xs.append(chunk.x); self.ys.append(chunk.y)
+        for key in ("n_steps", "n_rejected", "n_rhs", "wall_time"):
+            self.totals[key] += getattr(chunk, key)
+        self.totals["chunks"] += 1
+
+    def diverged(self, chunk: Chunk, message: str) -> None:
+        self.status, self.message = "diverged", message
+        self.bad_component, self.t_bad = chunk.bad_component, chunk.t_bad
+
+    def solution(self) -> Solution:
+        totals, nx, ny = self.totals, self.system.nx, self.system.ny
+        return Solution(
+            t=np.concatenate(self.ts) if self.ts else np.zeros(0),
+            x=np.concatenate(self.xs) if self.xs else np.zeros((0, nx)),
+            y=np.concatenate(self.ys) if self.ys else np.zeros((0, ny)),
+            status=self.status, message=self.message, bad_component=self.bad_component,
+            t_bad=self.t_bad, stats=totals, n_steps=totals["n_steps"],
+            n_rejected=totals["n_rejected"], n_rhs=totals["n_rhs"],
+            wall_time=totals["wall_time"])
 
 
 def divergence_message(chunk: Chunk, state_names=None, state=None, state_limit=None) -> str:
@@ -531,13 +421,13 @@ def divergence_message(chunk: Chunk, state_names=None, state=None, state_limit=N
                 else f"x[{i}]")
 
     bad = [chunk.bad_component] if chunk.bad_component >= 0 else []
-    if state is not None and chunk.status in (1, 2):
+    if state is not None and chunk.status in (Status.NONFINITE, Status.LIMIT):
         x = np.asarray(state, dtype=float)
         limit = np.broadcast_to(np.asarray(math.inf if state_limit is None else state_limit,
                                            dtype=float), x.shape)
         others = np.flatnonzero(~np.isfinite(x) | (np.abs(x) > limit))
         bad += [int(i) for i in others if int(i) not in bad]
-    text = STATUS_TEXT.get(chunk.status, f"status {chunk.status}")
+    text = Status(chunk.status).text
     names = ", ".join(label(i) for i in bad[:5]) + (f" (+{len(bad) - 5} more)" if len(bad) > 5 else "")
     where = (f" in state {names}" if len(bad) == 1 else f" in states {names}") if bad else ""
     hint = STATUS_HINT.get(chunk.status)
@@ -546,43 +436,10 @@ def divergence_message(chunk: Chunk, state_names=None, state=None, state_limit=N
 
 
 def integrate(system, library, t_out, x0, p, settings: SolverSettings | None = None, *,
-              u_table=None, chunk_outputs: int = 2000, state_names=None, on_chunk=None,
-              integrator: Integrator | None = None) -> Solution:
-    """Integrate from ``t_out[0]`` through all output times, in chunks of ``chunk_outputs``.
-
-    ``on_chunk(chunk)`` is called after each chunk (progress bars). A KeyboardInterrupt
-    between or during chunks returns what was computed so far with status "partial".
-    """
+              u_table=None, chunk_outputs: int = 2000, state_names=None) -> Solution:
+    """Integrate from ``t_out[0]`` (s) through all output times in chunks of
+    ``chunk_outputs`` output times: :meth:`Integrator.run` of a new :class:`Integrator`."""
     settings = settings or SolverSettings()
     t_out = np.asarray(t_out, dtype=float).ravel()
-    if integrator is None:
-        integrator = Integrator(system, library, settings, t_out[0], x0, p, u_table)
-    ts, xs, ys = [], [], []
-    totals = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "wall_time": 0.0}
-    status, message, bad, t_bad = "completed", "", -1, math.nan
-    try:
-        for start in range(0, len(t_out), chunk_outputs):
-            chunk = integrator.advance(t_out[start:start + chunk_outputs])
-            ts.append(chunk.t); xs.append(chunk.x); ys.append(chunk.y)
-            totals["n_steps"] += chunk.n_steps
-            totals["n_rejected"] += chunk.n_rejected
-            totals["n_rhs"] += chunk.n_rhs
-            totals["wall_time"] += chunk.wall_time
-            if on_chunk is not None:
-                on_chunk(chunk)
-            if chunk.status != 0:
-                status = "diverged"
-                message = divergence_message(chunk, state_names, integrator.current_state[1],
-                                             settings.state_limit)
-                bad, t_bad = chunk.bad_component, chunk.t_bad
-                break
-    except KeyboardInterrupt:
-        status, message = "partial", "interrupted"
-    ny = system.ny
-    return Solution(
-        t=np.concatenate(ts) if ts else np.zeros(0),
-        x=np.concatenate(xs) if xs else np.zeros((0, system.nx)),
-        y=np.concatenate(ys) if ys else np.zeros((0, ny)),
-        status=status, message=message, bad_component=bad, t_bad=t_bad, stats=totals,
-        n_steps=totals["n_steps"], n_rejected=totals["n_rejected"], n_rhs=totals["n_rhs"],
-        wall_time=totals["wall_time"])
+    integrator = Integrator(system, library, settings, t_out[0], x0, p, u_table)
+    return integrator.run(t_out, chunk_outputs=chunk_outputs, state_names=state_names)

@@ -26,11 +26,8 @@ import numpy as np
 from onboard.codegen.compile import compile_system
 from onboard.codegen.errors import InputError
 
-from . import interrupt
-
 from .equilibrium import newton_equilibrium
-from .integrate import Integrator, SolverSettings, divergence_message
-from .progress import Progress
+from .integrate import Integrator, SolverSettings
 from .results import build_dataset, write_netcdf
 
 
@@ -170,45 +167,13 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
     _refuse_unread(system, p)
     x0 = system.state_initial.copy() if x0 is None else np.asarray(x0, dtype=float)
     integrator = Integrator(functions, library, settings, t_out[0], x0, p, u_table)
-    ts, xs, ys = [], [], []
-    totals = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "wall_time": 0.0, "chunks": 0}
-    status, message = "completed", ""
-    dt_out = float(np.median(np.diff(t_out))) if t_out.size > 1 else 1.0
-    per_chunk = max(1, int(round(first_chunk_duration / dt_out)))
     start = time.perf_counter()
-    index = 0
-    duration = float(t_out[-1] - t_out[0])
-    with Progress(duration, progress) as bar, interrupt.stop_requests():
-        try:
-            while index < t_out.size:
-                chunk = integrator.advance(t_out[index:index + per_chunk])
-                index += per_chunk
-                ts.append(chunk.t); xs.append(chunk.x); ys.append(chunk.y)
-                for key in ("n_steps", "n_rejected", "n_rhs"):
-                    totals[key] += getattr(chunk, key)
-                totals["wall_time"] += chunk.wall_time
-                totals["chunks"] += 1
-                if chunk.t.size:
-                    bar.update_to(float(chunk.t[-1] - t_out[0]))
-                if chunk.status != 0:
-                    status = "diverged"
-                    _, x_stop = integrator.current_state
-                    message = divergence_message(chunk, system.state_names, x_stop,
-                                                 settings.state_limit)
-                    break
-                if interrupt.requested():
-                    status, message = "partial", "interrupted (Ctrl-C or SIGTERM)"
-                    break
-                # aim at chunk_wall_time per chunk (bounded growth, at least one output)
-                if chunk.wall_time > 0:
-                    factor = min(4.0, max(0.25, chunk_wall_time / chunk.wall_time))
-                    per_chunk = max(1, int(per_chunk * factor))
-        except KeyboardInterrupt:
-            status, message = "partial", "interrupted (Ctrl-C or SIGTERM)"
+    solution = integrator.run(t_out, progress=progress, chunk_wall_time=chunk_wall_time,
+                              first_chunk_duration=first_chunk_duration,
+                              state_names=system.state_names)
     wall = time.perf_counter() - start
-    t = np.concatenate(ts) if ts else np.zeros(0)
-    x = np.concatenate(xs) if xs else np.zeros((0, system.nx))
-    y = np.concatenate(ys) if ys else np.zeros((0, functions.ny))
+    status, message, totals = solution.status, solution.message, solution.stats
+    t, x, y = solution.t, solution.x, solution.y
     attrs = {
         "model_structure_hash": system.structure_key,
         "solver": settings.attributes(),

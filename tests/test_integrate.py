@@ -199,16 +199,60 @@ def test_input_table_interpolated_linearly():
     np.testing.assert_allclose(sol.x[:, 0], integral, atol=1e-12)
 
 
-def test_python_fallback_matches_compiled_driver(monkeypatch):
-    """The fallback runs the same algorithm on CasADi's VM: same steps, equal to 1e-10
-    (round-off of a different summation order over ~100 steps)."""
+def test_fallback_fixed_steps_match_the_compiled_driver():
+    """rk4 / rk5 without a compiler take the C driver's steps (same tableau, same rule for
+    the step): same step count, equal to 1e-10 (round-off of a different summation order
+    over 200 steps)."""
     system, library = oscillator()
     t = np.linspace(0, 0.02, 51)
-    for settings in (SolverSettings(rtol=1e-7, atol=1e-10), SolverSettings(method="rk5", step=1e-4)):
+    for method in ("rk4", "rk5"):
+        settings = SolverSettings(method=method, step=1e-4)
         compiled = integrate(system, library, t, [1.0, 0.0], [OMEGA ** 2], settings)
         fallback = integrate(system, None, t, [1.0, 0.0], [OMEGA ** 2], settings)
         assert fallback.n_steps == compiled.n_steps
         np.testing.assert_allclose(fallback.x, compiled.x, atol=1e-10 * OMEGA)
+
+
+def test_fallback_dopri5_against_closed_form_and_compiled():
+    """Without a compiler dopri5 is scipy's RK45: the same Dormand-Prince 5(4) pair under
+    scipy's step control (not the driver's PI controller), so other steps. At rtol 1e-9 over
+    four periods both stay within 1e-8 of the amplitude (10 rtol; measured 7.5e-10 for the
+    fallback, 2.0e-10 compiled) of x = cos(w t), hence within 2e-8 of each other."""
+    system, library = oscillator()
+    t = np.linspace(0, 0.02, 51)
+    settings = SolverSettings(rtol=1e-9, atol=1e-12)
+    compiled = integrate(system, library, t, [1.0, 0.0], [OMEGA ** 2], settings)
+    fallback = integrate(system, None, t, [1.0, 0.0], [OMEGA ** 2], settings)
+    assert fallback.status == "completed" and fallback.n_steps > 0
+    for sol in (compiled, fallback):
+        np.testing.assert_allclose(sol.x[:, 0], np.cos(OMEGA * t), rtol=0, atol=1e-8)
+        np.testing.assert_allclose(sol.x[:, 1], -OMEGA * np.sin(OMEGA * t), rtol=0,
+                                   atol=1e-8 * OMEGA)
+    np.testing.assert_allclose(fallback.x[:, 0], compiled.x[:, 0], rtol=0, atol=2e-8)
+    np.testing.assert_allclose(fallback.y[:, 0], compiled.y[:, 0], rtol=2e-8)
+
+
+def test_fallback_divergence_reports_time_and_component():
+    """The blow-up of test_divergence_reports_time_and_component without a compiler: the
+    state limit L stops dopri5 (scipy's RK45) within 2e-5 of t = 1 - 1/L, and rk5 at
+    step 1 ms within one step of it; the message names the state."""
+    t, x, u, p = (casadi.SX.sym("t"), casadi.SX.sym("x", 2), casadi.SX.sym("u", 0),
+                  casadi.SX.sym("p", 0))
+    rhs = casadi.Function("blowup", [t, x, u, p], [casadi.vertcat(-x[0], x[1] ** 2)],
+                          ["t", "x", "u", "p"], ["xdot"])
+    system, _ = cg.compile_system(rhs, None, "test-blowup")
+    times = np.linspace(0, 2, 201)
+    limit = 1e4
+    for method, within in (("dopri5", 2e-5), ("rk5", 1e-3)):
+        settings = SolverSettings(method=method, rtol=1e-8, atol=1e-10, step=1e-3,
+                                  state_limit=limit)
+        sol = integrate(system, None, times, [1.0, 1.0], [], settings,
+                        state_names=["decaying", "exploding"])
+        assert sol.status == "diverged" and sol.bad_component == 1, method
+        assert "exploding" in sol.message and "beyond its limit" in sol.message
+        assert 0 <= sol.t_bad - (1 - 1 / limit) <= within, method
+        assert sol.t[-1] < sol.t_bad
+        np.testing.assert_allclose(sol.x[:, 1], 1 / (1 - sol.t), rtol=1e-5)
 
 
 def test_no_compiler_path_warns_and_integrates(monkeypatch):

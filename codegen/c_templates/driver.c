@@ -1,18 +1,18 @@
 /* onboard integration driver: compiled TOGETHER with the CasADi-generated C of
  * ONBOARD_RHS(t, x, u, p) -> xdot and ONBOARD_OUT(t, x, u, p) -> y (both dense outputs).
  *
- * Python (simulate/integrate.py, through ctypes) hands this driver chunks of time: a list of
- * output times; the driver steps through them in C and writes the state and the outputs at
- * every output time. The driver state (time, state, step size, error memory, last step's
- * stages) lives in a caller-owned buffer, so successive chunks continue exactly as one long
- * call would.
+ * Python (simulate/integrate.py, through ctypes and codegen/driver.py) hands this driver
+ * chunks of time: a list of output times; the driver steps through them in C and writes the
+ * state and the outputs at every output time. The driver state (time, state, step size,
+ * error memory, last step's stages) lives in a caller-owned buffer, so successive chunks
+ * continue exactly as one long call would.
  *
- * Methods
- *   0  Dormand-Prince 5(4) (Dormand & Prince 1980), FSAL, PI step-size control
+ * Methods (codes reported by onboard_method_name)
+ *   0  dopri5: Dormand-Prince 5(4) (Dormand & Prince 1980), FSAL, PI step-size control
  *      (Gustafsson / Soederlind, alpha = 0.7/5, beta = 0.4/5), dense output of order 4
  *      (Shampine's interpolant, the coefficients scipy's RK45 uses).
- *   1  classical fixed-step RK4.
- *   2  fixed-step 5th-order: the Dormand-Prince 5th-order solution used without error control.
+ *   1  rk4: classical fixed-step RK4.
+ *   2  rk5: the Dormand-Prince 5th-order solution used without error control.
  * For fixed-step methods the interval between two output times is split into
  * n = ceil(dt / h) equal steps, so outputs fall on steps exactly and a step size that divides
  * the output period (the seed's 5 us) is used as is.
@@ -20,8 +20,8 @@
  * Exogenous inputs u(t) come as a table (t_u[k], u[k, :]) interpolated linearly in t and held
  * constant outside the table.
  *
- * Status codes: 0 ok, 1 non-finite state, 2 state beyond its limit, 3 step below h_min,
- * 4 too many steps in this call, 5 rhs/outputs evaluation failed.
+ * Status codes: the macros ONBOARD_ST_* given on the compiler's command line by
+ * codegen/compile.py from the one table in codegen/driver.py (Status).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -50,11 +50,46 @@ int CAT(ONBOARD_OUT, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* 
 int CAT(ONBOARD_OUT, _checkout)(void);
 void CAT(ONBOARD_OUT, _release)(int mem);
 
-enum { ST_OK = 0, ST_NONFINITE = 1, ST_LIMIT = 2, ST_HMIN = 3, ST_MAXSTEPS = 4, ST_EVAL = 5 };
+#if !defined(ONBOARD_ST_OK) || !defined(ONBOARD_ST_NONFINITE) || !defined(ONBOARD_ST_LIMIT) || \
+    !defined(ONBOARD_ST_HMIN) || !defined(ONBOARD_ST_MAXSTEPS) || !defined(ONBOARD_ST_EVAL)
+#error "compile with the ONBOARD_ST_* status codes of onboard.codegen.driver.Status"
+#endif
+enum {
+  ST_OK = ONBOARD_ST_OK, ST_NONFINITE = ONBOARD_ST_NONFINITE, ST_LIMIT = ONBOARD_ST_LIMIT,
+  ST_HMIN = ONBOARD_ST_HMIN, ST_MAXSTEPS = ONBOARD_ST_MAXSTEPS, ST_EVAL = ONBOARD_ST_EVAL
+};
 
 /* layout of the caller-owned driver state buffer (doubles) */
 enum { DS_T = 0, DS_H, DS_ERR_OLD, DS_T_OLD, DS_HAVE_STEP, DS_HEADER };
 /* then x (nx), x_old (nx), k[7] (7 nx) */
+
+static const char* const METHOD_NAMES[] = {"dopri5", "rk4", "rk5"};
+
+/* One call of onboard_integrate; mirrored field by field by codegen/driver.py (Call). */
+typedef struct {
+  /* in */
+  int method, nx, nu, ny;
+  const double* p;          /* np parameters */
+  int n_table;              /* input table: t_table[n_table], u_table[n_table * nu] */
+  const double* t_table;
+  const double* u_table;
+  int n_out;                /* output times t_out[n_out], ascending, >= current time */
+  const double* t_out;
+  double rtol;
+  const double* atol;       /* absolute tolerance per state (nx) */
+  double h_fixed;           /* step of the fixed-step methods (s) */
+  double h_min, h_max;      /* bounds of the adaptive step (s) */
+  long max_steps;           /* steps (accepted + rejected) allowed in this call */
+  const double* x_limit;    /* |x_i| beyond x_limit[i] stops the run (nx) */
+  /* in/out: driver state buffer of onboard_state_size(nx) doubles */
+  double* state;
+  /* out */
+  double* x_out;            /* n_out * nx, row per output time */
+  double* y_out;            /* n_out * ny */
+  long n_done, n_steps, n_rejected, n_rhs;
+  int bad_component;        /* state index that stopped the run, -1 when none */
+  double t_bad;             /* time of the stop (s), NaN when none */
+} onboard_call_t;
 
 typedef struct {
   const casadi_real** arg;
@@ -162,23 +197,42 @@ static int first_bad(int nx, const double* x, const double* limit, int* why) {
 
 ONBOARD_EXPORT int onboard_state_size(int nx) { return DS_HEADER + 9 * nx; }
 
-/* Integrate through the output times t_out[0..n_out-1] (ascending, >= current time).
- * settings: [rtol, atol (unused when atol_v is given), h_fixed, h_min, h_max, max_steps]
- * atol_v: absolute tolerance per state (nx values), or NULL for the scalar settings[1].
- * state: driver state buffer (onboard_state_size(nx) doubles); on first call the caller sets
- *        state[DS_T] = t0, x = x0, h = 0 (automatic first step), have_step = 0.
- * x_out: n_out * nx, y_out: n_out * ny (row per output time).
- * info (out): [n_done, n_steps, n_rejected, n_rhs, bad_component, t_bad, h]
- */
-ONBOARD_EXPORT int onboard_integrate(
-    int method, int nx, int nu, int ny, const double* p,
-    int n_table, const double* t_table, const double* u_table,
-    int n_out, const double* t_out, const double* settings, const double* atol_v,
-    const double* x_limit, double* state, double* x_out, double* y_out, double* info) {
+ONBOARD_EXPORT long onboard_call_size(void) { return (long)sizeof(onboard_call_t); }
+
+/* name of method `code`, NULL past the last method */
+ONBOARD_EXPORT const char* onboard_method_name(int code) {
+  return (code >= 0 && code < (int)(sizeof(METHOD_NAMES) / sizeof(METHOD_NAMES[0])))
+             ? METHOD_NAMES[code] : NULL;
+}
+
+/* a fresh driver state at time t0 and state x0 (automatic first step) */
+ONBOARD_EXPORT void onboard_state_init(double* state, int nx, double t0, const double* x0) {
+  memset(state, 0, (size_t)onboard_state_size(nx) * sizeof(double));
+  state[DS_T] = t0;
+  memcpy(state + DS_HEADER, x0, (size_t)nx * sizeof(double));
+}
+
+/* the current time and state of a driver state */
+ONBOARD_EXPORT double onboard_state_read(const double* state, int nx, double* x) {
+  memcpy(x, state + DS_HEADER, (size_t)nx * sizeof(double));
+  return state[DS_T];
+}
+
+/* Integrate through the output times of the call (see onboard_call_t); on the first call the
+ * state buffer comes from onboard_state_init. Returns the status (ONBOARD_ST_*). */
+ONBOARD_EXPORT int onboard_integrate(onboard_call_t* call) {
   problem_t P;
-  double rtol = settings[0], atol = settings[1], h_fixed = settings[2];
-  double h_min = settings[3], h_max = settings[4];
-  long max_steps = (long)settings[5];
+  const int method = call->method, nx = call->nx, nu = call->nu, ny = call->ny;
+  const int n_out = call->n_out;
+  const double* t_out = call->t_out;
+  const double* atol = call->atol;
+  const double* x_limit = call->x_limit;
+  double* state = call->state;
+  double* x_out = call->x_out;
+  double* y_out = call->y_out;
+  double rtol = call->rtol, h_fixed = call->h_fixed;
+  double h_min = call->h_min, h_max = call->h_max;
+  long max_steps = call->max_steps;
   double* x = state + DS_HEADER;
   double* x_old = x + nx;
   double* k[7];
@@ -189,8 +243,8 @@ ONBOARD_EXPORT int onboard_integrate(
   for (j = 0; j < 7; ++j) k[j] = x_old + nx * (1 + j);
 
   memset(&P, 0, sizeof(P));
-  P.nx = nx; P.nu = nu; P.ny = ny; P.p = p; P.n_table = n_table; P.t_table = t_table;
-  P.u_table = u_table;
+  P.nx = nx; P.nu = nu; P.ny = ny; P.p = call->p; P.n_table = call->n_table;
+  P.t_table = call->t_table; P.u_table = call->u_table;
   P.u = (double*)calloc(nu > 0 ? nu : 1, sizeof(double));
   xs = (double*)calloc(nx, sizeof(double));
   xn = (double*)calloc(nx, sizeof(double));
@@ -211,7 +265,7 @@ ONBOARD_EXPORT int onboard_integrate(
       if (h <= 0.0) { /* automatic first step (Hairer, Norsett & Wanner I, II.4) */
         double d0 = 0, d1 = 0, d2 = 0, h0, h1, sc;
         for (i = 0; i < nx; ++i) {
-          sc = (atol_v ? atol_v[i] : atol) + rtol * fabs(x[i]);
+          sc = atol[i] + rtol * fabs(x[i]);
           d0 += (x[i] / sc) * (x[i] / sc); d1 += (k[0][i] / sc) * (k[0][i] / sc);
         }
         d0 = sqrt(d0 / nx); d1 = sqrt(d1 / nx);
@@ -220,7 +274,7 @@ ONBOARD_EXPORT int onboard_integrate(
         for (i = 0; i < nx; ++i) xn[i] = x[i] + h0 * k[0][i];
         if (f_eval(&P, t + h0, xn, k[1])) { status = ST_EVAL; goto done_dp; }
         for (i = 0; i < nx; ++i) {
-          sc = (atol_v ? atol_v[i] : atol) + rtol * fabs(x[i]);
+          sc = atol[i] + rtol * fabs(x[i]);
           d2 += ((k[1][i] - k[0][i]) / sc) * ((k[1][i] - k[0][i]) / sc);
         }
         d2 = sqrt(d2 / nx) / h0;
@@ -256,7 +310,7 @@ ONBOARD_EXPORT int onboard_integrate(
         if (f_eval(&P, t + h, xn, k[6])) { status = ST_EVAL; goto done_dp; }
         for (i = 0; i < nx; ++i) {
           double e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
-          double sc = (atol_v ? atol_v[i] : atol) + rtol * fmax(fabs(x[i]), fabs(xn[i]));
+          double sc = atol[i] + rtol * fmax(fabs(x[i]), fabs(xn[i]));
           tmp[i] = e / sc;
           err += tmp[i] * tmp[i];
         }
@@ -313,7 +367,6 @@ ONBOARD_EXPORT int onboard_integrate(
   done_dp:
     state[DS_HAVE_STEP] = (double)mode;
     state[DS_T] = t; state[DS_H] = h; state[DS_ERR_OLD] = err_old; state[DS_T_OLD] = t_old;
-    info[6] = h;
   } else {
     /* fixed-step RK4 (method 1) or DP 5th order (method 2) */
     double* kk[7];
@@ -372,12 +425,11 @@ ONBOARD_EXPORT int onboard_integrate(
     }
   done_fix:
     state[DS_T] = t;
-    info[6] = h_fixed;
   }
 
 done:
-  info[0] = n_done; info[1] = (double)n_steps; info[2] = (double)n_rej; info[3] = (double)P.n_rhs;
-  info[4] = bad; info[5] = t_bad;
+  call->n_done = n_done; call->n_steps = n_steps; call->n_rejected = n_rej;
+  call->n_rhs = P.n_rhs; call->bad_component = bad; call->t_bad = t_bad;
   if (P.rhs.arg) eval_free(&P.rhs, 0);
   if (P.out.arg) eval_free(&P.out, 1);
   free(P.u); free(xs); free(xn); free(tmp);

@@ -1,0 +1,47 @@
+"""What an integration driver returns for one chunk of output times, and the divergence
+check the Python drivers share with the C driver (``codegen/c_templates/driver.c``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from onboard.codegen.driver import Status
+
+
+@dataclass
+class Chunk:
+    """One call of a driver: the outputs it reached and why it stopped.
+
+    t : output times reached (s); x : states there (len(t) x nx); y : stacked outputs;
+    status : :class:`codegen.driver.Status`; bad_component, t_bad : the state index and the
+    time (s) of a stop (-1 and NaN when none); wall_time : wall time of the call (s).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    status: Status
+    n_steps: int
+    n_rejected: int
+    n_rhs: int
+    bad_component: int
+    t_bad: float
+    wall_time: float
+
+
+def per_state(value, nx: int) -> np.ndarray:
+    """A scalar or one value per state as a contiguous float vector of nx values."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=float), (nx,)).copy())
+
+
+def first_bad(x: np.ndarray, limit: np.ndarray | None) -> tuple[int, Status]:
+    """(index, status) of the first component that is non-finite or (with ``limit``)
+    beyond ``|x_i| > limit_i``; (-1, Status.OK) when there is none."""
+    for i, value in enumerate(x):
+        if not np.isfinite(value):
+            return i, Status.NONFINITE
+        if limit is not None and abs(value) > limit[i]:
+            return i, Status.LIMIT
+    return -1, Status.OK

@@ -206,3 +206,27 @@ def test_compiled_equals_uncompiled_on_the_benchmark_rotor():
             offset += block.size
             np.testing.assert_allclose(part, block, rtol=0,
                                        atol=1e-12 * max(np.max(np.abs(block), initial=0), 1e-300))
+
+
+def test_driver_reports_its_methods_and_state_layout(monkeypatch):
+    """The Python side reads the method codes and the state buffer layout from the compiled
+    driver (nothing repeated in Python), the status codes reach the compiler as macros, and a
+    library whose onboard_call_t differs from codegen.driver.Call is refused."""
+    import ctypes
+
+    from onboard.codegen import driver
+
+    rhs, outputs = nonlinear_system()
+    _, library = cg.compile_system(rhs, outputs, "abi")
+    assert library.driver.method_codes == {"dopri5": 0, "rk4": 1, "rk5": 2}
+    assert library.manifest["defines"]["ONBOARD_ST_HMIN"] == int(driver.Status.HMIN)
+    state = library.driver.new_state(0.25, np.arange(6.0))
+    t, x = library.driver.read_state(state, 6)
+    assert t == 0.25 and np.array_equal(x, np.arange(6.0))
+
+    class Longer(ctypes.Structure):
+        _fields_ = driver.Call._fields_ + [("extra", ctypes.c_double)]
+
+    monkeypatch.setattr(driver, "Call", Longer)
+    with pytest.raises(RuntimeError, match="onboard_call_t"):
+        driver.Driver(library.driver.library)

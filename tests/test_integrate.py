@@ -145,6 +145,35 @@ def test_chunked_equals_one_shot():
         assert one.n_steps == many.n_steps
 
 
+def test_run_adaptive_chunks_equal_fixed_chunks():
+    """Integrator.run sizes chunks by wall time; the driver state survives between chunks,
+    so the adaptive schedule (here from a 1 ms first chunk) gives the fixed one's numbers
+    exactly."""
+    system, library = oscillator()
+    t = np.linspace(0, 0.2, 4001)
+    settings = SolverSettings(rtol=1e-7, atol=1e-10)
+    fixed = integrate(system, library, t, [1.0, 0.0], [OMEGA ** 2], settings)
+    adaptive = Integrator(system, library, settings, 0.0, [1.0, 0.0], [OMEGA ** 2]).run(
+        t, chunk_wall_time=1e-4, first_chunk_duration=1e-3)
+    assert adaptive.status == "completed" and adaptive.stats["chunks"] > 1
+    np.testing.assert_array_equal(adaptive.x, fixed.x)
+    np.testing.assert_array_equal(adaptive.y, fixed.y)
+    assert adaptive.n_steps == fixed.n_steps
+
+
+def test_run_stops_at_a_stop_request(monkeypatch):
+    """A stop request (SIGINT / SIGTERM, recorded by simulate.interrupt) ends the run after
+    the chunk in flight: status "partial", the outputs computed so far kept."""
+    from onboard.simulate import interrupt
+
+    system, library = oscillator()
+    t = np.linspace(0, 0.05, 1001)
+    monkeypatch.setattr(interrupt, "requested", lambda: True)
+    sol = integrate(system, library, t, [1.0, 0.0], [OMEGA ** 2], chunk_outputs=100)
+    assert sol.status == "partial" and "interrupted" in sol.message
+    np.testing.assert_array_equal(sol.t, t[:100])
+
+
 def test_van_der_pol_against_scipy():
     """mu = 1 limit cycle, 10 s: DOP5(4) at rtol 1e-9 vs scipy DOP853 at rtol 1e-12;
     agreement 1e-6 (the sensitivity of the limit cycle phase amplifies local errors ~10x)."""

@@ -18,6 +18,7 @@ import hashlib
 import json
 import os
 import shutil
+import time
 import uuid
 from pathlib import Path
 
@@ -68,7 +69,6 @@ def read_valid_manifest(directory: Path) -> dict | None:
 
 def sweep_stale(root: Path, age: float = 3600.0) -> None:
     """Remove build/trash directories left by killed processes (older than ``age`` s)."""
-    import time
     now = time.time()
     for entry in root.glob(".build-*"):
         try:

@@ -1,4 +1,4 @@
-"""C generation, compilation and loading of CasADi Functions (issue 3, item 6).
+"""C generation, compilation and loading of CasADi Functions.
 
 :func:`compile_functions` turns CasADi Functions into C with ``casadi.CodeGenerator``,
 compiles the C with the system compiler into one shared library (optionally together with
@@ -8,8 +8,8 @@ the library on disk (:mod:`codegen.cache`) and loads every Function back with
 
 The cache key is the caller's structure key, a hash of the serialised Functions, the onboard
 and CasADi versions, the compiler (path and ``--version``), the CPU model, the flags and the
-extra sources. The compile time (C generation and compiler, s) is reported in the returned
-:class:`CompiledLibrary` and recorded in the entry's manifest.
+extra sources. The times of the C generation and of the compiler (s) are reported in the
+returned :class:`CompiledLibrary` and recorded in the entry's manifest.
 Numbers that a study varies must be inputs ``p`` of the Functions, so one library serves a
 sweep; anything else in the Functions is structure and changes the key.
 

@@ -130,6 +130,8 @@ class Solution:
 
 # ------------------------------------------------------------------------- drivers
 class _InputTable:
+    """Exogenous inputs u(t): times t_k (s, strictly increasing) and values u_k (nu each)."""
+
     def __init__(self, nu: int, u_table):
         if u_table is None:
             self.t = np.zeros(0)

@@ -176,7 +176,7 @@ def test_fallback_without_compiler_warns_once(monkeypatch):
 
 
 def test_compiled_equals_uncompiled_on_the_benchmark_rotor():
-    """Part C's 40-element AMB rotor (nonlinear AMB law, controllers, 10 modes): compiled
+    """The 40-element AMB benchmark rotor (nonlinear AMB law, controllers, 10 modes): compiled
     rhs and outputs equal CasADi's evaluation to 1e-12 relative to each vector's largest
     entry (entries that cancel to ~0 carry the round-off of their larger terms)."""
     from pathlib import Path

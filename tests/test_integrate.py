@@ -313,7 +313,7 @@ def test_bad_inputs_raise_input_error():
 
 @pytest.mark.slow
 def test_benchmark_shock_peak_amb_force_against_rk4_1us():
-    """Issue 3 benchmark accuracy: the 40-element AMB rotor at 9500 rpm under 3 G half-sine
+    """The benchmark's accuracy target: the 40-element AMB rotor at 9500 rpm under 3 G half-sine
     shocks; DOP5(4) at rtol 1e-4 gives the peak AMB force within 1 % of fixed-step RK4 at
     1 us (the reference's own error is O(h^4), ~1e-8 relative at 1 us)."""
     import sys

@@ -39,9 +39,11 @@ def per_state(value, nx: int) -> np.ndarray:
 def first_bad(x: np.ndarray, limit: np.ndarray | None) -> tuple[int, Status]:
     """(index, status) of the first component that is non-finite or (with ``limit``)
     beyond ``|x_i| > limit_i``; (-1, Status.OK) when there is none."""
-    for i, value in enumerate(x):
-        if not np.isfinite(value):
-            return i, Status.NONFINITE
-        if limit is not None and abs(value) > limit[i]:
-            return i, Status.LIMIT
-    return -1, Status.OK
+    x = np.asarray(x, dtype=float)
+    bad = ~np.isfinite(x)
+    if limit is not None:
+        bad |= np.abs(x) > limit
+    if not bad.any():
+        return -1, Status.OK
+    i = int(np.argmax(bad))
+    return i, Status.NONFINITE if not np.isfinite(x[i]) else Status.LIMIT

@@ -249,11 +249,11 @@ class _CvodesDriver:
                 status, t_bad = Status.HMIN, self.t
                 xs = xs[:head]
         n = len(xs)
-        for j, row in enumerate(xs):
-            index, why = first_bad(row, self.limit)
-            if why:
-                bad, status, t_bad, n = index, why, float(t_out[j]), j
-                break
+        rows = np.flatnonzero(np.any(~np.isfinite(xs) | (np.abs(xs) > self.limit), axis=1))
+        if rows.size:
+            n = int(rows[0])
+            bad, status = first_bad(xs[n], self.limit)
+            t_bad = float(t_out[n])
         xs = xs[:n]
         if n:
             self.t, self.x = float(t_out[n - 1]), xs[-1].copy()

@@ -112,6 +112,7 @@ class Solution:
 
     status : "completed", "partial" (interrupted) or "diverged".
     message : one line; for a diverged run it names the time and the state component.
+    stats : totals over the chunks: n_steps, n_rejected, n_rhs, wall_time (s), chunks.
     """
 
     t: np.ndarray

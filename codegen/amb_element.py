@@ -53,7 +53,7 @@ import casadi
 
 from onboard.codegen import amb as amb_physics
 from onboard.codegen import controller as controller_module
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.forces import ElementResult, ForceElement, Output, Parameter, State, StationForce
 from onboard.codegen.model.schema import LINEAR, NONLINEAR
 from onboard.codegen.stations import Station

@@ -62,7 +62,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.stations import DOFS_PER_NODE, interpolation_matrix
 
 SNAP_FRACTION = 0.25

@@ -35,7 +35,7 @@ from typing import Any, Mapping
 import casadi
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import (OPTIONAL, REQUIRED, Spec, bound, check_declared, choice,
                                     declare, integer, quantity)
 from onboard.codegen.forces import Parameter
@@ -84,16 +84,6 @@ def _number(**kwargs):
     return declare(Spec("number", role="parameter"), **kwargs)
 
 
-@dataclass(frozen=True)
-class MotionParameter(Parameter):
-    """A base-motion entry of p: a :class:`codegen.forces.Parameter` (``.name``, ``.default``,
-    ``.unit``) that also unpacks as ``name, default, unit``, the tuple form simulate.scenario and
-    design.base_rotation use."""
-
-    def __iter__(self):
-        return iter((self.name, self.default, self.unit))
-
-
 class Motion:
     """Base class: one motion item acting on one component (or several, accelerograms)."""
 
@@ -103,8 +93,8 @@ class Motion:
         """{field: (default, unit)} of the item's parameters."""
         return {}
 
-    def parameters(self) -> list[MotionParameter]:
-        return [MotionParameter(f"{self.name}.{key}", float(value), unit)
+    def parameters(self) -> list[Parameter]:
+        return [Parameter(f"{self.name}.{key}", float(value), unit)
                 for key, (value, unit) in self.parameter_defaults().items()]
 
     def _values(self, values: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -545,7 +535,7 @@ class BaseMotion:
 
     items: tuple[Motion, ...] = ()
 
-    def parameters(self) -> list[MotionParameter]:
+    def parameters(self) -> list[Parameter]:
         out = []
         for item in self.items:
             out += item.parameters()

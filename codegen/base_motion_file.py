@@ -17,7 +17,7 @@ from pathlib import Path
 
 from onboard.codegen.base_motion import (NAME_SPEC, TRANSLATIONS, Accelerogram, Constant, Motion,
                                          ShockTrain, Sine, check_period, read_accelerogram)
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import OPTIONAL, Spec, bound, check_value, read_table, specs_of
 
 TYPES = ("sine", "shock", "constant", "accelerogram")

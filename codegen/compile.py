@@ -38,6 +38,8 @@ from pathlib import Path
 
 import casadi
 
+from onboard import __version__
+
 from . import cache
 from .driver import Driver, status_defines
 
@@ -52,14 +54,6 @@ RHS_NAME = "onboard_rhs"
 OUT_NAME = "onboard_out"
 
 _warned_fallback = False
-
-
-def _onboard_version() -> str:
-    try:
-        from onboard import __version__
-    except Exception:  # pragma: no cover - codegen must not need the top package
-        return "unknown"
-    return __version__
 
 
 def find_compiler() -> str | None:
@@ -211,7 +205,7 @@ class _Build:
             "structure": self.structure_key,
             "functions": _function_hash(self.functions),
             "jacobians": self.jacobians,
-            "onboard": _onboard_version(),
+            "onboard": __version__,
             "casadi": casadi.__version__,
             "compiler": [self.compiler, compiler_version(self.compiler)],
             "cpu": cpu_identity(),
@@ -235,7 +229,7 @@ class _Build:
             cache.write_manifest(directory, {
                 "key": key, "structure_key": self.structure_key,
                 "functions": sorted(self.functions),
-                "onboard_version": _onboard_version(), "casadi_version": casadi.__version__,
+                "onboard_version": __version__, "casadi_version": casadi.__version__,
                 "compiler": self.compiler, "compiler_version": compiler_version(self.compiler),
                 "flags": list(self.flags), "defines": self.defines, "command": command,
                 "codegen_time_s": self.codegen_time, "compile_time_s": self.compile_time,

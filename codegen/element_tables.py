@@ -30,7 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.units import KINDS, to_base_si, to_si
 
 MISSING_TEXT = "<missing>"

@@ -82,7 +82,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.stations import Station
 
 

@@ -16,7 +16,7 @@ zero. Outputs: ``bearing_force`` (N) with dims
 
 from __future__ import annotations
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.forces import (ElementResult, ForceElement, Output, Parameter, StationForce)
 from onboard.codegen.stations import Station
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.forces import Parameter
 
 ENGINE_PARAMETERS = (

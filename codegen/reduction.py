@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 
 @dataclass

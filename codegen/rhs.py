@@ -59,7 +59,7 @@ import casadi
 import numpy as np
 
 from onboard.codegen.assembly import assemble_model
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.forces import (BaseKinematics, Context, ForceElement, Output, StationMotion,
                                     check_element_result)
 from onboard.codegen.parameters import parameter_table

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 DOFS_PER_NODE = 4
 #: row index of each component in the (4, n_dof) interpolation matrix

@@ -15,7 +15,7 @@ from typing import Any
 import casadi
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 
 @dataclass

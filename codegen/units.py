@@ -4,7 +4,7 @@ A value in a model, scenario or accelerogram file is either a plain number, take
 (metres, kilograms, seconds, amperes, radians, rad/s, Hz for frequencies), or a string with
 a unit, e.g. ``"100 um"``, ``"9500 rpm"``, ``"3 G"``, ``"45 deg"``, ``"17 g mm"``,
 ``"2 kHz"``. Each *kind* of quantity fixes the SI unit it is converted to and checks the
-dimension; a mismatch raises :class:`codegen.errors.InputError` (one line).
+dimension; a mismatch raises :class:`onboard.errors.InputError` (one line).
 
 Conventions that pint alone gets wrong, handled here:
 
@@ -22,9 +22,28 @@ import math
 import re
 from functools import lru_cache
 
-import pint
 
-from onboard.codegen.errors import InputError
+def _import_pint():
+    """pint, imported without its dask support: pint imports ``dask.base`` at import time
+    whenever dask is installed (pint.compat), which costs about 0.3 s and loads dask for
+    every model file although onboard never hands pint a dask array. Dask is imported by the
+    sweep executor only when a Dask run asks for it; if it already is, pint sees it."""
+    import sys
+
+    if "dask" in sys.modules:
+        import pint
+        return pint
+    sys.modules["dask"] = None        # importlib.util.find_spec("dask") -> None
+    try:
+        import pint
+    finally:
+        del sys.modules["dask"]
+    return pint
+
+
+pint = _import_pint()
+
+from onboard.errors import InputError
 
 STANDARD_GRAVITY = 9.80665  # m/s^2, exact by definition (CGPM 1901)
 

@@ -28,7 +28,7 @@ each element at its first node (tests/test_derivation_geometric.py).
 
 from __future__ import annotations
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 
 def axial_load_factors(*, x0=0.0, y0=0.0, z0=0.0, x0_dot=0.0, z0_dot=0.0, y0_ddot=0.0,

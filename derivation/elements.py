@@ -56,7 +56,7 @@ import math
 
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from .generated import coefficients as _coefficients
 from .generated import disc as _disc

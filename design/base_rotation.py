@@ -15,8 +15,7 @@ import casadi
 import numpy as np
 
 from onboard.codegen.base_motion import ROTATIONS, BaseMotion, Sine
-from onboard.codegen.errors import InputError
-from onboard.codegen.forces import Parameter
+from onboard.errors import InputError
 
 NAME = "base_rotation"
 AMPLITUDE = f"{NAME}.amplitude"
@@ -38,7 +37,7 @@ class HarmonicBaseRotation:
                                        frequency=frequency, amplitude_order=1),))
 
     def parameters(self):
-        return [Parameter(name, default, unit) for name, default, unit in self.motion.parameters()]
+        return self.motion.parameters()
 
     def kinematics(self, t, parameters):
         return self.motion.kinematics(t, parameters)

@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import linear_sum_assignment
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from .modal import (BACKWARD, FORWARD, NONE, PLANAR, STABILITY_TOLERANCE, Modes,
                     modal_analysis)

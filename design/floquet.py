@@ -30,7 +30,7 @@ import casadi
 import numpy as np
 import xarray as xr
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from . import sweep
 

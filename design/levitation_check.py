@@ -50,7 +50,7 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
     the scenario (gains, corners) are applied through p, as in the run."""
     import numpy as np
 
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     from onboard.simulate.linearise import Linearizer
     from onboard.simulate.prepared import scenario_parameters
 

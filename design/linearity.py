@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 import xarray as xr
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 LIMIT = 0.10  # seed 2.2.1
 

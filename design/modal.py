@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 FORWARD = "forward"
 BACKWARD = "backward"

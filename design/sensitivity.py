@@ -41,7 +41,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import minimize_scalar
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 #: ISO 14839-3 zone limits on the peak of |S| (linear magnitude).
 ISO_14839_3_LIMITS = (("A", 3.0), ("B", 4.0), ("C", 5.0))

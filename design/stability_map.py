@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.units import to_si
 
 from . import floquet

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from . import campbell as campbell_module
 from . import sensitivity as sensitivity_module

@@ -49,7 +49,7 @@ import numpy as np
 import xarray as xr
 from threadpoolctl import threadpool_limits
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.simulate import interrupt
 
 SAMPLE_DIM = "sample"

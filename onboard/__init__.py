@@ -30,7 +30,7 @@ __all__ = ["__version__", "load_model", "load_scenario", "prepare", "simulate", 
 
 def load_model(path):
     """A model file (TOML) -> validated :class:`onboard.codegen.model.schema.Model` (SI
-    units); bad input raises a one-line :class:`onboard.codegen.errors.InputError`."""
+    units); bad input raises a one-line :class:`onboard.errors.InputError`."""
     from onboard.codegen.model import load_model as load
 
     return load(path)

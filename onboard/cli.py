@@ -15,7 +15,7 @@ import os
 import pkgutil
 import sys
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from . import __version__, commands
 

@@ -37,7 +37,7 @@ import casadi
 import numpy as np
 
 from onboard.codegen.driver import Call, Status, pointer
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from . import interrupt
 from .chunk import Chunk, first_bad, per_state

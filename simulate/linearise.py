@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import casadi
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.simulate.equilibrium import newton_equilibrium
 
 LINE_STATE = re.compile(r"^(?P<line>[^.]+\.[^.]+)\.(controller\.\d+|control_current|delay\.\d+)$")

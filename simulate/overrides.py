@@ -18,7 +18,7 @@ reads, changes nothing) is checked when the scenario is prepared
 
 from __future__ import annotations
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import Spec, check_override, check_value
 from onboard.codegen.units import kind_of_unit
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from .equilibrium import newton_equilibrium
 

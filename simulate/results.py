@@ -34,6 +34,8 @@ import casadi
 import numpy as np
 import xarray as xr
 
+from onboard import __version__
+
 #: name -> (source unit, display unit, factor): converted when the builder gives the source unit
 DISPLAY_UNITS = {"speed": ("rad/s", "rpm", 60.0 / (2.0 * math.pi))}
 
@@ -96,21 +98,13 @@ def describe(dataset: xr.Dataset) -> xr.Dataset:
     return dataset
 
 
-def _onboard_version() -> str:
-    try:
-        from onboard import __version__
-        return __version__
-    except Exception:  # pragma: no cover
-        return "unknown"
-
-
 def software_versions() -> dict:
     """Versions of what produced the numbers (recorded in every results file, attribute
     ``versions``): Python, onboard, CasADi, numpy, scipy, xarray, netCDF4, pint, machine."""
     import platform
     import sys
 
-    out = {"python": sys.version.split()[0], "onboard": _onboard_version(),
+    out = {"python": sys.version.split()[0], "onboard": __version__,
            "casadi": casadi.__version__, "numpy": np.__version__, "xarray": xr.__version__,
            "platform": platform.platform(), "machine": platform.machine()}
     for name in ("scipy", "netCDF4", "pint"):
@@ -189,7 +183,7 @@ def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=
     dataset = xr.Dataset(variables, coords=coords)
     attrs = {
         "status": status,
-        "onboard_version": _onboard_version(),
+        "onboard_version": __version__,
         "casadi_version": casadi.__version__,
         "versions": json.dumps(software_versions(), sort_keys=True),
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from onboard.codegen.compile import compile_system
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from .integrate import Integrator, SolverSettings
 from .prepared import DEFAULT_STATE_LIMIT, refuse_unread

@@ -45,7 +45,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 from onboard.codegen.base_motion import BaseMotion, motion_from_table
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, POSITIVE, Spec, bound, read_table)
 from onboard.codegen.model import load_model
 from onboard.codegen.model.schema import Model

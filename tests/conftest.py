@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 # the academic rig's touchdown-bearing data (seed Tables 4.4 - 4.6: ribbon damper, bearing,
 # Stribeck friction, capacity); each test adds its position, clearance and rotor radius
@@ -55,7 +55,7 @@ material = "{material}"
 
 
 def one_line_input_error(load, path, field: str, value: str) -> str:
-    """``load(path)`` raises codegen.errors.InputError on one line that names the file, the
+    """``load(path)`` raises onboard.errors.InputError on one line that names the file, the
     field (also as ``error.field``) and the value; returns the message."""
     with pytest.raises(InputError) as info:
         load(path)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from onboard.codegen.assembly import assemble, build_mesh, split_added_mass, tension_coefficients
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.stations import element_rows, interpolation_matrix
 
 STEEL = dict(density=7850.0, young_modulus=210e9, shear_modulus=210e9 / 2.6,

@@ -14,7 +14,7 @@ from scipy.integrate import quad
 
 from onboard.codegen.base_motion import (BaseMotion, Constant, ShockTrain, Sine, baseline_correct,
                                  integrate_piecewise_linear, motion_from_table, read_accelerogram)
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 G = 9.80665
 
@@ -86,7 +86,7 @@ def test_parameters_can_be_symbols():
     sine = Sine("s", "z0", G, 20.0)
     shock = ShockTrain("k", "x0", "haversine", G, 0.02, count=3, period=0.5)
     motion = BaseMotion((sine, shock))
-    names = [n for n, _, _ in motion.parameters()]
+    names = [p.name for p in motion.parameters()]
     assert "s.amplitude" in names and "k.peak" in names and "k.period" in names
     t = casadi.SX.sym("t")
     symbols = {n: casadi.SX.sym(n.replace(".", "_")) for n in names}
@@ -222,10 +222,10 @@ def test_structure_key_ignores_values_but_not_structure(tmp_path):
 def test_symbolic_sine_is_finite_at_the_start():
     t = casadi.SX.sym("t")
     for sine in (Sine("s", "z0", G, 20.0), Sine("s", "z0", G, 20.0, ramp_time=0.5)):
-        symbols = {n: casadi.SX.sym(n.replace(".", "_")) for n, _, _ in sine.parameters()}
+        symbols = {p.name: casadi.SX.sym(p.name.replace(".", "_")) for p in sine.parameters()}
         parts = sine.contributions(t, symbols)["z0"]
         f = casadi.Function("f", [t] + list(symbols.values()), list(parts))
-        defaults = [d for _, d, _ in sine.parameters()]
+        defaults = [p.default for p in sine.parameters()]
         for time in (-1.0, 0.0, 1e-9, 0.3):
             assert all(np.isfinite(float(v)) for v in f(time, *defaults))
 

@@ -125,7 +125,7 @@ def test_axial_load_factors():
 
 
 def test_bad_layout_raises():
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     with pytest.raises(InputError, match="thrust_position"):
         axial_force.tension_coefficients(_uniform(1.0, 4, 1.0), thrust_position=0.1)
     with pytest.raises(InputError, match="point_masses"):

@@ -83,7 +83,7 @@ def test_disc_properties():
 
 
 def test_bad_input_raises_input_error():
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     with pytest.raises(InputError, match="shaft.length"):
         elements.shaft(length=-1, outer_diameter=0.05, density=7800, young_modulus=2e11,
                        shear_modulus=8e10, shear_coefficient=0.9)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.design.base_rotation import (AMPLITUDE, FREQUENCY, HarmonicBaseRotation,
                                   QuadraticBaseRotation, periodic_state_matrix)
 from onboard.design.study import load

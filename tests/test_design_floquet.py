@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.design import floquet
 
 T = casadi.SX.sym("t")

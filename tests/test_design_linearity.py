@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.model.schema import Electromagnet
 from onboard.design import linearity
 

@@ -24,7 +24,7 @@ import json
 import numpy as np
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.design import campbell as cb
 from onboard.design.modal import (BACKWARD, FORWARD, PLANAR, classify_whirl, mac, modal_analysis,
                           spectral_abscissa, whirl_ratio)

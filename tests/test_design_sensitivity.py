@@ -10,7 +10,7 @@ import control
 import numpy as np
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.design import sensitivity as sn
 
 MASS = 3.25

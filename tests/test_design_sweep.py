@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.design import sweep
 
 A_VALUES = np.array([0.0, 1.0, 2.0, 3.0])

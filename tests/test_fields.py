@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, POSITIVE, Spec, bound, check_declared,
                                     check_value, choice, integer, quantity, read_table, specs_of)
 

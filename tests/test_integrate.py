@@ -299,7 +299,7 @@ def test_no_compiler_path_warns_and_integrates(monkeypatch):
 
 
 def test_bad_inputs_raise_input_error():
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     system, library = oscillator()
     with pytest.raises(InputError):
         SolverSettings(method="euler")

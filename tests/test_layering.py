@@ -5,7 +5,7 @@ Oracle: the import statements themselves (``ast``, module-level and inside funct
 of every module of each layer's folder; a relative import is resolved against the module's
 installed name (``onboard.<layer>....``). A layer may import itself and any layer below it.
 The root package's metadata (``from onboard import __version__``, which every ``import
-onboard.<layer>`` runs anyway) belongs to no layer; every other name of the root package and
+onboard.<layer>`` runs anyway) and its shared module ``onboard.errors`` belong to no layer; every other name of the root package and
 its submodules (onboard.cli, onboard.commands) are the facade.
 """
 
@@ -23,6 +23,8 @@ LAYERS = {"derivation": ("derivation", 0), "codegen": ("codegen", 1),
           "simulate": ("simulate", 2), "design": ("design", 3),
           "validation": ("validation", 4)}
 FACADE_RANK = 5
+#: modules of the root package that every layer may import (no layer of their own)
+SHARED = ("errors",)
 NAMES = ["derivation", "codegen", "simulate", "design", "validation", "onboard"]
 
 
@@ -42,8 +44,9 @@ def _rank(dotted: str) -> int | None:
         return None
     if len(parts) > 1 and parts[1] in LAYERS:
         return LAYERS[parts[1]][1]
-    if len(parts) == 1 or (len(parts) == 2 and parts[1].startswith("__")):
-        return None                   # the root package or its metadata (__version__)
+    if len(parts) == 1 or (len(parts) == 2 and (parts[1].startswith("__")
+                                                or parts[1] in SHARED)):
+        return None                   # the root package, its metadata, the shared modules
     return FACADE_RANK
 
 
@@ -90,26 +93,14 @@ def upward_imports(layer: str) -> list[str]:
 def test_the_scan_sees_every_layer_and_resolves_relative_imports():
     for layer in NAMES:
         assert _modules(layer), layer
-    tree = ast.parse("from ..codegen import errors\nfrom . import sweep\n")
+    tree = ast.parse("from ..codegen import rhs\nfrom . import sweep\n")
     assert list(_imported(tree, "onboard.design.study", False)) == [
         (1, "onboard.codegen"), (2, "onboard.design")]
     assert _rank("onboard.validation.plans") == 4 and _rank("onboard.cli") == FACADE_RANK
     assert _rank("numpy") is None and _rank("onboard.__version__") is None
-    assert _rank("onboard.prepare") == FACADE_RANK
+    assert _rank("onboard.prepare") == FACADE_RANK and _rank("onboard.errors") is None
 
 
-#: upward imports known today, each with the reason it is still there
-KNOWN = {"derivation": ("onboard.codegen.errors", "errors module moves in the lead's step")}
-
-
-def test_known_upward_imports_are_the_only_ones():
-    for layer, (name, _) in KNOWN.items():
-        found = upward_imports(layer)
-        assert found and all(item.endswith(f" imports {name}") for item in found), found
-
-
-@pytest.mark.parametrize("layer", [
-    pytest.param(layer, marks=pytest.mark.xfail(reason=KNOWN[layer][1], strict=True))
-    if layer in KNOWN else layer for layer in NAMES])
+@pytest.mark.parametrize("layer", NAMES)
 def test_no_layer_imports_a_layer_above_it(layer):
     assert upward_imports(layer) == []

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from conftest import RIG_ELECTROMAGNET, one_line_input_error, steel_shaft
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.model import load_model
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "models"

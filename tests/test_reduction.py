@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.model import load_model
 from onboard.codegen.reduction import modal_basis
 from onboard.codegen.rhs import build_system

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.forces import Context, StationMotion
 from onboard.codegen.linear_bearing import LinearBearing
 from onboard.codegen.model import load_model

@@ -14,7 +14,7 @@ import pytest
 from conftest import one_line_input_error
 
 from onboard.codegen.base_motion import Accelerogram, ShockTrain
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.simulate import scenario as sc
 
 ROOT = Path(__file__).resolve().parents[1]

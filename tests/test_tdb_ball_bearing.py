@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import special
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.tdb import ball_bearing as bb
 
 STEEL = (210e9, 0.3)

@@ -2,7 +2,7 @@
 
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.tdb.config import parse_tdb
 from onboard.codegen.tdb import ball_bearing as bb
 

@@ -20,7 +20,7 @@ import sympy as sp
 from conftest import steel_shaft
 from scipy.integrate import solve_ivp
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.tdb import normal_laws as nl
 from onboard.codegen.tdb.config import parse_tdb
 from onboard.codegen.tdb.element import TdbElement

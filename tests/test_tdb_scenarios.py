@@ -13,7 +13,7 @@ import pytest
 from conftest import SEED_TDB
 
 from onboard.codegen.assembly import assemble_model
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.model.load import load_model
 from onboard.simulate import scenario as scenario_module
 from onboard.simulate.run import run_scenario

@@ -11,7 +11,7 @@ from tune_problems import (
     variable,
 )
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.design.optimise.problem import CLEARANCE_RATIO, Variable, load_problem
 
 MODEL = RIG_MODEL

@@ -178,7 +178,7 @@ def _problem_text(extra_variables: str, section: str) -> str:
 def test_problem_section_switch_and_errors(tmp_path):
     """[tdb_mode_damping] parses with its fixed values; a section variable without the
     table, an unknown section field and an unknown key are one-line InputErrors."""
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     from onboard.design.optimise.problem import load_problem
 
     def write(text):

@@ -10,7 +10,7 @@ import math
 
 import pytest
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.units import STANDARD_GRAVITY, parse_unit, to_si
 
 CASES = [

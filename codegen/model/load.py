@@ -47,7 +47,7 @@ import tomllib
 from pathlib import Path
 from types import MappingProxyType
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import (MISSING_TEXT, NONNEGATIVE, OPTIONAL, POSITIVE, REQUIRED,
                                     Spec, bound, check_keys, check_value, read_table, specs_of)
 from onboard.codegen.model import schema

@@ -109,11 +109,6 @@ class Shaft:
                 positions.append(positions[-1] + section.element_length)
         return tuple(positions)
 
-    def nearest_node(self, position: float) -> int:
-        """Index of the FE node closest to axial position ``position`` (m)."""
-        nodes = self.node_positions
-        return min(range(len(nodes)), key=lambda i: abs(nodes[i] - position))
-
 
 @dataclass(frozen=True)
 class Disc:

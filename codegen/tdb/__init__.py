@@ -1,4 +1,4 @@
-"""Touchdown-bearing (TDB) physics, seed sections 2.3 - 2.5 and chapter 3 (issue 4).
+"""Touchdown-bearing (TDB) physics, seed sections 2.3 - 2.5 and chapter 3.
 
 Pure functions in CasADi operations (work on SX/MX symbols and floats):
 

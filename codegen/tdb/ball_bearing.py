@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import integrate, optimize, special
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 #: Palmgren's coefficient of eq. 2.46 converted to SI: delta = PALMGREN_SI (Q^2/D)^(1/3)
 #: with delta in m, Q in N, D in m. The original 0.002 is in mm, kgf, mm (see module doc).

@@ -2,7 +2,7 @@
 
 The model loader keeps each raw table in ``Model.tdb_tables[NAME]``; :func:`parse_tdb`
 reads it with :func:`codegen.fields.read_table` from the field declarations below (kind,
-default, condition, role) and raises :class:`codegen.errors.InputError` (one line) on an
+default, condition, role) and raises :class:`onboard.errors.InputError` (one line) on an
 unknown field, a missing one, a wrong unit or an out-of-range value; :func:`field_spec`
 gives a field's declaration for scenario overrides ``tdb.NAME.FIELD``. Quantities are plain
 numbers (SI) or strings with a unit (``"100 um"``, ``"3e6 N/m"``), see :mod:`codegen.units`;
@@ -57,7 +57,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import (NONNEGATIVE, POSITIVE, REQUIRED, Spec, bound, check_value,
                                     read_table)
 from onboard.codegen.tdb import ball_bearing as bb

@@ -59,11 +59,6 @@ def equivalent_inertia(inner_race_mass, inner_groove_diameter, inner_race_radius
     return j_ir + balls * (j_c * orbit**2 + j_b * spin**2)
 
 
-def static_load_capacity(factor, balls, ball_diameter, contact_angle=0.0):
-    """C_s = f_s Z D^2 cos(alpha) (N), eq. 2.67 (f_s in N/m^2)."""
-    return factor * balls * ball_diameter**2 * math.cos(contact_angle)
-
-
 def resistance_torque(radial_load, static_capacity, pitch_diameter, z=DEEP_GROOVE_Z,
                       y=DEEP_GROOVE_Y):
     """M_1 = z (F_r/C_s)^y F_r d_m (N m) for a radial deep-groove bearing (eq. 2.63 - 2.68).

@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 from . import constraints as cons
 from .objectives import missing_target, true_value

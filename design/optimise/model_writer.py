@@ -13,7 +13,7 @@ import math
 import tomllib
 from pathlib import Path
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 
 def _format_key(key: str) -> str:

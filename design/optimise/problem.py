@@ -71,7 +71,7 @@ Each field's unit kind, default and bound is declared once, on the dataclasses b
 windows inside the run, references to load cases). Bounds and initial values of variables
 are quantities of any kind (``"1.5 kA/m"``, ``"2 kHz"``) converted to base SI units, since
 their kind depends on the parameter named. Every error is
-:class:`codegen.errors.InputError` (one line).
+:class:`onboard.errors.InputError` (one line).
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.fields import (OPTIONAL, POSITIVE, REQUIRED, Spec, bound,
                                     check_keys, check_value, choice, declare, integer, quantity,
                                     read_table, specs_of)

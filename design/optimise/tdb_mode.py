@@ -1,4 +1,4 @@
-"""Damping of the first coupled rotor-TDB mode (issue 7 item 5, seed 5.2 future work).
+"""Damping of the first coupled rotor-TDB mode (seed 5.2, future work).
 
 The coupled mode. The linear closed loop of :mod:`simulate.linearise` with the contact
 stiffness k_eq of each TDB's contact law at its station (a rotor resting in contact, seed
@@ -39,7 +39,7 @@ import math
 import casadi
 import numpy as np
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 PREFIX = "tdb_mode_damping."
 FIELDS = ("frequency", "width", "gain", "phase")   # Hz, 1, 1, rad

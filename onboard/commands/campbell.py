@@ -36,7 +36,7 @@ def add_arguments(parser):
 
 
 def run(args) -> int:
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     from onboard.design import campbell as cb
     from onboard.design import study
 

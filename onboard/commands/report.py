@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     from onboard.validation import acceptance, run_study, write_report
 
     rig = Path(args.rig)

@@ -34,7 +34,7 @@ def add_arguments(parser):
 def run(args) -> int:
     import numpy as np
 
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     from onboard.design import sensitivity as sn
     from onboard.design import study
 

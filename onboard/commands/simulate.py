@@ -68,7 +68,7 @@ def preflight(args, simulation) -> int | None:
 
 
 def run(args) -> int:
-    from onboard.codegen.errors import InputError
+    from onboard.errors import InputError
     from onboard.simulate.prepared import prepare
     from onboard.simulate.run import run_scenario
 

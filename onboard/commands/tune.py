@@ -42,7 +42,7 @@ def run(args) -> int:
     if args.resume is not None:
         resume = Path(args.resume) if args.resume else Path(args.out) / "iterations.csv"
         if not resume.exists():
-            from onboard.codegen.errors import InputError
+            from onboard.errors import InputError
             raise InputError(str(resume), "--resume", str(resume), "an existing iteration log")
 
     summary = tune(args.problem, args.out, scheduler=args.scheduler, workers=args.workers,

@@ -1,5 +1,8 @@
 """The one error type for bad input, shared by every loader of the toolkit.
 
+It belongs to no layer: every layer (derivation, codegen, simulate, design, validation) and
+the command line import it from here (tests/test_layering.py).
+
 A message is always one line: the file, the field, the value that was found and what was
 expected, e.g.::
 

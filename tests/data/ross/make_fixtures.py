@@ -3,7 +3,10 @@
 
 Each rotor is built with ROSS's own classes and written with ``Rotor.save`` to
 ``<name>.toml``; ``<name>.json`` next to it holds ROSS's natural frequencies wn (rad/s) of
-``rotor.run_modal(speed)`` at each speed of ``SPEEDS`` (rad/s), its lateral modes only.
+``rotor.run_modal(speed)`` at each speed of ``SPEEDS`` (rad/s), its lateral modes only
+(``wn``), the same for the rotor on a mesh refined ``REFINE`` times (``wn_refined``: each
+shaft element cut in equal parts, tapers interpolated linearly) and for the rotor with
+``shear_effects = false`` on every shaft element (``wn_without_shear``).
 ROSS 2.x and 3.x nodes carry 6 DOFs (x, y, z, alpha, beta, theta; z is the shaft axis);
 without axial force or torque the axial (z) and torsional (theta) motions decouple from the
 lateral ones, so a mode is lateral when its x, y, alpha, beta components carry all but
@@ -12,17 +15,21 @@ lateral ones, so a mode is lateral when its x, y, alpha, beta components carry a
 
 from __future__ import annotations
 
+import copy
 import json
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import ross as rs
+import toml
 
 HERE = Path(__file__).resolve().parent
 MAJOR = int(rs.__version__.split(".")[0])
 SPEEDS = (0.0, 500.0)  # rad/s
 MODES = 40  # eigenpairs asked of ROSS (about half come back: the positive-whirl half)
+REFINE = 8  # sub-elements per shaft element of the refined mesh
 
 
 def steel():
@@ -110,6 +117,48 @@ def lateral_frequencies(rotor, speed):
     return sorted(float(w) for w in wn[keep])
 
 
+def refined(data: dict, k: int) -> dict:
+    """The saved rotor ``data`` with each shaft element cut into ``k`` (tapered: linearly
+    interpolated diameters) and every node number n renumbered k n."""
+    out = {}
+    for key, table in data.items():
+        if not key.startswith("ShaftElement_"):
+            table = copy.deepcopy(table)
+            if isinstance(table, dict) and "n" in table:
+                table["n"] = k * table["n"]
+            out[key] = table
+            continue
+        for j in range(k):
+            piece = copy.deepcopy(table)
+            a, b = j / k, (j + 1) / k
+            for side, t in (("l", a), ("r", b)):
+                for d in ("id", "od"):
+                    piece[d + side] = table[d + "l"] + t * (table[d + "r"] - table[d + "l"])
+            piece["L"] = table["L"] / k
+            piece["n"] = k * table["n"] + j
+            piece["tag"] = f"{table['tag']}.{j}"
+            out[f"ShaftElement_{piece['tag']}"] = piece
+    return out
+
+
+def without_shear(data: dict) -> dict:
+    """The saved rotor ``data`` with shear_effects = false on every shaft element."""
+    out = copy.deepcopy(data)
+    for key, table in out.items():
+        if key.startswith("ShaftElement_"):
+            table["shear_effects"] = False
+    return out
+
+
+def frequencies_of(data: dict) -> dict:
+    """ROSS's lateral wn (rad/s) at SPEEDS of the rotor saved as ``data``."""
+    with tempfile.TemporaryDirectory() as folder:
+        file = Path(folder) / "rotor.toml"
+        file.write_text(toml.dumps(data))
+        rotor = rs.Rotor.load(file)
+    return {f"{s:g}": lateral_frequencies(rotor, s) for s in SPEEDS}
+
+
 FIXTURES = {"example": (example, True), "stepped_hollow": (stepped_hollow, True),
             "tapered": (tapered, True), "speed_dependent": (speed_dependent, False),
             "cross_coupled": (cross_coupled, False), "support_mass": (support_mass, False)}
@@ -124,9 +173,12 @@ def main(names) -> None:
         toml_file.unlink(missing_ok=True)  # Rotor.save adds to an existing file
         rotor.save(toml_file)
         if with_modes:
+            saved = toml.loads(toml_file.read_text())
             record = {"ross_version": rs.__version__, "source": f"{stem}.toml",
                       "units": "rad/s", "wn": {f"{s:g}": lateral_frequencies(rotor, s)
-                                               for s in SPEEDS}}
+                                               for s in SPEEDS},
+                      "refine": REFINE, "wn_refined": frequencies_of(refined(saved, REFINE)),
+                      "wn_without_shear": frequencies_of(without_shear(saved))}
             (HERE / f"{stem}.json").write_text(json.dumps(record, indent=1) + "\n")
         print(stem, "written")
 

@@ -23,6 +23,7 @@ where the shear formulation costs less than that.
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from pathlib import Path
 
@@ -30,6 +31,7 @@ import numpy as np
 import pytest
 
 from onboard.cli import main
+from onboard.codegen.assembly import assemble_model
 from onboard.codegen.errors import InputError
 from onboard.codegen.model.load import model_from_dict
 from onboard.codegen.model.ross_import import import_ross, ross_to_model_text
@@ -62,6 +64,21 @@ def onboard_frequencies(data: dict, speeds) -> dict[str, np.ndarray]:
     return out
 
 
+def undamped_frequencies(data: dict) -> np.ndarray:
+    """Ascending sqrt of the eigenvalues (rad/s) of K x = omega^2 M x of the model ``data`` at
+    rest: assembled shaft and discs (codegen.assembly) plus the bearing springs through the
+    interpolation rows of their stations; exact for an undamped rotor at zero speed, and much
+    cheaper than the engine for a fine mesh."""
+    model = model_from_dict(data)
+    rotor = assemble_model(model, extra_positions=[b.position for b in model.linear_bearings])
+    stiffness = rotor.matrices["K_e"].copy()
+    for bearing in model.linear_bearings:
+        rows = rotor.interpolation(bearing.position)[:2]
+        stiffness += rows.T @ np.diag([bearing.stiffness_x, bearing.stiffness_z]) @ rows
+    eigenvalues = np.linalg.eigvals(np.linalg.solve(rotor.matrices["M"], stiffness))
+    return np.sqrt(np.sort(eigenvalues.real))
+
+
 @pytest.mark.parametrize("stem", CYLINDRICAL)
 def test_lowest_modes_equal_ross_within_a_tenth_of_a_percent(stem):
     # tolerance 0.1 % (issue 16); measured at most 3.3e-5 (rotor_example) and 3.7e-4
@@ -84,6 +101,43 @@ def test_without_shear_every_mode_equals_ross(stem):
     ours = onboard_frequencies(data, ross)
     for speed, wn in ross.items():
         np.testing.assert_allclose(ours[speed][:len(wn)], wn, rtol=1e-7)
+
+
+def timoshenko_simply_supported(n: int, length, diameter, density, young, shear, kappa) -> float:
+    """n-th bending frequency (rad/s, lower branch) of a simply supported uniform solid
+    Timoshenko beam: with k = n pi / L, S = pi d^2 / 4, I = pi d^4 / 64, omega^2 is the
+    smaller root of (rho^2 I / (kappa G)) omega^4
+    - (rho S + rho I k^2 (1 + E / (kappa G))) omega^2 + E I k^4 = 0."""
+    k = n * math.pi / length
+    area, moment = math.pi * diameter**2 / 4, math.pi * diameter**4 / 64
+    roots = np.roots([density**2 * moment / (kappa * shear),
+                      -(density * area + density * moment * k**2 * (1 + young / (kappa * shear))),
+                      young * moment * k**4])
+    return math.sqrt(min(roots.real))
+
+
+def test_ross_converges_to_the_timoshenko_beam_and_onboard_meets_it_on_the_first_mode():
+    # validates the oracle, and measures the element formulation difference of the module
+    # docstring. 90 mm x 1 m solid steel (E 211 GPa, G 81.2 GPa, Cowper's kappa) on 1e13 N/m
+    # end springs (rotations free). ROSS's mesh refined to 80 elements: at most 1.6e-4 off
+    # the closed form for n = 1..4 (tolerance 3e-4). onboard on the same 80 elements: n = 1
+    # -7.2e-5 (tolerance 1e-4); n = 2, 3, 4 measured -1.1e-3, -4.7e-3, -1.3e-2 and not
+    # asserted (docs/ross_import.md): onboard's kinetic energy uses the Hermite slopes
+    # (derivation/shaft.py), so its limit is not the Timoshenko beam. The fine mesh is solved
+    # on the assembled M and K (undamped, at rest), checked against the engine on 10 elements.
+    young, shear = 211e9, 81.2e9
+    nu = young / (2 * shear) - 1
+    exact = [timoshenko_simply_supported(n, 1.0, 0.09, 7810.0, young, shear,
+                                         6 * (1 + nu) / (7 + 6 * nu)) for n in (1, 2, 3, 4)]
+    record = reference("ross3_simply_supported")
+    np.testing.assert_allclose(record["wn_refined"]["0"][:8:2], exact, rtol=3e-4)
+    data = imported("ross3_simply_supported")
+    data["shaft"]["sections"][0]["elements"] *= record["refine"]
+    assert onboard_frequencies(imported("ross3_simply_supported"), ["0"])["0"][:8] == (
+        pytest.approx(undamped_frequencies(imported("ross3_simply_supported"))[:8], rel=1e-9))
+    ours = undamped_frequencies(data)
+    assert ours[0] == pytest.approx(exact[0], rel=1e-4)
+    assert ours[1] == pytest.approx(exact[0], rel=1e-4)
 
 
 @pytest.mark.parametrize("stem", TAPERED)

@@ -76,6 +76,14 @@ def tapered():
     return rs.Rotor(shaft, disks, bearings)
 
 
+def simply_supported():
+    """A 90 mm x 1 m solid steel shaft in 10 elements on 1e13 N/m end supports (rotations
+    free): its refined frequencies approach the Timoshenko beam's closed form."""
+    shaft = [rs.ShaftElement(L=0.1, idl=0.0, odl=0.09, material=steel(), n=k) for k in range(10)]
+    bearings = [rs.BearingElement(n=n, kxx=1e13, cxx=0.0) for n in (0, 10)]
+    return rs.Rotor(shaft, [], bearings)
+
+
 def speed_dependent():
     """rotor_example's shaft and disks on bearings whose coefficients vary with speed."""
     base = rs.rotor_example()
@@ -160,7 +168,8 @@ def frequencies_of(data: dict) -> dict:
 
 
 FIXTURES = {"example": (example, True), "stepped_hollow": (stepped_hollow, True),
-            "tapered": (tapered, True), "speed_dependent": (speed_dependent, False),
+            "tapered": (tapered, True), "simply_supported": (simply_supported, True),
+            "speed_dependent": (speed_dependent, False),
             "cross_coupled": (cross_coupled, False), "support_mass": (support_mass, False)}
 
 

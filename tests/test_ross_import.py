@@ -230,6 +230,11 @@ SHAFT0 = "ShaftElement_Shaft Element 0"
     (lambda d: d["DiskElement_Disk 0"].update(n=9), "DiskElement_Disk 0.n"),
     (lambda d: d["BearingElement_Bearing 1"].update(n_link=7), "BearingElement_Bearing 1.n_link"),
     (lambda d: d["BearingElement_Bearing 1"].update(myy=[2.0]), "BearingElement_Bearing 1.myy"),
+    (lambda d: d["BearingElement_Bearing 1"].update(cyy=[-2.0]), "BearingElement_Bearing 1.cyy"),
+    (lambda d: d["DiskElement_Disk 1"].update(m=0.0), "DiskElement_Disk 1.m"),
+    (lambda d: d[SHAFT0]["material"].pop("E"), f"{SHAFT0}.material.E"),
+    (lambda d: d["ShaftElement_Shaft Element 3"]["material"].update(rho=7850.0),
+     "ShaftElement_Shaft Element 3.material.name"),
     (lambda d: d.update({"SealElement_seal": {"n": 3}}), "SealElement_seal"),
 ])
 def test_unsupported_ross_input_is_one_line_naming_the_element(edit, field):

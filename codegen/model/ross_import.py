@@ -194,8 +194,10 @@ def _number(table: dict, key: str, where: str, file, *, minimum: float | None = 
     if (isinstance(value, bool) or not isinstance(value, (int, float))
             or not math.isfinite(value) or (positive and value <= 0.0)
             or (minimum is not None and value < minimum)):
+        words = ("a positive number" if positive else
+                 "a number" if minimum is None else f"a number >= {minimum:g}")
         raise InputError(file, f"{where}.{key}", "<missing>" if value is None else value,
-                         "a positive number (SI)" if positive else "a non-negative number (SI)")
+                         words + " (SI)")
     return float(value)
 
 
@@ -351,6 +353,9 @@ def _bearing(key: str, table: dict, nodes, file) -> tuple[str, list[str]]:
              f"position = {_quantity(nodes[n], 'm')}"]
     for ross_key, onboard_key, unit in _DIRECT:
         value = _coefficient(table, ross_key, key, file)
+        if value < 0.0:
+            raise InputError(file, f"{key}.{ross_key}", table[ross_key],
+                             "a non-negative direct coefficient")
         lines.append(f"{onboard_key} = {_quantity(value, unit)}  # {ross_key}")
     axial = {k: _coefficient(table, k, key, file) for k in _AXIAL}
     if any(axial.values()):

@@ -25,7 +25,7 @@ except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
 __all__ = ["__version__", "load_model", "load_scenario", "prepare", "simulate", "modal",
-           "campbell", "sensitivity", "stability_map", "tune"]
+           "campbell", "sensitivity", "stability_map", "tune", "import_ross"]
 
 
 def load_model(path):
@@ -101,3 +101,13 @@ def tune(problem_path, out_dir, **options):
     from onboard.design.optimise.tune import tune as run_tune
 
     return run_tune(problem_path, out_dir, **options)
+
+
+def import_ross(rotor_path, out=None, **options):
+    """A rotor saved by ROSS's ``Rotor.save`` (2.x and 3.x layouts) -> the text of an onboard
+    model file (written to ``out`` when given), with comments saying where each item came
+    from; unsupported items are refused in one line (:mod:`onboard.codegen.model.ross_import`,
+    docs/ross_import.md)."""
+    from onboard.codegen.model.ross_import import import_ross as convert
+
+    return convert(rotor_path, out, **options)

@@ -232,7 +232,7 @@ def test_symbolic_sine_is_finite_at_the_start():
 
 def test_parameters_are_parameter_objects_in_one_form():
     # one form for force elements and base motion: codegen.forces.Parameter (.name, .default,
-    # .unit), which also unpacks as (name, default, unit) for older callers
+    # .unit)
     from onboard.codegen.forces import Parameter
     motion = BaseMotion((Sine("s", "z0", G, 20.0, ramp_time=0.5),
                          ShockTrain("k", "z0", "half_sine", 3 * G, 0.02, 2, 0.5)))
@@ -241,7 +241,7 @@ def test_parameters_are_parameter_objects_in_one_form():
     by_name = {p.name: p for p in params}
     assert by_name["s.amplitude"].default == G and by_name["s.amplitude"].unit == "m/s**2"
     assert by_name["k.duration"].default == 0.02 and by_name["k.duration"].unit == "s"
-    assert [tuple(p) for p in params] == [(p.name, p.default, p.unit) for p in params]
+    assert all(type(p) is Parameter for p in params)
     assert motion.structure_key().startswith("BaseMotion[")
 
 

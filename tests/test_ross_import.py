@@ -32,7 +32,7 @@ import pytest
 
 from onboard.cli import main
 from onboard.codegen.assembly import assemble_model
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 from onboard.codegen.model.load import model_from_dict
 from onboard.codegen.model.ross_import import import_ross, ross_to_model_text
 from onboard.codegen.rhs import build_system

@@ -57,7 +57,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from onboard.codegen.errors import InputError
+from onboard.errors import InputError
 
 MAJORS = (2, 3)
 TAPER_PIECES = 8  # cylindrical sections per tapered ROSS element

@@ -1,6 +1,6 @@
 """Newton's method on the right-hand side for a static equilibrium of a built system.
 
-One loop shared by :func:`simulate.run.levitated_state` (the levitated start of a run) and
+One loop shared by :func:`simulate.prepared.levitated_state` (the levitated start of a run) and
 :meth:`simulate.linearise.Linearizer.equilibrium` (the point the closed loop is linearised
 about): x_{k+1} = x_k - J^-1 rhs(t, x_k, u, p) over the states ``keep`` (the others keep
 their initial values), with the compiled Jacobian of ``codegen.rhs.System``; a singular

@@ -4,7 +4,7 @@ A signal handler that raises ``KeyboardInterrupt`` is not safe around CasADi: th
 can surface inside SWIG's argument conversion of a ``casadi.Function`` call (a Python
 callback run from C), where SWIG swallows it (the call goes on, the interrupt is lost) or
 turns it into another exception (a run that was interrupted then looks like a bug: measured
-with ``SIGALRM`` at random times during :func:`simulate.run.levitated_state`, 1 of 150
+with ``SIGALRM`` at random times during :func:`simulate.prepared.levitated_state`, 1 of 150
 interruptions was swallowed). So the handler here only *records* the request; loops call
 :func:`requested` at their safe points (after a chunk, between runs) and stop there. A second
 Ctrl-C while a request is pending raises ``KeyboardInterrupt`` at once (the user insists).

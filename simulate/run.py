@@ -98,7 +98,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
 
     ``parameters``: overrides {name: SI value} of the system's parameter defaults;
     ``x0``: initial state (default: the system's); ``compiled``: (functions, library) from
-    :func:`compile_model_system` to reuse one build; ``out``: netCDF path written at the end
+    :func:`codegen.compile.compile_system` to reuse one build; ``out``: netCDF path written at the end
     (also after an interruption or a divergence). ``include_states`` writes the whole state
     history (variable ``state``, dims time x state_name); without it only ``final_state``
     (the state at the last output, to restart from) is written.

@@ -181,6 +181,8 @@ WRONG = [
      'profile = "ramp"\ninitial = "100 rpm"\nrate = "50 rpm/s"\nmax = "100 rpm"', "speed.max", "100 rpm"),
     ("unknown override", '"shocks.peak" = "2 G"', '"shocks.peek" = "2 G"', "overrides.shocks.peek", "2 G"),
     ("override NaN", '"shocks.peak" = "2 G"', '"shocks.peak" = nan', "overrides.shocks.peak", "nan"),
+    ("override beyond the field's bound", '"shocks.peak" = "2 G"',
+     '"reduction.damping_ratio" = 1.5', "overrides.reduction.damping_ratio", "1.5"),
     ("shock peak in mm", 'peak = "3 G"', 'peak = "3 mm"', "base_motion[0].peak", "3 mm"),
     ("shock count zero", "count = 2", "count = 0", "base_motion[0].count", "0"),
     ("period shorter than pulse", 'period = "0.5 s"', 'period = "5 ms"', "base_motion[0].period", "5 ms"),

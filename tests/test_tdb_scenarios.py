@@ -80,6 +80,7 @@ def test_rotor_drop_at_rest_loads_carry_the_weight(files):
     ('duration = "1 s"\ntdbs = ["XX"]\n', "tdbs"),
     ('duration = "1 s"\ninitial_state = "on the floor"\n', "initial_state"),
     ('duration = "1 s"\n[overrides]\n"tdb.XX.clearance" = "90 um"\n', "overrides.tdb.XX.clearance"),
+    ('duration = "1 s"\n[overrides]\n"tdb.DE.clearance" = "-1 um"\n', "overrides.tdb.DE.clearance"),
 ])
 def test_scenario_errors(files, body, field):
     path = _scenario(files, "bad", body)

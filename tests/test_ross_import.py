@@ -261,3 +261,10 @@ def test_cli_writes_the_model_and_refuses_bad_input_with_exit_code_2(tmp_path, c
     assert message[-1].startswith("onboard import-ross: error: ") and "kxy" in message[-1]
     assert main(["import-ross", str(DATA / "ross3_example.toml")]) == 0
     assert capsys.readouterr().out == import_ross(DATA / "ross3_example.toml")
+
+
+def test_the_model_file_goes_into_a_new_directory(tmp_path):
+    """`onboard import-ross ROTOR -o out/model.toml` creates out/ (the README's example)."""
+    target = tmp_path / "out" / "model.toml"
+    assert main(["import-ross", str(DATA / "ross2_example.toml"), "-o", str(target)]) == 0
+    assert target.is_file()

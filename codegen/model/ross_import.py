@@ -111,6 +111,7 @@ def import_ross(path, out=None, *, name: str | None = None,
                               name=name or _key(path.stem), taper_pieces=taper_pieces)
     model_from_dict(tomllib.loads(text), file=str(out or path))
     if out is not None:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
         Path(out).write_text(text, encoding="utf-8")
     return text
 

@@ -122,6 +122,7 @@ def _build_in_child(cache_dir, queue, barrier=None):
         queue.put(("error", repr(error), 0.0, None))
 
 
+@pytest.mark.long
 def test_two_processes_build_the_same_function_at_once(tmp_path):
     cache_dir = str(tmp_path / "race-cache")
     context = multiprocessing.get_context("spawn")

@@ -18,8 +18,12 @@ import os
 import sys
 from pathlib import Path
 
+import pytest
 
 from onboard.codegen import cache
+
+# processes started at once and cache damage: the long run (pyproject markers)
+pytestmark = pytest.mark.long
 
 sys.path.insert(0, str(Path(__file__).parent))
 from fuzz.sim_point import simulate_point  # noqa: E402

@@ -175,6 +175,7 @@ def check_mutated_model(mutated: dict, mutation: str) -> None:
         assert_clear(*check(scenario), mutation, [model, scenario])
 
 
+@pytest.mark.long
 @fuzz_settings("model")
 @given(st.data())
 def test_fuzzed_model_files(data):
@@ -183,6 +184,7 @@ def test_fuzzed_model_files(data):
     check_mutated_model(mutated, mutation)
 
 
+@pytest.mark.long
 @fuzz_settings("physics")
 @given(st.data())
 def test_physically_wrong_model_files(data):
@@ -193,6 +195,7 @@ def test_physically_wrong_model_files(data):
     check_mutated_model(mutated, mutation)
 
 
+@pytest.mark.long
 @fuzz_settings("scenario")
 @given(st.data())
 def test_fuzzed_scenario_files(data):
@@ -288,6 +291,7 @@ def _run(args, cwd):
                           text=True, cwd=cwd, timeout=120)
 
 
+@pytest.mark.long
 def test_subprocess_bad_files_give_one_line_and_exit_2(tmp_path):
     """The installed command line, in a real process: a NaN length, a TDB clearance above the
     air gap and an empty accelerogram each give one stderr line, exit 2, no traceback."""
@@ -321,6 +325,7 @@ def test_subprocess_bad_files_give_one_line_and_exit_2(tmp_path):
         assert "Traceback" not in result.stderr
 
 
+@pytest.mark.long
 def test_subprocess_unstable_controller_is_refused_by_check(tmp_path):
     """A proportional gain below k_x / |k_i| (negative net stiffness): --check refuses with
     one line naming the controller and the growth rate; exit 2."""

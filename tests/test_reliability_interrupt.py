@@ -53,6 +53,7 @@ def _logged(log: Path) -> list[tuple[float, float]]:
 
 @pytest.mark.parametrize("scheduler, signal_number", [
     ("serial", signal.SIGTERM), ("serial", signal.SIGINT), ("processes", signal.SIGTERM)])
+@pytest.mark.long
 def test_signalled_sweep_keeps_finished_points_and_resumes(tmp_path, scheduler, signal_number):
     out, log = tmp_path / "sweep.nc", tmp_path / "calls.log"
     process = _start(out, log, scheduler)

@@ -67,6 +67,7 @@ def cli(*args):
     return code, out.getvalue(), err.getvalue()
 
 
+@pytest.mark.long
 def test_two_runs_and_a_fresh_process_give_identical_files(tmp_path):
     scenario = write_scenario(tmp_path, 3000.0)
     first, second, third = tmp_path / "1.nc", tmp_path / "2.nc", tmp_path / "3.nc"
@@ -112,6 +113,7 @@ def test_results_file_records_what_reruns_it(tmp_path):
     assert_identical(ds, again, VOLATILE | {"scenario_file"})
 
 
+@pytest.mark.long
 def test_local_processes_and_dask_sweeps_are_bit_identical(tmp_path):
     """Four simulations (speed x base amplitude through p) with an EMPTY cache on two Dask
     worker processes first (so the workers compile and load the same model at once), then

@@ -112,6 +112,7 @@ def test_resume_of_missing_log_is_one_line_error(tmp_path):
     assert "--resume" in result.stderr
 
 
+@pytest.mark.long
 def test_signalled_report_keeps_finished_runs(tmp_path):
     """``onboard report`` under SIGTERM: the runs finished so far are written, marked partial
     at the top, exit 130. The signal goes once the progress bar shows 2 finished runs; the

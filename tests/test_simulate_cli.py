@@ -111,6 +111,7 @@ speed = "0 rpm"
     assert float(-ds["displacement"].sel(station="amb.DE", axis="z").min()) > 0.3e-3
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("signal_number", [signal.SIGTERM, signal.SIGINT])
 def test_sigterm_writes_partial_results(tmp_path, signal_number):
     """A long run stopped with SIGTERM or Ctrl-C (SIGINT) writes the samples computed so

@@ -233,6 +233,7 @@ def _partial_outputs(out):
     return summary, rows
 
 
+@pytest.mark.long
 def test_signal_inside_a_casadi_call_of_the_global_search_ends_the_tune_partial(tmp_path,
                                                                                 monkeypatch):
     """``onboard tune --scheduler serial``: SIGTERM from inside a CasADi call of the second

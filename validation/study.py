@@ -1,4 +1,5 @@
-"""The study loop: every run of a plan under a progress bar, stopped cleanly by a signal.
+"""The study loop: every run of a plan under a progress bar (or one plain line per finished
+run when stderr is not a terminal), stopped cleanly by a signal.
 
 SIGINT and SIGTERM are recorded (:mod:`simulate.interrupt`) and honoured between runs; a run
 in flight stops after its chunk; the finished runs come back in a :class:`StudyResults`
@@ -37,20 +38,19 @@ class StudyResults:
 
 def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
               progress: bool | None = None, static: bool = True) -> StudyResults:
-    """Run the plan (or ``runs``) with a progress bar over the runs; returns the figures."""
-    import sys
-
-    from tqdm import tqdm
+    """Run the plan (or ``runs``) and return the figures. ``progress``: True (a tqdm bar over
+    the runs), False (silent), None (the bar on a terminal, else one line per finished run
+    on stderr; :func:`simulate.progress.mode`)."""
+    from onboard.simulate import interrupt
+    from onboard.simulate import progress as progress_lines
 
     rig_dir = Path(rig_dir)
     runs = plan(full) if runs is None else runs
     builds = _Builds()
     metrics, datasets, walls, statuses = {}, {}, {}, {}
     start = time.perf_counter()
-    enabled = bool(getattr(sys.stderr, "isatty", lambda: False)()) if progress is None else progress
-    bar = tqdm(runs, desc="onboard report", unit="run", disable=not enabled, file=sys.stderr,
-               dynamic_ncols=True)
-    from onboard.simulate import interrupt
+    mode = progress_lines.mode(progress)
+    bar = _bar(runs, mode is True)
 
     # SIGINT/SIGTERM are recorded (simulate.interrupt) and honoured between runs; a run in
     # flight stops after its chunk and comes back "partial": the finished runs are reported
@@ -72,12 +72,27 @@ def run_study(rig_dir, *, full: bool = False, runs: list[Run] | None = None,
                 if run.keep:
                     datasets[run.name] = ds
                 finished.append(run)
+                if mode == progress_lines.LINES:
+                    progress_lines.line("report", f"run {len(finished)}/{len(runs)} "
+                                        f"{run.name}: {status}, {wall:.1f} s")
         except KeyboardInterrupt:     # a second Ctrl-C: stop at once, keep what finished
             partial = True
     bar.close()
     if partial:
         return StudyResults(rig_dir, full, metrics, finished, datasets, walls, statuses, {},
                             time.perf_counter() - start, partial=True)
+    if static and mode == progress_lines.LINES:
+        progress_lines.line("report", "static figures of the model file (Tables 4.1, 4.3)")
     figures = static_figures(rig_dir / "model.toml") if static else {}
     return StudyResults(rig_dir, full, metrics, runs, datasets, walls, statuses, figures,
                         time.perf_counter() - start)
+
+
+def _bar(runs: list[Run], enabled: bool):
+    """The tqdm bar over the runs on stderr (a silent pass-through when not enabled)."""
+    import sys
+
+    from tqdm import tqdm
+
+    return tqdm(runs, desc="onboard report", unit="run", disable=not enabled, file=sys.stderr,
+                dynamic_ncols=True)

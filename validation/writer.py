@@ -1,9 +1,13 @@
 """The Markdown report of a study: ``academic_rig.md`` (``academic_rig_full.md`` for the full
 study) with its PNG figures; of an interrupted study, the finished runs' metrics marked partial.
+
+Links to the repository's docs/validation/ pages (drop_investigation.md) are relative paths
+from the output directory to that folder, so they work wherever the report is written.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +31,10 @@ def write_report(results: StudyResults, out_dir, *, dpi: int = 80) -> Path:
     fig_dir = out_dir / f"{stem}_figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     figures = make_figures(results, fig_dir, dpi=dpi)
+    investigation = _docs_link(out_dir, "drop_investigation.md")
     lines = _header(results) + _acceptance_section(results) + _table_sections(results)
-    lines += _drop_section(results) + _rigid_section(results) + _dashpot_section(results)
+    lines += _drop_section(results, investigation) + _rigid_section(results, investigation)
+    lines += _dashpot_section(results)
     lines += _series_sections(results) + _amb_off_section(results) + _speed_section(results)
     lines += _figure_section(figures, fig_dir) + _runs_section(results)
     path = out_dir / f"{stem}.md"
@@ -80,8 +86,20 @@ def _table_sections(results: StudyResults) -> list[str]:
     return lines
 
 
-def _drop_section(results: StudyResults) -> list[str]:
-    """Drop at rest: peak and resting loads (N), lever rule and hand calculation."""
+def _docs_link(out_dir: Path, name: str) -> str:
+    """Markdown link to the page ``name`` of the repository's docs/validation/: the relative
+    path from ``out_dir`` (``name`` itself when the report goes to docs/validation/ or the
+    repository's docs are not there, an installed package)."""
+    page = Path(__file__).resolve().parents[1] / "docs" / "validation" / name
+    if not page.is_file():
+        return f"[{name}]({name})"
+    target = os.path.relpath(page, Path(out_dir).resolve()).replace(os.sep, "/")
+    return f"[{name}]({target})"
+
+
+def _drop_section(results: StudyResults, investigation: str) -> list[str]:
+    """Drop at rest: peak and resting loads (N), lever rule and hand calculation;
+    ``investigation`` is the Markdown link to drop_investigation.md."""
     m, s = results.metrics, results.static
     if "drop_at_rest" not in m:
         return []
@@ -105,7 +123,7 @@ def _drop_section(results: StudyResults) -> list[str]:
                      f"{1e6 * h['DE']['drop_height']:.1f} um) | {h['NDE']['peak']:.0f} "
                      f"({h['NDE']['mass']:.2f} kg, {1e6 * h['NDE']['drop_height']:.1f} um) | |")
     lines += ["", "The gap between the hand calculation and the engine is the rotor's "
-              "flexibility (see [drop_investigation.md](drop_investigation.md)).", ""]
+              f"flexibility (see {investigation}).", ""]
     return lines
 
 
@@ -122,14 +140,15 @@ _RIGID_PAIRS = {"rigid_drop_at_rest": ("drop_at_rest", "drop at rest", "about 37
                                        "about 1 500")}
 
 
-def _rigid_section(results: StudyResults) -> list[str]:
-    """Diagnosis: peak loads (N) of the file's runs against the rotor kept rigid."""
+def _rigid_section(results: StudyResults, investigation: str) -> list[str]:
+    """Diagnosis: peak loads (N) of the file's runs against the rotor kept rigid;
+    ``investigation`` is the Markdown link to drop_investigation.md."""
     if not results.group("rigid"):
         return []
     lines = ["## Diagnosis: the same file with the rotor kept rigid (4 modes)", "",
               "Peak TDB normal loads DE / NDE (N). The contact law is the file's; only the "
               "number of modes kept changes (the file's reduction is converged: "
-              "[drop_investigation.md](drop_investigation.md)).", "",
+              f"{investigation}).", "",
               "| test | flexible (model file) | rigid (4 modes) | seed |", "|---|---|---|---|"]
     for r in results.group("rigid"):
         flexible, label, seed = _RIGID_PAIRS.get(r.name, (None, r.name, "-"))

@@ -3,9 +3,15 @@
 Runs the academic rig's validation study (:mod:`onboard.validation`): the drop at rest, the
 harmonic 20 Hz standstill series, the shock series at 9 500 rpm and the AMBs-off test (a fast
 subset by default; the seed's full durations plus the harmonic runs at speed with
-``--full``), then writes ``DIR/academic_rig.md`` (``academic_rig_full.md`` with ``--full``;
-default DIR: docs/validation) and its PNG figures in ``DIR/<same stem>_figures``: the
-seed's values and onboard's side by side and the acceptance table with PASS/MISS per line and the reason of each miss.
+``--full``), then writes ``DIR/academic_rig.md`` (``academic_rig_full.md`` with ``--full``)
+and its PNG figures in ``DIR/<same stem>_figures``: the seed's values and onboard's side by
+side and the acceptance table with PASS/MISS per line and the reason of each miss. DIR is
+``--out``, by default ``out/<rig directory name>`` in the current directory (the committed
+reports in docs/validation are rewritten only with ``--out docs/validation``); the links to
+docs/validation pages are relative to DIR.
+
+Progress: a tqdm bar over the runs on a terminal, one plain line per finished run on stderr
+otherwise; ``--progress`` forces the bar, ``--no-progress`` silences both.
 
 RIG_DIR holds ``model.toml`` and ``scenarios/`` (examples/academic_rig). Exit code 0 when the
 report is written (misses are reported, not errors); 2 on bad input. Ctrl-C or SIGTERM
@@ -26,15 +32,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                     "(examples/academic_rig)")
     parser.add_argument("--full", action="store_true",
                         help="the seed's full durations and the harmonic runs at speed")
-    parser.add_argument("--out", default="docs/validation",
+    parser.add_argument("--out", metavar="DIR", default=None,
                         help="output directory of academic_rig.md and its figures "
-                             "(default: docs/validation)")
+                             "(default: out/<rig directory name>)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="progress bar (default: only on a terminal)")
+                        help="tqdm bar over the runs (--no-progress: silent; default: the "
+                             "bar on a terminal, else one plain line per finished run)")
 
 
 def run(args) -> int:
     from onboard.errors import InputError
+    from onboard.simulate import progress
     from onboard.validation import acceptance, run_study, write_report
 
     rig = Path(args.rig)
@@ -42,7 +50,10 @@ def run(args) -> int:
         if not needed.exists():
             raise InputError(None, "rig", str(rig), f"a rig directory with {needed.name}")
     results = run_study(rig, full=args.full, progress=args.progress)
-    path = write_report(results, args.out)
+    out = Path(args.out) if args.out else Path("out") / rig.resolve().name
+    if progress.mode(args.progress) is not False:
+        progress.line(NAME, f"writing the report and its figures in {out}")
+    path = write_report(results, out)
     if results.partial:
         print(f"onboard report: interrupted, {len(results.runs)} finished runs written "
               f"(marked partial) -> {path}")

@@ -13,6 +13,11 @@ records and the stability of the levitated closed loop
 one line and exit 2); without it an unstable closed loop is a one-line warning on stdout
 before the run, which then stops as ``diverged`` (exit 3) with its results written.
 ``--no-stability-check`` skips the linearisation.
+
+Progress (simulate.progress): a run names each phase on stderr (loading and building,
+stability check, compiling or the cached library, integrating, writing); the integration is a
+tqdm bar on a terminal and two plain lines otherwise. ``--no-progress`` and ``--check`` print
+no phase lines (a check's only stderr line is its error).
 """
 
 from __future__ import annotations
@@ -30,7 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", help="results file (netCDF); default: ./<scenario stem>.nc")
     parser.add_argument("--plots", metavar="DIR", help="write the standard plots into DIR")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="progress bar (default: only on a terminal)")
+                        help="tqdm bar for the integration (--no-progress: silent; default: "
+                             "the bar on a terminal, else one plain line per phase on stderr)")
     parser.add_argument("--states", action="store_true",
                         help="also write the whole state history (variable 'state')")
     parser.add_argument("--check", action="store_true",
@@ -69,27 +75,49 @@ def preflight(args, simulation) -> int | None:
 
 def run(args) -> int:
     from onboard.errors import InputError
+    from onboard.simulate import progress
     from onboard.simulate.prepared import prepare
+    from onboard.simulate.results import write_netcdf
     from onboard.simulate.run import run_scenario
 
     scenario = Path(args.scenario)
     if not scenario.is_file():
         raise InputError(None, "scenario", str(scenario), "an existing scenario file")
+    mode = False if args.check else progress.mode(args.progress)
+
+    def phase(text):
+        if mode is not False:
+            progress.line(NAME, text)
+    phase(f"loading {scenario} and building its model")
     simulation = prepare(scenario)
+    if not args.no_stability_check:
+        phase("checking the stability of the levitated closed loop")
     code = preflight(args, simulation)
     if code is not None:
         return code
+    phase("compiling the right-hand side")
+    _, library = simulation.compiled
+    phase("compiled library taken from the cache" if library.cache_hit
+          else f"compiled in {library.compile_time:.3g} s")
     out = Path(args.out) if args.out else Path.cwd() / (scenario.stem + ".nc")
-    result = run_scenario(scenario, out=out, progress=args.progress,
-                          include_states=args.states, simulation=simulation)
+    result = run_scenario(scenario, progress=mode, include_states=args.states,
+                          simulation=simulation)
+    phase(f"writing {out}")
+    write_netcdf(result.dataset, out)
+    return _report(args, scenario, result, out)
+
+
+def _report(args, scenario: Path, result, out: Path) -> int:
+    """The summary line (stdout), the plots, and the exit code of a finished run."""
     ds = result.dataset
-    summary = (f"{result.status}: {ds.sizes.get('time', 0)} samples to "
-               f"t = {float(ds['time'][-1]) if ds.sizes.get('time', 0) else 0.0:.6g} s, "
+    samples = ds.sizes.get("time", 0)
+    last = float(ds["time"][-1]) if samples else 0.0
+    summary = (f"{result.status}: {samples} samples to t = {last:.6g} s, "
                f"{result.n_steps} steps, integration {result.stats['wall_time']:.3g} s, "
                f"compile {result.compile_time:.3g} s{' (cached)' if result.cache_hit else ''}"
                f" -> {out}")
     print(f"onboard simulate: {summary}")
-    if args.plots and ds.sizes.get("time", 0):
+    if args.plots and samples:
         from onboard.simulate.plots import save_all
         written = save_all(ds, args.plots, model=result.scenario.model)
         print(f"onboard simulate: {len(written)} plots in {args.plots}")
@@ -97,7 +125,7 @@ def run(args) -> int:
         print(f"onboard simulate: error: {scenario}: {result.message}", file=sys.stderr)
         return 3
     if result.status == "partial":
-        print(f"onboard simulate: interrupted at t = {float(ds['time'][-1]) if ds.sizes.get('time', 0) else 0.0:.6g} s; "
-              f"partial results in {out}", file=sys.stderr)
+        print(f"onboard simulate: interrupted at t = {last:.6g} s; partial results in {out}",
+              file=sys.stderr)
         return 130
     return 0

@@ -2,9 +2,15 @@
 
 Floquet map (largest multiplier over base-rotation frequency and amplitude) or closed-loop
 spectral-abscissa map over two controller parameters; see design.stability_map for SPEC.
+Progress: a tqdm bar over the points on a terminal, otherwise one plain line on stderr when
+the map starts and one when it is done; ``--progress`` forces the bar, ``--no-progress``
+silences both.
 """
 
 from __future__ import annotations
+
+import argparse
+import time
 
 NAME = "stability-map"
 HELP = "Floquet stability map for harmonic base rotation, or spectral abscissa over two gains"
@@ -24,19 +30,30 @@ def add_arguments(parser):
     parser.add_argument("--workers", type=int, default=None, help="local processes")
     parser.add_argument("--resume", action="store_true",
                         help="continue a partial --out file (points already done are kept)")
-    parser.add_argument("--no-progress", action="store_true",
-                        help="do not draw the progress bar")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="tqdm bar over the points (--no-progress: silent; default: the "
+                             "bar on a terminal, else a plain line at start and end on stderr)")
 
 
 def run(args) -> int:
     import numpy as np
 
     from onboard.design import stability_map
+    from onboard.simulate import progress
 
     spec = stability_map.load_spec(args.spec)
+    mode = progress.mode(args.progress)
+    if spec.kind == "base_rotation":
+        points = len(spec.frequencies) * len(spec.amplitudes)
+    else:
+        points = len(spec.x.values) * len(spec.y.values)
+    start = time.perf_counter()
+    if mode == progress.LINES:
+        progress.line(NAME, f"{points} points ({spec.kind.replace('_', ' ')} map)")
     data = stability_map.run(spec, scheduler=args.scheduler, workers=args.workers,
-                             progress=not args.no_progress, output=args.out,
-                             resume=args.resume)
+                             progress=mode is True, output=args.out, resume=args.resume)
+    if mode == progress.LINES:
+        progress.line(NAME, f"{points} points done in {time.perf_counter() - start:.1f} s")
     failed = int(data.attrs.get("failed_points", 0))
     if spec.kind == "base_rotation":
         mu = data["largest_multiplier"].values

@@ -15,7 +15,7 @@ leaves the levitated rotor unstable, a broken accelerogram CSV. The property, fo
 Size: ``ONBOARD_FUZZ_EXAMPLES`` cases in total (default 240, about 40 s here), shared by the
 tests below in proportion to their weights. The full job (docs/reliability.md)::
 
-    ONBOARD_FUZZ_EXAMPLES=2000 python3 -m pytest -q -p no:cacheprovider \
+    ONBOARD_FUZZ_EXAMPLES=2000 python3 -m pytest -q -p no:cacheprovider -m "long or not long" \
         tests/test_reliability_fuzz.py --hypothesis-show-statistics
 
 (``ONBOARD_FUZZ_LOG=FILE`` appends one JSON line per case: mutation kind, must_fail, exit

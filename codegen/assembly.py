@@ -57,13 +57,15 @@ acceleration of the base origin minus gravity along y, see
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from onboard.errors import InputError
-from onboard.codegen.stations import DOFS_PER_NODE, interpolation_matrix
+from onboard.codegen.stations import (DOFS_PER_NODE, element_interpolation,
+                                     interpolation_matrix)
 
 SNAP_FRACTION = 0.25
 
@@ -217,24 +219,27 @@ def _elements_module():
     return elements
 
 
-def _scatter(target: dict, name: str, local, rows, n_dof):
-    """target[name] += rows^T local rows (matrix) or rows^T local (vector)."""
-    local = np.asarray(local, dtype=float)
-    if local.ndim == 2:
+def element_dofs(first_node: int) -> np.ndarray:
+    """The 8 global DOF indices (u, w, theta, phi of both nodes) of the two-node element
+    that starts at node ``first_node``."""
+    return np.arange(DOFS_PER_NODE * first_node, DOFS_PER_NODE * first_node + 8)
+
+
+def _scatter(target: dict, name: str, blocks, dofs, n_dof):
+    """target[name] += sum_e P_e^T blocks[e] P_e (matrices: blocks (n_e, 8, 8)) or
+    sum_e P_e^T blocks[e] (vectors: blocks (n_e, 8)), P_e the (8, n_dof) selection of the
+    DOFs dofs[e]: an index scatter (``np.add.at``, unbuffered), so every entry is summed in
+    the order of the blocks, linear in n_e."""
+    blocks = np.asarray(blocks, dtype=float)
+    dofs = np.asarray(dofs)
+    if blocks.ndim == 3:
         if name not in target:
             target[name] = np.zeros((n_dof, n_dof))
-        target[name] += rows.T @ local @ rows
-    elif local.ndim == 1:
+        np.add.at(target[name], (dofs[:, :, None], dofs[:, None, :]), blocks)
+    elif blocks.ndim == 2:
         if name not in target:
             target[name] = np.zeros(n_dof)
-        target[name] += rows.T @ local
-
-
-def element_gather(first_node: int, n_dof: int) -> np.ndarray:
-    """(8, n_dof) Boolean-like gather matrix of a two-node element."""
-    G = np.zeros((8, n_dof))
-    G[np.arange(8), DOFS_PER_NODE * first_node + np.arange(8)] = 1.0
-    return G
+        np.add.at(target[name], dofs, blocks)
 
 
 #: keys of the derivation's geometric stiffness per unit tension n0 + n1 s/l + n2 (s/l)^2
@@ -245,22 +250,25 @@ def _shaft_families(specs, n_dof, elements_api):
     """(matrices, vectors, geometric units): the shaft elements' matrices and force vectors
     of eq. 2.4 scattered into the global DOFs, and per element its unit geometric
     stiffnesses (K_geo_0, K_geo_1, K_geo_2), empty where the derivation gives none."""
-    matrices: dict = {}
-    vectors: dict = {}
+    blocks: dict = {}
     geometric_unit = []
-    for spec in specs:
+    for index, spec in enumerate(specs):
         local = elements_api.shaft(
             length=spec.length, outer_diameter=spec.outer_diameter,
             inner_diameter=spec.inner_diameter, density=spec.density,
             young_modulus=spec.young_modulus, shear_modulus=spec.shear_modulus,
             shear_coefficient=spec.shear_coefficient, position=spec.position)
-        G = element_gather(spec.first_node, n_dof)
         geometric_unit.append([np.asarray(local[k], dtype=float) for k in GEOMETRIC_KEYS
                                if k in local])
         for name, value in local.items():
-            if name in GEOMETRIC_KEYS:
-                continue
-            _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, G, n_dof)
+            if name not in GEOMETRIC_KEYS:
+                blocks.setdefault(name, ([], []))
+                blocks[name][0].append(np.asarray(value, dtype=float))
+                blocks[name][1].append(element_dofs(spec.first_node))
+    matrices: dict = {}
+    vectors: dict = {}
+    for name, (values, dofs) in blocks.items():
+        _scatter(matrices if values[0].ndim == 2 else vectors, name, values, dofs, n_dof)
     return matrices, vectors, geometric_unit
 
 
@@ -277,17 +285,24 @@ def _point_inertias(discs, added_masses, nodes) -> list:
 
 
 def _add_points(points, nodes, n_dof, matrices: dict, vectors: dict, elements_api):
-    """Add each rigid point's disc matrices and vectors through its Hermite rows T(y):
-    M += T^T M_disc T, F += T^T F_disc (mass kg, inertias kg m^2, all >= 0)."""
+    """Add each rigid point's disc matrices and vectors through its Hermite rows T(y) of its
+    element e (:func:`codegen.stations.element_interpolation`): M[e] += T^T M_disc T,
+    F[e] += T^T F_disc (mass kg, inertias kg m^2, all >= 0)."""
     for point in points:
         if point.mass < 0 or point.diametral_inertia < 0 or point.polar_inertia < 0:
             raise InputError(None, f"discs.{point.name}", point.mass,
                              "a non-negative mass and inertias")
         local = elements_api.disc(mass=point.mass, diametral_inertia=point.diametral_inertia,
                                   polar_inertia=point.polar_inertia, position=point.position)
-        rows = interpolation_matrix(nodes, point.position, field=f"discs.{point.name}.position")
+        element, rows = element_interpolation(nodes, point.position,
+                                              field=f"discs.{point.name}.position")
+        dofs = element_dofs(element)[None]
         for name, value in local.items():
-            _scatter(matrices if np.ndim(value) == 2 else vectors, name, value, rows, n_dof)
+            value = np.asarray(value, dtype=float)
+            if value.ndim == 2:
+                _scatter(matrices, name, (rows.T @ value @ rows)[None], dofs, n_dof)
+            else:
+                _scatter(vectors, name, (rows.T @ value)[None], dofs, n_dof)
 
 
 def _unbalance_families(unbalances, nodes, n_dof, elements_api) -> dict:
@@ -297,13 +312,15 @@ def _unbalance_families(unbalances, nodes, n_dof, elements_api) -> dict:
     for u in unbalances:
         name = str(_get(u, "name"))
         y = float(_get(u, "position"))
-        rows = interpolation_matrix(nodes, y, field=f"unbalances.{name}.position")
+        element, rows = element_interpolation(nodes, y, field=f"unbalances.{name}.position")
+        dofs = element_dofs(element)[None]
         families = []
         for phase in (0.0, 0.5 * math.pi, 1.0):
             local = elements_api.unbalance(mass_radius=1.0, phase=phase, position=y)
             family: dict = {}
             for key, value in local.items():
-                _scatter(family, key, value, rows, n_dof)
+                _scatter(family, key, (rows.T @ np.asarray(value, dtype=float))[None], dofs,
+                         n_dof)
             families.append(family)
         v0, v90, v1 = families
         for key in v1:
@@ -320,13 +337,11 @@ def _geometric_stiffness(specs, points, geometric_unit, thrust, n_dof) -> dict:
     + n2 K_geo_2 with the tension of :func:`tension_coefficients` (N per unit of the
     family's scalar), the axial reaction at ``thrust`` (m)."""
     geometric = {}
+    dofs = [element_dofs(spec.first_node) for spec in specs]
     for family in TENSION_FAMILIES:
-        K = np.zeros((n_dof, n_dof))
-        for spec, unit, n in zip(specs, geometric_unit,
-                                 tension_coefficients(specs, points, thrust, family)):
-            G = element_gather(spec.first_node, n_dof)
-            K += G.T @ (n[0] * unit[0] + n[1] * unit[1] + n[2] * unit[2]) @ G
-        geometric[family] = K
+        blocks = [n[0] * unit[0] + n[1] * unit[1] + n[2] * unit[2] for unit, n in
+                  zip(geometric_unit, tension_coefficients(specs, points, thrust, family))]
+        _scatter(geometric, family, blocks, dofs, n_dof)
     return geometric
 
 
@@ -379,6 +394,43 @@ TENSION_FAMILIES = {
 }
 
 
+def _axial_load(specs, points, line, point, tolerance):
+    """Q(y+) (N per unit of the family's scalar): the line load ``line`` of the elements left
+    of y and the point loads ``point`` of the masses at or left of y + ``tolerance`` (m).
+
+    Each call sums the same terms in the same order as a loop over all elements then all
+    points (so the result is that loop's, bit for bit), but takes the elements wholly left
+    of y from a running sum: O(log n_elements + n_points) per call.
+    """
+    positions = [s.position for s in specs]
+    ends = [s.position + s.length for s in specs]
+    line_density = [s.density * s.area for s in specs]
+    prefix, reach = [0.0], [-math.inf]  # running sum of whole-element loads, max end
+    for a, b, mu in zip(positions, ends, line_density):
+        prefix.append(prefix[-1] + mu * line(a, b) if b > a else prefix[-1])
+        reach.append(max(reach[-1], b))
+    point_positions = np.array([p.position for p in points], dtype=float)
+    point_loads = np.array([p.mass * point(p.position) for p in points], dtype=float)
+
+    def load_up_to(y):
+        j = bisect.bisect_left(positions, y)  # elements 0 .. j-1 start left of y
+        k = j
+        while k > 0 and ends[k - 1] > y:
+            k -= 1
+        if reach[k] > y:  # an element before k reaches past y: sum element by element
+            k, total = 0, 0.0
+        else:
+            total = prefix[k]
+        for a, b, mu in zip(positions[k:j], ends[k:j], line_density[k:j]):
+            b = min(b, y)
+            if b > a:
+                total += mu * line(a, b)
+        loads = point_loads[point_positions <= y + tolerance]
+        return float(np.add.accumulate(np.concatenate(([total], loads)))[-1])
+
+    return load_up_to
+
+
 def tension_coefficients(specs, points, thrust_position, family="rotation"):
     """(n0, n1, n2) per element: tension N(s) = n0 + n1 s/l + n2 (s/l)^2 (N per unit of the
     family's scalar) with the axial reaction at ``thrust_position`` (m).
@@ -390,20 +442,8 @@ def tension_coefficients(specs, points, thrust_position, family="rotation"):
     mesh puts nodes at discs unless one is within ``snap_fraction`` of a node).
     """
     line, point = TENSION_FAMILIES[family]
-
     tolerance = 1e-12 * max(1.0, max(abs(s.position) + s.length for s in specs))
-
-    def load_up_to(y):
-        """Q(y+): load of the elements left of y and of the point masses at or left of y."""
-        total = 0.0
-        for s in specs:
-            a, b = s.position, min(s.position + s.length, y)
-            if b > a:
-                total += s.density * s.area * line(a, b)
-        for p in points:
-            if p.position <= y + tolerance:
-                total += p.mass * point(p.position)
-        return total
+    load_up_to = _axial_load(specs, points, line, point, tolerance)
 
     end = specs[-1].position + specs[-1].length
     total_load = load_up_to(end)

@@ -71,9 +71,10 @@ def element_rows(s: float, length: float) -> np.ndarray:
     return rows
 
 
-def interpolation_matrix(node_positions, position: float, *, field: str = "position",
-                         tolerance: float = 1e-9) -> np.ndarray:
-    """(4, 4 n_nodes) matrix T with (u, w, theta, phi)(y) = T @ delta at axial ``position``.
+def element_interpolation(node_positions, position: float, *, field: str = "position",
+                          tolerance: float = 1e-9) -> tuple[int, np.ndarray]:
+    """``(element, rows)``: the element that contains axial ``position`` (m) and its (4, 8)
+    Hermite rows (eq. A.32 - A.33), so (u, w, theta, phi)(y) = rows @ delta[4 e : 4 e + 8].
 
     ``node_positions`` (m) must be strictly increasing. A position outside the rotor (beyond
     ``tolerance`` m) raises :class:`InputError` naming ``field``.
@@ -91,8 +92,17 @@ def interpolation_matrix(node_positions, position: float, *, field: str = "posit
     element = int(np.searchsorted(nodes, y, side="right") - 1)
     element = min(max(element, 0), nodes.size - 2)
     length = nodes[element + 1] - nodes[element]
-    T = np.zeros((4, DOFS_PER_NODE * nodes.size))
-    T[:, 4 * element: 4 * element + 8] = element_rows(y - nodes[element], length)
+    return element, element_rows(y - nodes[element], length)
+
+
+def interpolation_matrix(node_positions, position: float, *, field: str = "position",
+                         tolerance: float = 1e-9) -> np.ndarray:
+    """(4, 4 n_nodes) matrix T with (u, w, theta, phi)(y) = T @ delta at axial ``position``
+    (m): the rows of :func:`element_interpolation` in the columns of their element."""
+    element, rows = element_interpolation(node_positions, position, field=field,
+                                          tolerance=tolerance)
+    T = np.zeros((4, DOFS_PER_NODE * np.asarray(node_positions).size))
+    T[:, DOFS_PER_NODE * element: DOFS_PER_NODE * element + 8] = rows
     return T
 
 

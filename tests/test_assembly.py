@@ -167,3 +167,83 @@ def test_tension_coefficients_agree_with_the_derivation_layer():
         for mine, other in zip(ours, theirs):
             np.testing.assert_allclose(mine, sign * np.array(other[key]), rtol=1e-12,
                                        atol=1e-12 * max(1.0, np.max(np.abs(other[key]))))
+
+
+def _dense_gather_reference(rotor):
+    """The assembly written as dense products: sum_e G_e^T K_e G_e with the (8, n_dof) 0/1
+    gather matrix G_e of each element, and T^T M_disc T with the full (4, n_dof) Hermite
+    rows T of each point, accumulated in element then point order."""
+    from onboard.derivation import elements as api
+    n = rotor.n_dof
+    matrices, vectors = {}, {}
+
+    def add(name, value, rows):
+        value = np.asarray(value, dtype=float)
+        target = matrices if value.ndim == 2 else vectors
+        part = rows.T @ value @ rows if value.ndim == 2 else rows.T @ value
+        target[name] = target.get(name, np.zeros(part.shape)) + part
+
+    for spec in rotor.elements:
+        G = np.zeros((8, n))
+        G[np.arange(8), 4 * spec.first_node + np.arange(8)] = 1.0
+        local = api.shaft(length=spec.length, outer_diameter=spec.outer_diameter,
+                          inner_diameter=spec.inner_diameter, density=spec.density,
+                          young_modulus=spec.young_modulus, shear_modulus=spec.shear_modulus,
+                          shear_coefficient=spec.shear_coefficient, position=spec.position)
+        for name, value in local.items():
+            if not name.startswith("K_geo"):
+                add(name, value, G)
+    for p in rotor.points:
+        local = api.disc(mass=p.mass, diametral_inertia=p.diametral_inertia,
+                         polar_inertia=p.polar_inertia, position=p.position)
+        for name, value in local.items():
+            add(name, value, rotor.interpolation(p.position))
+    return matrices, vectors
+
+
+@pytest.mark.parametrize("insert_nodes", [True, False])
+def test_index_scatter_is_bit_identical_to_dense_gather_products(insert_nodes):
+    # oracle: the same sums as dense gather products (the assembly's definition, eq. 2.4);
+    # a 0/1 gather adds exact zeros, so the scatter must agree bit for bit (array_equal).
+    # A stepped shaft, a disc inside an element (without node insertion) and a stack.
+    discs = [dict(name="d", position=0.13, mass=2.0, diametral_inertia=1e-3, polar_inertia=2e-3)]
+    stacks = [dict(name="s", start=0.22, end=0.37, mass=1.2, diametral_inertia=4e-3,
+                   polar_inertia=1e-3)]
+    rotor = assemble([section(d=0.03, length=0.4, n=4), section(d=0.02, length=0.2, n=3)],
+                     start=0.05, discs=discs, added_masses=stacks, insert_nodes=insert_nodes)
+    matrices, vectors = _dense_gather_reference(rotor)
+    assert matrices.keys() == rotor.matrices.keys() and vectors.keys() == rotor.vectors.keys()
+    for name in matrices:
+        assert np.array_equal(rotor.matrices[name], matrices[name]), name
+    for name in vectors:
+        assert np.array_equal(rotor.vectors[name], vectors[name]), name
+
+
+def test_tension_coefficients_equal_the_element_by_element_sum():
+    # oracle: Q(y+) summed element by element and point by point for every element start
+    # (the definition in tension_coefficients' docstring); the running sum must give the
+    # same floating-point numbers (==), here with 300 elements, points inside elements and
+    # at nodes, and the thrust at an inner node.
+    _, specs = build_mesh([section(d=0.03, length=0.3, n=100), section(d=0.02, length=0.7,
+                                                                      n=200)], -0.31)
+    from onboard.codegen.assembly import PointInertia, TENSION_FAMILIES
+    points = [PointInertia("a", specs[20].position, 1.5, 0.0, 0.0),
+              PointInertia("b", specs[150].position + 1e-4, 0.7, 0.0, 0.0),
+              PointInertia("c", specs[7].position, 0.2, 0.0, 0.0)]
+    thrust = specs[120].position
+    tolerance = 1e-12 * max(1.0, max(abs(s.position) + s.length for s in specs))
+    for family, (line, point) in TENSION_FAMILIES.items():
+        def load_up_to(y):
+            total = 0.0
+            for s in specs:
+                a, b = s.position, min(s.position + s.length, y)
+                if b > a:
+                    total += s.density * s.area * line(a, b)
+            for p in points:
+                if p.position <= y + tolerance:
+                    total += p.mass * point(p.position)
+            return total
+        total_load = load_up_to(specs[-1].position + specs[-1].length)
+        for s, (n0, _, _) in zip(specs, tension_coefficients(specs, points, thrust, family)):
+            left = load_up_to(s.position)
+            assert n0 == (total_load - left if s.position >= thrust - tolerance else -left)

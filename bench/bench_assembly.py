@@ -111,11 +111,12 @@ def main():
             path = Path(folder) / f"uniform_shaft_{n}.toml"
             path.write_text(MODEL.format(n=n))
             figures = {step: child(step, str(path), args.timeout) for step in args.steps}
-            a, b = figures.get("assemble"), figures.get("build")
+            a, b = figures.get("assemble", {}), figures.get("build", {})
             row = f"{n:>5} {4 * (n + 1):>6} "
-            row += f"{a['seconds']:>10.3f} {a['peak_mb']:>8.0f} " if a else f"{'timeout':>10} {'':>8} "
+            row += (f"{a['seconds']:>10.3f} {a['peak_mb']:>8.0f} " if a
+                    else f"{'-' if a == {} else 'timeout':>10} {'':>8} ")
             row += (f"{b['seconds']:>8.3f} {b['eigen_seconds']:>7.3f} {b['peak_mb']:>8.0f}"
-                    if b else f"{'timeout':>8}")
+                    if b else f"{'-' if b == {} else 'timeout':>8}")
             print(row, flush=True)
 
 

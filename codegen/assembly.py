@@ -33,6 +33,14 @@ pi/2 (every unbalance vector of eq. A.2 - A.10 is m r (a cos eta + b sin eta), s
 v(m r, eta) = m r (cos eta v0 + sin eta v90), which puts m r and eta in the parameter vector;
 this linearity is checked at assembly time).
 
+Cost
+----
+Every element's (8, 8) blocks and 8-vectors are added on its 8 DOFs by an index scatter, in
+element order (the same floating-point sums as the dense products G^T K_e G with the 0/1
+gather G); points and unbalances go through the (4, 8) Hermite rows of their element only;
+the tension loads come from running sums. The work is linear in the element count; the
+returned matrices are dense (n_dof x n_dof, 8 bytes an entry) for the modal reduction.
+
 Geometric stiffening (eq. A.51)
 -------------------------------
 Base rotations omega_x, omega_z load the shaft axially: a section at y carries the
@@ -252,7 +260,7 @@ def _shaft_families(specs, n_dof, elements_api):
     stiffnesses (K_geo_0, K_geo_1, K_geo_2), empty where the derivation gives none."""
     blocks: dict = {}
     geometric_unit = []
-    for index, spec in enumerate(specs):
+    for spec in specs:
         local = elements_api.shaft(
             length=spec.length, outer_diameter=spec.outer_diameter,
             inner_diameter=spec.inner_diameter, density=spec.density,
@@ -260,11 +268,12 @@ def _shaft_families(specs, n_dof, elements_api):
             shear_coefficient=spec.shear_coefficient, position=spec.position)
         geometric_unit.append([np.asarray(local[k], dtype=float) for k in GEOMETRIC_KEYS
                                if k in local])
+        dofs = element_dofs(spec.first_node)
         for name, value in local.items():
             if name not in GEOMETRIC_KEYS:
                 blocks.setdefault(name, ([], []))
                 blocks[name][0].append(np.asarray(value, dtype=float))
-                blocks[name][1].append(element_dofs(spec.first_node))
+                blocks[name][1].append(dofs)
     matrices: dict = {}
     vectors: dict = {}
     for name, (values, dofs) in blocks.items():

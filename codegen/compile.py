@@ -4,7 +4,9 @@
 compiles the C with the system compiler into one shared library (optionally together with
 extra C sources, e.g. the integration driver of ``codegen/c_templates/driver.c``), caches
 the library on disk (:mod:`codegen.cache`) and loads every Function back with
-``casadi.external``.
+``casadi.external``. Only a library that :func:`codegen.cache.verify_entry` has just read
+and checked (size, SHA-256 and the HMAC of this user's key) is loaded; any other entry is
+rebuilt with one warning line.
 
 The cache key is the caller's structure key, a hash of the serialised Functions, the onboard
 and CasADi versions, the compiler (path and ``--version``), the CPU model, the flags and the
@@ -172,7 +174,9 @@ def compile_functions(functions: dict, structure_key: str = "", *, extra_sources
                    sorted(generate_jacobians))
     root = cache.cache_root()
     final = cache.entry_dir(build.key, root)
-    manifest = cache.read_valid_manifest(final)
+    manifest, problem = cache.verify_entry(final)
+    if problem is not None:
+        cache.warn_rebuild(final, problem)
     cache_hit = manifest is not None
     if not cache_hit:
         final, manifest = build.run(root)
@@ -233,7 +237,7 @@ class _Build:
                 "compiler": self.compiler, "compiler_version": compiler_version(self.compiler),
                 "flags": list(self.flags), "defines": self.defines, "command": command,
                 "codegen_time_s": self.codegen_time, "compile_time_s": self.compile_time,
-            })
+            }, key)
             return cache.publish(directory, key, root)
         finally:
             if directory.exists():

@@ -16,6 +16,7 @@ from onboard.codegen import cache, compile as cg
 @pytest.fixture(autouse=True)
 def private_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("ONBOARD_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("ONBOARD_CACHE_KEY_FILE", str(tmp_path / "config" / "cache_key"))
     monkeypatch.delenv("ONBOARD_NO_COMPILER", raising=False)
     yield
 
@@ -151,7 +152,7 @@ def test_losing_publisher_uses_the_winners_entry(tmp_path):
     for content in (b"first library", b"second library"):
         build = cache.new_build_dir("k" * 40, root)
         (build / cache.LIBRARY_NAME).write_bytes(content)
-        cache.write_manifest(build, {"which": content.decode()})
+        cache.write_manifest(build, {"which": content.decode()}, "k" * 40)
         builds.append(build)
     final, manifest = cache.publish(builds[0], "k" * 40, root)
     assert manifest["which"] == "first library"

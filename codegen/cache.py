@@ -246,6 +246,7 @@ def verify_entry(directory: Path) -> tuple[dict | None, str | None]:
     problem = _mode_problem(info, "directory")
     if problem is not None:
         return None, f"entry directory is {problem}"
+    secret = user_key()
     try:
         manifest = json.loads(_read_private(directory / MANIFEST_NAME))
         library = _read_private(directory / LIBRARY_NAME)
@@ -254,12 +255,12 @@ def verify_entry(directory: Path) -> tuple[dict | None, str | None]:
                            f"{manifest['library_size']}")
         if hashlib.sha256(library).hexdigest() != manifest["library_sha256"]:
             raise _Refused(f"{LIBRARY_NAME} does not match its SHA-256")
-        expected = library_hmac(user_key(), directory.name, manifest, library)
+        expected = library_hmac(secret, directory.name, manifest, library)
         if not hmac.compare_digest(expected, str(manifest.get("library_hmac", ""))):
             raise _Refused("manifest is not signed with this user's key")
     except _Refused as refused:
         return None, str(refused)
-    except (ValueError, KeyError, TypeError, AttributeError):
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, AttributeError):
         return None, f"{MANIFEST_NAME} is unreadable"
     return manifest, None
 

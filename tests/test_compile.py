@@ -85,7 +85,7 @@ def test_cache_hit_and_key_depends_on_structure_and_flags():
 
 def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     """An entry truncated on disk (e.g. a build killed mid-copy, a full disk) fails its
-    checksum and is rebuilt. The first build happens in another process so that this
+    size check and is rebuilt with one warning line. The first build happens in another process so that this
     process never maps the file that gets truncated (truncating a mapped library in place
     is a SIGBUS for whoever has it loaded, not a cache question)."""
     cache_dir = os.environ["ONBOARD_CACHE_DIR"]
@@ -101,7 +101,8 @@ def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     library.write_bytes(data[: len(data) // 3])
     assert cache.read_valid_manifest(library.parent) is None
     rhs, outputs = nonlinear_system()
-    _, again = cg.compile_system(rhs, outputs, "race")
+    with pytest.warns(cache.CacheWarning, match="lib.so has .* bytes.*rebuilding"):
+        _, again = cg.compile_system(rhs, outputs, "race")
     assert not again.cache_hit
     assert again.library == library
     assert cache.read_valid_manifest(library.parent) is not None

@@ -313,7 +313,7 @@ def write_manifest(build_dir: Path, manifest: dict, key: str) -> dict:
         stream.write(json.dumps(manifest, indent=1, sort_keys=True))
     os.replace(tmp, build_dir / MANIFEST_NAME)
     for path in build_dir.iterdir():
-        os.chmod(path, 0o700 if path.name == LIBRARY_NAME else 0o600, follow_symlinks=False)
+        os.chmod(path, 0o700 if path.name == LIBRARY_NAME else 0o600)
     return manifest
 
 

@@ -85,9 +85,9 @@ def test_cache_hit_and_key_depends_on_structure_and_flags():
 
 def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     """An entry truncated on disk (e.g. a build killed mid-copy, a full disk) fails its
-    size check and is rebuilt with one warning line. The first build happens in another process so that this
-    process never maps the file that gets truncated (truncating a mapped library in place
-    is a SIGBUS for whoever has it loaded, not a cache question)."""
+    size check and is rebuilt with one warning line. The first build happens in another
+    process so that this process never maps the file that gets truncated (truncating a
+    mapped library in place is a SIGBUS for whoever has it loaded, not a cache question)."""
     cache_dir = os.environ["ONBOARD_CACHE_DIR"]
     context = multiprocessing.get_context("spawn")
     queue = context.Queue()

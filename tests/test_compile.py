@@ -16,6 +16,7 @@ from onboard.codegen import cache, compile as cg
 @pytest.fixture(autouse=True)
 def private_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("ONBOARD_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("ONBOARD_CACHE_KEY_FILE", str(tmp_path / "config" / "cache_key"))
     monkeypatch.delenv("ONBOARD_NO_COMPILER", raising=False)
     yield
 
@@ -84,9 +85,9 @@ def test_cache_hit_and_key_depends_on_structure_and_flags():
 
 def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     """An entry truncated on disk (e.g. a build killed mid-copy, a full disk) fails its
-    checksum and is rebuilt. The first build happens in another process so that this
-    process never maps the file that gets truncated (truncating a mapped library in place
-    is a SIGBUS for whoever has it loaded, not a cache question)."""
+    size check and is rebuilt with one warning line. The first build happens in another
+    process so that this process never maps the file that gets truncated (truncating a
+    mapped library in place is a SIGBUS for whoever has it loaded, not a cache question)."""
     cache_dir = os.environ["ONBOARD_CACHE_DIR"]
     context = multiprocessing.get_context("spawn")
     queue = context.Queue()
@@ -100,7 +101,8 @@ def test_truncated_library_is_detected_and_rebuilt(tmp_path):
     library.write_bytes(data[: len(data) // 3])
     assert cache.read_valid_manifest(library.parent) is None
     rhs, outputs = nonlinear_system()
-    _, again = cg.compile_system(rhs, outputs, "race")
+    with pytest.warns(cache.CacheWarning, match="lib.so has .* bytes.*rebuilding"):
+        _, again = cg.compile_system(rhs, outputs, "race")
     assert not again.cache_hit
     assert again.library == library
     assert cache.read_valid_manifest(library.parent) is not None
@@ -152,7 +154,7 @@ def test_losing_publisher_uses_the_winners_entry(tmp_path):
     for content in (b"first library", b"second library"):
         build = cache.new_build_dir("k" * 40, root)
         (build / cache.LIBRARY_NAME).write_bytes(content)
-        cache.write_manifest(build, {"which": content.decode()})
+        cache.write_manifest(build, {"which": content.decode()}, "k" * 40)
         builds.append(build)
     final, manifest = cache.publish(builds[0], "k" * 40, root)
     assert manifest["which"] == "first library"

@@ -30,30 +30,11 @@ from pathlib import Path
 
 MODEL = """name = "uniform_shaft_{n}"
 gravity = false
-
-[materials.steel]
-density = "7850 kg/m^3"
-young_modulus = "210 GPa"
-poisson_ratio = 0.3
-
-[shaft]
-[[shaft.sections]]
-outer_diameter = "50 mm"
-length = "1 m"
-elements = {n}
-material = "steel"
-
-[linear_bearings.left]
-position = "0 m"
-stiffness = "1e8 N/m"
-
-[linear_bearings.right]
-position = "1 m"
-stiffness = "1e8 N/m"
-
-[reduction]
-modes = 10
-damping_ratio = 0.002
+materials.steel = {{ density = "7850 kg/m^3", young_modulus = "210 GPa", poisson_ratio = 0.3 }}
+shaft.sections = [{{ outer_diameter = "50 mm", length = "1 m", elements = {n}, material = "steel" }}]
+linear_bearings.left = {{ position = "0 m", stiffness = "1e8 N/m" }}
+linear_bearings.right = {{ position = "1 m", stiffness = "1e8 N/m" }}
+reduction = {{ modes = 10, damping_ratio = 0.002 }}
 """
 
 

@@ -65,3 +65,15 @@ def one_line_input_error(load, path, field: str, value: str) -> str:
     assert info.value.field == field, message
     assert value in message, message
     return message
+
+
+#: a 2 x 2 Floquet map of harmonic base rotation about y at 6000 rpm (stability-map spec),
+#: ``.format(model=...)`` with the model file's name next to the spec
+FLOQUET_SPEC = """
+model = "{model}"
+speed = "6000 rpm"
+[base_rotation]
+axis = "y"
+frequency = {{ start = "40 Hz", stop = "80 Hz", points = 2 }}
+amplitude = {{ start = "0 rad/s", stop = "5 rad/s", points = 2 }}
+"""

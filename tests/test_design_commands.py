@@ -17,6 +17,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import FLOQUET_SPEC
 from onboard.cli import main
 from test_design_linearise import (DIAMETRAL, FA, FD, HALF_SPAN, KD, KP, MASS, MODEL,
                                    analytic_poles)
@@ -185,14 +186,7 @@ def test_stability_map_command_base_rotation_at_zero_amplitude(tmp_path):
     # exp(alpha T) with alpha the spectral abscissa (Magnus is exact for constant A: 1e-8)
     path = write_model(tmp_path, integral=2.0e4)
     spec = tmp_path / "floquet.toml"
-    spec.write_text(f"""
-model = "{path.name}"
-speed = "6000 rpm"
-[base_rotation]
-axis = "y"
-frequency = {{ start = "40 Hz", stop = "80 Hz", points = 2 }}
-amplitude = {{ start = "0 rad/s", stop = "5 rad/s", points = 2 }}
-""")
+    spec.write_text(FLOQUET_SPEC.format(model=path.name))
     code, out, err = run_cli("stability-map", spec, "--workers", 2, "--no-progress",
                              "--out", tmp_path / "f.nc", "--plot", tmp_path / "f.png")
     assert code == 0, err

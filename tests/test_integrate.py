@@ -102,13 +102,18 @@ def test_rk4_and_rk5_convergence_order():
         assert abs(measured - order) < 0.3, (method, measured)
 
 
+def _blowup():
+    """rhs of x0' = -x0, x1' = x1^2 (x1(0) = 1 blows up at t = 1)."""
+    t, x, u, p = (casadi.SX.sym("t"), casadi.SX.sym("x", 2), casadi.SX.sym("u", 0),
+                  casadi.SX.sym("p", 0))
+    return casadi.Function("blowup", [t, x, u, p], [casadi.vertcat(-x[0], x[1] ** 2)],
+                           ["t", "x", "u", "p"], ["xdot"])
+
+
 def test_divergence_reports_time_and_component():
     """x0' = -x0, x1' = x1^2 with x1(0) = 1 blows up at t = 1; with |x| limit L the run stops
     at x1 = L, i.e. t = 1 - 1/L; the dense check is per step, so within one step."""
-    t, x, u, p = (casadi.SX.sym("t"), casadi.SX.sym("x", 2), casadi.SX.sym("u", 0),
-                  casadi.SX.sym("p", 0))
-    rhs = casadi.Function("blowup", [t, x, u, p], [casadi.vertcat(-x[0], x[1] ** 2)],
-                          ["t", "x", "u", "p"], ["xdot"])
+    rhs = _blowup()
     system, library = cg.compile_system(rhs, None, "test-blowup")
     times = np.linspace(0, 2, 201)
     limit = 1e4
@@ -265,10 +270,7 @@ def test_fallback_divergence_reports_time_and_component():
     """The blow-up of test_divergence_reports_time_and_component without a compiler: the
     state limit L stops dopri5 (scipy's RK45) within 2e-5 of t = 1 - 1/L, and rk5 at
     step 1 ms within one step of it; the message names the state."""
-    t, x, u, p = (casadi.SX.sym("t"), casadi.SX.sym("x", 2), casadi.SX.sym("u", 0),
-                  casadi.SX.sym("p", 0))
-    rhs = casadi.Function("blowup", [t, x, u, p], [casadi.vertcat(-x[0], x[1] ** 2)],
-                          ["t", "x", "u", "p"], ["xdot"])
+    rhs = _blowup()
     system, _ = cg.compile_system(rhs, None, "test-blowup")
     times = np.linspace(0, 2, 201)
     limit = 1e4

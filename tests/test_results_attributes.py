@@ -20,6 +20,7 @@ from onboard.simulate.results import MIXED_UNITS, build_dataset, describe, read_
     write_netcdf
 from test_design_commands import run_cli, write_model
 from test_simulate_cli import SINE, private_cache, write_scenario  # noqa: F401 (fixture)
+from conftest import FLOQUET_SPEC
 
 
 def assert_described(path):
@@ -70,14 +71,7 @@ x = {{ parameter = "controllers.pd.proportional_gain", start = 2500, stop = 9000
 y = {{ parameter = "controllers.pd.derivative_gain", start = 1.0, stop = 6.0, points = 2 }}
 """)
     floquet = tmp_path / "floquet.toml"
-    floquet.write_text(f"""
-model = "{path.name}"
-speed = "6000 rpm"
-[base_rotation]
-axis = "y"
-frequency = {{ start = "40 Hz", stop = "80 Hz", points = 2 }}
-amplitude = {{ start = "0 rad/s", stop = "5 rad/s", points = 2 }}
-""")
+    floquet.write_text(FLOQUET_SPEC.format(model=path.name))
     for spec, name in ((controller, "map.nc"), (floquet, "f.nc")):
         code, _, err = run_cli("stability-map", spec, "--scheduler", "serial",
                                "--no-progress", "--out", tmp_path / name)

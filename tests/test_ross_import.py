@@ -79,11 +79,14 @@ def undamped_frequencies(data: dict) -> np.ndarray:
     return np.sqrt(np.sort(eigenvalues.real))
 
 
-@pytest.mark.parametrize("stem", CYLINDRICAL)
-def test_lowest_modes_equal_ross_within_a_tenth_of_a_percent(stem):
-    # tolerance 0.1 % (issue 16); measured at most 3.3e-5 (rotor_example) and 3.7e-4
-    # (stepped hollow), at 0 and 500 rad/s
-    ross = reference(stem)["wn"]
+@pytest.mark.parametrize("stem, oracle", [(stem, "wn") for stem in CYLINDRICAL]
+                         + [(stem, "wn_refined") for stem in TAPERED])
+def test_lowest_modes_equal_ross_within_a_tenth_of_a_percent(stem, oracle):
+    # tolerance 0.1 % (issue 16) on the three lowest pairs, at 0 and 500 rad/s; measured at
+    # most 3.3e-5 (rotor_example) and 3.7e-4 (stepped hollow). A tapered element becomes 8
+    # cylindrical pieces (mid-length diameters); ROSS's own coarse mesh is 1.8 % off its 8
+    # times refined mesh there, so the oracle is the refined one (measured at most 4.9e-4)
+    ross = reference(stem)[oracle]
     ours = onboard_frequencies(imported(stem), ross)
     for speed, wn in ross.items():
         np.testing.assert_allclose(ours[speed][:LOWEST], wn[:LOWEST], rtol=1e-3)
@@ -138,17 +141,6 @@ def test_ross_converges_to_the_timoshenko_beam_and_onboard_meets_it_on_the_first
     ours = undamped_frequencies(data)
     assert ours[0] == pytest.approx(exact[0], rel=1e-4)
     assert ours[1] == pytest.approx(exact[0], rel=1e-4)
-
-
-@pytest.mark.parametrize("stem", TAPERED)
-def test_tapered_elements_cut_in_pieces_match_refined_ross(stem):
-    # a tapered element becomes 8 cylindrical pieces (mid-length diameters). ROSS's own
-    # coarse mesh is 1.8 % off its 8 times refined mesh here, so the oracle is the refined
-    # one; tolerance 0.1 %, measured at most 4.9e-4 on the three lowest pairs
-    ross = reference(stem)["wn_refined"]
-    ours = onboard_frequencies(imported(stem), ross)
-    for speed, wn in ross.items():
-        np.testing.assert_allclose(ours[speed][:LOWEST], wn[:LOWEST], rtol=1e-3)
 
 
 @pytest.mark.parametrize("stem", CYLINDRICAL + TAPERED)

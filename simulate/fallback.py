@@ -85,14 +85,22 @@ class _Record:
                      t_bad=t_bad, wall_time=time.perf_counter() - self.start)
 
 
-class AdaptiveFallback:
-    """``dopri5`` without a compiler: scipy's RK45 stepped through the output times."""
+class _Fallback:
+    """What both fallback drivers hold: the system, the settings, the CasADi evaluation, the
+    time and state reached (s, SI) and the per-state divergence limit."""
 
     def __init__(self, system, settings, t0, x0, p, table):
         self.system, self.settings = system, settings
         self.eval = _Evaluation(system, p, table)
         self.t, self.x = float(t0), np.array(x0, dtype=float)
         self.limit = per_state(settings.state_limit, system.nx)
+
+
+class AdaptiveFallback(_Fallback):
+    """``dopri5`` without a compiler: scipy's RK45 stepped through the output times."""
+
+    def __init__(self, system, settings, t0, x0, p, table):
+        super().__init__(system, settings, t0, x0, p, table)
         self.solver = None
         self.dense = None
 
@@ -152,14 +160,11 @@ class AdaptiveFallback:
         return float(self.solver.t), np.array(self.solver.y)
 
 
-class FixedStepFallback:
+class FixedStepFallback(_Fallback):
     """``rk4`` / ``rk5`` without a compiler: :data:`TABLEAU`, the C driver's step rule."""
 
     def __init__(self, system, settings, t0, x0, p, table):
-        self.system, self.settings = system, settings
-        self.eval = _Evaluation(system, p, table)
-        self.t, self.x = float(t0), np.array(x0, dtype=float)
-        self.limit = per_state(settings.state_limit, system.nx)
+        super().__init__(system, settings, t0, x0, p, table)
         c, a, b = TABLEAU[settings.method]
         self.c, self.b = np.array(c, dtype=float), np.array(b, dtype=float)
         self.a = [np.array(row, dtype=float) for row in a]

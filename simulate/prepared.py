@@ -146,6 +146,7 @@ class Simulation:
         self._jacobian = settings.method == "cvodes" if jacobian is None else jacobian
         self._flags = flags
         self._compiled = None
+        self._linearizer = None
 
     @property
     def compiled(self):
@@ -224,8 +225,6 @@ class Simulation:
         names = set(self._linearizer.system.parameter_names)
         values = {k: v for k, v in self.parameter_values(parameters).items() if k in names}
         return self._linearizer.linearise(values, speed=speed, **options)
-
-    _linearizer = None
 
 
 def prepare(scenario, **options) -> Simulation:

@@ -111,13 +111,21 @@ def _is_cyclic(quantity: pint.Quantity) -> bool:
     return "hertz" in names
 
 
-#: what an input file may write: a number, optionally followed by a unit (letters, brackets,
-#: "1/..."); pint alone also evaluates expressions ("2 * 3 mm" = 6 mm, "--1 mm" = +1 mm)
-#: and bare units ("mm" = 1 mm), which in a hand-written file are typos, not quantities
-#: (found by tests/test_reliability_fuzz.py)
-_QUANTITY_TEXT = re.compile(
-    r"^[+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?)"
-    r"(?:\s*(?:[A-Za-z_(%\u00b0\u00b5\u03bc]|1\s*/).*)?$", re.IGNORECASE)
+#: what an input file may write: one number, optionally followed by one unit, nothing else.
+#: A unit is unit names (letters, the degree and micro signs, %) joined by "*", "/" or a
+#: space, each with an optional integer exponent (^2, **-1), with at most one level of
+#: parentheses and an optional leading "1/". pint alone also evaluates expressions
+#: ("2 * 3 mm" = 6 mm, "--1 mm" = +1 mm, "25 mm 2" = 50 mm, "100 um + 8 um") and bare units
+#: ("mm" = 1 mm), which in a hand-written file are typos, not quantities (found by
+#: tests/test_reliability_fuzz.py and an adversarial probe)
+_NUMBER = r"[+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|nan|inf(?:inity)?)"
+_NAME = r"[A-Za-z_%\u00b0\u00b5\u03bc][A-Za-z_\u00b0\u00b5\u03bc]*"
+_EXPONENT = r"(?:\s*(?:\^|\*\*)\s*[+-]?\d+)?"
+_SEPARATOR = r"(?:\s*[*/]\s*|\s+)"
+_PRODUCT = rf"{_NAME}{_EXPONENT}(?:{_SEPARATOR}{_NAME}{_EXPONENT})*"
+_FACTOR = rf"(?:{_NAME}{_EXPONENT}|\(\s*{_PRODUCT}\s*\){_EXPONENT})"
+_UNIT = rf"(?:1\s*/\s*)?{_FACTOR}(?:{_SEPARATOR}{_FACTOR})*"
+_QUANTITY_TEXT = re.compile(rf"^{_NUMBER}(?:\s*{_UNIT})?$", re.IGNORECASE)
 
 
 @lru_cache(maxsize=4096)

@@ -245,10 +245,12 @@ def test_valid_small_record_passes(tmp_path):
 
 
 # ------------------------------------------------------------------ regressions found by the fuzz
-@pytest.mark.parametrize("value", ["--1 mm", "2 * 3 mm", "mm", "1 mm + 2"])
+@pytest.mark.parametrize("value", ["--1 mm", "2 * 3 mm", "mm", "1 mm + 2", "25 mm 2",
+                                   "12.5 mm * 2", "100 um + 8 um", "30 mm * 1"])
 def test_pint_expressions_are_not_quantities(tmp_path, value):
-    """pint evaluates '--1 mm' as +1 mm, '2 * 3 mm' as 6 mm and 'mm' as 1 mm; in a
-    hand-written file each is a typo and must be refused (codegen/units.py)."""
+    """pint evaluates '--1 mm' as +1 mm, '2 * 3 mm' as 6 mm, 'mm' as 1 mm, '25 mm 2' as
+    50 mm and '100 um + 8 um' as 108 um; in a hand-written file each is a typo and must be
+    refused: one number and one unit, nothing else (codegen/units.py)."""
     data = load(EXAMPLES / "models" / "benchmark_amb_rotor.toml")
     data["sensors"]["DE"]["position"] = value
     model = tmp_path / "model.toml"

@@ -28,6 +28,7 @@ Every value is SI unless written with a unit. Errors are one-line InputErrors.
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +38,7 @@ import xarray as xr
 
 from onboard.errors import InputError
 from onboard.codegen.units import to_si
+from onboard.simulate.results import check_output_path
 
 from . import floquet
 from .base_rotation import HarmonicBaseRotation, QuadraticBaseRotation
@@ -228,7 +230,10 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
         for name in ("unstable", "stable"):
             if name in out:
                 out[name] = out[name].astype("int8")
-        out.to_netcdf(output)
+        path = check_output_path(output)
+        tmp = path.with_name(f".{path.name}.tmp")
+        out.to_netcdf(tmp)
+        os.replace(tmp, path)
     return data
 
 

@@ -172,6 +172,9 @@ class _Results:
 
 
 def _write(data: xr.Dataset, path: Path):
+    from onboard.simulate.results import check_output_path
+
+    check_output_path(path)              # never replace a link, a device or a directory
     tmp = path.with_name(path.name + ".partial")
     out = data.copy()
     out["done"] = out["done"].astype("int8")

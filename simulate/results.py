@@ -35,6 +35,7 @@ import numpy as np
 import xarray as xr
 
 from onboard import __version__
+from onboard.errors import InputError
 
 #: name -> (source unit, display unit, factor): converted when the builder gives the source unit
 DISPLAY_UNITS = {"speed": ("rad/s", "rpm", 60.0 / (2.0 * math.pi))}
@@ -206,11 +207,37 @@ def _attribute_value(value):
     return json.dumps(value, sort_keys=True, default=str)
 
 
+def check_output_path(path, *, file=None, field: str = "--out") -> Path:
+    """The path a results file may be written to: a new path or an existing regular file
+    (replaced atomically). A directory, a symbolic link (its target would never be written:
+    the link itself would be replaced), a device, FIFO or socket (``--out /dev/null`` would
+    become a regular file) is refused with one line, before any run starts."""
+    import stat
+
+    path = Path(path)
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        parent = path.parent if str(path.parent) else Path(".")
+        if parent.exists() and not parent.is_dir():
+            raise InputError(file, field, str(path), "a path in a directory (the parent is a file)")
+        return path
+    if stat.S_ISLNK(mode):
+        raise InputError(file, field, str(path), "a new file or a regular file, not a symbolic link")
+    if stat.S_ISDIR(mode):
+        raise InputError(file, field, str(path), "a file name, not a directory")
+    if not stat.S_ISREG(mode):
+        raise InputError(file, field, str(path), "a new file or a regular file, not a device, "
+                                                 "FIFO or socket")
+    return path
+
+
 def write_netcdf(dataset: xr.Dataset, path) -> Path:
     """Write atomically (temporary file in the same directory, then ``os.replace``), with
-    the attributes :func:`describe` completes."""
+    the attributes :func:`describe` completes, only onto a new path or a regular file
+    (:func:`check_output_path`)."""
     describe(dataset)
-    path = Path(path)
+    path = check_output_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
     try:

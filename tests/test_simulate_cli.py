@@ -323,3 +323,36 @@ def test_override_of_a_tdb_the_system_lacks_is_an_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2
     assert "overrides.tdb.DE.clearance" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("kind", ["directory", "symlink", "fifo", "device"])
+def test_out_onto_a_special_path_is_refused_before_the_run(tmp_path, capsys, kind):
+    """--out onto a directory, a symbolic link, a FIFO or a character device (a node like
+    /dev/null, made in tmp_path): one line and exit 2 before anything runs (os.replace used
+    to turn /dev/null into a regular file and replace links and FIFOs; a directory failed
+    only after the whole run); the target is untouched."""
+    import os
+    import stat
+
+    target = {"directory": tmp_path / "results", "symlink": tmp_path / "link.nc",
+              "fifo": tmp_path / "pipe.nc", "device": tmp_path / "null.nc"}[kind]
+    if kind == "directory":
+        target.mkdir()
+    elif kind == "symlink":
+        (tmp_path / "real.nc").write_text("keep")
+        target.symlink_to(tmp_path / "real.nc")
+    elif kind == "fifo":
+        os.mkfifo(target)
+    elif kind == "device":
+        try:
+            os.mknod(target, 0o666 | stat.S_IFCHR, os.makedev(1, 3))
+        except PermissionError:
+            pytest.skip("making a device node needs root")
+    before = os.lstat(target).st_mode
+    scenario = write_scenario(tmp_path, SINE.format(duration="5 ms", step="1 ms"))
+    code = main(["simulate", str(scenario), "--out", str(target), "--no-progress",
+                 "--no-stability-check"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "--out" in err, err
+    assert os.lstat(target).st_mode == before
+    assert stat.S_IFMT(before) != stat.S_IFREG

@@ -77,12 +77,13 @@ def run(args) -> int:
     from onboard.errors import InputError
     from onboard.simulate import progress
     from onboard.simulate.prepared import prepare
-    from onboard.simulate.results import write_netcdf
+    from onboard.simulate.results import check_output_path, write_netcdf
     from onboard.simulate.run import run_scenario
 
     scenario = Path(args.scenario)
     if not scenario.is_file():
         raise InputError(None, "scenario", str(scenario), "an existing scenario file")
+    out = check_output_path(Path(args.out) if args.out else Path.cwd() / (scenario.stem + ".nc"))
     mode = False if args.check else progress.mode(args.progress)
 
     def phase(text):
@@ -99,7 +100,6 @@ def run(args) -> int:
     _, library = simulation.compiled
     phase("compiled library taken from the cache" if library.cache_hit
           else f"compiled in {library.compile_time:.3g} s")
-    out = Path(args.out) if args.out else Path.cwd() / (scenario.stem + ".nc")
     result = run_scenario(scenario, progress=mode, include_states=args.states,
                           simulation=simulation)
     phase(f"writing {out}")

@@ -42,6 +42,9 @@ def run(args) -> int:
     from onboard.simulate import progress
 
     spec = stability_map.load_spec(args.spec)
+    if args.out:
+        from onboard.simulate.results import check_output_path
+        check_output_path(args.out)            # before the map is computed
     mode = progress.mode(args.progress)
     if spec.kind == "base_rotation":
         points = len(spec.frequencies) * len(spec.amplitudes)

@@ -455,9 +455,11 @@ def read_accelerogram(path, *, name: str = "accelerogram", scale: float = 1.0,
     path = Path(path)
     file = str(path)
     try:
-        text = path.read_text()
+        text = path.read_bytes().decode("utf-8")
     except OSError as exc:
         raise InputError(file, "<file>", file, f"a readable CSV file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise InputError(file, "<encoding>", "not UTF-8 text", "a CSV text file") from None
     rows = [row for row in csv.reader(text.splitlines())]
     numbered = [(i + 1, row) for i, row in enumerate(rows) if any(cell.strip() for cell in row)]
     if not numbered:

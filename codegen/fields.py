@@ -38,6 +38,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from onboard.errors import InputError
@@ -301,3 +302,26 @@ def check_override(model, name: str, value, *, file=None, field: str | None = No
     if name not in specs:
         raise InputError(file, where, name, "a parameter of the model (Model.parameters())")
     return float(check_value(value, specs[name], file=file, field=where))
+
+
+def read_toml_file(path, what: str) -> tuple[bytes, dict]:
+    """(bytes, parsed TOML) of an input file; ``what`` names it in the error ("model file").
+    Every way a file can fail to be TOML is the one-line InputError: unreadable, not UTF-8
+    (a binary file), bad syntax, or nested so deep that the parser runs out of recursion."""
+    import tomllib
+
+    file = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise InputError(file, "<file>", file, f"a readable {what} ({exc.strerror})") from None
+    try:
+        return raw, tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(file, "<encoding>", "not UTF-8 text",
+                         f"a {what} in TOML (UTF-8 text)") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(file, "<syntax>", str(exc), "valid TOML") from None
+    except RecursionError:
+        raise InputError(file, "<syntax>", "tables or arrays nested too deep",
+                         "valid TOML of a reasonable depth") from None

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +36,7 @@ import numpy as np
 import xarray as xr
 
 from onboard.errors import InputError
+from onboard.codegen.fields import read_toml_file
 from onboard.codegen.units import to_si
 from onboard.simulate.results import check_output_path
 
@@ -93,10 +93,7 @@ def load_spec(path) -> MapSpec:
     path = Path(path)
     if not path.is_file():
         raise InputError(path, "spec", str(path), "an existing stability-map TOML file")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(path, "toml", " ".join(str(error).split()), "valid TOML") from None
+    _, data = read_toml_file(path, "stability-map file")
     allowed = {"model", "kind", "speed", "base_rotation", "controller", "overrides"}
     for key in data:
         if key not in allowed:

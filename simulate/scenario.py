@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -46,7 +45,8 @@ from typing import Mapping
 
 from onboard.codegen.base_motion import BaseMotion, motion_from_table
 from onboard.errors import InputError
-from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, POSITIVE, Spec, bound, read_table)
+from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, POSITIVE, Spec, bound, read_table,
+                                    read_toml_file)
 from onboard.codegen.model import load_model
 from onboard.codegen.model.schema import Model
 
@@ -213,18 +213,6 @@ SHUTDOWN = {"time": Spec("time", bound=NONNEGATIVE),
             "decay_time": Spec("time", default=0.0, bound=NONNEGATIVE)}
 
 
-def _read_toml(path: Path) -> tuple[bytes, dict]:
-    file = str(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(file, "<file>", file, f"a readable scenario file ({exc.strerror})") from None
-    try:
-        return raw, tomllib.loads(raw.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(file, "<syntax>", str(exc), "valid TOML") from None
-
-
 def _model(file, reference: str, base_dir: Path):
     model_path = base_dir / reference
     if not model_path.is_file():
@@ -273,7 +261,7 @@ def load_scenario(path) -> Scenario:
     """Read and validate a scenario file and the model it refers to."""
     path = Path(path)
     file = str(path)
-    raw, data = _read_toml(path)
+    raw, data = read_toml_file(path, "scenario file")
     top = read_table(data, TOP, file=file, skip=SECTIONS)
     if top["output_step"] > top["duration"]:
         raise InputError(file, "output_step", data["output_step"],

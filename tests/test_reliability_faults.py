@@ -22,6 +22,7 @@ from __future__ import annotations
 import io
 import re
 from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -133,3 +134,31 @@ def test_divergence_message_carries_a_hint(tmp_path):
                                "--no-progress")
     assert code == 3
     assert "hint" in stderr.lower()
+
+
+@pytest.mark.parametrize("kind", ["deep_toml", "binary_csv"])
+def test_files_that_are_not_text_or_too_deep_are_bad_input(tmp_path, kind):
+    """A TOML file nested 20 000 deep made tomllib raise RecursionError and a binary
+    accelerogram UnicodeDecodeError: both ended as exit 1 ("internal error"); both are bad
+    input: one line naming the file, exit 2."""
+    import subprocess
+    import sys
+
+    model = (Path(__file__).resolve().parents[1] / "examples" / "models"
+             / "benchmark_amb_rotor.toml").as_posix()
+    scenario = tmp_path / "scenario.toml"
+    head = f'model = "{model}"\nduration = "3 ms"\noutput_step = "1 ms"\n'
+    if kind == "deep_toml":
+        scenario.write_text(head + "x = " + "[" * 20000 + "]" * 20000 + "\n")
+        named = scenario
+    else:
+        named = tmp_path / "record.csv"
+        named.write_bytes(b"\xff\xfe\x00\x01binary\x00" * 50)
+        scenario.write_text(head + '[[base_motion]]\ntype = "accelerogram"\nname = "q"\n'
+                            'file = "record.csv"\n')
+    result = subprocess.run([sys.executable, "-m", "onboard.cli", "simulate", str(scenario),
+                             "--out", str(tmp_path / "o.nc"), "--no-progress"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(named) in lines[0], lines

@@ -43,13 +43,13 @@ from __future__ import annotations
 
 import hashlib
 import math
-import tomllib
 from pathlib import Path
 from types import MappingProxyType
 
 from onboard.errors import InputError
 from onboard.codegen.fields import (MISSING_TEXT, NONNEGATIVE, OPTIONAL, POSITIVE, REQUIRED,
-                                    Spec, bound, check_keys, check_value, read_table, specs_of)
+                                    Spec, bound, check_keys, check_value, read_table,
+                                    read_toml_file, specs_of)
 from onboard.codegen.model import schema
 
 MISSING = MISSING_TEXT
@@ -159,14 +159,7 @@ def load_model(path) -> schema.Model:
     """Read, validate and convert the TOML model file at ``path`` (see the module docstring)."""
     path = Path(path)
     file = str(path)
-    try:
-        raw_bytes = path.read_bytes()
-    except OSError as exc:
-        raise InputError(file, "<file>", str(path), f"a readable model file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(raw_bytes.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(file, "<syntax>", str(exc), "valid TOML") from None
+    raw_bytes, data = read_toml_file(path, "model file")
     return model_from_dict(data, file=file, file_hash=hashlib.sha256(raw_bytes).hexdigest())
 
 

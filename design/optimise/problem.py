@@ -77,14 +77,13 @@ their kind depends on the parameter named. Every error is
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from onboard.errors import InputError
 from onboard.codegen.fields import (OPTIONAL, POSITIVE, REQUIRED, Spec, bound,
                                     check_keys, check_value, choice, declare, integer, quantity,
-                                    read_table, specs_of)
+                                    read_table, read_toml_file, specs_of)
 
 CLEARANCE_RATIO = "tdb_clearance_ratio"
 SECTION_PREFIX = "tdb_mode_damping."          # variables of the coupled-mode section
@@ -310,10 +309,7 @@ def load_problem(path) -> Problem:
     file = Path(path)
     if not file.is_file():
         raise InputError(file, "problem", str(file), "an existing design problem TOML file")
-    try:
-        data = tomllib.loads(file.read_text())
-    except tomllib.TOMLDecodeError as error:
-        raise InputError(file, "toml", str(error), "valid TOML") from None
+    _, data = read_toml_file(file, "design problem file")
     r = _Reader(file)
     check_keys(data, _TOP_KEYS, file=file)
     if "model" not in data:

@@ -446,6 +446,17 @@ class Accelerogram(Motion):
         return out
 
 
+def _csv_text(path: Path) -> str:
+    """The text of a CSV file (one-line InputError when unreadable or not UTF-8)."""
+    try:
+        return path.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise InputError(str(path), "<file>", str(path),
+                         f"a readable CSV file ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise InputError(str(path), "<encoding>", "not UTF-8 text", "a CSV text file") from None
+
+
 def read_accelerogram(path, *, name: str = "accelerogram", scale: float = 1.0,
                       start_time: float = 0.0, baseline_order: int | None = None) -> Accelerogram:
     """Read a CSV accelerogram: header ``time [s], z0_ddot [G], ...`` (first column time, then
@@ -454,13 +465,7 @@ def read_accelerogram(path, *, name: str = "accelerogram", scale: float = 1.0,
     Errors name the file and the row (line number) and/or column."""
     path = Path(path)
     file = str(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except OSError as exc:
-        raise InputError(file, "<file>", file, f"a readable CSV file ({exc.strerror})") from None
-    except UnicodeDecodeError:
-        raise InputError(file, "<encoding>", "not UTF-8 text", "a CSV text file") from None
-    rows = [row for row in csv.reader(text.splitlines())]
+    rows = [row for row in csv.reader(_csv_text(path).splitlines())]
     numbered = [(i + 1, row) for i, row in enumerate(rows) if any(cell.strip() for cell in row)]
     if not numbered:
         raise InputError(file, "header", "<empty>", "a header 'time [s], z0_ddot [G], ...' and data rows")

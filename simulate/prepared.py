@@ -40,7 +40,7 @@ def contact_state_indices(system) -> list[int]:
     out, offset = [], 2 * system.n_modes
     for element in system.elements:
         count = len(element.states())
-        if getattr(element, "contact", False):
+        if element.contact:
             out += list(range(offset, offset + count))
         offset += count
     return out
@@ -175,7 +175,7 @@ class Simulation:
         """The scenario's ``initial_state``, or its default (simulate.scenario docstring)."""
         if self.scenario.initial_state is not None:
             return self.scenario.initial_state == "levitated"
-        has_contact = any(getattr(e, "contact", False) for e in self.system.elements)
+        has_contact = any(e.contact for e in self.system.elements)
         return has_contact and self.scenario.amb_on_at_start()
 
     def equilibrium(self, parameters: dict | None = None) -> np.ndarray:
@@ -219,7 +219,7 @@ class Simulation:
 
         if self._linearizer is None:
             system = self.system
-            if any(getattr(e, "contact", False) for e in system.elements):
+            if any(e.contact for e in system.elements):
                 system = build_scenario_system(self.scenario, tdbs=())
             self._linearizer = Linearizer(system)
         names = set(self._linearizer.system.parameter_names)

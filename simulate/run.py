@@ -142,7 +142,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
     attrs.update(attributes or {})
     dataset = build_dataset(t, y, system.output_layout, x=x if include_states else None,
                             state_names=system.state_names if include_states else None,
-                            state_units=getattr(system, "state_units", None),
+                            state_units=system.state_units,
                             attributes=attrs, status=status)
     if not include_states and x.shape[0]:
         dataset["final_state"] = (("state_name",), x[-1], {"units": "SI (see state_units)",

@@ -18,7 +18,11 @@ Per action line (angle beta from the vertical, unit vector e = (sin beta, cos be
    line measures with gravity removed (the static weight is the bias / integral action's
    job). Closed form: on a rigid rotor the relative motion obeys m_share q'' = f - m_share a,
    f = k_i i_c + k_x q, so K_ff = m_share / k_i (negative with the seed's k_i < 0) cancels the
-   inertial load up to the amplifier lag (tests/test_feedforward.py);
+   inertial load up to the amplifier lag (tests/test_feedforward.py). With the controller's
+   ``[controllers.C.accelerometer]`` table the feedforward reads the sensor's signal instead,
+   a_m = (1 + gain_error) H_B H_D a_e + bias + n(t) (:mod:`codegen.accelerometer`: Butterworth
+   low-pass, Pade delay, gain error, bias, seeded band-limited noise; one sensor per line,
+   its states after the controller's; tests/test_accelerometer.py);
 3. amplifier: first-order low-pass, di_c/dt = 2 pi f_b (i_req - i_c) (Table 2.1);
 4. coil currents I0 - i_c and I0 + i_c, each clipped to [current_min, current_max]
    (:func:`codegen.amb.coil_currents`), all currents (bias included) multiplied by the
@@ -35,14 +39,18 @@ Sign: the force law gives f = +k_x a (destabilising) and k_i < 0, so positive co
 gains restore (:mod:`codegen.amb`).
 
 States per line: the controller's (2 for the filtered PID plus the filters' and the Pade
-orders), then the amplifier output i_c. Parameters: the model's ``ambs.NAME.*`` fields
+orders, unit m), the accelerometer's (filter_order + delay_pade_order, m/s^2, only with the
+table), then the amplifier output i_c. Parameters: the model's ``ambs.NAME.*`` fields
 (bias_current, current_min, current_max, amplifier_bandwidth; sampling_delay only with a
 Pade section, weight_current only for the linear law), ``ambs.NAME.shutdown_time`` (s, default 1e9: never) and
 ``ambs.NAME.shutdown_decay`` (s, default 0: currents cut), and the controllers'
-``controllers.C.*`` fields (shared by every line that uses controller C). Outputs:
+``controllers.C.*`` fields (shared by every line that uses controller C; the sensor's as
+``controllers.C.accelerometer.*``). Outputs:
 ``control_current`` (action_line, A: the amplifier output i_c), ``requested_current``
 (action_line, A), ``coil_current`` (action_line x coil (upper, lower), A), ``amb_force``
-(action_line, N, along +e), ``amb_displacement`` (action_line, m, at the actuator along e).
+(action_line, N, along +e), ``amb_displacement`` (action_line, m, at the actuator along e),
+and, when a line's controller has an accelerometer, ``measured_acceleration`` (action_line,
+m/s^2: a_m, or the exact a_e on a line without a sensor).
 """
 
 from __future__ import annotations
@@ -51,6 +59,7 @@ import math
 
 import casadi
 
+from onboard.codegen import accelerometer as accelerometer_module
 from onboard.codegen import amb as amb_physics
 from onboard.codegen import controller as controller_module
 from onboard.errors import InputError
@@ -85,6 +94,21 @@ class AMBElement(ForceElement):
             realisation = controller_module.symbolic_state_space(
                 self.controllers[line.name], extra_sections=self._delay_sections(None))
             self._orders[line.name] = realisation.order
+        self._sensors = {line.name: self.controllers[line.name].accelerometer
+                         for line in amb.action_lines}
+        for line in amb.action_lines:
+            controller = self.controllers[line.name]
+            if controller.accelerometer is not None and not controller.base_acceleration_feedforward:
+                raise InputError(None, f"controllers.{line.controller}.base_acceleration_gain",
+                                 "<missing>", "a feedforward gain for the accelerometer to feed")
+
+    def _sensor_order(self, line) -> int:
+        sensor = self._sensors[line.name]
+        return 0 if sensor is None else accelerometer_module.order(sensor)
+
+    @property
+    def has_accelerometer(self) -> bool:
+        return any(sensor is not None for sensor in self._sensors.values())
 
     # ---- declarations -------------------------------------------------------------------
     @property
@@ -134,6 +158,8 @@ class AMBElement(ForceElement):
         for line in self.amb.action_lines:
             out += [State(f"{line.name}.controller.{k}", 0.0, "m")
                     for k in range(self._orders[line.name])]
+            out += [State(f"{line.name}.accelerometer.{k}", 0.0, "m/s^2")
+                    for k in range(self._sensor_order(line))]
             out.append(State(f"{line.name}.control_current", 0.0, "A"))
         return out
 
@@ -145,10 +171,16 @@ class AMBElement(ForceElement):
                 Output("coil_current", ("action_line", "coil"),
                        {"action_line": lines, "coil": ("upper", "lower")}, "A"),
                 Output("amb_force", ("action_line",), coords, "N"),
-                Output("amb_displacement", ("action_line",), coords, "m")]
+                Output("amb_displacement", ("action_line",), coords, "m")] + (
+            [Output("measured_acceleration", ("action_line",), coords, "m/s^2")]
+            if self.has_accelerometer else [])
 
     def structure_options(self):
-        return {"force_law": self.amb.force_law, "pade_order": self.amb.delay_pade_order,
+        sensors = ({"accelerometers": tuple(
+            None if self._sensors[line.name] is None
+            else accelerometer_module.structure(self._sensors[line.name])
+            for line in self.amb.action_lines)} if self.has_accelerometer else {})
+        return sensors | {"force_law": self.amb.force_law, "pade_order": self.amb.delay_pade_order,
                 "smoothing": self.current_smoothing,
                 "angles": tuple(line.angle for line in self.amb.action_lines),
                 "controllers": tuple((line.controller, len(self.controllers[line.name].filters),
@@ -183,6 +215,22 @@ class AMBElement(ForceElement):
                              "a positive delay in s when delay_pade_order > 0")
         return [amb_physics.pade_coefficients(value, order)]
 
+    def _measured_acceleration(self, ctx, line, housing, states):
+        """(a_m m/s^2, the sensor states' rates) of one line: the exact housing acceleration
+        along the line without an accelerometer, else :func:`codegen.accelerometer.measured`
+        of the sensor's filtered and delayed signal."""
+        sensor = self._sensors[line.name]
+        if sensor is None:
+            return housing, []
+        prefix = f"controllers.{line.controller}.accelerometer."
+        values = {name: ctx.parameters[prefix + name] for name in sensor.used_fields()}
+        realisation = accelerometer_module.state_space(sensor, values)
+        rates = list(casadi.vertsplit(casadi.mtimes(realisation.A, states)
+                                      + realisation.B * housing))
+        filtered = (casadi.mtimes(realisation.C, states) + realisation.D * housing)[0]
+        key = accelerometer_module.line_key(self.amb.name, line.name)
+        return accelerometer_module.measured(sensor, filtered, ctx.t, values, key), rates
+
     def evaluate(self, ctx):
         a = self.amb
         P = ctx.parameters
@@ -197,7 +245,8 @@ class AMBElement(ForceElement):
         fx = fz = 0.0
         derivatives = []
         outputs = {name: [] for name in ("control_current", "requested_current",
-                                          "coil_current", "amb_force", "amb_displacement")}
+                                          "coil_current", "amb_force", "amb_displacement")
+                   + (("measured_acceleration",) if self.has_accelerometer else ())}
         offset = 0
         for line in a.action_lines:
             s, c = math.sin(line.angle), math.cos(line.angle)
@@ -205,8 +254,10 @@ class AMBElement(ForceElement):
             gap_displacement = s * actuator.x + c * actuator.z
             order = self._orders[line.name]
             xc = ctx.states[offset:offset + order]
-            current = ctx.states[offset + order]
-            offset += order + 1
+            sensor_order = self._sensor_order(line)
+            sensor_states = ctx.states[offset + order:offset + order + sensor_order]
+            current = ctx.states[offset + order + sensor_order]
+            offset += order + sensor_order + 1
             values = {local: P[f"controllers.{line.controller}.{local}"] for local, _, _ in
                       controller_module.controller_parameters(self.controllers[line.name])}
             ss = controller_module.symbolic_state_space(
@@ -217,9 +268,17 @@ class AMBElement(ForceElement):
                 requested = (casadi.mtimes(ss.C, xc) + ss.D * signal)[0]
             else:
                 requested = (ss.D * signal)[0]
+            housing = s * housing_x + c * housing_z
             if self.controllers[line.name].base_acceleration_feedforward:
                 feedforward = P[f"controllers.{line.controller}.base_acceleration_gain"]
-                requested = requested + feedforward * (s * housing_x + c * housing_z)
+                measured, sensor_rates = self._measured_acceleration(ctx, line, housing,
+                                                                     sensor_states)
+                requested = requested + feedforward * measured
+                derivatives += sensor_rates
+            else:
+                measured = housing
+            if self.has_accelerometer:
+                outputs["measured_acceleration"].append(measured)
             derivatives.append(amb_physics.amplifier_rate(
                 current, requested, P[self._p("amplifier_bandwidth")]))
             control = off * current

@@ -43,6 +43,9 @@ _UNITS = {"proportional_gain": "A/m", "integral_gain": "A/(m*s)", "derivative_ga
           "pole_frequency": "Hz", "damping_ratio": "1", "depth_damping": "1",
           "zero_damping": "1", "pole_damping": "1", "numerator": "1", "denominator": "1",
           "base_acceleration_gain": "A*s^2/m"}
+#: units of the accelerometer's parameter fields (schema.Accelerometer.used_fields)
+_ACCELEROMETER_UNITS = {"bandwidth": "Hz", "delay": "s", "gain_error": "1", "bias": "m/s^2",
+                        "noise_rms": "m/s^2"}
 
 
 def _filter_fields(flt: Filter) -> tuple[str, ...]:
@@ -54,7 +57,9 @@ def controller_parameters(controller: Controller) -> list[tuple[str, float, str]
     ``("proportional_gain", 6850.0, "A/m")``, ``("filters.1.frequency", 3000.0, "Hz")``,
     ``("filters.2.numerator.0", 1.0, "1")``, ``("base_acceleration_gain", 0.0, "A*s^2/m")``
     (the feedforward gain, read by :mod:`codegen.amb_element`, not part of C(s); only when
-    ``base_acceleration_feedforward``, i.e. the model file gives the field). Names match :meth:`Model.parameters` after the
+    ``base_acceleration_feedforward``, i.e. the model file gives the field), and those of its
+    accelerometer, ``("accelerometer.delay", 0.001, "s")`` (:mod:`codegen.accelerometer`,
+    read by the AMB element). Names match :meth:`Model.parameters` after the
     ``controllers.NAME.`` prefix."""
     out = [(name, float(getattr(controller, name)), _UNITS[name])
            for name in controller.used_fields()]
@@ -65,6 +70,10 @@ def controller_parameters(controller: Controller) -> list[tuple[str, float, str]
                 out += [(f"filters.{i}.{name}.{k}", float(v), _UNITS[name]) for k, v in enumerate(value)]
             else:
                 out.append((f"filters.{i}.{name}", float(value), _UNITS[name]))
+    sensor = controller.accelerometer
+    if sensor is not None:
+        out += [(f"accelerometer.{name}", float(getattr(sensor, name)), _ACCELEROMETER_UNITS[name])
+                for name in sensor.used_fields()]
     return out
 
 

@@ -62,11 +62,12 @@ def file_hash(path) -> str:
 #: state unit -> which absolute tolerance of :func:`state_tolerances` it takes
 TOLERANCE_OF_UNIT = {"m": "displacement", "m*kg^0.5": "displacement", "1": "displacement",
                      "m/s": "rate", "m*kg^0.5/s": "rate", "A": "current",
-                     "rad/s": "speed", "rad": "speed", "N": "force"}
+                     "rad/s": "speed", "rad": "speed", "N": "force", "m/s^2": "acceleration"}
 
 
 def state_tolerances(system, displacement: float = 1e-8, current: float = 1e-6,
-                     speed: float = 1e-3, force: float = 1e-4) -> np.ndarray:
+                     speed: float = 1e-3, force: float = 1e-4,
+                     acceleration: float = 1e-4) -> np.ndarray:
     """Absolute tolerance per state from its declared unit (for
     :class:`simulate.integrate.SolverSettings` ``atol``; :data:`TOLERANCE_OF_UNIT`):
     ``displacement`` (m) on lengths (the controller states, TDB races), on the modal
@@ -74,12 +75,14 @@ def state_tolerances(system, displacement: float = 1e-8, current: float = 1e-6,
     base-orientation quaternion (1); ``displacement`` / 1 ms on rates (m/s, modal
     m kg^0.5/s); ``current`` (A) on the amplifier outputs; ``speed`` (rad/s) on the TDB race
     speeds and on the spin angle (rad); ``force`` (N) on force states (the generalised Dahl
-    ribbon). A scalar atol treats 1e-9 rad/s of race speed like 1e-9 m of displacement.
+    ribbon); ``acceleration`` (m/s^2) on the accelerometer states of the feedforward
+    (codegen.accelerometer: 1e-4 m/s^2 times the rig's |K_ff| ~ 0.03 A s^2/m is 3e-6 A, the
+    order of the current tolerance). A scalar atol treats 1e-9 rad/s of race speed like 1e-9 m of displacement.
     Measured on the shock benchmark with TDB contact (bench/RESULTS.md): at rtol 1e-3 this
     form (displacement 1e-8 m) costs what the scalar atol 1e-7 costs, with peak-force errors
     of 0.08 % (AMB) and 0.09 % (contact). A unit outside the table is refused (one line)."""
     values = {"displacement": displacement, "rate": displacement / 1e-3, "current": current,
-              "speed": speed, "force": force}
+              "speed": speed, "force": force, "acceleration": acceleration}
     atol = np.empty(system.nx)
     for i, (name, unit) in enumerate(zip(system.state_names, system.state_units)):
         if unit not in TOLERANCE_OF_UNIT:

@@ -25,6 +25,9 @@ Layout of a model file (every table is optional unless marked; names are table k
     [controllers.NAME]            proportional_gain, integral_gain, derivative_gain,
                                   derivative_filter_frequency, base_acceleration_gain (A s^2/m, 0)
     [[controllers.NAME.filters]]  kind and its fields (see schema.Filter)
+    [controllers.NAME.accelerometer] bandwidth, filter_order, delay, delay_pade_order,
+                                  gain_error, bias, noise_rms, noise_band, noise_seed,
+                                  noise_components (schema.Accelerometer; the feedforward's sensor)
     [linear_bearings.NAME]        position, stiffness | stiffness_x + stiffness_z,
                                   damping | damping_x + damping_z
     [tdb.NAME]                    kept raw in Model.tdb_tables, validated by codegen.tdb
@@ -412,14 +415,43 @@ def _filter(c: _Context, t: dict, p: str) -> schema.Filter:
 
 
 def _controller(c: _Context, name: str, t: dict, p: str) -> schema.Controller:
-    """[controllers.NAME] and its [[controllers.NAME.filters]]; the base-acceleration
-    feedforward exists when the file gives its gain."""
-    specs = specs_of(schema.Controller, exclude=("name", "filters", "base_acceleration_feedforward"))
-    values = c.read(t, specs, p, skip=("filters",))
+    """[controllers.NAME], its [[controllers.NAME.filters]] and its optional
+    [controllers.NAME.accelerometer]; the base-acceleration feedforward exists when the file
+    gives its gain (the accelerometer feeds it, so it asks for the gain)."""
+    specs = specs_of(schema.Controller, exclude=("name", "filters", "base_acceleration_feedforward",
+                                                 "accelerometer"))
+    values = c.read(t, specs, p, skip=("filters", "accelerometer"))
     filters = tuple(_filter(c, f, fp) for f, fp in c.array_of_tables(
         t, "filters", p, "an array of [[controllers.NAME.filters]] tables", required=False))
-    return schema.Controller(name=name, filters=filters,
+    sensor = None
+    if "accelerometer" in t:
+        if "base_acceleration_gain" not in t:
+            raise c.error(f"{p}.base_acceleration_gain", MISSING,
+                          "a feedforward gain (even 0) for the accelerometer to feed")
+        sensor = _accelerometer(c, t["accelerometer"], f"{p}.accelerometer")
+    return schema.Controller(name=name, filters=filters, accelerometer=sensor,
                              base_acceleration_feedforward="base_acceleration_gain" in t, **values)
+
+
+def _accelerometer(c: _Context, t, p: str) -> schema.Accelerometer:
+    """[controllers.NAME.accelerometer] (schema.Accelerometer): delay = 0 (or absent) means no
+    delay section; a delay > 0 takes a Pade order >= 1 (default 2); the noise exists when
+    noise_rms is given, and then needs its noise_band."""
+    specs = specs_of(schema.Accelerometer, exclude=("noise",))
+    specs["delay"] = specs["delay"].replace(bound=NONNEGATIVE)
+    values = c.read(t, specs, p)
+    delay = values["delay"]
+    values.setdefault("delay_pade_order", 2 if delay > 0 else 0)
+    if (delay > 0) != (values["delay_pade_order"] > 0):
+        raise c.error(f"{p}.delay_pade_order", values["delay_pade_order"],
+                      "an order >= 1 with a delay > 0, and 0 without a delay")
+    noise = "noise_rms" in values
+    if noise and "noise_band" not in values:
+        raise c.error(f"{p}.noise_band", MISSING, "the noise band (a positive frequency) "
+                      "when noise_rms is given")
+    if "noise_band" in values and not noise:
+        raise c.error(f"{p}.noise_rms", MISSING, "the noise RMS (even 0) when noise_band is given")
+    return schema.Accelerometer(noise=noise, **values)
 
 
 def _linear_bearing(c: _Context, name: str, t: dict, p: str) -> schema.LinearBearing:

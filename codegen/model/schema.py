@@ -256,6 +256,50 @@ class Filter:
         }[self.kind]
 
 
+PADE_ORDER_MAX = 6  # [n/n] Pade delay sections of the accelerometer: n <= 6
+
+
+@dataclass(frozen=True)
+class Accelerometer:
+    """Housing accelerometer feeding a controller's base-acceleration feedforward
+    ([controllers.NAME.accelerometer], codegen.accelerometer). Along each action line it
+    measures
+
+        a_m = (1 + gain_error) (H_B H_D a_e) + bias + n(t)
+
+    H_B the Butterworth low-pass of ``filter_order`` with corner ``bandwidth``, H_D the
+    [n/n] Pade approximant of exp(-s delay) (n = ``delay_pade_order``, 0: none), n(t) the
+    seeded band-limited noise of RMS ``noise_rms`` up to ``noise_band`` (a sum of
+    ``noise_components`` sinusoids); a_e the exact housing acceleration along the line."""
+
+    bandwidth: float = quantity("frequency", positive=True, role="parameter")  # Hz
+    filter_order: int = integer(default=2, minimum=1, maximum=4)  # Butterworth order
+    #: s; declared positive: it is in p only with a Pade section, where 0 is singular (the
+    #: loader reads delay = 0 as "no delay section")
+    delay: float = quantity("time", default=0.0, positive=True, role="parameter")
+    #: [n/n] Pade order of the delay (0: none; file default 2 with a delay)
+    delay_pade_order: int = integer(default=OPTIONAL, minimum=0, maximum=PADE_ORDER_MAX,
+                                    python_default=0)
+    gain_error: float = quantity("dimensionless", default=0.0, role="parameter",
+                                 condition=bound(lambda v: v > -1.0,
+                                                 "a relative gain error above -1"))
+    bias: float = quantity("acceleration", default=0.0, role="parameter")  # m/s^2
+    #: m/s^2 RMS of the noise; in p (and the noise in the code) when the file gives it
+    noise_rms: float = quantity("acceleration", default=OPTIONAL, nonnegative=True,
+                                role="parameter", python_default=0.0)
+    noise_band: float = quantity("frequency", default=OPTIONAL, positive=True,
+                                 python_default=0.0)  # Hz: noise flat on (0, noise_band]
+    noise_seed: int = integer(default=0, minimum=0)
+    noise_components: int = integer(default=32, minimum=1, maximum=1024)  # sinusoids
+    #: structure: the noise exists (the file gives noise_rms, even 0)
+    noise: bool = False
+
+    def used_fields(self) -> tuple[str, ...]:
+        """Parameter fields the sensor reads (in p as controllers.NAME.accelerometer.FIELD)."""
+        return (("bandwidth",) + (("delay",) if self.delay_pade_order > 0 else ())
+                + ("gain_error", "bias") + (("noise_rms",) if self.noise else ()))
+
+
 @dataclass(frozen=True)
 class Controller:
     """SISO augmented PID of eq. 2.21 with a filtered derivative, times its filters:
@@ -282,6 +326,10 @@ class Controller:
     #: structure: the feedforward exists (its gain is in p) when the model file gives
     #: base_acceleration_gain (even 0); absent, the field changes nothing and is not in p
     base_acceleration_feedforward: bool = False
+    #: the housing accelerometer of the feedforward (None: the exact, delay-free housing
+    #: acceleration, as without the table; not in the structure hash then)
+    accelerometer: Accelerometer | None = field(default=None,
+                                                metadata={"structure_if_given": True})
 
     def used_fields(self) -> tuple[str, ...]:
         """Parameter fields the realisation reads (:func:`codegen.controller.controller_parameters`)."""
@@ -401,7 +449,7 @@ def _walk_parameters(obj, prefix: str):
     """(dotted name, value, Spec) of every parameter field under ``obj``, in field order;
     tuple parameters give one entry per item (``.0, .1, ...``)."""
     if dataclasses.is_dataclass(obj):
-        used = obj.used_fields() if isinstance(obj, (Filter, Controller)) else None
+        used = obj.used_fields() if isinstance(obj, (Filter, Controller, Accelerometer)) else None
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
             path = f"{prefix}{f.name}"
@@ -426,9 +474,10 @@ def _structure(obj):
     if dataclasses.is_dataclass(obj):
         out = {"__type__": type(obj).__name__}
         for f in dataclasses.fields(obj):
-            if f.name in ("file", "file_hash"):
-                continue
             value = getattr(obj, f.name)
+            if f.name in ("file", "file_hash") or (
+                    value is None and f.metadata.get("structure_if_given")):
+                continue
             if is_parameter(f):
                 # only the number of entries of a tuple parameter is structure
                 out[f.name] = ["p"] * len(value) if isinstance(value, tuple) else "p"

@@ -98,7 +98,8 @@ class AMBElement(ForceElement):
                          for line in amb.action_lines}
         for line in amb.action_lines:
             controller = self.controllers[line.name]
-            if controller.accelerometer is not None and not controller.base_acceleration_feedforward:
+            if (controller.accelerometer is not None
+                    and not controller.base_acceleration_feedforward):
                 raise InputError(None, f"controllers.{line.controller}.base_acceleration_gain",
                                  "<missing>", "a feedforward gain for the accelerometer to feed")
 

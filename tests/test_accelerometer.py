@@ -157,6 +157,7 @@ def test_low_pass_is_the_butterworth_of_its_order():
         assert block[0].shape == (order, order)
         response = frequency_response(block, frequencies)
         expected = butterworth(frequencies, 500.0, order)
+        print(f"Butterworth N = {order}: max |H/H_closed - 1| {np.abs(response / expected - 1).max():.1e}")
         assert np.abs(response / expected - 1).max() < 1e-9
         # the corner: |H| = 1/sqrt2, phase -N pi/4 (Butterworth)
         corner = frequency_response(block, 500.0)[0]
@@ -177,6 +178,7 @@ def test_delay_is_the_pade_approximant(order):
     frequencies = np.array([2.0, 50.0, 300.0, 1000.0])
     response = frequency_response(block, frequencies)
     expected = butterworth(frequencies, 500.0, 2) * pade(frequencies, delay, order)
+    print(f"H_B [{order}/{order}]: max |H/H_closed - 1| {np.abs(response / expected - 1).max():.1e}")
     assert np.abs(response / expected - 1).max() < 1e-9
     x = 0.2
     low = x / (2 * math.pi * delay)

@@ -3,12 +3,24 @@
 :class:`Evaluator` builds, once per problem (per process), for each load case the scenario's
 system and compiled library (one build serves every design: the decision variables are
 entries of p) and, for the linear constraints, the model's system without TDBs with its
-:class:`simulate.linearise.Linearizer`. ``evaluate(values)`` with values {variable: physical
-value} returns every objective term, the weighted total and every constraint g (<= 0).
+:class:`simulate.linearise.Linearizer`. ``evaluate(values, perturbation=None)`` with values {variable: physical
+value} returns every objective term, the weighted total and every constraint g (<= 0);
+``perturbation`` {p name: SI value} is applied after the design's own overrides (also
+``tdb_clearance_tolerance`` / ``tdb_clearance_tolerance.NAME``: relative change of the
+design's TDB clearance). With a ``[robust]`` table and no perturbation it evaluates the
+nominal design and the robust set (:mod:`design.optimise.robust`) and returns the robust
+statistic at the top level, the nominal under ``"nominal"``.
+
+Every load case starts at its start time (0, or ``settle`` before its first window) from the
+levitated equilibrium of the design (:meth:`simulate.prepared.Simulation.equilibrium`:
+controller integrators and amplifier currents at their steady state, contact states at rest),
+not from the undeflected rotor; objectives are taken over the case's windows only.
 
 The TDB clearance ratio r (TDB radial clearance / AMB nominal air gap g0) sets
-``tdb.NAME.clearance = r g0`` with g0 of the AMB nearest to the TDB; the misalignments of the
-model file are kept.
+``tdb.NAME.clearance = r g0`` with g0 of the AMB nearest to the TDB, on every TDB
+(``tdb_clearance_ratio``) or one (``tdb_clearance_ratio.NAME``); the misalignments of the
+model file are kept. A ``[split_controllers]`` table gives each listed AMB its own copy of a
+shared controller (:mod:`design.optimise.split`) before anything is built.
 """
 
 from __future__ import annotations
@@ -23,10 +35,29 @@ from onboard.errors import InputError
 
 from . import constraints as cons
 from .objectives import missing_target, true_value
-from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Problem
+from .problem import TDB_OBJECTIVES, CLEARANCE_RATIO, SECTION_PREFIX, Problem, is_clearance_ratio
+
+#: perturbation key: relative change of every TDB clearance (".NAME": of one TDB)
+CLEARANCE_TOLERANCE = "tdb_clearance_tolerance"
 
 #: objective name -> output names needed
 _NEEDED = ("displacement", "contact_force_normal", "control_current", "amb_force")
+
+
+def spin_angle(parameters: dict, t: float) -> float:
+    """Spin angle (rad) at time t of the engine's speed profile (codegen.rhs.speed_profile):
+    the integral from 0 to t of Omega = clip(W0 + a max(t - ts, 0)) between W0 and W1, i.e.
+    W0 t + a (t1 - ts)^2 / 2 + (W1 - W0) (t - te), t1 = min(t, te), te = ts + (W1 - W0) / a
+    (the last term only after te); W0 t for a constant speed."""
+    w0 = parameters.get("speed", 0.0)
+    w1 = parameters.get("speed_final", w0)
+    rate = parameters.get("speed_ramp_rate", 0.0)
+    ts = parameters.get("speed_ramp_start", 0.0)
+    if rate == 0.0 or t <= ts:
+        return w0 * t
+    te = ts + (w1 - w0) / rate
+    t1 = min(t, te)
+    return w0 * t + rate * (t1 - ts) ** 2 / 2 + ((w1 - w0) * (t - te) if t > te else 0.0)
 
 
 class CaseRun:
@@ -60,10 +91,12 @@ class Evaluator:
         from onboard.simulate.prepared import prepare
         from onboard.simulate.scenario import load_scenario
 
+        from .split import split_model
+
         self.problem = problem
-        self.model = load_model(problem.model)
+        original_model = load_model(problem.model)
+        self.model = split_model(original_model, problem.split_controllers, problem.file)
         self.section = None
-        original_model = self.model
         self._switch_on_feedforward()
         if problem.tdb_mode_damping is not None:
             self._add_section(problem.tdb_mode_damping)
@@ -80,12 +113,13 @@ class Evaluator:
             simulation = prepare(scenario)
             simulation.settings = dataclasses.replace(simulation.settings, state_limit=1e6)
             dt = float(np.median(np.diff(scenario.output_times)))
-            times = np.arange(0.0, case.end + 0.5 * dt, dt)
+            times = case.start + dt * np.arange(int(math.floor((case.end - case.start) / dt
+                                                               + 0.5)) + 1)
             self.cases[case.name] = CaseRun(simulation, times)
         for k, obj in enumerate(problem.objectives):
             why = missing_target(obj, self.cases[obj.load_case].coords)
             if why:
-                raise InputError(problem.file, f"objectives.{k}.{'tdb' if obj.kind == 'peak_contact_load' else 'station'}",
+                raise InputError(problem.file, f"objectives.{k}.{'tdb' if obj.kind in TDB_OBJECTIVES else 'station'}",
                                  obj.target, why)
         self.tdbs = parse_tdbs(self.model.tdb_tables, self.model.file) if self.model.tdb_tables else []
         self.air_gap = {}
@@ -94,26 +128,77 @@ class Evaluator:
                 break
             nearest = min(self.model.ambs, key=lambda a: abs(a.position - t.position))
             self.air_gap[t.name] = nearest.electromagnet.air_gap
-        known = set().union(*[set(c.system.parameter_names) for c in self.cases.values()])
-        for k, v in enumerate(problem.variables):
-            if v.name.startswith(SECTION_PREFIX):
-                continue  # checked by load_problem; mapped on the section's coefficients
-            if v.name == CLEARANCE_RATIO:
-                if not self.tdbs or not self.model.ambs:
-                    raise InputError(problem.file, f"variables.{k}.name", v.name,
-                                     "a model with TDBs and AMBs (clearance ratio)")
-            elif v.name not in known:
-                raise InputError(problem.file, f"variables.{k}.name", v.name,
-                                 "a parameter of the built system (System.parameter_names)")
+        self.known = set().union(*[set(c.system.parameter_names) for c in self.cases.values()])
+        self._check_variables()
         self.linear = None
         if linear:
             system = build_system(self.model, tdbs=())   # the levitated rotor: no contact
             self.linear = dict(system=system, linearizer=Linearizer(system))
+        self.baseline = self._baseline()
+        if problem.robust is not None:
+            from .robust import check_perturbations
+            check_perturbations(self, problem.robust)
         # AMB limits per action line (for saturation / capacity)
         self.lines = []
         for a in self.model.ambs:
             for line in a.action_lines:
                 self.lines.append((a, line))
+
+    def _check_variables(self):
+        """Every variable names a p entry of a load case, a TDB clearance ratio of a model
+        with TDBs and AMBs (``.NAME``: one of its TDBs) or a section field."""
+        problem, tdb_names = self.problem, [t.name for t in self.tdbs]
+        for k, v in enumerate(problem.variables):
+            if v.name.startswith(SECTION_PREFIX):
+                continue  # checked by load_problem; mapped on the section's coefficients
+            if is_clearance_ratio(v.name):
+                if not self.tdbs or not self.model.ambs:
+                    raise InputError(problem.file, f"variables.{k}.name", v.name,
+                                     "a model with TDBs and AMBs (clearance ratio)")
+                tdb = v.name.removeprefix(CLEARANCE_RATIO).removeprefix(".")
+                if tdb and tdb not in tdb_names:
+                    raise InputError(problem.file, f"variables.{k}.name", v.name,
+                                     f"{CLEARANCE_RATIO}.NAME with NAME a TDB ({', '.join(tdb_names)})")
+            elif v.name not in self.known:
+                raise InputError(problem.file, f"variables.{k}.name", v.name,
+                                 "a parameter of the built system (System.parameter_names)")
+
+    def clearance_ratios(self) -> dict:
+        """{TDB name: clearance / nominal air gap of the nearest AMB} of the model file."""
+        return {t.name: t.values["clearance"] / self.air_gap[t.name] for t in self.tdbs}
+
+    def _baseline(self) -> dict:
+        """{variable: value} of the model file's design (the per-TDB clearance ratio, the
+        mean over the TDBs for ``tdb_clearance_ratio``, the section's neutral values), or the
+        problem's [initial] value; InputError (one line) when a variable's bounds do not
+        contain its start."""
+        problem, ratios = self.problem, self.clearance_ratios() if self.air_gap else {}
+        parameters = self.model.parameters()
+        system = next(iter(self.cases.values())).system
+        values = {}
+        for k, v in enumerate(problem.variables):
+            if v.name in problem.initial:
+                values[v.name] = problem.initial[v.name]
+                continue
+            if v.name == CLEARANCE_RATIO:
+                value = float(np.mean(list(ratios.values())))
+            elif is_clearance_ratio(v.name):
+                value = float(ratios[v.name.removeprefix(CLEARANCE_RATIO + ".")])
+            elif v.name.startswith(SECTION_PREFIX):
+                field_name = v.name.removeprefix(SECTION_PREFIX)
+                value = {"gain": 1.0, "phase": 0.0}.get(field_name)
+                if value is None:
+                    value = float(self.section["fixed"][field_name])
+            elif v.name in parameters:
+                value = float(parameters[v.name])
+            else:
+                value = float(system.parameter_defaults[system.parameter_names.index(v.name)])
+            if not v.lower <= value <= v.upper:
+                raise InputError(problem.file, f"variables.{k}.lower", v.name,
+                                 f"bounds [{v.lower:.6g}, {v.upper:.6g}] that contain the "
+                                 f"baseline {value:.6g} (or an [initial] value inside them)")
+            values[v.name] = value
+        return values
 
     def _switch_on_feedforward(self):
         """A variable controllers.C.base_acceleration_gain puts the feedforward of
@@ -178,54 +263,98 @@ class Evaluator:
                                           self.section_values(values))
 
     # ------------------------------------------------------------------ design -> p
-    def overrides(self, values: dict) -> dict:
-        """{parameter name: SI value} of a design (clearance ratio and section expanded)."""
+    def overrides(self, values: dict, perturbation: dict | None = None) -> dict:
+        """{parameter name: SI value} of a design (clearance ratios and section expanded),
+        then the ``perturbation`` {p name: SI value} on top; ``tdb_clearance_tolerance``
+        (``.NAME``) multiplies the design's clearance of every (that) TDB by 1 + value."""
         out = {k: float(v) for k, v in self.section_parameters(values).items()}
         for name, value in values.items():
             if name.startswith(SECTION_PREFIX):
                 continue
-            if name == CLEARANCE_RATIO:
+            if is_clearance_ratio(name):
+                tdb = name.removeprefix(CLEARANCE_RATIO).removeprefix(".")
                 for t in self.tdbs:
-                    out[f"tdb.{t.name}.clearance"] = float(value) * self.air_gap[t.name]
+                    if not tdb or t.name == tdb:
+                        out[f"tdb.{t.name}.clearance"] = float(value) * self.air_gap[t.name]
+            else:
+                out[name] = float(value)
+        for name, value in (perturbation or {}).items():
+            if name == CLEARANCE_TOLERANCE or name.startswith(CLEARANCE_TOLERANCE + "."):
+                tdb = name.removeprefix(CLEARANCE_TOLERANCE).removeprefix(".")
+                for t in self.tdbs:
+                    if not tdb or t.name == tdb:
+                        key = f"tdb.{t.name}.clearance"
+                        out[key] = out.get(key, t.values["clearance"]) * (1.0 + float(value))
             else:
                 out[name] = float(value)
         return out
 
-    def case_parameters(self, case_name: str, values: dict) -> dict:
+    def case_parameters(self, case_name: str, values: dict, perturbation: dict | None = None) -> dict:
         """p values {name: SI} of a design in one load case: the scenario's, with the
-        design's entries that this case's system reads (e.g. the base-acceleration
-        feedforward is left out of a case without base motion, where it multiplies 0)."""
+        design's (and the perturbation's) entries that this case's system reads (e.g. the
+        base-acceleration feedforward is left out of a case without base motion, where it
+        multiplies 0)."""
         c = self.cases[case_name]
         names = c.read
         return c.simulation.parameter_values(
-            {k: v for k, v in self.overrides(values).items() if k in names})
+            {k: v for k, v in self.overrides(values, perturbation).items() if k in names})
 
     def _limit(self, amb, name, overrides):
         return overrides.get(f"ambs.{amb.name}.{name}", getattr(amb, name))
 
     # ------------------------------------------------------------------ transient
-    def simulate(self, case_name: str, values: dict, *, times=None):
+    def start_state(self, case_name: str, values: dict, perturbation: dict | None = None,
+                    parameters: dict | None = None) -> np.ndarray:
+        """x at the case's start time: the levitated static equilibrium of the design
+        (controller and amplifier states at their steady state; :func:`simulate.prepared.
+        levitated_state` at the start time's base motion), or the scenario's declared
+        initial states when it does not start levitated (AMBs off at t = 0); the spin angle
+        is the scenario's at that time (:func:`spin_angle`), so a case started ``settle``
+        before its first window meets each shock at the unbalance phase of the full run."""
         c = self.cases[case_name]
-        return c.simulation.run(self.case_parameters(case_name, values),
-                                x0=c.system.state_initial.copy(),
+        params = parameters if parameters is not None else \
+            self.case_parameters(case_name, values, perturbation)
+        start = float(c.times[0])
+        if not c.simulation.starts_levitated:
+            x = c.system.state_initial.copy()
+        else:
+            from onboard.simulate.prepared import levitated_state
+            x = levitated_state(c.system, c.system.parameter_vector(params), t=start)
+        x[c.system.nx - 1] = spin_angle(params, start)   # the unbalance phase of the full run
+        return x
+
+    def simulate(self, case_name: str, values: dict, *, times=None, perturbation=None):
+        """The compiled run of a load case from its settled start (:meth:`start_state`)
+        through ``times`` (default: the case's, from its start time to its end)."""
+        c = self.cases[case_name]
+        params = self.case_parameters(case_name, values, perturbation)
+        return c.simulation.run(params, x0=self.start_state(case_name, values, parameters=params),
                                 t=c.times if times is None else times, progress=False)
 
     def window_series(self, case, result) -> dict:
+        """The outputs over the case's windows (samples of every window, in order) and
+        ``segments``: the (first, last + 1) sample indices of each window in them."""
         t = result.t
-        keep = (t >= case.window[0] - 1e-12) & (t <= case.window[1] + 1e-12)
-        series = {"coords": self.cases[case.name].coords, "time": t[keep]}
+        series = {"coords": self.cases[case.name].coords}
+        picks, segments = [], []
+        for t0, t1 in case.windows:
+            index = np.flatnonzero((t >= t0 - 1e-12) & (t <= t1 + 1e-12))
+            segments.append((sum(len(i) for i in picks), sum(len(i) for i in picks) + len(index)))
+            picks.append(index)
+        keep = np.concatenate(picks) if picks else np.zeros(0, int)
+        series["time"], series["segments"] = t[keep], segments
         for name in _NEEDED:
             if name in result.dataset:
                 series[name] = np.asarray(result.dataset[name].values)[keep]
         return series
 
-    def transient(self, values: dict) -> tuple[dict, dict, dict]:
+    def transient(self, values: dict, perturbation: dict | None = None) -> tuple[dict, dict, dict]:
         """(objective values, transient constraints, series per load case)."""
         problem = self.problem
-        overrides = self.overrides(values)
+        overrides = self.overrides(values, perturbation)
         series, status = {}, {}
         for case in problem.load_cases:
-            result = self.simulate(case.name, values)
+            result = self.simulate(case.name, values, perturbation=perturbation)
             if result.status == "partial":
                 # simulate.integrate turns Ctrl-C/SIGTERM into a partial solution; here it
                 # must stop the tuning run, not be scored as a failed (infeasible) design
@@ -262,7 +391,7 @@ class Evaluator:
             if c.tdb_static_capacity and s is not None and "contact_force_normal" in s:
                 tdbs = list(s["coords"]["contact_force_normal"]["tdb"])
                 system = self.cases[case.name].system
-                params = self.case_parameters(case.name, values)
+                params = self.case_parameters(case.name, values, perturbation)
                 worst = -1.0
                 for j, name in enumerate(tdbs):
                     key = f"tdb.{name}.static_capacity"
@@ -274,10 +403,10 @@ class Evaluator:
         return objectives, g, {"series": series, "status": status}
 
     # ------------------------------------------------------------------ linear
-    def linearisations(self, values: dict):
+    def linearisations(self, values: dict, perturbation: dict | None = None):
         lin = self.linear["linearizer"]
         names = set(self.linear["system"].parameter_names)
-        overrides = {k: v for k, v in self.overrides(values).items() if k in names}
+        overrides = {k: v for k, v in self.overrides(values, perturbation).items() if k in names}
         out = []
         x0 = None
         for speed in self.problem.constraints.speeds:
@@ -286,14 +415,15 @@ class Evaluator:
             out.append(l)
         return out
 
-    def linear_constraints(self, values: dict, smooth: float | None = None) -> tuple[dict, dict]:
+    def linear_constraints(self, values: dict, smooth: float | None = None,
+                           perturbation: dict | None = None) -> tuple[dict, dict]:
         """(constraints g, details) of stability/damping and zone A over the speed grid."""
         c = self.problem.constraints
         f0, f1, n = c.sensitivity_frequencies
         frequencies = np.geomspace(f0, f1, n)
         g, details = {}, {"speeds_rpm": [s * 60 / (2 * math.pi) for s in c.speeds]}
         try:
-            lins = self.linearisations(values)
+            lins = self.linearisations(values, perturbation)
         except Exception as error:  # no equilibrium: as bad as unstable
             details["error"] = " ".join(str(error).split())
             if c.min_damping_ratio is not None:
@@ -337,10 +467,26 @@ class Evaluator:
             total += case.weight * obj.weight * objectives[obj.label] / obj.reference
         return total
 
-    def evaluate(self, values: dict) -> dict:
+    def evaluate(self, values: dict, perturbation: dict | None = None, *,
+                 robust: bool | None = None) -> dict:
+        """Objectives, total and constraints of a design (module docstring). ``perturbation``
+        {p name: SI value} is applied after the design's overrides (the contract with the
+        robust set, the accelerometer and the report). ``robust`` (default: the problem has
+        a [robust] table and no perturbation is given) adds the robust set: the top-level
+        objective, objectives and constraints are then the robust statistic, ``"nominal"``
+        and ``"robust"`` hold both side by side (:func:`design.optimise.robust.evaluate_robust`)."""
+        if robust is None:
+            robust = self.problem.robust is not None and perturbation is None
+        if robust:
+            from .robust import evaluate_robust
+            return evaluate_robust(self, values)
         start = time.perf_counter()
-        objectives, g, extra = self.transient(values)
-        g_lin, details = self.linear_constraints(values) if self.linear else ({}, {})
+        if perturbation:
+            from .robust import check_perturbation
+            check_perturbation(self, perturbation)
+        objectives, g, extra = self.transient(values, perturbation)
+        g_lin, details = self.linear_constraints(values, perturbation=perturbation) \
+            if self.linear else ({}, {})
         g.update(g_lin)
         result = {"objective": self.total(objectives), "objectives": objectives,
                   "constraints": g, "details": details, "status": extra["status"],

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from .evaluate import Evaluator, penalised
-from .problem import SECTION_PREFIX, load_problem
+from .problem import load_problem
 
 _EVALUATORS: dict = {}
 
@@ -152,37 +152,7 @@ class _PopulationMerit:
 
 
 def baseline_values(problem) -> dict:
-    """The design of the model file (and its TDB clearance ratio), or the problem's
-    [initial] values."""
-    ev = _EVALUATORS.get(str(problem.file))
-    values = {}
-    from onboard.codegen.model.load import load_model
-    from onboard.codegen.tdb.config import parse_tdbs
-    model = ev.model if ev else load_model(problem.model)
-    parameters = model.parameters()
-    tdbs = parse_tdbs(model.tdb_tables, model.file) if model.tdb_tables else []
-    for v in problem.variables:
-        if v.name in problem.initial:
-            values[v.name] = problem.initial[v.name]
-        elif v.name == "tdb_clearance_ratio":
-            ratios = []
-            for t in tdbs:
-                amb = min(model.ambs, key=lambda a: abs(a.position - t.position))
-                ratios.append(t.values["clearance"] / amb.electromagnet.air_gap)
-            values[v.name] = float(np.mean(ratios))
-        elif v.name.startswith(SECTION_PREFIX):
-            # the neutral section (F = 1: the model's controller) at the problem's centre and
-            # width; the centre is the computed coupled mode unless the problem fixes it
-            field_name = v.name.removeprefix(SECTION_PREFIX)
-            if field_name in ("gain", "phase"):
-                values[v.name] = {"gain": 1.0, "phase": 0.0}[field_name]
-            else:
-                ev = ev or evaluator_for(str(problem.file))
-                values[v.name] = float(ev.section["fixed"][field_name])
-        elif v.name in parameters:
-            values[v.name] = float(parameters[v.name])
-        else:
-            ev = ev or evaluator_for(str(problem.file))
-            system = next(iter(ev.cases.values())).system
-            values[v.name] = float(system.parameter_defaults[system.parameter_names.index(v.name)])
-    return values
+    """The design of the model file (its per-TDB clearance ratios, their mean for
+    ``tdb_clearance_ratio``), or the problem's [initial] values: the evaluator's
+    (:meth:`design.optimise.evaluate.Evaluator._baseline`, which also checks the bounds)."""
+    return dict(evaluator_for(str(problem.file)).baseline)

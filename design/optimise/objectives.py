@@ -16,7 +16,15 @@ Objective terms (seed 4.3: the quantities the shaker tests report):
 
 * ``peak_contact_load``  peak TDB normal force f_n (N, output ``contact_force_normal``);
 * ``peak_displacement``  peak radial displacement sqrt(x^2 + z^2) (m) at an output station;
-* ``control_effort``     RMS of the control currents of all action lines over the window (A).
+* ``control_effort``     RMS of the control currents of all action lines over the window (A);
+* ``rms_contact_load``   RMS of a TDB's f_n over the windows' samples (N): sqrt(mean f_n^2),
+  the time RMS for the uniform output step;
+* ``contact_impulse``    integral of a TDB's f_n dt over the windows (N s), trapezoidal rule
+  on the output samples of each window, summed over the windows.
+
+Every term is taken over the load case's scoring windows only (``series`` holds their
+samples, window after window, and ``segments``, the sample range of each window), so a
+start-up transient before the first window never enters it.
 """
 
 from __future__ import annotations
@@ -83,7 +91,7 @@ def objective_samples(objective, series: dict):
     ``series``: output name -> array (time, ...) restricted to the window, with
     ``"coords"`` giving {output name: {dim: labels}}."""
     coords = series["coords"]
-    if objective.kind == "peak_contact_load":
+    if objective.kind in ("peak_contact_load", "rms_contact_load", "contact_impulse"):
         tdbs = list(coords["contact_force_normal"]["tdb"])
         return series["contact_force_normal"][:, tdbs.index(objective.target)]
     if objective.kind == "peak_displacement":
@@ -96,16 +104,21 @@ def objective_samples(objective, series: dict):
 
 
 def true_value(objective, series: dict) -> float:
-    """The objective's exact value (true peak, or RMS for the control effort)."""
+    """The objective's exact value over the windows: the true peak, the RMS (control
+    effort, contact load) or the time integral (contact impulse)."""
     samples = np.asarray(objective_samples(objective, series), dtype=float)
-    if objective.kind == "control_effort":
+    if objective.kind in ("control_effort", "rms_contact_load"):
         return float(np.sqrt(np.mean(samples ** 2)))
+    if objective.kind == "contact_impulse":
+        time = np.asarray(series["time"], dtype=float)
+        segments = series.get("segments") or [(0, len(time))]
+        return float(sum(np.trapezoid(samples[a:b], time[a:b]) for a, b in segments if b - a > 1))
     return float(np.max(samples))
 
 
 def missing_target(objective, coords) -> str | None:
     """Why the objective's target is not in a load case's outputs (None when it is)."""
-    if objective.kind == "peak_contact_load":
+    if objective.kind in ("peak_contact_load", "rms_contact_load", "contact_impulse"):
         names = list(coords.get("contact_force_normal", {}).get("tdb", []))
         return None if objective.target in names else f"a TDB of the load case ({', '.join(names) or 'none'})"
     if objective.kind == "peak_displacement":

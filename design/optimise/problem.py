@@ -13,7 +13,7 @@ units)::
 
     [[variables]]
     name = "tdb_clearance_ratio"        # TDB clearance / AMB air gap, mapped on every TDB
-    lower = 0.25
+    lower = 0.25                        # (tdb_clearance_ratio.DE: the DE TDB only)
     upper = 0.5
     scale = "linear"
 
@@ -34,12 +34,23 @@ units)::
     [[load_cases]]
     name = "shock"
     scenario = "academic_rig/scenarios/shock_9500rpm.toml"
-    end = "1.12 s"                      # the scenario is simulated from 0 to ``end``
-    window = ["0.995 s", "1.12 s"]      # objectives are taken over this window
+    end = "1.12 s"                      # the scenario is simulated up to ``end``
+    window = ["0.995 s", "1.12 s"]      # objectives are taken over this window, or
+    # windows = [["0.99 s", "1.1 s"], ["1.99 s", "2.1 s"]]   # over these windows, or
+    # shock_windows = "80 ms"           # one window of 80 ms from each shock's start
+    # settle = "0.3 s"                  # run starts 0.3 s before the first window
     gradient_window = ["0.995 s", "1.06 s"]  # differentiable RK4 simulation (default: window)
 
+    Every load case starts from the levitated equilibrium (controller and amplifier states
+    at their steady state, simulate.prepared.levitated_state) at its start time: 0, or
+    ``settle`` before its first window (the settling time is simulated, never scored).
+
+    [split_controllers]                 # one copy of a shared controller per AMB
+    augmented_pid = ["DE", "NDE"]       # -> controllers augmented_pid_DE, augmented_pid_NDE
+
     [[objectives]]
-    kind = "peak_contact_load"          # or peak_displacement, control_effort
+    kind = "peak_contact_load"          # or peak_displacement, control_effort,
+                                        # rms_contact_load, contact_impulse
     load_case = "shock"
     tdb = "DE"                          # peak_contact_load: a TDB; peak_displacement: a station
     weight = 1.0
@@ -65,6 +76,9 @@ units)::
     surrogate = "log_sum_exp"           # or "p_norm"
     sharpness = 100.0                   # log-sum-exp: k in units of 1/reference; p-norm: p
 
+    [robust]                            # robust objectives: see design.optimise.robust
+    statistic = "worst"
+
 Each field's unit kind, default and bound is declared once, on the dataclasses below
 (:mod:`codegen.fields`); every table is read from those declarations with
 :func:`codegen.fields.read_table`, plus the checks that span fields (bounds of a variable,
@@ -88,7 +102,10 @@ from onboard.codegen.fields import (OPTIONAL, POSITIVE, REQUIRED, Spec, bound,
 CLEARANCE_RATIO = "tdb_clearance_ratio"
 SECTION_PREFIX = "tdb_mode_damping."          # variables of the coupled-mode section
 SECTION_FIELDS = ("frequency", "width", "gain", "phase")
-OBJECTIVE_KINDS = ("peak_contact_load", "peak_displacement", "control_effort")
+OBJECTIVE_KINDS = ("peak_contact_load", "peak_displacement", "control_effort",
+                   "rms_contact_load", "contact_impulse")
+#: objective kinds whose target is a TDB
+TDB_OBJECTIVES = ("peak_contact_load", "rms_contact_load", "contact_impulse")
 SCALES = ("log", "linear")
 SURROGATES = ("log_sum_exp", "p_norm")
 
@@ -104,7 +121,7 @@ class Variable:
 
     name: str = declare(Spec("string", bound=bound(bool, (
         "a parameter name (dotted, e.g. controllers.pid.proportional_gain) "
-        f"or {CLEARANCE_RATIO}"))))
+        f"or {CLEARANCE_RATIO} or {CLEARANCE_RATIO}.TDB"))))
     lower: float = _any_quantity()
     upper: float = _any_quantity()
     scale: str = choice(SCALES, default="linear")
@@ -129,15 +146,38 @@ _PATH_WORDS = "a file path (relative to the problem file)"
 _TIMES = Spec("time")
 
 
+def is_clearance_ratio(name: str) -> bool:
+    """``tdb_clearance_ratio`` (every TDB) or ``tdb_clearance_ratio.NAME`` (one TDB)."""
+    return name == CLEARANCE_RATIO or name.startswith(CLEARANCE_RATIO + ".")
+
+
 @dataclass(frozen=True)
 class LoadCase:
+    """A scenario simulated up to ``end`` and scored over ``windows`` ((t0, t1) pairs, s,
+    sorted, not overlapping); the run starts at :attr:`start` from the levitated
+    equilibrium."""
+
     name: str = declare(Spec("string", bound=bound(bool, "a unique load-case name")))
     scenario: Path = declare(Spec("string", bound=bound(bool, _PATH_WORDS)))
-    end: float = quantity("time", positive=True)   # s, simulated from 0 to end
-    window: tuple = declare(_TIMES, python_default=REQUIRED)   # (t0, t1) s, objective window
+    end: float = quantity("time", positive=True)   # s, simulated from start to end
+    #: ((t0, t1), ...) s, the scoring windows (window, windows or shock_windows)
+    windows: tuple = declare(_TIMES, python_default=REQUIRED)
     weight: float = _any_quantity(1.0)
     #: (t0, t1) s of the differentiable simulation (default: the objective window)
     gradient_window: tuple | None = declare(_TIMES.replace(default=OPTIONAL), python_default=None)
+    #: s, simulated before the first window and never scored (None: the run starts at 0)
+    settle: float | None = quantity("time", default=OPTIONAL, nonnegative=True,
+                                    python_default=None)
+
+    @property
+    def window(self) -> tuple:
+        """(first window's start, last window's end) s: the span of the scoring windows."""
+        return (self.windows[0][0], self.windows[-1][1])
+
+    @property
+    def start(self) -> float:
+        """Start time of the run (s): ``settle`` before the first window, or 0."""
+        return 0.0 if self.settle is None else self.windows[0][0] - self.settle
 
 
 @dataclass(frozen=True)
@@ -230,6 +270,9 @@ class Problem:
     gradient: Gradient = field(default_factory=Gradient)
     initial: dict = field(default_factory=dict)   # name -> physical start value (optional)
     tdb_mode_damping: TdbModeDamping | None = None
+    #: {controller: (AMB names, ...)}: one copy per AMB (design.optimise.split)
+    split_controllers: dict = field(default_factory=dict)
+    robust: object | None = None      # design.optimise.robust.Robust, or None
 
     def load_case(self, name: str) -> LoadCase:
         for case in self.load_cases:
@@ -246,13 +289,14 @@ class Problem:
 
 
 _TOP_KEYS = ("model", "variables", "load_cases", "objectives", "constraints", "global_search",
-             "gradient", "initial", "tdb_mode_damping")
+             "gradient", "initial", "tdb_mode_damping", "split_controllers", "robust")
 MISSING = "<missing>"
 #: objective kind -> (key naming its target, what the target is); the others have none
-_TARGETS = {"peak_contact_load": ("tdb", "the name of a TDB of the model"),
+_TARGETS = {**{kind: ("tdb", "the name of a TDB of the model") for kind in TDB_OBJECTIVES},
             "peak_displacement": ("station", "an output station, e.g. 'tdb.DE' or 'sensor.DE'")}
-#: objective kind -> default reference (SI: N, m, A)
-_REFERENCES = {"peak_contact_load": 100.0, "peak_displacement": 1e-4, "control_effort": 1.0}
+#: objective kind -> default reference (SI: N, m, A, N s)
+_REFERENCES = {"peak_contact_load": 100.0, "peak_displacement": 1e-4, "control_effort": 1.0,
+               "rms_contact_load": 10.0, "contact_impulse": 1.0}
 _SPEED = Spec("angular_speed")
 _FREQUENCY = Spec("frequency")
 
@@ -326,8 +370,12 @@ def load_problem(path) -> Problem:
     if "tdb_mode_damping" in data:
         section = TdbModeDamping(**r.read(r.section(data, "tdb_mode_damping"), TdbModeDamping,
                                           "tdb_mode_damping"))
+    from .robust import read_robust
+    from .split import read_split
+    split = read_split(r, r.section(data, "split_controllers"))
+    robust = read_robust(r, data["robust"]) if "robust" in data else None
     return Problem(file, model, tuple(variables), tuple(load_cases), tuple(objectives),
-                   constraints, search, gradient, initial, section)
+                   constraints, search, gradient, initial, section, split, robust)
 
 
 def _variables(r: _Reader, data: dict) -> list[Variable]:
@@ -349,28 +397,32 @@ def _variables(r: _Reader, data: dict) -> list[Variable]:
             if name.removeprefix(SECTION_PREFIX) not in SECTION_FIELDS:
                 raise r.error(f"{p}.name", name,
                               f"one of {', '.join(SECTION_PREFIX + f for f in SECTION_FIELDS)}")
-        if name == CLEARANCE_RATIO and not (0 < lower and upper < 1):
-            raise r.error(f"{p}.lower", t["lower"],
-                          "clearance-ratio bounds inside (0, 1): TDB clearance below the air gap")
+        if is_clearance_ratio(name):
+            if not (0 < lower and upper < 1):
+                raise r.error(f"{p}.lower", t["lower"],
+                              "clearance-ratio bounds inside (0, 1): TDB clearance below the air gap")
+            if any(is_clearance_ratio(other.name) and (name == CLEARANCE_RATIO) != (
+                    other.name == CLEARANCE_RATIO) for other in out):
+                raise r.error(f"{p}.name", name, f"either {CLEARANCE_RATIO} (every TDB) or "
+                              f"{CLEARANCE_RATIO}.NAME per TDB, not both")
         out.append(Variable(**v))
     return out
 
 
+_WINDOW_KEYS = ("window", "windows", "shock_windows", "gradient_window")
+
+
 def _load_cases(r: _Reader, data: dict) -> list[LoadCase]:
-    """[[load_cases]]: a unique name, an existing scenario, the objective window inside
-    [0, end] and the gradient window inside (0, end] (s)."""
+    """[[load_cases]]: a unique name, an existing scenario, the scoring windows inside
+    [start, end] (:func:`_windows`) and the gradient window inside (0, end] (s)."""
     out: list[LoadCase] = []
-    windows = ("window", "gradient_window")
     for t, p in r.tables(data, "load_cases"):
-        v = r.read(t, LoadCase, p, skip=windows, exclude=windows)
+        v = r.read(t, LoadCase, p, skip=_WINDOW_KEYS, exclude=("windows", "gradient_window"))
         if v["name"] in {case.name for case in out}:
             raise r.error(f"{p}.name", v["name"], "a unique load-case name")
         v["scenario"] = r.path(v["scenario"], f"{p}.scenario")
         end = v["end"]
-        window = t.get("window", [0.0, end])
-        v["window"] = r.pair(window, _TIMES, f"{p}.window", "[start, end] times")
-        if not 0 <= v["window"][0] < v["window"][1] <= end + 1e-12:
-            raise r.error(f"{p}.window", window, f"0 <= start < end <= {end} s")
+        v["windows"] = _windows(r, t, p, v["scenario"], end, v.get("settle"))
         if "gradient_window" in t:
             gw = t["gradient_window"]
             v["gradient_window"] = r.pair(gw, _TIMES, f"{p}.gradient_window", "[start, end] times")
@@ -378,6 +430,58 @@ def _load_cases(r: _Reader, data: dict) -> list[LoadCase]:
                 raise r.error(f"{p}.gradient_window", gw, f"0 < start < end <= {end} s")
         out.append(LoadCase(**v))
     return out
+
+
+def _windows(r: _Reader, t: dict, p: str, scenario: Path, end: float, settle) -> tuple:
+    """The scoring windows ((t0, t1), ...) s of a load case: ``window`` (one pair, default
+    [settle or 0, end]), ``windows`` (a list of pairs) or ``shock_windows`` (a length: one
+    window from each shock start of the scenario's shock trains); sorted, not overlapping,
+    inside [0, end], the first starting at or after ``settle``."""
+    given = [key for key in ("window", "windows", "shock_windows") if key in t]
+    if len(given) > 1:
+        raise r.error(f"{p}.{given[1]}", t[given[1]], f"one of window, windows, shock_windows "
+                      f"(the case already has {given[0]})")
+    key = given[0] if given else "window"
+    field = f"{p}.{key}"
+    if key == "shock_windows":
+        length = r.value(t[key], Spec("time", bound=POSITIVE), field)
+        starts = [s for s in shock_starts(scenario) if s < end]
+        if not starts:
+            raise r.error(field, t[key], f"a scenario with shocks before end = {end} s")
+        windows = [(s, min(s + length, end)) for s in starts]
+    elif key == "windows":
+        raw = t[key]
+        if not isinstance(raw, list) or not raw:
+            raise r.error(field, raw, "a list of [start, end] times")
+        windows = [r.pair(w, _TIMES, field, "a list of [start, end] times") for w in raw]
+    else:
+        raw = t.get(key, [settle or 0.0, end])
+        windows = [r.pair(raw, _TIMES, field, "[start, end] times")]
+    windows.sort()
+    low = 0.0 if settle is None else settle
+    for k, (t0, t1) in enumerate(windows):
+        if not (low <= t0 < t1 <= end + 1e-12):
+            raise r.error(field, t.get(key), f"{low:g} s <= start < end <= {end} s"
+                          + (" (settle)" if settle else "") + " for each window")
+        if k and t0 < windows[k - 1][1]:
+            raise r.error(field, t.get(key), "windows that do not overlap")
+    return tuple(windows)
+
+
+def shock_starts(scenario_file) -> list[float]:
+    """Start times (s) of every pulse of the scenario's shock trains, sorted: start_time +
+    k period, k = 0 .. count - 1, with the scenario's [overrides] of those fields."""
+    from onboard.codegen.base_motion import ShockTrain
+    from onboard.simulate.scenario import load_scenario
+    scenario = load_scenario(scenario_file)
+    values = scenario.parameter_values()
+    starts = []
+    for item in scenario.base_motion.items:
+        if isinstance(item, ShockTrain):
+            first = values.get(f"{item.name}.start_time", item.start_time)
+            period = values.get(f"{item.name}.period", item.period)
+            starts += [first + k * period for k in range(item.count)]
+    return sorted(starts)
 
 
 def _objectives(r: _Reader, data: dict, case_names: list[str]) -> list[Objective]:

@@ -105,3 +105,104 @@ def test_parameter_unknown_to_the_system(tmp_path):
         Evaluator(load_problem(write(tmp_path, text)), linear=False)
     assert info.value.field == "variables.0.name"
     assert "\n" not in str(info.value)
+
+
+def _evaluator(tmp_path, text):
+    from onboard.design.optimise.evaluate import Evaluator
+    return Evaluator(load_problem(write(tmp_path, text)), linear=False)
+
+
+def _case(end="1.03 s", window=("0.995 s", "1.03 s")):
+    from tune_problems import shock_case
+    return shock_case(end=end, window=window)
+
+
+def test_clearance_ratio_per_tdb_baseline_is_the_files(tmp_path):
+    """tdb_clearance_ratio.DE / .NDE start at the file's own ratios (108 um and 98 um over
+    the 0.432 mm air gap of the nearest AMB: 0.25 and 0.22685) and set only their TDB."""
+    text = rig_problem(variable(f"{CLEARANCE_RATIO}.DE", 0.2, 0.5),
+                       variable(f"{CLEARANCE_RATIO}.NDE", 0.2, 0.5), _case(),
+                       objective("peak_contact_load", "100 N", tdb="DE"))
+    ev = _evaluator(tmp_path, text)
+    assert ev.baseline[f"{CLEARANCE_RATIO}.DE"] == pytest.approx(108e-6 / 0.432e-3, rel=1e-12)
+    assert ev.baseline[f"{CLEARANCE_RATIO}.NDE"] == pytest.approx(98e-6 / 0.432e-3, rel=1e-12)
+    overrides = ev.overrides({f"{CLEARANCE_RATIO}.DE": 0.3, f"{CLEARANCE_RATIO}.NDE": 0.4})
+    assert overrides == pytest.approx({"tdb.DE.clearance": 0.3 * 0.432e-3,
+                                       "tdb.NDE.clearance": 0.4 * 0.432e-3}, rel=1e-12)
+
+
+def test_baseline_outside_bounds_is_one_line(tmp_path):
+    """The all-TDB ratio starts at the mean of the file's ratios, 0.238, outside [0.25, 0.5]:
+    one line naming the variable, the baseline and the bounds; an [initial] inside them
+    is accepted."""
+    text = rig_problem(variable(CLEARANCE_RATIO, 0.25, 0.5), _case(),
+                       objective("peak_contact_load", "100 N", tdb="DE"))
+    with pytest.raises(InputError) as info:
+        _evaluator(tmp_path, text)
+    message = str(info.value)
+    assert "\n" not in message and CLEARANCE_RATIO in message
+    assert "0.238426" in message and "[0.25, 0.5]" in message
+    ev = _evaluator(tmp_path, text + f"[initial]\n{CLEARANCE_RATIO} = 0.3\n")
+    assert ev.baseline == {CLEARANCE_RATIO: 0.3}
+
+
+@pytest.mark.parametrize("names,field,where", [
+    ((CLEARANCE_RATIO, f"{CLEARANCE_RATIO}.DE"), "variables.1.name", "load"),
+    ((f"{CLEARANCE_RATIO}.XDE",), "variables.0.name", "evaluator"),
+])
+def test_bad_clearance_ratio_names(tmp_path, names, field, where):
+    text = rig_problem(*(variable(n, 0.2, 0.5) for n in names), _case(),
+                       objective("peak_contact_load", "100 N", tdb="DE"))
+    with pytest.raises(InputError) as info:
+        if where == "load":
+            load_problem(write(tmp_path, text))
+        else:
+            _evaluator(tmp_path, text)
+    assert info.value.field == field and "\n" not in str(info.value)
+
+
+SPLIT = "[split_controllers]\naugmented_pid = [\"DE\", \"NDE\"]\n"
+
+
+def test_split_controllers_one_copy_per_amb(tmp_path):
+    """Each AMB's lines use its copy; the copies start at the original's values (every
+    PID field and filter corner), so the split baseline's shock window gives the unsplit
+    peak (same equations, same p values; two compiled libraries whose adaptive dopri5 steps
+    differ by rounding, rtol 1e-7, and the contact peak amplifies the state error by about
+    clearance / penetration: measured 7.2e-6 relative, 1e-4 allowed; a copy with one wrong
+    field, e.g. K_P 1 % off, moves the peak by far more)."""
+    gain = "controllers.augmented_pid_DE.proportional_gain"
+    corner = "controllers.augmented_pid_NDE.filters.0.zero_frequency"
+    text = rig_problem(variable(gain, "1500 A/m", "2700 A/m", "log"),
+                       variable(corner, "15 Hz", "30 Hz", "log"), SPLIT, _case(),
+                       objective("peak_contact_load", "100 N", tdb="DE"))
+    ev = _evaluator(tmp_path, text)
+    assert sorted(ev.model.controllers) == ["augmented_pid_DE", "augmented_pid_NDE"]
+    for amb in ev.model.ambs:
+        assert {line.controller for line in amb.action_lines} == {f"augmented_pid_{amb.name}"}
+    assert ev.baseline == {gain: 1950.0, corner: pytest.approx(20.2)}
+    names = ev.cases["shock"].system.parameter_names
+    assert "controllers.augmented_pid.proportional_gain" not in names
+    assert "controllers.augmented_pid_NDE.derivative_filter_frequency" in names
+    plain = _evaluator(tmp_path, rig_problem(
+        variable("controllers.augmented_pid.proportional_gain", "1500 A/m", "2700 A/m", "log"),
+        _case(), objective("peak_contact_load", "100 N", tdb="DE")))
+    split_peak = ev.transient(ev.baseline)[0]["peak_contact_load.shock.DE"]
+    plain_peak = plain.transient(plain.baseline)[0]["peak_contact_load.shock.DE"]
+    assert plain_peak > 10.0
+    assert split_peak == pytest.approx(plain_peak, rel=1e-4)
+
+
+@pytest.mark.parametrize("table,value", [
+    ('[split_controllers]\npid = ["DE"]\n', "pid"),
+    ('[split_controllers]\naugmented_pid = ["MID"]\n', "MID"),
+    ('[split_controllers]\naugmented_pid = "DE"\n', "DE"),
+])
+def test_bad_split_is_one_line(tmp_path, table, value):
+    text = rig_problem(variable("controllers.augmented_pid.proportional_gain", "1500 A/m",
+                                "2700 A/m", "log"), table, _case(),
+                       objective("peak_contact_load", "100 N", tdb="DE"))
+    with pytest.raises(InputError) as info:
+        _evaluator(tmp_path, text)
+    assert info.value.field.startswith("split_controllers.") and "\n" not in str(info.value)
+    assert value in str(info.value)

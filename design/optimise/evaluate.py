@@ -34,7 +34,7 @@ import numpy as np
 from onboard.errors import InputError
 
 from . import constraints as cons
-from .objectives import missing_target, true_value
+from .objectives import missing_target, true_value, window_samples
 from .problem import TDB_OBJECTIVES, CLEARANCE_RATIO, SECTION_PREFIX, Problem, is_clearance_ratio
 
 #: perturbation key: relative change of every TDB clearance (".NAME": of one TDB)
@@ -335,14 +335,8 @@ class Evaluator:
         """The outputs over the case's windows (samples of every window, in order) and
         ``segments``: the (first, last + 1) sample indices of each window in them."""
         t = result.t
-        series = {"coords": self.cases[case.name].coords}
-        picks, segments = [], []
-        for t0, t1 in case.windows:
-            index = np.flatnonzero((t >= t0 - 1e-12) & (t <= t1 + 1e-12))
-            segments.append((sum(len(i) for i in picks), sum(len(i) for i in picks) + len(index)))
-            picks.append(index)
-        keep = np.concatenate(picks) if picks else np.zeros(0, int)
-        series["time"], series["segments"] = t[keep], segments
+        keep, segments = window_samples(t, case.windows)
+        series = {"coords": self.cases[case.name].coords, "time": t[keep], "segments": segments}
         for name in _NEEDED:
             if name in result.dataset:
                 series[name] = np.asarray(result.dataset[name].values)[keep]

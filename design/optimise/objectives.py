@@ -85,6 +85,20 @@ def radial(x, z, regularisation: float = 0.0):
     return np.sqrt(np.asarray(x) ** 2 + np.asarray(z) ** 2 + regularisation ** 2)
 
 
+def window_samples(t, windows) -> tuple[np.ndarray, list]:
+    """(indices of the samples of ``t`` inside the windows ((t0, t1), ...) s, window after
+    window; segments: the (first, last + 1) positions of each window in those indices).
+    A sample at a window's edge belongs to it (1e-12 s slack for the float times)."""
+    t = np.asarray(t, dtype=float)
+    picks, segments, count = [], [], 0
+    for t0, t1 in windows:
+        index = np.flatnonzero((t >= t0 - 1e-12) & (t <= t1 + 1e-12))
+        segments.append((count, count + len(index)))
+        count += len(index)
+        picks.append(index)
+    return (np.concatenate(picks) if picks else np.zeros(0, int)), segments
+
+
 def objective_samples(objective, series: dict):
     """Samples over the window of the quantity whose peak (or RMS) the objective takes.
 

@@ -212,7 +212,7 @@ def _rig_problem(tmp_path, tail: str):
 
     path = tmp_path / "problem.toml"
     path.write_text(rig_problem(
-        variable("controllers.augmented_pid.proportional_gain", "2000 A/m", "4000 A/m", "log"),
+        variable("controllers.augmented_pid.proportional_gain", "1900 A/m", "4000 A/m", "log"),
         variable("tdb_clearance_ratio", 0.2, 0.5),
         shock_case(),
         objective("peak_contact_load", "100 N", tdb="DE"),

@@ -170,7 +170,7 @@ def test_split_controllers_one_copy_per_amb(tmp_path):
     peak (same equations, same p values; two compiled libraries whose adaptive dopri5 steps
     differ by rounding, rtol 1e-7, and the contact peak amplifies the state error by about
     clearance / penetration: measured 7.2e-6 relative, 1e-4 allowed; a copy with one wrong
-    field, e.g. K_P 1 % off, moves the peak by far more)."""
+    field moves it by far more: K_P 1 % up gives 141.33 N against 145.80 N, -3.1 %)."""
     gain = "controllers.augmented_pid_DE.proportional_gain"
     corner = "controllers.augmented_pid_NDE.filters.0.zero_frequency"
     text = rig_problem(variable(gain, "1500 A/m", "2700 A/m", "log"),

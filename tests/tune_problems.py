@@ -43,11 +43,11 @@ def objective(kind: str, reference: str, *, tdb: str | None = None,
 
 
 def two_variable_shock_problem(generations: int) -> str:
-    """Proportional gain and TDB clearance ratio of the academic rig against the peak DE
-    contact load of a 35 ms window of the 3.1 G shock case; population 3 x 2 = 6 points per
-    generation, fixed seed 7."""
+    """Proportional gain (bounds containing the baseline 1950 A/m) and TDB clearance ratio
+    of the academic rig against the peak DE contact load of a 35 ms window of the 3.1 G shock
+    case; population 3 x 2 = 6 points per generation, fixed seed 7."""
     return rig_problem(
-        variable("controllers.augmented_pid.proportional_gain", "2000 A/m", "4000 A/m", "log"),
+        variable("controllers.augmented_pid.proportional_gain", "1900 A/m", "4000 A/m", "log"),
         variable("tdb_clearance_ratio", 0.2, 0.5),
         shock_case(),
         objective("peak_contact_load", "100 N", tdb="DE"),

@@ -167,3 +167,19 @@ def test_python_perturbation_is_checked(tmp_path):
         ev.evaluate(ev.baseline, perturbation={"tdb.DE.friction": 0.2})
     assert info.value.field == "perturbation.tdb.DE.friction"
     assert np.isfinite(ev.evaluate(ev.baseline, perturbation={"unbalances.disc.phase": 1.0})["objective"])
+
+
+def test_processes_executor_gives_the_serial_numbers(tmp_path):
+    """The robust set on two forked worker processes (design.sweep.run_sweep) gives the
+    serial evaluation's numbers exactly (same library, same p values, same start)."""
+    table = WORST.replace('statistic = "worst"', 'statistic = "worst"\nexecutor = "processes"')
+    serial = _evaluator(tmp_path, WORST)
+    values = serial.baseline
+    expected = serial.evaluate(values)
+    path = tmp_path / "forked.toml"
+    path.write_text(BASE + table)
+    forked = Evaluator(load_problem(path), linear=False)
+    result = forked.evaluate(values)
+    assert result["objectives"] == expected["objectives"]
+    assert [m["objectives"] for m in result["robust"]["members"]] == \
+        [m["objectives"] for m in expected["robust"]["members"]]

@@ -14,6 +14,7 @@
 Run: python3 examples/optimisation/load_case_figures.py
 """
 
+import os
 import statistics
 import tempfile
 import time
@@ -62,6 +63,7 @@ def wall(function, repeat=3) -> float:
 
 
 def main():
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     folder = Path(tempfile.mkdtemp())
     ev0 = Evaluator(load_problem(problem(folder, 'shock_windows = "80 ms"')), linear=False)
     ev3 = Evaluator(load_problem(problem(folder, 'shock_windows = "80 ms"\nsettle = "0.3 s"')),
@@ -90,6 +92,13 @@ def main():
         objectives = ev.transient(values)[0]
         print(f"baseline, shocks 1 - 3 windows of 80 ms ({label}): "
               + ", ".join(f"{k} {v:.4g}" for k, v in objectives.items()))
+    run = runs["settled"]
+    for n in ("DE", "NDE"):
+        f = run.dataset["contact_force_normal"].sel(tdb=n).values
+        peaks = [float(f[(run.t >= a - 1e-12) & (run.t <= b + 1e-12)].max())
+                 for a, b in ev0.problem.load_cases[0].windows]
+        print(f"settled start from 0, {n} peak per shock window: "
+              + " / ".join(f"{x:.2f}" for x in peaks) + " N")
     former_run = runs["undeflected"]
     f = former_run.dataset["contact_force_normal"]
     window = (former_run.t >= 0.99) & (former_run.t <= 3.1)

@@ -304,17 +304,18 @@ class Evaluator:
 
     # ------------------------------------------------------------------ transient
     def start_state(self, case_name: str, values: dict, perturbation: dict | None = None,
-                    parameters: dict | None = None) -> np.ndarray:
+                    parameters: dict | None = None, at: float | None = None) -> np.ndarray:
         """x at the case's start time: the levitated static equilibrium of the design
         (controller and amplifier states at their steady state; :func:`simulate.prepared.
         levitated_state` at the start time's base motion), or the scenario's declared
         initial states when it does not start levitated (AMBs off at t = 0); the spin angle
         is the scenario's at that time (:func:`spin_angle`), so a case started ``settle``
-        before its first window meets each shock at the unbalance phase of the full run."""
+        before its first window meets each shock at the unbalance phase of the full run.
+        ``at`` (s): another start time than the case's."""
         c = self.cases[case_name]
         params = parameters if parameters is not None else \
             self.case_parameters(case_name, values, perturbation)
-        start = float(c.times[0])
+        start = float(c.times[0] if at is None else at)
         if not c.simulation.starts_levitated:
             x = c.system.state_initial.copy()
         else:
@@ -328,8 +329,9 @@ class Evaluator:
         through ``times`` (default: the case's, from its start time to its end)."""
         c = self.cases[case_name]
         params = self.case_parameters(case_name, values, perturbation)
-        return c.simulation.run(params, x0=self.start_state(case_name, values, parameters=params),
-                                t=c.times if times is None else times, progress=False)
+        times = c.times if times is None else np.asarray(times, dtype=float)
+        x0 = self.start_state(case_name, values, parameters=params, at=float(times[0]))
+        return c.simulation.run(params, x0=x0, t=times, progress=False)
 
     def window_series(self, case, result) -> dict:
         """The outputs over the case's windows (samples of every window, in order) and

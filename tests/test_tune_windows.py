@@ -72,6 +72,7 @@ def _problem(tmp_path, case: str):
         variable("controllers.augmented_pid.proportional_gain", "1500 A/m", "2700 A/m", "log"),
         f'[[load_cases]]\nname = "shock"\nscenario = "{RIG_SHOCK}"\n{case}',
         objective("peak_contact_load", "100 N", tdb="DE"),
+        objective("peak_contact_load", "100 N", tdb="NDE"),
         '[constraints]\nspeeds = ["9500 rpm", "9500 rpm"]\nspeed_points = 1\n')
     path = tmp_path / "problem.toml"
     path.write_text(text)
@@ -128,3 +129,44 @@ def test_settled_start_has_no_start_up_contact(tmp_path):
     undeflected_peak = float(np.max(undeflected.dataset["contact_force_normal"].values))
     assert settled_peak == 0.0
     assert undeflected_peak > 10.0
+
+
+@pytest.mark.parametrize("profile", [
+    dict(profile="constant", initial=994.8),
+    dict(profile="ramp", initial=0.0, rate=400.0, maximum=994.8),
+    dict(profile="ramp", initial=300.0, rate=250.0, maximum=900.0, start_time=0.4),
+    dict(profile="ramp", initial=900.0, rate=-500.0, maximum=100.0, start_time=0.1),
+])
+def test_spin_angle_is_the_integral_of_the_speed_profile(profile):
+    """evaluate.spin_angle (closed form) against scipy's quad of the scenario's own
+    SpeedProfile.speed (piecewise linear; quad with the breakpoints: 1e-9 relative)."""
+    from scipy.integrate import quad
+
+    from onboard.design.optimise.evaluate import spin_angle
+    from onboard.simulate.scenario import SpeedProfile
+
+    speed = SpeedProfile(**profile)
+    parameters = speed.engine_parameters()
+    for t in (0.05, 0.3, 0.9, 2.5, 4.0):
+        points = [p for p in (speed.start_time, speed.ramp_end_time) if 0 < p < t]
+        exact, _ = quad(speed.speed, 0.0, t, points=points or None, epsabs=0, epsrel=1e-12)
+        assert spin_angle(parameters, t) == pytest.approx(exact, rel=1e-9)
+
+
+def test_settle_meets_the_shock_at_the_full_runs_phase(tmp_path):
+    """Shock 1 (80 ms window) started 0.3 s before it (with the spin angle of the full run)
+    against the run from 0: the same peaks within 1 % (measured over shocks 1 - 3: DE 145.6
+    against 145.8 N, NDE 155.1 both; the unbalance response is not quite settled after 0.3 s).
+    Started with the spin angle 0 instead (the unbalance phase shifted by Omega 0.7 s), the
+    shock-1 DE peak is 101.4 N against 145.8 N (measured), far outside."""
+    from onboard.design.optimise.evaluate import Evaluator
+
+    def peaks(case):
+        ev = Evaluator(load_problem(_problem(tmp_path, case)), linear=False)
+        return ev.transient(ev.baseline)[0]
+    text = 'end = "1.1 s"\nshock_windows = "80 ms"\n'
+    full, settled = peaks(text), peaks(text + 'settle = "0.3 s"\n')
+    assert full["peak_contact_load.shock.DE"] > 100.0
+    for tdb in ("DE", "NDE"):
+        key = f"peak_contact_load.shock.{tdb}"
+        assert settled[key] == pytest.approx(full[key], rel=0.01)

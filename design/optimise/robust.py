@@ -23,6 +23,10 @@ A problem file's ``[robust]`` table declares the perturbations and the statistic
     name = "tdb.DE.friction_dry"
     values = [0.2, 0.3]
 
+    [[robust.perturbations]]       # the unbalance phase (rad; units accepted)
+    name = "unbalances.disc.phase"
+    values = ["0 deg", "120 deg", "240 deg"]
+
 Each perturbation is a p entry of the built systems (``System.parameter_names``: e.g.
 ``tdb.DE.friction_dry``, ``unbalances.disc.phase``, ``controllers.C.accelerometer.delay``
 with the accelerometer model) or ``tdb_clearance_tolerance[.NAME]``; its values are SI (or

@@ -16,7 +16,15 @@ Objective terms (seed 4.3: the quantities the shaker tests report):
 
 * ``peak_contact_load``  peak TDB normal force f_n (N, output ``contact_force_normal``);
 * ``peak_displacement``  peak radial displacement sqrt(x^2 + z^2) (m) at an output station;
-* ``control_effort``     RMS of the control currents of all action lines over the window (A).
+* ``control_effort``     RMS of the control currents of all action lines over the window (A);
+* ``rms_contact_load``   RMS of a TDB's f_n over the windows' samples (N): sqrt(mean f_n^2),
+  the time RMS for the uniform output step;
+* ``contact_impulse``    integral of a TDB's f_n dt over the windows (N s), trapezoidal rule
+  on the output samples of each window, summed over the windows.
+
+Every term is taken over the load case's scoring windows only (``series`` holds their
+samples, window after window, and ``segments``, the sample range of each window), so a
+start-up transient before the first window never enters it.
 """
 
 from __future__ import annotations
@@ -77,13 +85,27 @@ def radial(x, z, regularisation: float = 0.0):
     return np.sqrt(np.asarray(x) ** 2 + np.asarray(z) ** 2 + regularisation ** 2)
 
 
+def window_samples(t, windows) -> tuple[np.ndarray, list]:
+    """(indices of the samples of ``t`` inside the windows ((t0, t1), ...) s, window after
+    window; segments: the (first, last + 1) positions of each window in those indices).
+    A sample at a window's edge belongs to it (1e-12 s slack for the float times)."""
+    t = np.asarray(t, dtype=float)
+    picks, segments, count = [], [], 0
+    for t0, t1 in windows:
+        index = np.flatnonzero((t >= t0 - 1e-12) & (t <= t1 + 1e-12))
+        segments.append((count, count + len(index)))
+        count += len(index)
+        picks.append(index)
+    return (np.concatenate(picks) if picks else np.zeros(0, int)), segments
+
+
 def objective_samples(objective, series: dict):
     """Samples over the window of the quantity whose peak (or RMS) the objective takes.
 
     ``series``: output name -> array (time, ...) restricted to the window, with
     ``"coords"`` giving {output name: {dim: labels}}."""
     coords = series["coords"]
-    if objective.kind == "peak_contact_load":
+    if objective.kind in ("peak_contact_load", "rms_contact_load", "contact_impulse"):
         tdbs = list(coords["contact_force_normal"]["tdb"])
         return series["contact_force_normal"][:, tdbs.index(objective.target)]
     if objective.kind == "peak_displacement":
@@ -96,16 +118,21 @@ def objective_samples(objective, series: dict):
 
 
 def true_value(objective, series: dict) -> float:
-    """The objective's exact value (true peak, or RMS for the control effort)."""
+    """The objective's exact value over the windows: the true peak, the RMS (control
+    effort, contact load) or the time integral (contact impulse)."""
     samples = np.asarray(objective_samples(objective, series), dtype=float)
-    if objective.kind == "control_effort":
+    if objective.kind in ("control_effort", "rms_contact_load"):
         return float(np.sqrt(np.mean(samples ** 2)))
+    if objective.kind == "contact_impulse":
+        time = np.asarray(series["time"], dtype=float)
+        segments = series.get("segments") or [(0, len(time))]
+        return float(sum(np.trapezoid(samples[a:b], time[a:b]) for a, b in segments if b - a > 1))
     return float(np.max(samples))
 
 
 def missing_target(objective, coords) -> str | None:
     """Why the objective's target is not in a load case's outputs (None when it is)."""
-    if objective.kind == "peak_contact_load":
+    if objective.kind in ("peak_contact_load", "rms_contact_load", "contact_impulse"):
         names = list(coords.get("contact_force_normal", {}).get("tdb", []))
         return None if objective.target in names else f"a TDB of the load case ({', '.join(names) or 'none'})"
     if objective.kind == "peak_displacement":

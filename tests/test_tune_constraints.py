@@ -102,3 +102,27 @@ def test_current_headroom_and_transient_constraints_by_hand():
     assert cons.saturation_constraint(np.array([0.2, -1.3, 0.5]), 1.0) == pytest.approx(0.3)
     assert cons.amb_capacity_constraint(np.array([-50.0, 100.0]), 200.0) == pytest.approx(-0.5)
     assert cons.tdb_capacity_constraint(np.array([0.0, 410.0]), 8200.0) == pytest.approx(-0.95)
+
+
+def test_current_headroom_ranges():
+    """Bias 1 A in [0, 3] A: no coil clipped for |i_c| <= 1 A; the driven coil reaches the
+    amplifier's 3 A at |i_c| = 2 A (the other coil already cut off at 0 A)."""
+    from onboard.design.optimise.constraints import current_headroom
+    assert current_headroom(1.0, 0.0, 3.0) == 1.0
+    assert current_headroom(1.0, 0.0, 3.0, "amplifier_maximum") == 2.0
+    assert current_headroom(2.5, 0.0, 3.0, "both_coils") == 0.5
+
+
+def test_current_range_field(tmp_path):
+    from onboard.errors import InputError
+    from onboard.design.optimise.problem import load_problem
+    from tune_problems import rig_problem, variable, shock_case, objective
+    text = rig_problem(variable("controllers.augmented_pid.proportional_gain", "1900 A/m", "2700 A/m"),
+                       shock_case(), objective("peak_contact_load", "100 N", tdb="DE"))
+    for value, expected in (('"amplifier_maximum"', "amplifier_maximum"), (None, "both_coils")):
+        f = tmp_path / "p.toml"
+        f.write_text(text + "[constraints]\n" + (f"current_range = {value}\n" if value else ""))
+        assert load_problem(f).constraints.current_range == expected
+    f.write_text(text + '[constraints]\ncurrent_range = "upper"\n')
+    with pytest.raises(InputError, match="current_range"):
+        load_problem(f)

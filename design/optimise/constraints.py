@@ -131,10 +131,14 @@ def _number_or_symbol(value):
     return value if isinstance(value, (casadi.SX, casadi.MX)) else float(value)
 
 
-def current_headroom(bias_current, current_min, current_max):
-    """Largest |i_c| (A) with both coil currents I0 -/+ i_c inside [i_min, i_max]. Numbers
-    give a float; CasADi symbols (a limit that is a design variable in the differentiable
-    path, design.optimise.transient_gradient) give an expression."""
+def current_headroom(bias_current, current_min, current_max, current_range="both_coils"):
+    """Largest |i_c| (A) with both coil currents I0 -/+ i_c inside [i_min, i_max]
+    (``current_range`` "both_coils"), or with the driven coil I0 + |i_c| at most i_max
+    ("amplifier_maximum": the other coil may be cut off at i_min). Numbers give a float;
+    CasADi symbols (a limit that is a design variable in the differentiable path,
+    design.optimise.transient_gradient) give an expression."""
+    if current_range == "amplifier_maximum":
+        return _number_or_symbol(current_max - bias_current)
     return _number_or_symbol(casadi.fmin(bias_current - current_min, current_max - bias_current))
 
 

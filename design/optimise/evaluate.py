@@ -372,7 +372,8 @@ class Evaluator:
                 for j, (amb, line) in enumerate(self.lines):
                     headroom = cons.current_headroom(self._limit(amb, "bias_current", overrides),
                                                      self._limit(amb, "current_min", overrides),
-                                                     self._limit(amb, "current_max", overrides))
+                                                     self._limit(amb, "current_max", overrides),
+                                                     c.current_range)
                     values_g.append(math.inf if s is None else
                                     cons.saturation_constraint(s["control_current"][:, j], headroom))
                 g[f"current_saturation.{case.name}"] = max(values_g) if values_g else -1.0

@@ -210,6 +210,13 @@ class Constraints:
     current_saturation: bool = declare(_SWITCH)
     amb_load_capacity: bool = declare(_SWITCH)
     tdb_static_capacity: bool = declare(_SWITCH)
+    #: which coil-current range current_saturation checks (design.optimise.constraints.
+    #: current_headroom): "both_coils" = neither coil leaves [i_min, i_max] (no clipping at
+    #: all, |i_c| <= min(I0 - i_min, i_max - I0)); "amplifier_maximum" = the driven coil stays
+    #: below i_max while the other may switch off at i_min (|i_c| <= i_max - I0; the force law
+    #: eq. 2.17 with clipped currents models that cut-off)
+    current_range: str = declare(Spec("literal", "both_coils",
+                                      choices=("both_coils", "amplifier_maximum")))
     sensitivity_frequencies: tuple = (1.0, 5000.0, 1200)   # Hz, Hz, points (log grid)
     reported: tuple = ()              # constraint kinds computed and reported, not enforced
 
@@ -532,8 +539,8 @@ def _constraints(r: _Reader, c: dict) -> Constraints:
     zeta, peak = v["min_damping_ratio"], v["max_sensitivity"]
     return Constraints(grid, None if zeta is False else float(zeta),
                        None if peak is False else float(peak),
-                       *(v[key] is not False for key in switches), (f0, f1, freq[2]),
-                       tuple(reported))
+                       *(v[key] is not False for key in switches), v["current_range"],
+                       (f0, f1, freq[2]), tuple(reported))
 
 
 def _gradient(r: _Reader, d: dict) -> Gradient:

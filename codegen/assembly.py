@@ -254,10 +254,11 @@ def _scatter(target: dict, name: str, blocks, dofs, n_dof):
 GEOMETRIC_KEYS = ("K_geo_0", "K_geo_1", "K_geo_2")
 
 
-def _shaft_families(specs, n_dof, elements_api):
+def _shaft_families(specs, n_dof, elements_api, element="seed_hermite"):
     """(matrices, vectors, geometric units): the shaft elements' matrices and force vectors
     of eq. 2.4 scattered into the global DOFs, and per element its unit geometric
-    stiffnesses (K_geo_0, K_geo_1, K_geo_2), empty where the derivation gives none."""
+    stiffnesses (K_geo_0, K_geo_1, K_geo_2), empty where the derivation gives none.
+    ``element``: the formulation (a key of derivation.elements.SHAFT_ELEMENTS)."""
     blocks: dict = {}
     geometric_unit = []
     for spec in specs:
@@ -265,7 +266,7 @@ def _shaft_families(specs, n_dof, elements_api):
             length=spec.length, outer_diameter=spec.outer_diameter,
             inner_diameter=spec.inner_diameter, density=spec.density,
             young_modulus=spec.young_modulus, shear_modulus=spec.shear_modulus,
-            shear_coefficient=spec.shear_coefficient, position=spec.position)
+            shear_coefficient=spec.shear_coefficient, position=spec.position, element=element)
         geometric_unit.append([np.asarray(local[k], dtype=float) for k in GEOMETRIC_KEYS
                                if k in local])
         dofs = element_dofs(spec.first_node)
@@ -356,14 +357,16 @@ def _geometric_stiffness(specs, points, geometric_unit, thrust, n_dof) -> dict:
 
 def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
              extra_positions=(), snap_fraction=SNAP_FRACTION, thrust_position=None,
-             insert_nodes=True) -> AssembledRotor:
+             insert_nodes=True, shaft_element="seed_hermite") -> AssembledRotor:
     """Assemble the rotor. See the module docstring.
 
     ``discs``: objects/dicts with name, position, mass, diametral_inertia, polar_inertia;
     ``added_masses``: name, start, end, mass, diametral_inertia, polar_inertia;
     ``unbalances``: name, position (mass_radius and phase enter as parameters);
     ``thrust_position`` (m): axial reaction of the geometric stiffness (default: the
-    centre of mass); ``insert_nodes``: insert mesh nodes at the listed positions.
+    centre of mass); ``insert_nodes``: insert mesh nodes at the listed positions;
+    ``shaft_element``: the shaft element formulation, "seed_hermite" (Appendix A) or
+    "timoshenko" (consistent, derivation/shaft_timoshenko.py).
     """
     elements_api = _elements_module()
     discs, added_masses, unbalances = list(discs), list(added_masses), list(unbalances)
@@ -374,7 +377,8 @@ def assemble(sections, start=0.0, discs=(), added_masses=(), unbalances=(),
     insert += [float(_get(u, "position")) for u in unbalances]
     nodes, specs = build_mesh(sections, start, insert if insert_nodes else (), snap_fraction)
     n_dof = DOFS_PER_NODE * nodes.size
-    matrices, vectors, geometric_unit = _shaft_families(specs, n_dof, elements_api)
+    matrices, vectors, geometric_unit = _shaft_families(specs, n_dof, elements_api,
+                                                        shaft_element)
     points = _point_inertias(discs, added_masses, nodes)
     _add_points(points, nodes, n_dof, matrices, vectors, elements_api)
     unbalance_vectors = _unbalance_families(unbalances, nodes, n_dof, elements_api)
@@ -485,4 +489,5 @@ def assemble_model(model, extra_positions=(), **options) -> AssembledRotor:
             shear_coefficient=section.shear_coefficient))
     return assemble(sections, start=model.shaft.start, discs=model.discs,
                     added_masses=model.added_masses, unbalances=model.unbalances,
-                    extra_positions=extra_positions, **options)
+                    extra_positions=extra_positions, **{"shaft_element": model.shaft.element,
+                                                        **options})

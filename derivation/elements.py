@@ -61,6 +61,7 @@ from onboard.errors import InputError
 from .generated import coefficients as _coefficients
 from .generated import disc as _disc
 from .generated import shaft as _shaft
+from .generated import shaft_timoshenko as _shaft_timoshenko
 from .generated import unbalance as _unbalance
 
 #: matrix name -> the scalar (Python expression in the argument names of
@@ -70,6 +71,14 @@ MATRIX_COEFFICIENTS = dict(_coefficients.MATRIX_COEFFICIENTS)
 FORCE_COEFFICIENTS = dict(_coefficients.FORCE_COEFFICIENTS)
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
+
+#: shaft element formulations, name -> generated function (same arguments, same term names):
+#: "seed_hermite": Appendix A (Hermite functions in the kinetic energy, eq. A.33 - A.34; shear
+#: in the stiffness only; derivation/shaft.py); "timoshenko": the consistent element of Nelson
+#: (1980) / Friswell et al. (2010, ch. 5), shear-dependent shape functions in every term
+#: (derivation/shaft_timoshenko.py, docs/timoshenko_element.md)
+SHAFT_ELEMENTS = {"seed_hermite": _shaft.shaft_terms,
+                  "timoshenko": _shaft_timoshenko.shaft_timoshenko_terms}
 
 
 def _positive(field, value, unit, allow_zero=False):
@@ -94,13 +103,16 @@ def _finite(field, value, unit):
 
 
 def shaft(*, length, outer_diameter, inner_diameter=0.0, density, young_modulus,
-          shear_modulus, shear_coefficient, position=0.0):
+          shear_modulus, shear_coefficient, position=0.0, element="seed_hermite"):
     """Terms of a two-node Timoshenko shaft element (circular tube), dict name -> array.
 
     Parameters (SI): length l (m), outer/inner diameter (m), density rho (kg/m^3), Young
-    and shear moduli E, G (Pa), shear coefficient k_S (-), position y_i of node 1 (m).
+    and shear moduli E, G (Pa), shear coefficient k_S (-), position y_i of node 1 (m);
+    ``element``: the formulation, a key of :data:`SHAFT_ELEMENTS` (same term names).
     S = pi (D^2 - d^2)/4, I = pi (D^4 - d^4)/64 (diametral second moment of area).
     """
+    if not isinstance(element, str) or element not in SHAFT_ELEMENTS:
+        raise InputError(None, "shaft.element", element, "one of: " + ", ".join(SHAFT_ELEMENTS))
     length = _positive("shaft.length", length, "m")
     outer = _positive("shaft.outer_diameter", outer_diameter, "m")
     inner = _positive("shaft.inner_diameter", inner_diameter, "m", allow_zero=True)
@@ -109,7 +121,7 @@ def shaft(*, length, outer_diameter, inner_diameter=0.0, density, young_modulus,
                          f"less than the outer diameter {outer} m")
     area = math.pi * (outer**2 - inner**2) / 4
     area_moment = math.pi * (outer**4 - inner**4) / 64
-    return _shaft.shaft_terms(
+    return SHAFT_ELEMENTS[element](
         length, _positive("shaft.density", density, "kg/m^3"), area, area_moment,
         _positive("shaft.young_modulus", young_modulus, "Pa"),
         _positive("shaft.shear_modulus", shear_modulus, "Pa"),

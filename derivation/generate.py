@@ -12,7 +12,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import disc, naming, shaft, unbalance
+from . import disc, naming, shaft, shaft_timoshenko, unbalance
 
 GENERATED_DIR = Path(__file__).resolve().parent / "generated"
 
@@ -29,6 +29,8 @@ SymPy derivation in derivation/; regenerate with ``onboard derive`` and check wi
 
 ELEMENTS = {
     "shaft": (shaft, "Two-node Timoshenko shaft element on a moving base: matrices and force vectors."),
+    "shaft_timoshenko": (shaft_timoshenko, "Consistent two-node Timoshenko shaft element (shear-dependent shape "
+                         "functions in every term) on a moving base: matrices and force vectors."),
     "disc": (disc, "Rigid symmetric disc on a moving base: matrices and force vectors."),
     "unbalance": (unbalance, "Discrete unbalance on a moving base: force vectors."),
 }
@@ -48,12 +50,18 @@ def _element_source(key):
     module, title = ELEMENTS[key]
     terms, _ = module.derive()
     args = list(module.ARGUMENTS.values())
+    # local variables computed first from the arguments (e.g. the shear factor), if any
+    local_values = getattr(module, "LOCALS", ())
+    names = dict(module.ARGUMENTS)
+    names.update({symbol: name for symbol, name, _ in local_values})
     lines = [HEADER.format(title=title), "import numpy as np", "from numpy import cos, sin", "", ""]
     lines.append(f"def {key}_terms({', '.join(args)}):")
     lines.append(f'    """Named terms of the {key} element (see derivation.elements); arguments in SI units."""')
+    for _, name, expr in local_values:
+        lines.append(f"    {name} = {_source(_rename(expr, module.ARGUMENTS))}")
     lines.append("    out = {}")
     for name in sorted(terms):
-        mat = _rename(terms[name], module.ARGUMENTS)
+        mat = _rename(terms[name], names)
         rows = []
         for i in range(mat.rows):
             entries = ", ".join(_source(mat[i, j]) for j in range(mat.cols))

@@ -6,7 +6,8 @@ Layout of a model file (every table is optional unless marked; names are table k
     gravity = true                # default true (along -z of the base)
     [reduction]                   modes, damping_ratio          (eq. 2.5)
     [materials.NAME]              density, young_modulus, shear_modulus | poisson_ratio
-    [shaft]                       start (y of the first node); required
+    [shaft]                       start (y of the first node), element ("seed_hermite" or
+                                  "timoshenko", default "seed_hermite"); required
     [[shaft.sections]]            outer_diameter, inner_diameter, length, elements, material,
                                   shear_coefficient (default: Cowper's value for a tube)
     [discs.NAME]                  position and either mass, diametral_inertia, polar_inertia
@@ -254,7 +255,7 @@ def _shaft(c: _Context, data: dict) -> schema.Shaft:
     t = data.get("shaft", MISSING)
     if not isinstance(t, dict):
         raise c.error("shaft", t, "a table")
-    start = c.read(t, specs_of(schema.Shaft), "shaft", skip=("sections",))["start"]
+    shaft_values = c.read(t, specs_of(schema.Shaft), "shaft", skip=("sections",))
     sections = []
     for s, p in c.array_of_tables(t, "sections", "shaft",
                                   "a non-empty array of [[shaft.sections]] tables"):
@@ -264,7 +265,7 @@ def _shaft(c: _Context, data: dict) -> schema.Shaft:
             values["shear_coefficient"] = cowper_shear_coefficient(
                 material.poisson_ratio, values["inner_diameter"] / values["outer_diameter"])
         sections.append(schema.ShaftSection(**values))
-    return schema.Shaft(tuple(sections), start)
+    return schema.Shaft(tuple(sections), **shaft_values)
 
 
 def _disc(c: _Context, name: str, t: dict, p: str) -> schema.Disc:

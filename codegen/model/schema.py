@@ -39,6 +39,7 @@ from typing import Any, Mapping
 
 from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, REQUIRED, Spec, bound, choice, declare,
                                     integer, is_parameter, quantity, spec_of, text)
+from onboard.derivation.elements import SHAFT_ELEMENTS
 
 LINEAR = "linear"
 NONLINEAR = "nonlinear"
@@ -87,6 +88,10 @@ class Shaft:
 
     sections: tuple[ShaftSection, ...]
     start: float = quantity("length", default=0.0)  # m
+    #: element formulation of every section (derivation.elements.SHAFT_ELEMENTS):
+    #: "seed_hermite" (Appendix A, the default for now) or "timoshenko" (consistent element,
+    #: shear-dependent shape functions in every term; docs/timoshenko_element.md)
+    element: str = choice(tuple(SHAFT_ELEMENTS), default="seed_hermite")
 
     @property
     def length(self) -> float:

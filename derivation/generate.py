@@ -37,12 +37,14 @@ ELEMENTS = {
 
 
 def _rename(expr, arguments):
-    return expr.subs({sym: sp.Symbol(name, real=True) for sym, name in arguments.items()},
-                     simultaneous=True)
+    # xreplace: an exact symbol-for-symbol swap (subs' simultaneous substitution gives the
+    # same tree and took most of the time on the large entries)
+    return expr.xreplace({sym: sp.Symbol(name, real=True) for sym, name in arguments.items()})
 
 
-def _source(expr):
-    text = sp.sstr(sp.factor(expr) if expr != 0 else expr)
+def _source(expr, form=sp.factor):
+    """Python text of one entry; ``form`` the canonical form (a module's SOURCE_FORM)."""
+    text = sp.sstr(form(expr) if expr != 0 else expr)
     return text
 
 
@@ -59,15 +61,16 @@ def _element_source(key):
     lines.append(f'    """Named terms of the {key} element (see derivation.elements); arguments in SI units."""')
     for _, name, expr in local_values:
         lines.append(f"    {name} = {_source(_rename(expr, module.ARGUMENTS))}")
+    form = getattr(module, "SOURCE_FORM", sp.factor)
     lines.append("    out = {}")
     for name in sorted(terms):
         mat = _rename(terms[name], names)
         rows = []
         for i in range(mat.rows):
-            entries = ", ".join(_source(mat[i, j]) for j in range(mat.cols))
+            entries = ", ".join(_source(mat[i, j], form) for j in range(mat.cols))
             rows.append(f"        [{entries}],")
         if mat.cols == 1:
-            entries = ", ".join(_source(mat[i, 0]) for i in range(mat.rows))
+            entries = ", ".join(_source(mat[i, 0], form) for i in range(mat.rows))
             lines.append(f"    out[{name!r}] = np.array([{entries}], dtype=float)")
         else:
             lines.append(f"    out[{name!r}] = np.array([")

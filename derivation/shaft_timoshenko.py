@@ -97,8 +97,31 @@ def _moment(a, power):
     return (n[a, :].T * s**power).applyfunc(integrate)
 
 
-def _simplify(expr):
-    return sp.factor(sp.cancel(expr))
+def _form(numerator, power):
+    """numerator / (1 + Phi)^power in a cheap canonical form: sum_j m_j P_j(Phi) /
+    (1 + Phi)^k with m_j the monomials free of Phi, each P_j factored (univariate) and the
+    factors (1 + Phi) common to all P_j cancelled (a multivariate sympy.factor of every
+    entry would take most of `onboard derive`)."""
+    numerator = sp.expand(numerator)
+    if numerator == 0:
+        return sp.Integer(0)
+    groups: dict = {}
+    for term in sp.Add.make_args(numerator):
+        free, with_phi = term.as_independent(Phi)
+        number, monomial = free.as_coeff_Mul()
+        groups[monomial] = groups.get(monomial, 0) + number * with_phi
+    polys = {m: sp.Poly(p, Phi) for m, p in groups.items()}
+    divisor = sp.Poly(1 + Phi, Phi)
+    while power > 0 and all(p.rem(divisor).is_zero for p in polys.values()):
+        polys = {m: p.quo(divisor) for m, p in polys.items()}
+        power -= 1
+    total = sum(m * sp.factor(p.as_expr()) for m, p in polys.items())
+    return total / (1 + Phi) ** power
+
+
+#: the generator prints the entries as they are (derivation/generate.py)
+def SOURCE_FORM(expr):  # noqa: N802 (a module attribute read by generate.py)
+    return expr
 
 
 def _integral_matrix(density):
@@ -108,7 +131,7 @@ def _integral_matrix(density):
         for b in range(4):
             if density[a, b] != 0:
                 out += density[a, b] * _pair_integral(a, b)
-    return (out / (1 + Phi) ** 2).applyfunc(_simplify)
+    return out.applyfunc(lambda e: _form(e, 2))
 
 
 def _integral_vector(density):
@@ -119,7 +142,7 @@ def _integral_vector(density):
             continue
         for (power,), coeff in sp.Poly(sp.expand(density[a]), s).terms():
             out += coeff * _moment(a, power)
-    return (out / (1 + Phi)).applyfunc(_simplify)
+    return out.applyfunc(lambda e: _form(e, 1))
 
 
 def _to_element(plane_matrix):
@@ -140,8 +163,8 @@ def stiffness():
     for i in range(4):
         for j in range(4):
             dens = n_b[i].diff(s) * n_b[j].diff(s) + 12 * Phi / l**2 * n_shear[i] * n_shear[j]
-            plane[i, j] = E * I * integrate(dens) / (1 + Phi) ** 2
-    return _to_element(plane).applyfunc(_simplify)
+            plane[i, j] = E * I * integrate(dens)
+    return _to_element(plane).applyfunc(lambda e: _form(e, 2))
 
 
 def geometric_stiffness(power):
@@ -150,7 +173,7 @@ def geometric_stiffness(power):
     du, dw = n[0, :].diff(s), n[1, :].diff(s)
     weight = (s / l) ** power
     out = (weight * (du.T * du + dw.T * dw)).applyfunc(integrate)
-    return (out / (1 + Phi) ** 2).applyfunc(_simplify)
+    return out.applyfunc(lambda e: _form(e, 2))
 
 
 @lru_cache(maxsize=None)

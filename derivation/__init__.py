@@ -11,6 +11,8 @@ Modules (one concept each):
 - ``lagrange``: Lagrange's equations (eq. 2.2) and their sorting into named terms.
 - ``shape_functions``: Hermite (eq. A.33 - A.34) and interdependent Timoshenko functions.
 - ``section``, ``shaft``, ``disc``, ``unbalance``: the symbolic element terms.
+- ``shaft_timoshenko``: the consistent Timoshenko shaft element (shear-dependent shape
+  functions in every term; ``[shaft] element = "timoshenko"``, docs/timoshenko_element.md).
 - ``naming``: names of the terms (eq. 2.4 / A.1) from the base-motion monomials.
 - ``generate``: writes / checks ``derivation/generated`` and the LaTeX listing
   (``onboard derive``, ``--check``, ``--latex``).

@@ -403,6 +403,9 @@ def load(tmp_path, element_line):
 def test_model_file_chooses_the_element(tmp_path):
     from onboard.codegen.assembly import assemble_model
 
+    from onboard.codegen.model import schema
+
+    assert schema.SHAFT_ELEMENTS == tuple(elements.SHAFT_ELEMENTS)
     default = load(tmp_path, "")
     chosen = load(tmp_path, 'element = "timoshenko"')
     assert default.shaft.element == "seed_hermite" and chosen.shaft.element == "timoshenko"

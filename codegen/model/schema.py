@@ -39,11 +39,14 @@ from typing import Any, Mapping
 
 from onboard.codegen.fields import (NONNEGATIVE, OPTIONAL, REQUIRED, Spec, bound, choice, declare,
                                     integer, is_parameter, quantity, spec_of, text)
-from onboard.derivation.elements import SHAFT_ELEMENTS
 
 LINEAR = "linear"
 NONLINEAR = "nonlinear"
 FORCE_LAWS = (LINEAR, NONLINEAR)
+
+#: shaft element formulations: the keys of derivation.elements.SHAFT_ELEMENTS (not imported
+#: here, to keep loading a model file light; tests/test_timoshenko_element.py checks)
+SHAFT_ELEMENTS = ("seed_hermite", "timoshenko")
 
 FILTER_KINDS = ("low_pass", "first_order_lag", "lead_lag", "notch", "transfer_function")
 
@@ -91,7 +94,7 @@ class Shaft:
     #: element formulation of every section (derivation.elements.SHAFT_ELEMENTS):
     #: "seed_hermite" (Appendix A, the default for now) or "timoshenko" (consistent element,
     #: shear-dependent shape functions in every term; docs/timoshenko_element.md)
-    element: str = choice(tuple(SHAFT_ELEMENTS), default="seed_hermite")
+    element: str = choice(SHAFT_ELEMENTS, default="seed_hermite")
 
     @property
     def length(self) -> float:

@@ -37,8 +37,12 @@ from functools import lru_cache
 import sympy as sp
 
 from . import naming, section
-from .shaft import ARGUMENTS, E, G, I, S, k_S, rho, y_i  # noqa: F401  (ARGUMENTS: generate.py)
+from .shaft import ARGUMENTS as _SEED_ARGUMENTS
+from .shaft import E, G, I, S, k_S, rho, y_i
 from .shape_functions import integrate, l, s, timoshenko_plane
+
+#: the generated function's arguments: the seed element's, so both have one signature
+ARGUMENTS = _SEED_ARGUMENTS
 
 #: shear factor Phi = 12 E I / (k_S G S l^2) (-) of Nelson (1980) and Friswell et al. (2010, ch. 5)
 Phi = sp.Symbol("Phi", nonnegative=True)
@@ -46,7 +50,7 @@ Phi = sp.Symbol("Phi", nonnegative=True)
 #: local variables of the generated function: (symbol, name, expression in the arguments)
 LOCALS = ((Phi, "shear_factor", 12 * E * I / (k_S * G * S * l**2)),)
 
-#: plane DOF order (v1, beta1, v2, beta2) -> (element DOF, sign of v, sign of beta) per row
+#: plane DOF k of (v1, beta1, v2, beta2) -> (element DOF, sign): plane value = sign * element DOF
 _PLANE_W = ((1, 1), (2, 1), (5, 1), (6, 1))          # (w1, theta1, w2, theta2)
 _PLANE_U = ((0, 1), (3, -1), (4, 1), (7, -1))         # (u1, -phi1, u2, -phi2)
 

@@ -415,7 +415,7 @@ def test_model_file_chooses_the_element(tmp_path):
                            young_modulus=211e9, shear_modulus=81.2e9,
                            shear_coefficient=section.shear_coefficient, element="timoshenko")
     rotor = assemble_model(chosen)
-    np.testing.assert_allclose(rotor.matrices["M"][:8, :8][:4, :4], local["M"][:4, :4], rtol=1e-12)
+    np.testing.assert_allclose(rotor.matrices["M"][:4, :4], local["M"][:4, :4], rtol=1e-12)
     assert not np.allclose(assemble_model(default).matrices["M"][:4, :4], local["M"][:4, :4],
                            rtol=1e-6)
     with pytest.raises(InputError) as error:

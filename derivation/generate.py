@@ -12,7 +12,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from . import disc, naming, shaft, unbalance
+from . import disc, naming, shaft, shaft_timoshenko, unbalance
 
 GENERATED_DIR = Path(__file__).resolve().parent / "generated"
 
@@ -29,18 +29,22 @@ SymPy derivation in derivation/; regenerate with ``onboard derive`` and check wi
 
 ELEMENTS = {
     "shaft": (shaft, "Two-node Timoshenko shaft element on a moving base: matrices and force vectors."),
+    "shaft_timoshenko": (shaft_timoshenko, "Consistent two-node Timoshenko shaft element (shear-dependent shape "
+                         "functions in every term) on a moving base: matrices and force vectors."),
     "disc": (disc, "Rigid symmetric disc on a moving base: matrices and force vectors."),
     "unbalance": (unbalance, "Discrete unbalance on a moving base: force vectors."),
 }
 
 
 def _rename(expr, arguments):
-    return expr.subs({sym: sp.Symbol(name, real=True) for sym, name in arguments.items()},
-                     simultaneous=True)
+    # xreplace: an exact symbol-for-symbol swap (subs' simultaneous substitution gives the
+    # same tree and took most of the time on the large entries)
+    return expr.xreplace({sym: sp.Symbol(name, real=True) for sym, name in arguments.items()})
 
 
-def _source(expr):
-    text = sp.sstr(sp.factor(expr) if expr != 0 else expr)
+def _source(expr, form=sp.factor):
+    """Python text of one entry; ``form`` the canonical form (a module's SOURCE_FORM)."""
+    text = sp.sstr(form(expr) if expr != 0 else expr)
     return text
 
 
@@ -48,18 +52,25 @@ def _element_source(key):
     module, title = ELEMENTS[key]
     terms, _ = module.derive()
     args = list(module.ARGUMENTS.values())
+    # local variables computed first from the arguments (e.g. the shear factor), if any
+    local_values = getattr(module, "LOCALS", ())
+    names = dict(module.ARGUMENTS)
+    names.update({symbol: name for symbol, name, _ in local_values})
     lines = [HEADER.format(title=title), "import numpy as np", "from numpy import cos, sin", "", ""]
     lines.append(f"def {key}_terms({', '.join(args)}):")
     lines.append(f'    """Named terms of the {key} element (see derivation.elements); arguments in SI units."""')
+    for _, name, expr in local_values:
+        lines.append(f"    {name} = {_source(_rename(expr, module.ARGUMENTS))}")
+    form = getattr(module, "SOURCE_FORM", sp.factor)
     lines.append("    out = {}")
     for name in sorted(terms):
-        mat = _rename(terms[name], module.ARGUMENTS)
+        mat = _rename(terms[name], names)
         rows = []
         for i in range(mat.rows):
-            entries = ", ".join(_source(mat[i, j]) for j in range(mat.cols))
+            entries = ", ".join(_source(mat[i, j], form) for j in range(mat.cols))
             rows.append(f"        [{entries}],")
         if mat.cols == 1:
-            entries = ", ".join(_source(mat[i, 0]) for i in range(mat.rows))
+            entries = ", ".join(_source(mat[i, 0], form) for i in range(mat.rows))
             lines.append(f"    out[{name!r}] = np.array([{entries}], dtype=float)")
         else:
             lines.append(f"    out[{name!r}] = np.array([")

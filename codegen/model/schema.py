@@ -44,6 +44,10 @@ LINEAR = "linear"
 NONLINEAR = "nonlinear"
 FORCE_LAWS = (LINEAR, NONLINEAR)
 
+#: shaft element formulations: the keys of derivation.elements.SHAFT_ELEMENTS (not imported
+#: here, to keep loading a model file light; tests/test_timoshenko_element.py checks)
+SHAFT_ELEMENTS = ("seed_hermite", "timoshenko")
+
 FILTER_KINDS = ("low_pass", "first_order_lag", "lead_lag", "notch", "transfer_function")
 
 
@@ -87,6 +91,10 @@ class Shaft:
 
     sections: tuple[ShaftSection, ...]
     start: float = quantity("length", default=0.0)  # m
+    #: element formulation of every section (derivation.elements.SHAFT_ELEMENTS):
+    #: "seed_hermite" (Appendix A, the default for now) or "timoshenko" (consistent element,
+    #: shear-dependent shape functions in every term; docs/timoshenko_element.md)
+    element: str = choice(SHAFT_ELEMENTS, default="seed_hermite")
 
     @property
     def length(self) -> float:

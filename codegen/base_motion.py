@@ -448,8 +448,10 @@ class Accelerogram(Motion):
 
 def _csv_text(path: Path) -> str:
     """The text of a CSV file (one-line InputError when unreadable or not UTF-8)."""
+    from onboard.codegen.limits import read_bounded
+
     try:
-        return path.read_bytes().decode("utf-8")
+        return read_bounded(path).decode("utf-8")   # codegen.limits: the record size cap
     except OSError as exc:
         raise InputError(str(path), "<file>", str(path),
                          f"a readable CSV file ({exc.strerror})") from None

@@ -13,12 +13,15 @@ Errors are one line, ``InputError(file, field, value, expected)``.
 
 from __future__ import annotations
 
+import os
+import re
 from pathlib import Path
 
 from onboard.codegen.base_motion import (NAME_SPEC, TRANSLATIONS, Accelerogram, Constant, Motion,
                                          ShockTrain, Sine, check_period, read_accelerogram)
 from onboard.errors import InputError
 from onboard.codegen.fields import OPTIONAL, Spec, bound, check_value, read_table, specs_of
+from onboard.codegen.limits import check_count, check_record_file
 
 TYPES = ("sine", "shock", "constant", "accelerogram")
 _TYPE = Spec("choice", choices=TYPES)
@@ -55,6 +58,8 @@ def motion_from_table(table: dict, *, file=None, path: str = "base_motion[0]",
     values = read_table(table, specs, file=file, path=path, skip=("type", "name", "component"))
     if kind == "constant":
         return Constant(name, component, **values)
+    check_count("events", values["count"], file=file, field=f"{path}.count",
+                shown=table.get("count"))
     values.setdefault("period", max(values["duration"], 1.0))
     check_period(values["count"], values["period"], values["duration"], file=file,
                  field=f"{path}.period", raw=table.get("period"))
@@ -77,11 +82,36 @@ def _sine(table, name, component, kinds, file, path) -> Sine:
 
 
 def _accelerogram(table, name, file, path, base_dir) -> Accelerogram:
-    """A recorded CSV (path relative to the scenario file) and its declared scale and start."""
+    """A recorded CSV (path relative to the scenario file) and its declared scale and start.
+    The record is checked before it is read (:func:`codegen.limits.check_record_file`: a
+    regular file within the size cap); ``file = ""`` is refused as an empty name. A record
+    outside the project (neither under the scenario's directory nor under the working
+    directory) may be read, but an error in it never shows its text (:func:`_foreign`)."""
+    raw = table.get("file")
+    if isinstance(raw, str) and not raw.strip():
+        raise InputError(file, f"{path}.file", '""',
+                         "a non-empty CSV file name (relative to the scenario)")
     specs = dict(file=_FILE, **specs_of(Accelerogram, exclude=("name",)), baseline_order=_BASELINE)
     values = read_table(table, specs, file=file, path=path, skip=("type", "name"))
     record = values["file"]
     record_path = (base_dir / record) if base_dir is not None else Path(record)
-    return read_accelerogram(record_path, name=name, scale=values["scale"],
-                             start_time=values["start_time"],
-                             baseline_order=values.get("baseline_order"))
+    check_record_file(record_path, file=file, field=f"{path}.file")
+    try:
+        return read_accelerogram(record_path, name=name, scale=values["scale"],
+                                 start_time=values["start_time"],
+                                 baseline_order=values.get("baseline_order"))
+    except InputError as error:
+        if not _foreign(record_path, base_dir):
+            raise
+        field = re.sub(r" \(.*?\)", "", error.field)      # "column 2 (LABEL)": LABEL is file text
+        raise InputError(error.file, field, "<not shown: the record is outside the scenario's "
+                         "directory and the working directory>", error.expected) from None
+
+
+def _foreign(record_path: Path, base_dir: Path | None) -> bool:
+    """Whether a record lies outside the project: neither under the scenario's directory
+    nor under the current working directory (symbolic links resolved). Its text is then not
+    echoed in error messages (a scenario naming ``/etc/passwd`` printed its first line)."""
+    target = Path(os.path.realpath(record_path))
+    roots = [Path.cwd()] + ([base_dir] if base_dir is not None else [])
+    return not any(target.is_relative_to(os.path.realpath(root)) for root in roots)

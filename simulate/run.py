@@ -24,7 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from onboard.codegen.compile import compile_system
+from onboard.codegen.limits import check_count
 from onboard.errors import InputError
+
+from .caps import memory_estimate, output_width
 
 from .integrate import Integrator, SolverSettings
 from .prepared import DEFAULT_STATE_LIMIT, refuse_unread
@@ -115,6 +118,10 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
         vector = np.full(system.nx, float(limit))
         vector[[i for i, n in enumerate(system.state_names) if n == "spin_angle"]] = math.inf
         settings = dataclasses.replace(settings, state_limit=vector)
+    ny = output_width(system)
+    check_count("output_bytes", memory_estimate(t_out.size, system.nx, ny, include_states),
+                field="output_times", shown=f"{t_out.size} samples x ({system.nx} states, "
+                                            f"{ny} outputs)")
     p = system.parameter_vector(parameters or {})
     refuse_unread(system, p)
     x0 = system.state_initial.copy() if x0 is None else np.asarray(x0, dtype=float)
@@ -139,6 +146,7 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
         "n_steps": totals["n_steps"], "n_rejected": totals["n_rejected"],
         "n_rhs": totals["n_rhs"], "n_chunks": totals["chunks"],
     }
+    attrs.update(build_provenance(library))
     attrs.update(attributes or {})
     dataset = build_dataset(t, y, system.output_layout, x=x if include_states else None,
                             state_names=system.state_names if include_states else None,
@@ -156,13 +164,56 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
                      stats=totals)
 
 
+#: a model file up to this size (bytes) is copied into the results (attribute model_text)
+MODEL_TEXT_LIMIT = 64 * 1024
+#: environment variables that set the thread count of OpenMP and the BLAS libraries
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                    "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMEXPR_NUM_THREADS")
+
+
+def thread_settings() -> dict:
+    """The thread settings of this process: the variables of :data:`THREAD_VARIABLES` (""
+    when unset), the CPU count and the CPUs this process may run on. The modal basis comes
+    from LAPACK, whose threaded kernels sum in another order with another thread count
+    (docs/reliability.md: OMP_NUM_THREADS 1 vs 2 moved the basis by 2.4e-10 relative)."""
+    import os
+
+    out = {name: os.environ.get(name, "") for name in THREAD_VARIABLES}
+    out["cpu_count"] = os.cpu_count()
+    if hasattr(os, "sched_getaffinity"):
+        out["cpus_usable"] = len(os.sched_getaffinity(0))
+    return out
+
+
+def build_provenance(library) -> dict:
+    """Results attributes of how the right-hand side was built and run: the compiler (path
+    and ``--version`` first line, from the library's manifest), its flags (e.g.
+    ``-march=native``: the numbers may differ on another CPU) and the thread settings."""
+    manifest = getattr(library, "manifest", None) or {}
+    if library.compiled:
+        compiler = manifest.get("compiler") or library.compiler or ""
+        version = manifest.get("compiler_version", "")
+        flags = list(manifest.get("flags") or library.flags)
+    else:
+        compiler, version, flags = "none (CasADi Functions evaluated directly)", "", []
+    return {"compiler": compiler, "compiler_version": version, "compiler_flags": flags,
+            "threads": thread_settings()}
+
+
 def provenance(simulation, path) -> dict:
-    """Results-file attributes of a scenario file's run: the scenario's, its text and the
-    model file's hash."""
+    """Results-file attributes of a scenario file's run: the scenario's, its text, the
+    model file's full SHA-256 (``model_file_hash``) and, when the model file is smaller than
+    :data:`MODEL_TEXT_LIMIT`, its text (``model_text``; else the attribute says its size)."""
     attributes = dict(simulation.scenario.attributes())
+    model_file = simulation.scenario.model_file
     attributes.update({"scenario": Path(path).read_text(),
                        "scenario_name": simulation.scenario.name,
-                       "model_file_hash": file_hash(simulation.scenario.model_file)})
+                       "model_file_hash": file_hash(model_file)})
+    if model_file:
+        data = Path(model_file).read_bytes()
+        attributes["model_text"] = (data.decode("utf-8") if len(data) < MODEL_TEXT_LIMIT else
+                                    f"<not copied: {len(data)} bytes, at least "
+                                    f"{MODEL_TEXT_LIMIT} (see model_file and model_file_hash)>")
     return attributes
 
 
@@ -172,7 +223,9 @@ def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | No
     or use ``simulation``, prepared from that file), integrate from its initial state and
     return the :class:`RunResult` (written to ``out`` if given). The state history is left
     out of the results by default (49 states at 10 kHz are 3.9 MB per simulated second);
-    ``final_state`` is always there."""
+    ``final_state`` is always there. A diverged run's hint names the likeliest cause
+    (:func:`simulate.divergence.closed_loop_hint`)."""
+    from .divergence import name_the_cause
     from .prepared import prepare
 
     if simulation is None:
@@ -180,5 +233,10 @@ def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | No
                              else settings.method == "cvodes")
     if settings is not None and np.all(np.asarray(settings.state_limit) == math.inf):
         settings = dataclasses.replace(settings, state_limit=DEFAULT_STATE_LIMIT)
-    return simulation.run(out=out, progress=progress, include_states=include_states,
-                          attributes=provenance(simulation, path), settings=settings)
+    result = simulation.run(progress=progress, include_states=include_states,
+                            attributes=provenance(simulation, path), settings=settings)
+    if result.status == "diverged":
+        name_the_cause(result, simulation)
+    if out:
+        result.path = write_netcdf(result.dataset, out)
+    return result

@@ -47,6 +47,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from onboard.errors import InputError
+from onboard.codegen.model.checks import check_parts
 from onboard.codegen.fields import (MISSING_TEXT, NONNEGATIVE, OPTIONAL, POSITIVE, REQUIRED,
                                     Spec, bound, check_keys, check_value, read_table,
                                     read_toml_file, specs_of)
@@ -189,6 +190,7 @@ def model_from_dict(data: dict, *, file: str | None = None, file_hash: str = "")
     bearings = tuple(_linear_bearing(c, n, t, p) for n, t, p in c.named_tables(data, "linear_bearings"))
     tdb_tables = {n: MappingProxyType(dict(t)) for n, t, _ in c.named_tables(data, "tdb")}
     _check_tdbs(c, tdb_tables, ambs)
+    check_parts(file, c.shaft, ambs, tdb_tables)   # codegen/model/checks.py (issue 17 item 7)
     reduction = _reduction(c, data)
     used = {line.controller for amb in ambs for line in amb.action_lines}
     for cname in controllers:

@@ -245,6 +245,11 @@ def parse_tdb(name: str, table: Mapping[str, Any], file=None) -> TdbConfig:
     values = _read(table, specs, file, where, skip=("ball_bearing",))
     if math.isnan(values["inner_race_radius"]):
         values["inner_race_radius"] = values["rotor_radius"] + values["clearance"]
+    elif not values["inner_race_radius"] > values["rotor_radius"]:
+        # the race's bore is around the rotor (R_ir ~ R_rotor + clearance, docs/tdb.md)
+        raise InputError(file, f"{where}.inner_race_radius", table.get("inner_race_radius"),
+                         f"a radius larger than rotor_radius ({values['rotor_radius'] * 1e3:g} mm):"
+                         " the inner race is around the rotor")
     if values["friction_dynamic"] > values["friction_dry"] and values["friction_law"] == "stribeck":
         raise InputError(file, f"{where}.friction_dynamic", table.get("friction_dynamic"),
                          f"at most friction_dry = {values['friction_dry']} (Stribeck)")

@@ -44,6 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "of the levitated closed loop; exit 0 or one line and exit 2")
     parser.add_argument("--no-stability-check", action="store_true",
                         help="skip the linearised stability check before the run")
+    parser.add_argument("--no-caps", action="store_true",
+                        help="lift the resource caps (record file size, output memory, shaft "
+                             "elements, shocks; codegen/limits.py)")
 
 
 def preflight(args, simulation) -> int | None:
@@ -65,20 +68,41 @@ def preflight(args, simulation) -> int | None:
         if contact:
             levitation_check.levitated_system(scenario)   # the levitated build must succeed too
         if problem is not None:
-            raise problem
+            raise overrides_named(problem, scenario)
         print(f"onboard simulate: check passed: {args.scenario} (model {scenario.model_file})")
         return 0
     if problem is not None:
-        print(f"onboard simulate: warning: {problem}")
+        print(f"onboard simulate: warning: {overrides_named(problem, scenario)}")
     return None
+
+
+def overrides_named(problem, scenario):
+    """A stability refusal caused by the scenario's overrides names the override (its field
+    and its value as written in the scenario file) instead of the controllers' gains: was
+    ``overrides.ambs.DE.bias_current = augmented_pid: K_P = ...``."""
+    from onboard.codegen.fields import read_toml_file
+    from onboard.errors import InputError
+    from onboard.simulate.overrides import _flatten
+
+    if not problem.field.startswith("overrides."):
+        return problem
+    names = problem.field[len("overrides."):].split(",")
+    _, data = read_toml_file(scenario.file, "scenario file")
+    written = _flatten(data.get("overrides", {}))
+    shown = {name: written.get(name, scenario.overrides.get(name)) for name in names}
+    field = "overrides." + names[0]
+    others = "".join(f"; with overrides.{n} = {v}" for n, v in list(shown.items())[1:])
+    return InputError(problem.file, field, shown[names[0]],
+                      f"{problem.expected} [{problem.value}{others}]")
 
 
 def run(args) -> int:
     from onboard.errors import InputError
     from onboard.simulate import progress
-    from onboard.simulate.prepared import prepare
     from onboard.simulate.results import check_output_path, write_netcdf
     from onboard.simulate.run import run_scenario
+
+    from onboard.codegen import limits
 
     scenario = Path(args.scenario)
     if not scenario.is_file():
@@ -90,7 +114,12 @@ def run(args) -> int:
         if mode is not False:
             progress.line(NAME, text)
     phase(f"loading {scenario} and building its model")
-    simulation = prepare(scenario)
+    previous = limits.enabled()
+    limits.set_enabled(not getattr(args, "no_caps", False))
+    try:
+        simulation = _prepare_within_caps(args, scenario)
+    finally:
+        limits.set_enabled(previous)
     if not args.no_stability_check:
         phase("checking the stability of the levitated closed loop")
     code = preflight(args, simulation)
@@ -105,6 +134,32 @@ def run(args) -> int:
     phase(f"writing {out}")
     write_netcdf(result.dataset, out)
     return _report(args, scenario, result, out)
+
+
+def _prepare_within_caps(args, path: Path):
+    """Load the scenario, check its caps and supports before the build, build it and check
+    the memory of its run (simulate/caps.py); ``--check`` prints the estimate."""
+    from onboard.codegen import limits
+    from onboard.simulate import caps
+    from onboard.simulate.prepared import prepare
+    from onboard.simulate.scenario import load_scenario
+
+    scenario = load_scenario(path)
+    caps.check_samples(scenario)
+    caps.check_rotor_held(scenario)
+    simulation = prepare(scenario)
+    ny = caps.output_width(simulation.system)
+    estimate = caps.memory_estimate(caps.output_samples(scenario), simulation.system.nx, ny,
+                                    args.states)
+    if limits.enabled():
+        caps.check_memory(scenario, simulation.system, args.states)
+    if args.check:
+        steps = caps.fixed_steps(scenario)
+        print(f"onboard simulate: estimate: {caps.output_samples(scenario)} output samples x "
+              f"({simulation.system.nx} states, {ny} outputs): "
+              f"{estimate / 1e6:.4g} MB of memory for the results (simulate/caps.py); "
+              + (f"{steps} fixed steps" if steps else "time: not estimated (adaptive steps)"))
+    return simulation
 
 
 def _report(args, scenario: Path, result, out: Path) -> int:

@@ -1,0 +1,78 @@
+"""The likeliest cause of a diverged run, from the linearised levitated closed loop (issue 17
+item 7).
+
+simulate/integrate.py ends a diverged run with ``diverged at t = ... s: CAUSE in state(s)
+NAMES; hint: HINT``, where HINT follows the stop status only: a step below h_min blames a
+stiff system ("hard contact, high modes"), which sent the user of a controller of the wrong
+sign (the rotor reached 0.61 mm, beyond the 0.432 mm air gap) to soften the contact. Here
+the levitated closed loop of the scenario (its TDBs left out, :meth:`simulate.prepared.
+Simulation.linearise`, the same CasADi model) is linearised at the scenario's speed (its
+initial speed; for a ramp, also its maximum): when an eigenvalue of the state matrix has a
+real part above max(1e-6, 1e-10 ||A||_1) 1/s (the neutral band of
+design.levitation_check, round-off of LAPACK's eigenvalues), the hint becomes
+``unstable closed loop (max Re = ... 1/s at ... Hz, ... rpm)``; when the controllers have
+no levitated equilibrium it says so. Otherwise the status's hint stays. The check does not
+apply to a model without AMBs or with the AMBs shut down at t = 0 (nothing is controlled).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from onboard.errors import InputError
+
+#: neutral band of the growth rates (1/s): the constants of design.levitation_check
+STABILITY_ABSOLUTE = 1e-6
+STABILITY_RELATIVE = 1e-10
+HINT = "; hint: "
+
+
+def closed_loop_hint(simulation) -> str | None:
+    """The hint naming an unstable (or non-levitating) closed loop, or None (module
+    docstring)."""
+    scenario = simulation.scenario
+    if not scenario.model.ambs:
+        return None
+    if scenario.amb_shutdown is not None and scenario.amb_shutdown.time <= 0.0:
+        return None
+    speeds = [scenario.speed.initial]
+    if scenario.speed.profile != "constant":
+        speeds.append(scenario.speed.maximum)
+    for speed in speeds:
+        rpm = speed * 60.0 / (2.0 * math.pi)
+        try:
+            linear = simulation.linearise(speed=float(speed))
+        except InputError as error:
+            if error.field == "equilibrium":
+                return (f"no levitated equilibrium at {rpm:.6g} rpm ({error.value}): the "
+                        "controllers do not hold the rotor; check their gains and signs "
+                        "(onboard simulate --check)")
+            raise
+        eigenvalues = np.linalg.eigvals(linear.state_matrix)
+        worst = eigenvalues[int(np.argmax(eigenvalues.real))]
+        limit = max(STABILITY_ABSOLUTE,
+                    STABILITY_RELATIVE * float(np.linalg.norm(linear.state_matrix, 1)))
+        if worst.real > limit:
+            return (f"unstable closed loop (max Re = {worst.real:.4g} 1/s at "
+                    f"{abs(worst.imag) / (2.0 * math.pi):.4g} Hz, {rpm:.6g} rpm): the "
+                    "controllers do not stabilise the levitated rotor (a gain too low or of "
+                    "the wrong sign), not a stiffness problem of the integrator")
+    return None
+
+
+def with_hint(message: str, hint: str) -> str:
+    """``message`` with its ``; hint: ...`` part replaced by ``hint`` (added if absent)."""
+    head = message.split(HINT, 1)[0]
+    return f"{head}{HINT}{hint}"
+
+
+def name_the_cause(result, simulation) -> None:
+    """Replace the hint of a diverged :class:`simulate.run.RunResult` (message and the
+    Dataset's ``message`` attribute) by :func:`closed_loop_hint` when it applies."""
+    hint = closed_loop_hint(simulation)
+    if hint is None:
+        return
+    result.message = with_hint(result.message, hint)
+    result.dataset.attrs["message"] = result.message

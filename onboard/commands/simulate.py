@@ -23,6 +23,7 @@ no phase lines (a check's only stderr line is its error).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -114,12 +115,9 @@ def run(args) -> int:
         if mode is not False:
             progress.line(NAME, text)
     phase(f"loading {scenario} and building its model")
-    previous = limits.enabled()
-    limits.set_enabled(not getattr(args, "no_caps", False))
-    try:
+    lifted = limits.disabled() if getattr(args, "no_caps", False) else contextlib.nullcontext()
+    with lifted:
         simulation = _prepare_within_caps(args, scenario)
-    finally:
-        limits.set_enabled(previous)
     if not args.no_stability_check:
         phase("checking the stability of the levitated closed loop")
     code = preflight(args, simulation)

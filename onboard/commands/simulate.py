@@ -12,7 +12,9 @@ records and the stability of the levitated closed loop
 (:func:`design.levitation_check.check_stability`, simulate.linearise) and stops (exit 0, or
 one line and exit 2); without it an unstable closed loop is a one-line warning on stdout
 before the run, which then stops as ``diverged`` (exit 3) with its results written.
-``--no-stability-check`` skips the linearisation.
+``--no-stability-check`` skips the linearisation. Resource caps (codegen/limits.py,
+simulate/caps.py: record file size, output memory, shaft elements, shocks) are checked
+before the build, ``--check`` prints the memory estimate, ``--no-caps`` lifts the caps.
 
 Progress (simulate.progress): a run names each phase on stderr (loading and building,
 stability check, compiling or the cached library, integrating, writing); the integration is a

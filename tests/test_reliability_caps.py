@@ -4,8 +4,9 @@ form that would exhaust the machine are refused in under a second with one line 
 estimate of the run.
 
 On main before the caps: ``file = "/dev/zero"`` read without end (9.7 GB in 2.4 min),
-``duration = "1e6 s"`` / ``output_step = "1 ns"`` passed ``--check``, 6 000 elements were
-built (minutes), 20 000 shocks were built (about 110 s, 100 000 took 550 s).
+``duration = "1e6 s"`` / ``output_step = "1 ns"`` passed ``--check``, 100 000 shocks passed
+it after 550 s (issue 17); measured here on main's code, 6 000 elements and 20 000 shocks
+were still being built when pytest was stopped after 60 s.
 """
 
 from __future__ import annotations

@@ -27,7 +27,7 @@ from onboard.codegen.compile import compile_system
 from onboard.codegen.limits import check_count
 from onboard.errors import InputError
 
-from .caps import memory_estimate, output_width
+from .caps import check_rotor_held, memory_estimate, output_width
 
 from .integrate import Integrator, SolverSettings
 from .prepared import DEFAULT_STATE_LIMIT, refuse_unread
@@ -231,6 +231,7 @@ def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | No
     if simulation is None:
         simulation = prepare(path, jacobian=None if settings is None
                              else settings.method == "cvodes")
+    check_rotor_held(simulation.scenario)
     if settings is not None and np.all(np.asarray(settings.state_limit) == math.inf):
         settings = dataclasses.replace(settings, state_limit=DEFAULT_STATE_LIMIT)
     result = simulation.run(progress=progress, include_states=include_states,

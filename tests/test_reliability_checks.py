@@ -94,6 +94,19 @@ def test_rotor_that_nothing_holds_is_refused(tmp_path):
     refused(result, str(model), "ambs = <none>", "gravity = false")
 
 
+def test_rotor_that_nothing_holds_is_refused_by_run_scenario(tmp_path):
+    from onboard.errors import InputError
+    from onboard.simulate.run import run_scenario
+
+    data = unsupported(load(EXAMPLES / "models" / "benchmark_amb_rotor_tdb.toml"))
+    model = tmp_path / "model.toml"
+    model.write_text(dumps(data))
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(f'model = "{model.as_posix()}"\nduration = "3 ms"\noutput_step = "1 ms"\n')
+    with pytest.raises(InputError, match="ambs = <none>"):
+        run_scenario(scenario)
+
+
 def test_free_rotor_without_gravity_and_a_drop_onto_tdbs_run(tmp_path):
     """Legitimate: no support but gravity off (a free rotor), and TDBs with no AMB (the
     rotor falls onto them)."""

@@ -70,8 +70,13 @@ def with_hint(message: str, hint: str) -> str:
 
 def name_the_cause(result, simulation) -> None:
     """Replace the hint of a diverged :class:`simulate.run.RunResult` (message and the
-    Dataset's ``message`` attribute) by :func:`closed_loop_hint` when it applies."""
-    hint = closed_loop_hint(simulation)
+    Dataset's ``message`` attribute) by :func:`closed_loop_hint` when it applies. A
+    linearisation that fails leaves the message as it is: the results must still be
+    written."""
+    try:
+        hint = closed_loop_hint(simulation)
+    except (InputError, RuntimeError, ArithmeticError, ValueError, np.linalg.LinAlgError):
+        hint = None     # no linearisation: the status's hint stays, the results are written
     if hint is None:
         return
     result.message = with_hint(result.message, hint)

@@ -23,13 +23,13 @@ from onboard.codegen.fields import Spec, check_override, check_value
 from onboard.codegen.units import kind_of_unit
 
 
-def _flatten(table, prefix=""):
+def flatten(table, prefix=""):
     """TOML dotted keys without quotes come back as nested tables; flatten them."""
     out = {}
     for key, value in table.items():
         name = f"{prefix}{key}"
         if isinstance(value, dict):
-            out.update(_flatten(value, name + "."))
+            out.update(flatten(value, name + "."))
         else:
             out[name] = value
     return out
@@ -56,7 +56,7 @@ def check_overrides(table, model, base_motion, *, file=None) -> dict[str, float]
     docstring); an unknown name is a one-line error."""
     out = {}
     known = set(model.parameters())
-    for name, value in _flatten(table).items():
+    for name, value in flatten(table).items():
         where = f"overrides.{name}"
         if name in known:
             out[name] = check_override(model, name, value, file=file, field=where)

@@ -136,6 +136,9 @@ def test_memory_estimate_after_the_build_and_printed_by_check(tmp_path, monkeypa
     assert f"{expected / 1e6:.4g} MB" in estimate[0]
     monkeypatch.setenv("ONBOARD_CAP_OUTPUT_BYTES", str(expected / 2))
     refused(cli("simulate", str(path), "--check"), "output_step", "output_bytes")
+    code, _, stderr, _ = cli("simulate", str(path), "--out", str(out), "--no-progress",
+                             "--no-stability-check", "--no-caps")   # the run's check too
+    assert code == 0, stderr
 
 
 def test_element_count_refused_in_under_a_second(tmp_path):

@@ -85,13 +85,15 @@ def overrides_named(problem, scenario):
     ``overrides.ambs.DE.bias_current = augmented_pid: K_P = ...``."""
     from onboard.codegen.fields import read_toml_file
     from onboard.errors import InputError
-    from onboard.simulate.overrides import _flatten
+    from onboard.simulate.overrides import flatten
 
     if not problem.field.startswith("overrides."):
         return problem
     names = problem.field[len("overrides."):].split(",")
-    _, data = read_toml_file(scenario.file, "scenario file")
-    written = _flatten(data.get("overrides", {}))
+    written = {}
+    if scenario.file:
+        _, data = read_toml_file(scenario.file, "scenario file")
+        written = flatten(data.get("overrides", {}))
     shown = {name: written.get(name, scenario.overrides.get(name)) for name in names}
     field = "overrides." + names[0]
     others = "".join(f"; with overrides.{n} = {v}" for n, v in list(shown.items())[1:])
@@ -100,12 +102,18 @@ def overrides_named(problem, scenario):
 
 
 def run(args) -> int:
+    from onboard.codegen import limits
+
+    lifted = limits.disabled() if getattr(args, "no_caps", False) else contextlib.nullcontext()
+    with lifted:                     # --no-caps: for the loading, the build and the run
+        return _run(args)
+
+
+def _run(args) -> int:
     from onboard.errors import InputError
     from onboard.simulate import progress
     from onboard.simulate.results import check_output_path, write_netcdf
     from onboard.simulate.run import run_scenario
-
-    from onboard.codegen import limits
 
     scenario = Path(args.scenario)
     if not scenario.is_file():
@@ -117,9 +125,7 @@ def run(args) -> int:
         if mode is not False:
             progress.line(NAME, text)
     phase(f"loading {scenario} and building its model")
-    lifted = limits.disabled() if getattr(args, "no_caps", False) else contextlib.nullcontext()
-    with lifted:
-        simulation = _prepare_within_caps(args, scenario)
+    simulation = _prepare_within_caps(args, scenario)
     if not args.no_stability_check:
         phase("checking the stability of the levitated closed loop")
     code = preflight(args, simulation)

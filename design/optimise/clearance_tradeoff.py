@@ -123,7 +123,15 @@ def _dataset(data, order, grid, tdbs, labels, drop_case, shock_case, evaluator):
         "error": (("design", "clearance_ratio"), errors[:, :-1], {"long_name": "failed point message"}),
     }, coords=coords, attrs={"title": "TDB clearance-ratio trade-off: drop at rest vs shocks",
                             "problem": str(evaluator.problem.file), "drop_case": drop_case,
-                            "shock_case": shock_case, "load_objectives": ", ".join(labels)})
+                            "shock_case": shock_case, "load_objectives": ", ".join(labels),
+                            "drop_window": _window(evaluator.problem, drop_case),
+                            "shock_window": _window(evaluator.problem, shock_case)})
+
+
+def _window(problem, case: str) -> str:
+    """'window t0 - t1 s' of a load case (the objectives' window)."""
+    t0, t1 = problem.load_case(case).window
+    return f"window {t0:g} - {t1:g} s"
 
 
 def _write_csv(dataset, path) -> None:

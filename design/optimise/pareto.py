@@ -391,7 +391,7 @@ def pareto_front(evaluator, log_rows=None, *, load_case: str | None = None, labe
                  population: int = 16, generations: int = 8, seed: int = 1,
                  committed: dict | None = None, chosen: dict | None = None,
                  scheduler=None, workers: int | None = 2, out_dir=None,
-                 plot: bool = True) -> dict:
+                 plot: bool = True, title: str | None = None) -> dict:
     """The front of peak load vs peak |S| (module docstring).
 
     evaluator : :class:`Evaluator` with the linear analysis (its problem's variables span
@@ -403,6 +403,7 @@ def pareto_front(evaluator, log_rows=None, *, load_case: str | None = None, labe
     committed : the committed design (default :func:`committed_values`); chosen : a design
         to mark (default :func:`choose` with the problem's |S| bound, or zone A)
     out_dir : writes pareto_front.csv, pareto_front.nc and pareto_load_sensitivity.png
+        (``title`` on the figure; default: the load objectives, windows and speeds)
     Returns {"rows", "front", "committed", "chosen", "evaluations", "transient_runs",
     "wall_time_s", "paths"}."""
     start = time.perf_counter()
@@ -440,8 +441,20 @@ def pareto_front(evaluator, log_rows=None, *, load_case: str | None = None, labe
                                      if r["source"] in ("nsga2", "committed"))),
            "wall_time_s": time.perf_counter() - start, "paths": {}}
     if out_dir is not None:
-        out["paths"] = write_front(out, evaluator, out_dir, plot=plot)
+        out["paths"] = write_front(out, evaluator, out_dir, plot=plot,
+                                   title=title or describe(problem, labels))
     return out
+
+
+def describe(problem: Problem, labels) -> str:
+    """One line of the front's assumptions: load objectives and their windows, speed grid."""
+    cases = dict.fromkeys(label.split(".")[1] for label in labels)
+    windows = ", ".join(f"'{c}' (window {problem.load_case(c).window[0]:g} - "
+                        f"{problem.load_case(c).window[1]:g} s)" for c in cases)
+    tdbs = "/".join(label.split(".", 2)[2] for label in labels)
+    speeds = [s * 60 / (2 * math.pi) for s in problem.constraints.speeds]
+    return (f"load: max of the {tdbs} peaks of {windows}; |S|: {len(speeds)} speeds "
+            f"{min(speeds):.0f} - {max(speeds):.0f} rpm; {len(problem.variables)} variables")
 
 
 # ---------------------------------------------------------------------------------- writing
@@ -469,7 +482,7 @@ def _column_attrs(name: str, units: dict) -> dict:
     return {"units": unit, "long_name": text}
 
 
-def write_front(out: dict, evaluator, out_dir, plot: bool = True) -> dict:
+def write_front(out: dict, evaluator, out_dir, plot: bool = True, title: str | None = None) -> dict:
     """pareto_front.csv (one row per design, the committed design first), pareto_front.nc
     (the same, dim ``design``, with units and long names) and the figure."""
     import xarray as xr
@@ -504,5 +517,23 @@ def write_front(out: dict, evaluator, out_dir, plot: bool = True) -> dict:
     paths = {"csv": folder / "pareto_front.csv", "netcdf": folder / "pareto_front.nc"}
     if plot:
         from .pareto_plot import plot_front
-        paths["figure"] = plot_front(out, folder / "pareto_load_sensitivity.png")
+        paths["figure"] = plot_front(out, folder / "pareto_load_sensitivity.png", title=title)
     return paths
+
+
+def read_front(path, sensitivity_cap: float = ZONE_LIMITS[1],
+               sensitivity_bound: float = 2.9) -> dict:
+    """A front written by :func:`write_front` (pareto_front.csv) back as the ``out`` dict
+    :func:`pareto_plot.plot_front` draws (e.g. to redraw without re-running)."""
+    rows = []
+    for raw in read_log(path):
+        row = {k: (v if k == "source" else float(v) if v != "" else math.nan) for k, v in raw.items()}
+        row["feasible"], row["on_front"] = int(row.get("feasible", 0)), int(row.get("on_front", 0))
+        rows.append(row)
+    chosen = [r for r in rows if r["source"] == "chosen"]
+    rows = [r for r in rows if r["source"] != "chosen"]
+    front = sorted((r for r in rows if r["on_front"]), key=lambda r: r[SENSITIVITY])
+    return {"rows": rows, "front": front, "sensitivity_cap": sensitivity_cap,
+            "sensitivity_bound": sensitivity_bound,
+            "committed": next(r for r in rows if r["source"] == "committed"),
+            "chosen": chosen[0] if chosen else choose(rows, sensitivity_bound)}

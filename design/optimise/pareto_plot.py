@@ -107,31 +107,47 @@ def plot_front(out: dict, path, title: str | None = None) -> Path:
     return _save(plt, fig, path)
 
 
+def _coincide(dataset, kind) -> bool:
+    """Whether every design's curves of ``kind`` agree within 1 % (e.g. the drop at rest,
+    where the controller is off once the AMBs are cut)."""
+    values = dataset[f"{kind}_peak_load"].values
+    spread = np.nanmax(values, axis=0) - np.nanmin(values, axis=0)
+    return len(dataset["design"]) > 1 and bool(np.all(spread <= 0.01 * np.nanmax(np.abs(values), axis=0) + 1e-9))
+
+
 def plot_tradeoff(dataset, path, marks: dict | None = None) -> Path:
     """Peak load per TDB (N) against the clearance ratio, drop at rest (left) and shocks
-    (right), one colour per design, one line style per TDB; the loads at the model file's
-    clearances marked at each TDB's file ratio."""
+    (right), one colour per design (the first drawn widest, so that coinciding curves stay
+    visible), one line style per TDB; the loads at the model file's clearances marked at
+    each TDB's file ratio."""
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.0), sharex=True)
     ratios = dataset["clearance_ratio"].values
     styles = ["-", "--", "-.", ":"]
-    colours = ["black", "tab:red", "tab:blue", "tab:green"]
+    colours = ["0.25", "tab:red", "tab:blue", "tab:green"]
     file_ratio = dataset["committed_clearance_ratio"]
-    panels = (("drop", "drop at rest (AMBs cut)", dataset.attrs.get("drop_case")),
-              ("shock", "shock train", dataset.attrs.get("shock_case")))
-    for ax, (kind, text, case) in zip(axes, panels):
+    panels = (("drop", "drop at rest (AMBs cut)", dataset.attrs.get("drop_case"),
+               dataset.attrs.get("drop_window")),
+              ("shock", "shock train", dataset.attrs.get("shock_case"),
+               dataset.attrs.get("shock_window")))
+    n = len(dataset["design"])
+    for ax, (kind, text, case, window) in zip(axes, panels):
         for i, design in enumerate(dataset["design"].values):
-            colour = colours[i % len(colours)]
+            colour, width = colours[i % len(colours)], 1.2 + 2.0 * (n - 1 - i) / max(n - 1, 1)
             for k, tdb in enumerate(dataset["tdb"].values):
                 y = dataset[f"{kind}_peak_load"].sel(design=design, tdb=tdb).values
-                ax.plot(ratios, y, styles[k % len(styles)], color=colour, marker="o", ms=3,
-                        lw=1.2, label=f"{design}, {tdb}")
+                ax.plot(ratios, y, styles[k % len(styles)], color=colour, marker="o",
+                        ms=2 + width, lw=width, label=f"{design}, {tdb}")
                 ax.plot(float(file_ratio.sel(tdb=tdb)),
                         float(dataset[f"committed_{kind}_peak_load"].sel(design=design, tdb=tdb)),
-                        marker="*" if k == 0 else "P", color=colour, ms=11, mfc="white",
-                        mew=1.4, linestyle="none",
+                        marker="*" if k == 0 else "P", color=colour, ms=9 + 2 * width,
+                        mfc="white", mew=1.4, linestyle="none",
                         label=f"{design}, {tdb} at the file's clearances")
-        ax.set_title(f"{text}: load case '{case}'", fontsize=9)
+        where = f" ({window})" if window else ""
+        ax.set_title(f"{text}: load case '{case}'{where}", fontsize=9)
+        if _coincide(dataset, kind):
+            ax.text(0.03, 0.97, "the designs' curves coincide (within 1 %)",
+                    transform=ax.transAxes, va="top", fontsize=7, color="0.3")
         ax.set_xlabel("TDB clearance / AMB air gap (-)")
         ax.set_ylabel("peak TDB normal load (N)")
         ax.set_ylim(bottom=0.0)

@@ -142,8 +142,12 @@ def test_front_on_the_rig_screens_and_writes(tmp_path):
     row = pareto.evaluate_design(problem, labels, names, 4.0, **weak)
     assert row["transient"] == 0.0 and row["violation"] > 0 and math.isnan(row["load"])
 
-    out = pareto.pareto_front(evaluator, population=4, generations=2, seed=2,
+    chosen = dict(pareto.committed_values(evaluator))
+    chosen["controllers.augmented_pid.derivative_gain"] = 1.8
+    out = pareto.pareto_front(evaluator, population=4, generations=2, seed=2, chosen=chosen,
                               scheduler="serial", out_dir=tmp_path / "front")
+    assert out["chosen"]["source"] == "chosen"
+    assert out["chosen"]["x.controllers.augmented_pid.derivative_gain"] == 1.8
     assert out["evaluations"] == 1 + 4 * 2
     front = out["front"]
     assert front and all(r["feasible"] for r in front)
@@ -151,13 +155,16 @@ def test_front_on_the_rig_screens_and_writes(tmp_path):
     assert np.all(np.diff([r["load"] for r in front]) <= 0)   # a front: less |S|, more load
     with out["paths"]["csv"].open() as handle:
         written = list(csv.DictReader(handle))
-    assert written[0]["source"] == "committed" and len(written) == len(out["rows"])
+    assert written[0]["source"] == "committed" and written[-1]["source"] == "chosen"
     data = xr.open_dataset(out["paths"]["netcdf"])
     assert data["load"].attrs["units"] == "N"
     assert data["x.controllers.augmented_pid.proportional_gain"].attrs["units"] == "A/m"
     assert int(data["on_front"].sum()) == len(front)
     data.close()
     assert out["paths"]["figure"].stat().st_size > 10_000
+    again = pareto.read_front(out["paths"]["csv"])        # the written front read back
+    assert [r["load"] for r in again["front"]] == [r["load"] for r in front]
+    assert again["chosen"]["source"] == "chosen" and len(written) == len(out["rows"]) + 1
 
 
 def test_clearance_tradeoff_equals_direct_clearances(tmp_path):

@@ -413,6 +413,10 @@ def pareto_front(evaluator, log_rows=None, *, load_case: str | None = None, labe
         from onboard.errors import InputError
         raise InputError(problem.file, "objectives", labels,
                          "peak_contact_load objectives and an Evaluator with linear=True")
+    if problem.constraints.max_sensitivity is None:
+        from onboard.errors import InputError
+        raise InputError(problem.file, "constraints.max_sensitivity", False,
+                         "a sensitivity bound (the front needs the |S| peak computed)")
     register(evaluator)
     committed = dict(committed or committed_values(evaluator))
     base = _row_of(evaluator, committed, labels, sensitivity_cap, "committed")
@@ -432,6 +436,7 @@ def pareto_front(evaluator, log_rows=None, *, load_case: str | None = None, labe
         _row_of(evaluator, chosen, labels, sensitivity_cap, "chosen", names)
     if chosen is not None:
         chosen_row["feasible"] = int(chosen_row["violation"] == 0.0)
+        chosen_row["on_front"] = 0           # not a member of the searched set
     out = {"rows": rows, "front": sorted((r for r in rows if r["on_front"]),
                                          key=lambda r: r[SENSITIVITY]),
            "committed": base, "chosen": chosen_row, "labels": labels,

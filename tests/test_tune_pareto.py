@@ -116,6 +116,7 @@ def _rig_problem_file(tmp_path):
     text = rig_problem(
         variable("controllers.augmented_pid.proportional_gain", "1350 A/m", "2700 A/m", "log"),
         variable("controllers.augmented_pid.derivative_gain", "1.05 A s/m", "2.63 A s/m", "log"),
+        variable("tdb_clearance_ratio.DE", 0.2, 0.5),
         shock_case(),
         f'[[load_cases]]\nname = "drop"\nscenario = "{RIG_DROP}"\nend = "1.05 s"\n'
         'window = ["0.99 s", "1.05 s"]\n',
@@ -137,7 +138,12 @@ def test_front_on_the_rig_screens_and_writes(tmp_path):
     pareto.register(evaluator)
     labels = pareto.load_labels(problem)
     names = sorted(evaluator.evaluate(pareto.committed_values(evaluator))["constraints"])
-    weak = dict(pareto.committed_values(evaluator))
+    # the committed design: the model file's parameters and the DE TDB's own ratio (as the
+    # Evaluator computes it from the model file)
+    committed = pareto.committed_values(evaluator)
+    assert committed["tdb_clearance_ratio.DE"] == pytest.approx(evaluator.clearance_ratios()["DE"], rel=1e-12)
+    assert committed["controllers.augmented_pid.proportional_gain"] == 1950.0
+    weak = dict(committed)
     weak["controllers.augmented_pid.proportional_gain"] = 50.0   # below the negative stiffness
     row = pareto.evaluate_design(problem, labels, names, 4.0, **weak)
     assert row["transient"] == 0.0 and row["violation"] > 0 and math.isnan(row["load"])

@@ -18,15 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .pareto import _evaluator, _tdb_names, load_problem_for, register
-from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Problem
+from .pareto import _evaluator, _tdb_names, load_problem_for, register, window_text
+from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Problem, is_clearance_ratio
 
 
 def tradeoff_point(problem: Problem, designs, labels, design: int, clearance_ratio: float) -> dict:
     """Sweep point: design ``designs[design]`` ({variable: value}) at clearance ratio r
     (NaN: the model file's clearances) -> {label: peak load (N)}."""
     ev = _evaluator(problem, False)
-    values = {k: v for k, v in designs[int(design)].items() if k != CLEARANCE_RATIO}
+    values = {k: v for k, v in designs[int(design)].items() if not is_clearance_ratio(k)}
     if math.isfinite(clearance_ratio):
         values[CLEARANCE_RATIO] = float(clearance_ratio)
     result = ev.evaluate(values)
@@ -41,7 +41,7 @@ def file_ratios(evaluator) -> dict:
 def tradeoff_problem(problem: Problem, designs: dict, shock_case: str, drop_case: str) -> Problem:
     """The problem reduced to the two load cases, a peak-load objective per TDB in each, and
     the variables the designs set (so that e.g. a feedforward gain is switched on)."""
-    named = set().union(*[set(d) for d in designs.values()]) - {CLEARANCE_RATIO}
+    named = {k for d in designs.values() for k in d if not is_clearance_ratio(k)}
     keep_section = any(n.startswith(SECTION_PREFIX) for n in named)
     return load_problem_for(problem, [shock_case, drop_case], variables=named,
                             keep_section=keep_section)
@@ -51,7 +51,7 @@ def clearance_tradeoff(problem: Problem, designs: dict, ratios, *, shock_case: s
                        drop_case: str = "drop", scheduler=None, workers: int | None = 2,
                        out_dir=None, plot: bool = True, marks: dict | None = None) -> dict:
     """Sweep ``ratios`` for every design ({label: {variable: value}}; a design's own
-    clearance ratio is ignored). ``marks``: {label: text} written next to the as-committed
+    clearance ratios are ignored). ``marks``: {label: text} written next to the as-committed
     point of a design in the figure. Writes clearance_tradeoff.nc (+ .csv) and
     clearance_tradeoff.png to ``out_dir``. Returns {"dataset", "paths", "wall_time_s"}."""
     import time
@@ -124,14 +124,8 @@ def _dataset(data, order, grid, tdbs, labels, drop_case, shock_case, evaluator):
     }, coords=coords, attrs={"title": "TDB clearance-ratio trade-off: drop at rest vs shocks",
                             "problem": str(evaluator.problem.file), "drop_case": drop_case,
                             "shock_case": shock_case, "load_objectives": ", ".join(labels),
-                            "drop_window": _window(evaluator.problem, drop_case),
-                            "shock_window": _window(evaluator.problem, shock_case)})
-
-
-def _window(problem, case: str) -> str:
-    """'window t0 - t1 s' of a load case (the objectives' window)."""
-    t0, t1 = problem.load_case(case).window
-    return f"window {t0:g} - {t1:g} s"
+                            "drop_window": window_text(evaluator.problem, drop_case),
+                            "shock_window": window_text(evaluator.problem, shock_case)})
 
 
 def _write_csv(dataset, path) -> None:

@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Objective, Problem
+from .problem import CLEARANCE_RATIO, SECTION_PREFIX, Objective, Problem, is_clearance_ratio
 
 #: ISO 14839-3 zone boundaries of the sensitivity peak (A/B, B/C, C/D)
 ZONE_LIMITS = (3.0, 4.0, 5.0)
@@ -130,17 +130,20 @@ def load_labels(problem: Problem, load_case: str | None = None) -> list[str]:
 
 def committed_values(evaluator) -> dict:
     """The committed design (the model file's) in the problem's variables: model-file
-    parameters, the system's defaults, the mean TDB clearance ratio, the neutral section
+    parameters, the system's defaults, the TDB clearance ratios (the mean for the one
+    ratio of all TDBs, the TDB's own for ``tdb_clearance_ratio.NAME``), the neutral section
     (gain 1, phase 0, its fixed centre and width). The problem's [initial] values are not
     used: they are a start, not the committed design."""
     model = evaluator.model
     parameters = model.parameters()
     system = next(iter(evaluator.cases.values())).system
     values = {}
+    ratios = {t.name: t.values["clearance"] / evaluator.air_gap[t.name] for t in evaluator.tdbs}
     for v in evaluator.problem.variables:
         if v.name == CLEARANCE_RATIO:
-            ratios = [t.values["clearance"] / evaluator.air_gap[t.name] for t in evaluator.tdbs]
-            values[v.name] = float(np.mean(ratios))
+            values[v.name] = float(np.mean(list(ratios.values())))
+        elif is_clearance_ratio(v.name):                  # tdb_clearance_ratio.NAME
+            values[v.name] = float(ratios[v.name.removeprefix(CLEARANCE_RATIO + ".")])
         elif v.name.startswith(SECTION_PREFIX):
             field_name = v.name.removeprefix(SECTION_PREFIX)
             neutral = {"gain": 1.0, "phase": 0.0}
@@ -451,11 +454,18 @@ def pareto_front(evaluator, log_rows=None, *, load_case: str | None = None, labe
     return out
 
 
+def window_text(problem: Problem, case: str) -> str:
+    """'window t0 - t1 s' of a load case, or 'N windows in t0 - t1 s'."""
+    load_case = problem.load_case(case)
+    t0, t1 = load_case.window
+    count = len(load_case.windows)
+    return f"window {t0:g} - {t1:g} s" if count == 1 else f"{count} windows in {t0:g} - {t1:g} s"
+
+
 def describe(problem: Problem, labels) -> str:
     """One line of the front's assumptions: load objectives and their windows, speed grid."""
     cases = dict.fromkeys(label.split(".")[1] for label in labels)
-    windows = ", ".join(f"'{c}' (window {problem.load_case(c).window[0]:g} - "
-                        f"{problem.load_case(c).window[1]:g} s)" for c in cases)
+    windows = ", ".join(f"'{c}' ({window_text(problem, c)})" for c in cases)
     tdbs = "/".join(label.split(".", 2)[2] for label in labels)
     speeds = [s * 60 / (2 * math.pi) for s in problem.constraints.speeds]
     return (f"load: max of the {tdbs} peaks of {windows}; |S|: {len(speeds)} speeds "

@@ -14,6 +14,8 @@ one map kind::
     method = "magnus4"                 # optional: "magnus4" (default) or "rk4"
     steps = 32                         # optional: Magnus steps per base period
     courant = 0.5                      # optional, rk4 only: h |lambda|_max
+    angle_limit = "4 deg"              # optional: draw a = 2 pi f x limit (a base that
+                                       # turns by at most this angle lies below the line)
 
     [controller]                       # spectral abscissa over two parameters
     x = { parameter = "controllers.augmented_pid.proportional_gain", start = 3000, stop = 12000, points = 40 }
@@ -36,7 +38,7 @@ import numpy as np
 import xarray as xr
 
 from onboard.errors import InputError
-from onboard.codegen.fields import read_toml_file
+from onboard.codegen.fields import POSITIVE, Spec, check_value, read_toml_file
 from onboard.codegen.units import to_si
 from onboard.simulate.results import check_output_path
 
@@ -44,6 +46,8 @@ from . import floquet
 from .base_rotation import HarmonicBaseRotation, QuadraticBaseRotation
 
 KINDS = ("base_rotation", "controller")
+#: [base_rotation] angle_limit: the base angle amplitude a / (2 pi f) (rad) drawn on the map
+ANGLE_LIMIT = Spec("angle", bound=POSITIVE)
 
 
 @dataclass
@@ -65,6 +69,7 @@ class MapSpec:
     courant: float = 0.5
     method: str = "magnus4"
     steps: int = 32
+    angle_limit: float | None = None        # rad: base angle amplitude a / (2 pi f) drawn
     x: Axis | None = None             # controller map
     y: Axis | None = None
 
@@ -118,9 +123,11 @@ def load_spec(path) -> MapSpec:
     table = data[kind]
     if kind == "base_rotation":
         for key in table:
-            if key not in ("axis", "frequency", "amplitude", "courant", "method", "steps"):
+            if key not in ("axis", "frequency", "amplitude", "courant", "method", "steps",
+                           "angle_limit"):
                 raise InputError(path, f"base_rotation.{key}", "<unknown key>",
-                                 "axis, frequency, amplitude, method, steps or courant")
+                                 "axis, frequency, amplitude, method, steps, courant or "
+                                 "angle_limit")
         spec.axis = str(table.get("axis", "x"))
         if spec.axis not in ("x", "y", "z"):
             raise InputError(path, "base_rotation.axis", spec.axis, "x, y or z")
@@ -137,6 +144,9 @@ def load_spec(path) -> MapSpec:
         spec.steps = table.get("steps", 32)
         if not isinstance(spec.steps, int) or spec.steps < 4:
             raise InputError(path, "base_rotation.steps", spec.steps, "an integer >= 4")
+        if "angle_limit" in table:
+            spec.angle_limit = check_value(table["angle_limit"], ANGLE_LIMIT, file=path,
+                                           field="base_rotation.angle_limit")
         spec.courant = float(table.get("courant", 0.5))
         if not (0 < spec.courant < 2.78):
             raise InputError(path, "base_rotation.courant", spec.courant,
@@ -173,10 +183,52 @@ def _controller_point(model_path, speed, overrides, names, **point):
             "min_damping_ratio": float(np.min(-lam.real / np.maximum(np.abs(lam), 1e-300)))}
 
 
+class ProgressLines:
+    """Plain progress lines for output that is not a terminal (issue 16): the sweep's bar
+    protocol (``update(points)``, ``close()``), one line ``onboard stability-map: K/N points
+    (P %), T s`` on stderr each time another ``every`` points are done (whole map rows:
+    ``every`` is a multiple of ``row`` points, about ``lines`` lines per map)."""
+
+    def __init__(self, total: int, row: int, lines: int = 20, command: str = "stability-map"):
+        import time
+
+        self.total, self.command = int(total), command
+        row = max(1, int(row))
+        self.every = row * max(1, math.ceil(self.total / max(1, lines) / row))
+        self.done, self.next = 0, self.every
+        self.start = time.perf_counter()
+
+    def update(self, points: int) -> None:
+        import time
+
+        from onboard.simulate import progress
+
+        self.done += int(points)
+        if self.done >= min(self.next, self.total):
+            progress.line(self.command, f"{self.done}/{self.total} points "
+                          f"({100.0 * self.done / max(self.total, 1):.0f} %), "
+                          f"{time.perf_counter() - self.start:.1f} s")
+            while self.next <= self.done:
+                self.next += self.every
+
+    def close(self) -> None:
+        pass
+
+
+def _sweep_progress(progress, total: int, row: int):
+    """The sweep's ``progress`` for :func:`run`'s: True/False as they are, "lines" ->
+    :class:`ProgressLines`."""
+    from onboard.simulate.progress import LINES
+
+    return ProgressLines(total, row) if progress == LINES else bool(progress)
+
+
 def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=None,
         resume: bool = False) -> xr.Dataset:
     """Evaluate a specification (see the module docstring). With ``output`` the sweep is
-    checkpointed there and ``resume=True`` continues a partial file."""
+    checkpointed there and ``resume=True`` continues a partial file. ``progress``: True (a
+    tqdm bar), False (silent) or ``"lines"`` (:class:`ProgressLines`: one line per block of
+    map rows, for output that is not a terminal)."""
     from . import sweep
     from .study import load
 
@@ -194,11 +246,16 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
         data = floquet.base_rotation_map(monodromy, spec.frequencies, spec.amplitudes, [0.0, 0.0],
                                          frequency_index=0, amplitude_index=1,
                                          scheduler=scheduler, workers=workers,
-                                         progress=progress, output=output, resume=resume)
+                                         progress=_sweep_progress(
+                                             progress, spec.frequencies.size *
+                                             spec.amplitudes.size, spec.amplitudes.size),
+                                         output=output, resume=resume)
         data.attrs.update({"axis": f"omega_{spec.axis}", "max_rate": rate,
                            "method": spec.method, "steps": spec.steps if spec.method ==
                            "magnus4" else -1, "courant": spec.courant,
                            "polynomial_check": sampler.check_error})
+        if spec.angle_limit is not None:
+            data.attrs["angle_limit_rad"] = spec.angle_limit
     else:
         _, system, _ = load(spec.model)
         for name in list(spec.overrides) + [spec.x.parameter, spec.y.parameter]:
@@ -211,8 +268,10 @@ def run(spec: MapSpec, *, scheduler=None, workers=None, progress=True, output=No
             fixed={"model_path": str(spec.model), "speed": spec.speed,
                    "overrides": spec.overrides,
                    "names": {x_short: spec.x.parameter, y_short: spec.y.parameter}},
-            scheduler=scheduler, workers=workers, progress=progress, output=output,
-            resume=resume, description="spectral abscissa map")
+            scheduler=scheduler, workers=workers,
+            progress=_sweep_progress(progress, spec.x.values.size * spec.y.values.size,
+                                     spec.y.values.size),
+            output=output, resume=resume, description="spectral abscissa map")
         data["stable"] = data["spectral_abscissa"] < 0.0
         data.attrs.update({"x_parameter": spec.x.parameter, "y_parameter": spec.y.parameter})
         for short, axis in ((x_short, spec.x), (y_short, spec.y)):
@@ -265,15 +324,49 @@ def _axis_label(data, dim) -> str:
     return f"{attrs.get('long_name', dim)} ({attrs.get('units', '1')})"
 
 
+def _colour_norm(finite):
+    """A diverging norm centred on 0, symmetric (equal colour per 1/s on both sides). Linear,
+    unless the largest |rate| is more than 30 times the median |rate| (a flat stable
+    background under a few steep tongues would then be one white): then symmetric-log,
+    linear within +- the median |rate|. Returns (norm, words for the colour-bar label)."""
+    from matplotlib.colors import Normalize, SymLogNorm
+
+    extent = float(np.max(np.abs(finite))) if finite.size else 1.0
+    extent = extent if extent > 0 else 1.0
+    typical = float(np.median(np.abs(finite))) if finite.size else 0.0
+    if typical > 0 and extent > 30 * typical:
+        return (SymLogNorm(linthresh=typical, vmin=-extent, vmax=extent, base=10),
+                f"\nsymmetric log scale, linear within +-{typical:.2g} 1/s")
+    return Normalize(-extent, extent), ""
+
+
+def _angle_limit(ax, data, handles) -> None:
+    """The line a = 2 pi f theta_max of a base that turns by at most theta_max (attribute
+    ``angle_limit_rad``): below it the base angle amplitude a / (2 pi f) is smaller."""
+    from matplotlib.lines import Line2D
+
+    limit = data.attrs.get("angle_limit_rad")
+    if limit is None or "frequency" not in data.dims:
+        return
+    f = data["frequency"].values
+    top = float(np.max(data["amplitude"].values))
+    ax.plot(f, 2 * np.pi * f * float(limit), "k--", lw=1.1)
+    if top > 0:
+        ax.set_ylim(top=top)
+    handles.append(Line2D([], [], color="k", ls="--", lw=1.1,
+                          label=f"base angle amplitude a/(2 pi f) = {np.degrees(limit):.3g} deg "
+                                "(below: within reach)"))
+
+
 def plot(data: xr.Dataset, path=None):
     """The map's growth rate f ln|mu| (base rotation) or spectral abscissa (controller), in
-    1/s, on a diverging colour scale centred on zero (blue stable, red unstable), the
-    stability boundary (rate 0) as a black contour, and, when no point is unstable, a note
-    saying so with the range of the rate. Axis labels carry the units. f ln|mu| rather than
-    |mu|: |mu| = exp(alpha / f) of a stable loop tends to 1 as f grows, which hides the
-    tongues; the growth rate is period-independent. Saved to ``path`` at
+    1/s, on a diverging colour scale centred on zero (blue stable, red unstable; see
+    :func:`_colour_norm`), the stability boundary (rate 0, i.e. |mu| = 1) as a black contour,
+    the base-angle limit line if the map has one (:func:`_angle_limit`), and, when no point
+    is unstable, a note saying so with the range of the rate. Axis labels carry the units.
+    f ln|mu| rather than |mu|: |mu| = exp(alpha / f) of a stable loop tends to 1 as f grows,
+    which hides the tongues; the growth rate is period-independent. Saved to ``path`` at
     simulate.plots.DPI if given; returns the Figure."""
-    from matplotlib.colors import Normalize
     from matplotlib.lines import Line2D
 
     from onboard.simulate.plots import plt, save_figure
@@ -284,23 +377,26 @@ def plot(data: xr.Dataset, path=None):
     xdim, ydim = field.dims
     z = field.values.T
     finite = z[np.isfinite(z)]
-    extent = float(np.max(np.abs(finite))) if finite.size else 1.0
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    norm, scale_words = _colour_norm(finite)
+    fig, ax = plt.subplots(figsize=(7.5, 5.8))
     mesh = ax.pcolormesh(data[xdim].values, data[ydim].values, z, shading="auto",
-                         cmap="RdBu_r", norm=Normalize(-extent, extent))
+                         cmap="RdBu_r", norm=norm)
     label = "growth rate f ln|mu| (1/s)" if base else "spectral abscissa max Re(lambda) (1/s)"
-    fig.colorbar(mesh, ax=ax, label=label + ": < 0 stable, > 0 unstable")
+    fig.colorbar(mesh, ax=ax, label=label + ", > 0 unstable" + scale_words)
     handles = []
     if finite.size and np.min(finite) < 0.0 < np.max(finite):
         ax.contour(data[xdim].values, data[ydim].values, z, levels=[0.0], colors="k",
                    linewidths=1.4)
+        what = "|mu| = 1 (growth rate 0)" if base else "spectral abscissa 0"
         handles.append(Line2D([], [], color="k", lw=1.4,
-                              label="stability boundary (rate 0); red side unstable"))
+                              label=f"stability boundary: {what}; inside red: unstable"))
     elif finite.size and np.max(finite) < 0.0:
         ax.text(0.5, 0.5, f"no instability in this map\nrate from {np.min(finite):.5g} to "
                 f"{np.max(finite):.5g} 1/s\n(spread {np.ptp(finite):.3g} 1/s)",
                 transform=ax.transAxes, ha="center", va="center", fontsize=9,
                 bbox={"boxstyle": "round", "fc": "white", "ec": "0.5", "alpha": 0.9})
+    if base:
+        _angle_limit(ax, data, handles)
     failed = int(data.attrs.get("failed_points", 0))
     if failed:
         handles.append(Line2D([], [], color="none", label=f"{failed} failed point(s): blank"))

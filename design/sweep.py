@@ -256,6 +256,8 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
     output : path of a netCDF file to write (and checkpoint)
     resume : read ``output`` if it exists and evaluate only the points not done
     output_dims : dict output name -> names of its extra dimensions
+    progress : True (a tqdm bar), False, or an object with ``update(points)`` and
+        ``close()`` (e.g. plain progress lines) told of every finished chunk
     blas_threads : BLAS threads in each local worker process (default 1: one point per core)
     """
     dims, shape, points, coords = _points(grid, samples)
@@ -274,7 +276,9 @@ def run_sweep(function: Callable[..., Any], grid: Mapping | None = None, *,
                   else "dask.distributed.Client"}
     base_attrs.update(attrs or {})
     bar = None
-    if progress:
+    if hasattr(progress, "update"):   # a caller's reporter: update(points), close()
+        bar = progress
+    elif progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=len(points), initial=len(points) - len(todo), desc=description,
                    unit="pt", leave=False)

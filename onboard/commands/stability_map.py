@@ -2,9 +2,10 @@
 
 Floquet map (largest multiplier over base-rotation frequency and amplitude) or closed-loop
 spectral-abscissa map over two controller parameters; see design.stability_map for SPEC.
-Progress: a tqdm bar over the points on a terminal, otherwise one plain line on stderr when
-the map starts and one when it is done; ``--progress`` forces the bar, ``--no-progress``
-silences both.
+Progress: a tqdm bar over the points on a terminal, otherwise plain lines on stderr: one
+when the map starts, one per block of map rows (about 20 per map, with the points done and
+the time) and one when it is done; ``--progress`` forces the bar, ``--no-progress``
+silences them.
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ def add_arguments(parser):
                         help="continue a partial --out file (points already done are kept)")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                         help="tqdm bar over the points (--no-progress: silent; default: the "
-                             "bar on a terminal, else a plain line at start and end on stderr)")
+                             "bar on a terminal, else plain lines on stderr: start, about 20 "
+                             "while the map runs, end)")
 
 
 def run(args) -> int:
@@ -54,7 +56,7 @@ def run(args) -> int:
     if mode == progress.LINES:
         progress.line(NAME, f"{points} points ({spec.kind.replace('_', ' ')} map)")
     data = stability_map.run(spec, scheduler=args.scheduler, workers=args.workers,
-                             progress=mode is True, output=args.out, resume=args.resume)
+                             progress=mode, output=args.out, resume=args.resume)
     if mode == progress.LINES:
         progress.line(NAME, f"{points} points done in {time.perf_counter() - start:.1f} s")
     failed = int(data.attrs.get("failed_points", 0))

@@ -169,3 +169,26 @@ def test_plain_progress_lines_per_block_of_rows(capsys):
     # 12 points, about 2 lines: every 6 points (two rows of 3)
     assert [e.split(":")[1].split()[0] for e in err] == ["6/12", "12/12"]
     assert all(e.startswith("onboard stability-map: ") for e in err)
+
+
+def test_example_spec_small_grid_plot_has_boundary_and_angle_line(tmp_path):
+    from onboard.errors import InputError
+
+    spec = stability_map.load_spec(SPEC)
+    assert spec.angle_limit == pytest.approx(np.radians(4.0), rel=1e-12)
+    # a 3 x 2 corner of the map across the principal tongue at a = 12 rad/s
+    spec.frequencies = np.array([11.0, 11.37, 12.0])
+    spec.amplitudes = np.array([2.0, 12.0])
+    data = stability_map.run(spec, scheduler="serial", progress=False)
+    assert data.attrs["angle_limit_rad"] == pytest.approx(np.radians(4.0))
+    unstable = data["unstable"].values
+    assert unstable[1, 1] and not unstable[:, 0].any() and not unstable[2].any()
+    figure = stability_map.plot(data)
+    labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert any("|mu| = 1" in label for label in labels)
+    assert any("4 deg" in label for label in labels)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SPEC.read_text().replace('angle_limit = "4 deg"', 'angle_limit = "-4 deg"')
+                   .replace('"models/', f'"{(EXAMPLES / "models").as_posix()}/'))
+    with pytest.raises(InputError, match="angle_limit"):
+        stability_map.load_spec(bad)

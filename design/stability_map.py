@@ -349,10 +349,9 @@ def _angle_limit(ax, data, handles) -> None:
     if limit is None or "frequency" not in data.dims:
         return
     f = data["frequency"].values
-    top = float(np.max(data["amplitude"].values))
+    shown = ax.get_ylim()          # the map's own limits: the line does not extend them
     ax.plot(f, 2 * np.pi * f * float(limit), "k--", lw=1.1)
-    if top > 0:
-        ax.set_ylim(top=top)
+    ax.set_ylim(shown)
     handles.append(Line2D([], [], color="k", ls="--", lw=1.1,
                           label=f"base angle amplitude a/(2 pi f) = {np.degrees(limit):.3g} deg "
                                 "(below: within reach)"))

@@ -192,3 +192,25 @@ def test_example_spec_small_grid_plot_has_boundary_and_angle_line(tmp_path):
                    .replace('"models/', f'"{(EXAMPLES / "models").as_posix()}/'))
     with pytest.raises(InputError, match="angle_limit"):
         stability_map.load_spec(bad)
+
+
+def test_command_writes_progress_lines_when_not_on_a_terminal(tmp_path):
+    import contextlib
+    import io
+
+    from onboard.cli import main
+
+    spec = tmp_path / "small.toml"
+    text = SPEC.read_text().replace('"models/', f'"{(EXAMPLES / "models").as_posix()}/')
+    text = text.replace('points = 241', 'points = 4').replace('points = 29', 'points = 3')
+    spec.write_text(text)
+    out, err = io.StringIO(), io.StringIO()   # stderr not a terminal: plain lines
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["stability-map", str(spec), "--scheduler", "serial"])
+    assert code == 0, err.getvalue()
+    lines = err.getvalue().splitlines()
+    assert lines[0] == "onboard stability-map: 12 points (base rotation map)"
+    progress = [line for line in lines if "/12 points (" in line]
+    # 12 points in rows of 3, about 20 lines asked: one line per row (serial: per point)
+    assert [line.split()[2] for line in progress] == ["3/12", "6/12", "9/12", "12/12"]
+    assert "points done in" in lines[-1] and "\r" not in err.getvalue()

@@ -95,6 +95,28 @@ class Tongue:
         return float(np.polyfit(times[late], log_norm[late], 1)[0])
 
 
+def continuous_rate(tongue, f, a, duration=800.0):
+    """Growth rate (1/s) of ONE continuous CVODES integration (Adams, reltol 1e-11) of
+    x' = A(t) x over ``duration`` s from the same generic start, sampled once per base
+    period, least-squares slope of log|x| over the last half (no periodicity argument)."""
+    n = tongue.lin.n
+    x = casadi.SX.sym("x", n)
+    t = casadi.SX.sym("t")
+    p = casadi.SX.sym("p", tongue.system.np)
+    times = np.arange(1, int(duration * f) + 1) / f
+    run = casadi.integrator("transient", "cvodes",
+                            {"x": x, "t": t, "p": p,
+                             "ode": casadi.mtimes(tongue.jacobian(t, p), x)},
+                            0.0, times, {"abstol": 1e-13, "reltol": 1e-11,
+                                         "linear_multistep_method": "adams",
+                                         "max_num_steps": 10**6})
+    start = np.random.default_rng(7).standard_normal(n)
+    states = np.array(run(x0=start, p=tongue.p(f, a))["xf"])
+    late = times >= times[-1] / 2
+    return float(np.polyfit(times[late], np.log(np.linalg.norm(states[:, late], axis=0)),
+                            1)[0])
+
+
 @pytest.fixture(scope="module")
 def tongue():
     return Tongue()
@@ -153,10 +175,12 @@ def test_tongue_edge_against_a_direct_transient(tongue):
     print(f"inside {floquet_in:+.7f} {transient_in:+.7f}, outside {floquet_out:+.7f} "
           f"{transient_out:+.7f} 1/s (Floquet, transient)")
     assert transient_in > 0 > transient_out          # the sign changes across the edge
-    # tolerance 2e-5 1/s (0.3-0.6 % of the rates, measured 1-2e-6): CVODES at reltol 1e-11
-    # gives the flow map to ~1e-10 (rate error ~f x 1e-10); the Magnus map with 32 steps
-    # differs from 256 steps by ~1e-6 1/s; the fit over the last 4 000 periods (350 s) sees
-    # the second multiplier (ratio 0.998 per period) decay by e^-8 before it starts
+    # tolerance 2e-5 1/s (0.3-0.7 % of the rates; measured 1.1e-6 and 1.7e-6): CVODES at
+    # reltol 1e-11 gives the flow map to ~1e-10 (rate error ~f x 1e-10); the Magnus map
+    # with 32 steps differs from 256 steps by ~1e-6 1/s; the second multiplier is 0.9980
+    # (inside) and 0.9989 (outside) of the first per period, so before the fit over the
+    # last 4 000 periods it has decayed by e^-7.8 and e^-4.6 (a 400 s run, e^-2.6, was
+    # 2.2e-5 off outside: the start's share of the second multiplier is ~2 %)
     assert transient_in == pytest.approx(floquet_in, abs=2e-5)
     assert transient_out == pytest.approx(floquet_out, abs=2e-5)
 
@@ -214,3 +238,22 @@ def test_command_writes_progress_lines_when_not_on_a_terminal(tmp_path):
     # 12 points in rows of 3, about 20 lines asked: one line per row (serial: per point)
     assert [line.split()[2] for line in progress] == ["3/12", "6/12", "9/12", "12/12"]
     assert "points done in" in lines[-1] and "\r" not in err.getvalue()
+
+
+@pytest.mark.slow
+def test_tongue_edge_against_one_continuous_transient(tongue):
+    # the same two points as test_tongue_edge_against_a_direct_transient, one CVODES run
+    # each over 800 s (9 150 base periods), no period-by-period argument; the second
+    # multiplier (0.9989 of the first per period outside) has decayed by e^-5.3 when the
+    # fit starts at 400 s: tolerance 2e-5 1/s as above (over 400 s instead, fitted from
+    # 200 s, e^-2.6: 2.2e-5 off outside, the contamination of a too short run)
+    threshold = 4.5
+    for _ in range(2):
+        f_b = tongue.mean_system_frequencies(threshold)[0]
+        threshold = brentq(lambda a: tongue.rate(f_b, a), 2.0, 5.0, xtol=1e-6)
+    for factor in (1.1, 0.9):
+        a = factor * threshold
+        measured, floquet_rate = continuous_rate(tongue, f_b, a), tongue.rate(f_b, a)
+        print(f"a = {a:.4f} rad/s: Floquet {floquet_rate:+.7f}, transient {measured:+.7f} 1/s")
+        assert measured == pytest.approx(floquet_rate, abs=2e-5)
+        assert np.sign(measured) == np.sign(factor - 1.0)

@@ -457,6 +457,12 @@ def _accelerometer(c: _Context, t, p: str) -> schema.Accelerometer:
     return schema.Accelerometer(noise=noise, **values)
 
 
+#: the accelerometer reader for other files with the same fields (a design problem's
+#: [accelerometers.NAME], design.optimise.sensors); ``c`` needs read(table, specs, path) and
+#: error(field, value, expected)
+read_accelerometer = _accelerometer
+
+
 def _linear_bearing(c: _Context, name: str, t: dict, p: str) -> schema.LinearBearing:
     """[linear_bearings.NAME]: stiffness (damping) for both axes or stiffness_x and
     stiffness_z (damping_x and damping_z)."""

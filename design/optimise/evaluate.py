@@ -96,6 +96,9 @@ class Evaluator:
         self.problem = problem
         original_model = load_model(problem.model)
         self.model = split_model(original_model, problem.split_controllers, problem.file)
+        from .sensors import with_accelerometers
+        self.model = with_accelerometers(self.model, problem.accelerometers,
+                                         problem.split_controllers, problem.file)
         self.section = None
         self._switch_on_feedforward()
         if problem.tdb_mode_damping is not None:

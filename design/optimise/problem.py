@@ -280,6 +280,8 @@ class Problem:
     #: {controller: (AMB names, ...)}: one copy per AMB (design.optimise.split)
     split_controllers: dict = field(default_factory=dict)
     robust: object | None = None      # design.optimise.robust.Robust, or None
+    #: {controller: schema.Accelerometer} put on the model (design.optimise.sensors)
+    accelerometers: dict = field(default_factory=dict)
 
     def load_case(self, name: str) -> LoadCase:
         for case in self.load_cases:
@@ -296,7 +298,7 @@ class Problem:
 
 
 _TOP_KEYS = ("model", "variables", "load_cases", "objectives", "constraints", "global_search",
-             "gradient", "initial", "tdb_mode_damping", "split_controllers", "robust")
+             "gradient", "initial", "tdb_mode_damping", "split_controllers", "robust", "accelerometers")
 MISSING = "<missing>"
 #: objective kind -> (key naming its target, what the target is); the others have none
 _TARGETS = {**{kind: ("tdb", "the name of a TDB of the model") for kind in TDB_OBJECTIVES},
@@ -381,8 +383,10 @@ def load_problem(path) -> Problem:
     from .split import read_split
     split = read_split(r, r.section(data, "split_controllers"))
     robust = read_robust(r, data["robust"]) if "robust" in data else None
+    from .sensors import read_accelerometers
+    sensors = read_accelerometers(r, r.section(data, "accelerometers"))
     return Problem(file, model, tuple(variables), tuple(load_cases), tuple(objectives),
-                   constraints, search, gradient, initial, section, split, robust)
+                   constraints, search, gradient, initial, section, split, robust, sensors)
 
 
 def _variables(r: _Reader, data: dict) -> list[Variable]:

@@ -1,13 +1,17 @@
-"""Derivative-free global search: scipy's differential evolution (fixed seed) on the unit
-cube of the decision variables, each generation's population evaluated in parallel on the
-sweep executor (:func:`design.sweep.run_sweep`: local processes forked from the process that
-built the evaluator (so the compiled load cases are not rebuilt per generation) by default,
-a Dask scheduler address or Client, or "serial").
+"""Feasible-first global search of a tuning problem: the multi-start differential evolution
+of :mod:`design.optimise.multistart` / :mod:`design.optimise.feasible_search` on the
+search functions of :mod:`design.optimise.screen` (linear constraints screened first, the
+transient load cases run only for designs that pass), each generation's population
+screened and simulated in parallel on the sweep executor (:func:`design.sweep.run_sweep`:
+local processes forked from the process that built the evaluator (so the compiled load
+cases are not rebuilt per generation) by default, a Dask scheduler address or Client, or
+"serial").
 
-Merit = weighted objective + penalty * sum max(0, g)^2 over the enforced constraints
-(:func:`design.optimise.evaluate.penalised`). The baseline design is a member of the first
-population (scipy's ``x0``), so the result is never worse than the baseline in merit.
-Deterministic: same seed, same population, same order of results whatever the executor.
+The baseline design is a member of the first start's initial population (scipy's ``x0``),
+so that start's best is never behind the baseline under the feasibility rules. Every
+assessed design is logged (:class:`design.optimise.log.IterationLog`): start, seed,
+generation, screened and feasible flags. Deterministic: same seeds, same populations, same
+order of results whatever the executor.
 """
 
 from __future__ import annotations
@@ -29,24 +33,24 @@ def evaluator_for(problem_file: str) -> Evaluator:
     return _EVALUATORS[problem_file]
 
 
-def evaluate_point(problem_file: str, **unit) -> dict:
-    """Sweep point function: unit coordinates z0, z1, ... -> flat dict of numbers."""
+def evaluate_point(problem_file: str, screen: bool = False, **unit) -> dict:
+    """Sweep point function: unit coordinates z0, z1, ... -> flat dict of numbers. With
+    ``screen``: the screened assessment of :func:`design.optimise.screen.assess_design` (no
+    transient for a design that violates a linear constraint); without: the full
+    evaluation (merit, objective, objective.*, g.*)."""
     ev = evaluator_for(problem_file)
     problem = ev.problem
     z = [unit[f"z{k}"] for k in range(len(problem.variables))]
     values = problem.physical(z)
+    if screen:
+        from .screen import assess_design
+        return assess_design(ev, values)
     result = ev.evaluate(values)
     merit = penalised(result, problem.global_search.penalty, problem.constraints.enforced)
     out = {"merit": merit, "objective": result["objective"]}
     out.update({f"objective.{k}": v for k, v in result["objectives"].items()})
     out.update({f"g.{k}": v for k, v in result["constraints"].items()})
     return out
-
-
-def _unflatten(row: dict) -> dict:
-    return {"objective": row["objective"],
-            "objectives": {k[len("objective."):]: v for k, v in row.items() if k.startswith("objective.")},
-            "constraints": {k[2:]: v for k, v in row.items() if k.startswith("g.")}}
 
 
 def feasible(result: dict, enforced) -> bool:
@@ -60,95 +64,94 @@ def decision_key(values: dict) -> tuple:
     return tuple(float(values[name]) for name in sorted(values))
 
 
+def default_seeds(problem) -> list[int]:
+    """seed, seed + 1, ... (``starts`` of them) of the problem's [global_search]."""
+    settings = problem.global_search
+    return [settings.seed + k for k in range(settings.starts)]
+
+
 def global_search(problem, log, *, scheduler=None, workers: int | None = None,
-                  progress=None, memo: dict | None = None) -> dict:
-    """Run differential evolution; every evaluation goes to ``log`` (IterationLog).
+                  progress=None, memo: dict | None = None, seeds=None) -> dict:
+    """Run the multi-start search; every assessed design goes to ``log`` (IterationLog).
     ``scheduler``: None (local process pool of ``workers`` processes, default 2), "serial",
     a scheduler address or a Client. ``memo``: {decision_key: flat row} of designs already
-    evaluated (a resumed run's log); those are logged again but not recomputed
-    (``log.reused`` counts them). Returns the best row's design."""
-    from scipy.optimize import differential_evolution
+    assessed (a resumed run's log); those are logged again but not recomputed
+    (``log.reused`` counts them). ``seeds``: one start per seed (default
+    :func:`default_seeds`). Returns the best design over the starts, the starts' records and
+    the convergence summary (:func:`design.optimise.convergence.summarise`)."""
+    from .multistart import run_starts
+    from .screen import RigSearchFunctions
 
     settings = problem.global_search
-    n = len(problem.variables)
+    seeds = list(seeds) if seeds else default_seeds(problem)
     client, own = scheduler, False
     if scheduler is None or scheduler == "processes":
         # local process pool; the evaluator is built here first, so that the forked workers
         # inherit it (no rebuild per generation)
-        evaluator_for(str(problem.file))
         client = "processes"
     elif isinstance(scheduler, str) and scheduler.startswith(("tcp://", "tls://", "inproc://")):
         from dask.distributed import Client
         client, own = Client(scheduler), True
-    merit = _PopulationMerit(problem, log, memo if memo is not None else {}, client,
-                             workers or settings.workers or 2, progress)
+    evaluator = evaluator_for(str(problem.file))
+    functions = RigSearchFunctions(problem, evaluator, point=evaluate_point, client=client,
+                                   workers=workers or settings.workers or 2, memo=memo)
+    observer = _LogObserver(problem, log, seeds, progress)
     start = np.clip(problem.unit(baseline_values(problem)), 0.0, 1.0)
     try:
-        result = differential_evolution(
-            merit, bounds=[(0.0, 1.0)] * n, seed=settings.seed,
-            popsize=settings.population, maxiter=settings.generations, tol=settings.tolerance,
-            polish=False, updating="deferred", vectorized=True, x0=start, init="latinhypercube")
+        outcomes, summary, best = run_starts(functions, seeds, settings, x0=start,
+                                             observer=observer, progress=progress)
     finally:
         if own:
             cluster = getattr(client, "cluster", None)
             client.close()
             if cluster is not None:
                 cluster.close()
-    return {"unit": list(result.x), "values": problem.physical(result.x), "merit": float(result.fun),
-            "generations": int(result.nit), "evaluations": len(log.rows)}
+    result = observer.result(best)
+    return {"unit": [float(v) for v in best.z], "values": problem.physical(best.z),
+            "merit": observer.merit(best), "objective": best.objective,
+            "feasible": result["feasible"], "seeds": seeds,
+            "generations": [o.generations for o in outcomes],
+            "evaluations": len(log.rows), "starts": summary["starts"], "convergence": summary}
 
 
-class _PopulationMerit:
-    """The vectorised objective of differential evolution: the merits of one generation's
-    population (unit-cube columns), the designs not in ``memo`` evaluated on the sweep
-    executor; every design is logged, a failed one with merit 1e12."""
+class _LogObserver:
+    """Logs every generation's assessments (``observer`` of feasible_search.search) and
+    reports progress once per generation."""
 
-    def __init__(self, problem, log, memo, client, workers, progress):
-        self.problem, self.log, self.memo = problem, log, memo
-        self.client, self.workers, self.progress = client, workers, progress
-        self.generation = 0
+    def __init__(self, problem, log, seeds, progress):
+        self.problem, self.log, self.seeds, self.progress = problem, log, seeds, progress
+        self.enforced = problem.constraints.enforced
+        self.penalty = problem.global_search.penalty
 
-    def __call__(self, x) -> np.ndarray:
-        problem, log = self.problem, self.log
-        n = len(problem.variables)
-        x = np.atleast_2d(np.asarray(x, dtype=float))
-        if x.shape[0] != n:
-            x = x.T
-        points = [problem.physical(x[:, s]) for s in range(x.shape[1])]
-        missing = [s for s in range(x.shape[1]) if decision_key(points[s]) not in self.memo]
-        computed = self._evaluate(x, missing) if missing else {}
-        merits = []
-        for s in range(x.shape[1]):
-            if s in computed:
-                row = computed[s]
-            else:
-                row = dict(self.memo[decision_key(points[s])])
-                log.reused = getattr(log, "reused", 0) + 1
-            if not row or not math.isfinite(row.get("merit", math.nan)):
-                row = {"merit": 1e12, "objective": math.inf}
-            result = _unflatten(row)
-            log.add("global", self.generation, points[s], result, row["merit"],
-                    feasible(result, problem.constraints.enforced))
-            merits.append(row["merit"])
+    def result(self, a) -> dict:
+        out = {"objective": a.objective, "objectives": dict(a.terms),
+               "constraints": a.constraints()}
+        out["feasible"] = feasible(out, self.enforced)
+        return out
+
+    def merit(self, a) -> float:
+        """Penalised merit of an evaluated design; the linear violations' penalty alone
+        for a screened-out one."""
+        if a.screened:
+            return penalised({"objective": 0.0, "constraints": a.screen}, self.penalty,
+                             self.enforced)
+        return penalised(self.result(a), self.penalty, self.enforced)
+
+    def __call__(self, start: int, generation: int, assessments) -> None:
+        seed = self.seeds[start - 1]
+        for a in assessments:
+            result = self.result(a)
+            self.log.add("global", generation, self.problem.physical(a.z), result,
+                         self.merit(a), result["feasible"], screened=a.screened,
+                         start=start, seed=seed, reused=a.reused)
         if self.progress:
-            best = log.best
-            self.progress(f"global search: generation {self.generation}, {len(log.rows)} "
-                          f"evaluations, best merit {best['merit']:.4g}" if best
-                          else "global search")
-        self.generation += 1
-        return np.asarray(merits)
-
-    def _evaluate(self, x, missing) -> dict:
-        """{column: flat row} of the population columns ``missing``, one sweep."""
-        from onboard.design.sweep import run_sweep
-
-        n = len(self.problem.variables)
-        samples = {f"z{k}": np.clip(x[k, missing], 0.0, 1.0) for k in range(n)}
-        data = run_sweep(evaluate_point, samples=samples,
-                         fixed={"problem_file": str(self.problem.file)}, scheduler=self.client,
-                         workers=self.workers, progress=False, description="global search")
-        return {s: {name: float(data[name].values[j]) for name in data.data_vars
-                    if name not in ("error", "done")} for j, s in enumerate(missing)}
+            rows = [r for r in self.log.rows if r["solver"] == "global" and r["start"] == start]
+            feasible_rows = [r for r in rows if r["feasible"]]
+            best = min((r["objective"] for r in feasible_rows), default=math.nan)
+            self.progress(f"global search start {start}/{len(self.seeds)} (seed {seed}): "
+                          f"generation {generation}, {len(rows)} designs "
+                          f"({sum(r['screened'] for r in rows)} screened, "
+                          f"{len(feasible_rows)} feasible), best feasible objective {best:.4g}")
 
 
 def baseline_values(problem) -> dict:

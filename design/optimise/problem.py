@@ -59,6 +59,11 @@ units)::
     seed = 1
     population = 6                      # per variable (scipy's popsize)
     generations = 8
+    starts = 3                          # independent starts, seeds 1, 2, 3 (default 1)
+    stall_generations = 3               # stop a start after 3 generations without a
+    stall_tolerance = 1e-3              # relative improvement > 1e-3 (0: off)
+    agreement = 0.1                     # "optimum established": starts within 10 %
+    active_tolerance = 0.01             # |g| < 0.01: constraint active at the best
     [gradient]
     iterations = 10
     step = "5 us"                       # fixed RK4 step of the differentiable simulation
@@ -188,6 +193,16 @@ class GlobalSearch:
     tolerance: float = _any_quantity(0.0)
     workers: int | None = integer(default=OPTIONAL, minimum=1, python_default=None)
     penalty: float = _any_quantity(100.0, POSITIVE)
+    #: independent starts (seeds seed, seed + 1, ...; design.optimise.multistart)
+    starts: int = integer(default=1, minimum=1)
+    #: stop a start when its best feasible objective improved by no more than
+    #: stall_tolerance (relative) over the last stall_generations generations (0: off)
+    stall_generations: int = integer(default=3, minimum=0)
+    stall_tolerance: float = _any_quantity(1e-3, bound(lambda v: v >= 0, "a tolerance >= 0"))
+    #: "optimum established" when the starts' best objectives agree within this spread
+    agreement: float = _any_quantity(0.1, POSITIVE)
+    #: a constraint is reported active at a best design when |g| < active_tolerance
+    active_tolerance: float = _any_quantity(0.01, POSITIVE)
 
 
 @dataclass(frozen=True)

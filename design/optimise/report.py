@@ -76,18 +76,24 @@ def transient_plot(case, series_by_label: dict, path) -> Path:
 
 
 def history_plot(rows, path) -> Path:
+    """Merit of every simulated design per solver (screened-out designs, which have no
+    objective, are counted in the legend), and the best feasible merit so far."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for solver in sorted({r["solver"] for r in rows}):
-        pts = [(r["evaluation"], r["merit"]) for r in rows if r["solver"] == solver and r["merit"] < 1e11]
+        mine = [r for r in rows if r["solver"] == solver]
+        screened = sum(1 for r in mine if r.get("screened"))
+        pts = [(r["evaluation"], r["merit"]) for r in mine
+               if not r.get("screened") and r["merit"] < 1e11]
         if pts:
             e, m = zip(*pts)
-            ax.semilogy(e, m, ".", label=solver)
+            ax.semilogy(e, m, ".", label=solver + (f" ({screened} screened out)" if screened else ""))
     best, trace = math.inf, []
     for r in rows:
-        best = min(best, r["merit"])
+        if r["feasible"]:
+            best = min(best, r["merit"])
         trace.append(best)
-    ax.semilogy(range(len(trace)), trace, "k-", lw=1, label="best so far")
+    ax.semilogy(range(len(trace)), trace, "k-", lw=1, label="best feasible so far")
     ax.set_xlabel("evaluation")
     ax.set_ylabel("merit (objective + penalty)")
     ax.grid(True, alpha=0.3)
@@ -142,11 +148,42 @@ def comparison_table(columns: dict) -> list[str]:
     return lines
 
 
+def convergence_section(summary: dict) -> list[str]:
+    """Markdown lines of the global search's convergence evidence
+    (:func:`design.optimise.convergence.summarise`): the verdict and what is missing, one
+    row per start, the spread and the share of feasible transient evaluations."""
+    lines = ["", "## Global search: convergence", "",
+             f"**{summary['verdict']}**" + (": " + "; ".join(summary["missing"])
+                                            if summary["missing"] else
+                                            f": {len(summary['starts'])} feasible starts agree "
+                                            f"within {summary['agreement']:.3g}") + ".", ""]
+    lines += ["| start | seed | best objective | feasible | active constraints "
+              f"(abs g < {summary['active_tolerance']:.3g}) | generations | stop | designs | "
+              "screened out | transient evaluations | of feasible designs | s per evaluation |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for k, s in enumerate(summary["starts"], start=1):
+        share = s["evaluated_feasible"] / s["evaluated"] if s["evaluated"] else math.nan
+        lines.append(f"| {k} | {s['seed']} | {_fmt(s['objective'])} | "
+                     f"{'yes' if s['feasible'] else 'no'} | {', '.join(s['active']) or 'none'} | "
+                     f"{s['generations']} | {s['stop']} | {s['trials']} | {s['screened']} | "
+                     f"{s['evaluated']} | {s['evaluated_feasible']} ({_fmt(100 * share)} %) | "
+                     f"{_fmt(s['seconds_per_evaluation'])} |")
+    lines += ["", f"Spread of the best objectives (max - min) / min: {_fmt(summary['spread'])} "
+              f"(agreement required: {_fmt(summary['agreement'])}). Transient evaluations of "
+              f"feasible designs: {summary['evaluated_feasible']} of {summary['evaluated']} "
+              f"({_fmt(100 * summary['feasible_share'])} %); designs screened out by the "
+              f"linear constraints, never simulated: {summary['screened']} of "
+              f"{summary['trials']}."]
+    lines += [f"- {note}" for note in summary["notes"]]
+    return lines
+
+
 def write_report(out_dir, problem, evaluator, columns: dict, designs: dict, models: dict,
                  log=None, notes: list | None = None, figures: bool = True,
-                 partial: bool = False) -> Path:
+                 partial: bool = False, convergence: dict | None = None) -> Path:
     """report.md in ``out_dir``. ``columns`` {label: evaluate() result}; ``designs`` {label:
-    {variable: value}}; ``models`` {label: model file path} (for Bode, sensitivity, Campbell)."""
+    {variable: value}}; ``models`` {label: model file path} (for Bode, sensitivity, Campbell);
+    ``convergence``: the global search's summary (:func:`convergence_section`)."""
     from onboard.codegen.model.load import load_model
     from onboard.design import campbell as campbell_module
     from onboard.design import sensitivity as sensitivity_module
@@ -171,6 +208,8 @@ def write_report(out_dir, problem, evaluator, columns: dict, designs: dict, mode
               (", ".join(problem.constraints.reported) or "none") + ".",
               "Speed grid of the linear constraints (rpm): " +
               ", ".join(f"{s / RPM:.0f}" for s in problem.constraints.speeds) + "."]
+    if convergence:
+        lines += convergence_section(convergence)
     if notes:
         lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
     if figures:

@@ -20,6 +20,7 @@ from .log import IterationLog, read_memo
 from .model_writer import write_tuned_model
 from .problem import load_problem
 from .report import write_report
+from .screen import with_stability
 
 
 class StopWhenRequested(casadi.Callback):
@@ -65,11 +66,13 @@ def model_overrides(evaluator, values: dict) -> tuple[dict, dict]:
 
 
 def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_on=True,
-         gradient_on=True, figures=True, progress=print, resume=None) -> dict:
+         gradient_on=True, figures=True, progress=print, resume=None, seeds=None) -> dict:
     """``resume``: an iteration log of an earlier (interrupted) run of the same problem; its
     global-search evaluations are reused, not recomputed (memoised on the exact decision
-    vector; the search has a fixed seed, so the same points recur). SIGINT and SIGTERM stop
-    the run, keep the log, write the best design so far and mark summary/report partial."""
+    vector; the search has fixed seeds, so the same points recur). ``seeds``: one global
+    search start per seed (default: the problem's ``seed`` and ``starts``). SIGINT and
+    SIGTERM stop the run, keep the log, write the best design so far and mark
+    summary/report partial."""
     start = time.perf_counter()
     problem = load_problem(problem_path)
     out = Path(out_dir)
@@ -80,13 +83,15 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
     baseline, base_result = _baseline(problem, evaluator, log, progress)
     timings, solver_info, interrupted = _solve(
         problem, evaluator, log, baseline, memo, progress, scheduler=scheduler,
-        workers=workers, global_search_on=global_search_on, gradient_on=gradient_on)
+        workers=workers, global_search_on=global_search_on, gradient_on=gradient_on,
+        seeds=seeds)
     if interrupted:
         progress("interrupted: writing the best design so far")
     best = log.best
     tuned_values = best["values"]
     # the global search logs flat rows; evaluate the best design in full (details included)
-    tuned_result = best["result"] if "details" in best["result"] else evaluator.evaluate(tuned_values)
+    tuned_result = with_stability(best["result"] if "details" in best["result"]
+                                  else evaluator.evaluate(tuned_values))
     note = (f"best of {len(log.rows)} evaluations ({best['solver']}), merit {best['merit']:.6g}"
             + (" - PARTIAL: run interrupted" if interrupted else ""))
     tuned_model, note = _write_tuned_model(problem, evaluator, tuned_values, out, note)
@@ -98,10 +103,12 @@ def tune(problem_path, out_dir, *, scheduler=None, workers=None, global_search_o
         notes.append(f"gradient solver (IPOPT, AD through {g['steps_per_window']} RK4 steps): "
                      f"{g['status']}, {g['iterations']} iterations, surrogate {g['surrogate']:.4g}, "
                      f"{g['solve_time']:.1f} s")
+    convergence = solver_info.get("global", {}).get("convergence")
     report = write_report(out, problem, evaluator, {"baseline": base_result, "tuned": tuned_result},
                           {"baseline": baseline, "tuned": tuned_values},
                           {"baseline": problem.model, "tuned": tuned_model}, log=log,
-                          notes=notes, figures=figures, partial=interrupted)
+                          notes=notes, figures=figures, partial=interrupted,
+                          convergence=convergence)
     summary = _summary(problem, log, baseline, base_result, tuned_values, tuned_result,
                        resume=resume, interrupted=interrupted, timings=timings,
                        solver_info=solver_info, tuned_model=tuned_model, report=report, out=out)
@@ -114,7 +121,7 @@ def _baseline(problem, evaluator, log, progress) -> tuple[dict, dict]:
     """(values, result) of the model file's design, logged as the run's first row."""
     enforced = problem.constraints.enforced
     baseline = baseline_values(problem)
-    base_result = evaluator.evaluate(baseline)
+    base_result = with_stability(evaluator.evaluate(baseline))
     log.add("baseline", 0, baseline, base_result,
             penalised(base_result, problem.global_search.penalty, enforced),
             feasible(base_result, enforced))
@@ -124,7 +131,7 @@ def _baseline(problem, evaluator, log, progress) -> tuple[dict, dict]:
 
 
 def _solve(problem, evaluator, log, baseline, memo, progress, *, scheduler, workers,
-           global_search_on, gradient_on) -> tuple[dict, dict, bool]:
+           global_search_on, gradient_on, seeds=None) -> tuple[dict, dict, bool]:
     """The global search then the gradient solver, each when enabled; returns (timings s,
     solver information, interrupted).
 
@@ -139,7 +146,7 @@ def _solve(problem, evaluator, log, baseline, memo, progress, *, scheduler, work
                 t0 = time.perf_counter()
                 solver_info["global"] = global_search(problem, log, scheduler=scheduler,
                                                       workers=workers, progress=progress,
-                                                      memo=memo)
+                                                      memo=memo, seeds=seeds)
                 timings["global_search_s"] = time.perf_counter() - t0
             if gradient_on and problem.gradient.iterations > 0 and not interrupt.requested():
                 from .transient_gradient import gradient_solve
@@ -192,9 +199,33 @@ def _summary(problem, log, baseline, base_result, tuned_values, tuned_result, *,
                       "feasible": feasible(tuned_result, problem.constraints.enforced)},
             "evaluations": len(log.rows), "computed_evaluations": len(log.rows) - log.reused,
             "reused_evaluations": log.reused, "resumed_from": str(resume) if resume else None,
+            "global_search": _search_summary(solver_info.get("global")),
             "interrupted": interrupted, "partial": interrupted, "timings": timings,
-            "solvers": solver_info, "model": str(tuned_model), "report": str(report),
+            "solvers": {name: {k: v for k, v in info.items() if k not in ("starts", "convergence")}
+                        for name, info in solver_info.items()},
+            "model": str(tuned_model), "report": str(report),
             "log": str(out / "iterations.csv")}
+
+
+def _search_summary(info) -> dict | None:
+    """The global search's convergence evidence for summary.json: verdict, what is missing,
+    spread, per start (seed, best objective, feasible, active constraints, generations,
+    stop reason, designs, screened, transient evaluations, share feasible, seconds per
+    evaluation) and the share of the transient evaluations that were of feasible designs."""
+    if not info:
+        return None
+    c = info["convergence"]
+    keys = ("seed", "objective", "feasible", "active", "generations", "stop", "trials",
+            "screened", "evaluated", "evaluated_feasible", "computed", "wall_time_s",
+            "seconds_per_evaluation", "history")
+    return {"verdict": c["verdict"], "missing": c["missing"], "notes": c["notes"],
+            "spread": c["spread"], "agreement": c["agreement"],
+            "active_tolerance": c["active_tolerance"], "seeds": info["seeds"],
+            "designs": c["trials"], "screened": c["screened"],
+            "transient_evaluations": c["evaluated"],
+            "feasible_transient_evaluations": c["evaluated_feasible"],
+            "feasible_share": c["feasible_share"],
+            "starts": [{k: s[k] for k in keys} for s in c["starts"]]}
 
 
 def _json_default(value):

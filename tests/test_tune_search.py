@@ -1,8 +1,10 @@
 """Differential evolution on the sweep executor: the same problem gives the same answer
 twice (fixed seed), on one process and on two forked worker processes; the baseline is in
-the first population, so the best merit is never above the baseline's."""
+the first population, so the best merit is never above the baseline's. Designs that
+violate a linear constraint are screened out on the workers too: no transient values in
+their rows."""
 
-
+import math
 
 from onboard.design.optimise.global_search import baseline_values, evaluator_for, global_search
 from onboard.design.optimise.log import IterationLog
@@ -24,6 +26,14 @@ def test_same_answer_twice(tmp_path):
         result = global_search(problem, log, scheduler=scheduler, workers=2)
         log.close()
         runs.append((result, [row["merit"] for row in log.rows]))
+        rows = [r for r in log.rows if r["solver"] == "global"]
+        screened = [r for r in rows if r["screened"]]
+        assert screened and len(screened) < len(rows)
+        for r in rows:
+            linear = [r[f"g.{k}"] for k in ("stability", "min_damping_ratio", "sensitivity_peak")]
+            assert r["screened"] == int(any(g > 0 for g in linear))
+            assert (f"g.amb_load_capacity.shock" in r) == (not r["screened"])
+            assert math.isnan(r["objective"]) == bool(r["screened"])
     (first, merits_1), (second, merits_2) = runs
     assert first["unit"] == second["unit"]
     assert first["merit"] == second["merit"]

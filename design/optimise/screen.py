@@ -133,9 +133,10 @@ class RigSearchFunctions:
 
     def __init__(self, problem, evaluator, *, point=None, client="serial", workers=2,
                  memo=None):
-        from .global_search import decision_key
+        from .global_search import decision_key, evaluate_point
         self.problem, self.evaluator = problem, evaluator
-        self.point, self.client, self.workers = point, client, workers
+        self.point = point if point is not None else evaluate_point
+        self.client, self.workers = client, workers
         self.memo = memo if memo is not None else {}
         self.key = decision_key
         enforced = problem.constraints.enforced

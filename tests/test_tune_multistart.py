@@ -55,10 +55,13 @@ class Quadratic:
         return (f, {"sum": self.g(z)}) if self.expensive else (f, {})
 
 
-@pytest.mark.parametrize("expensive", [False, True])
-def test_three_seeds_find_the_kkt_optimum_and_agree(expensive):
+@pytest.mark.parametrize("expensive, initial_screen", [(False, 0), (True, 0), (False, 5)])
+def test_three_seeds_find_the_kkt_optimum_and_agree(expensive, initial_screen):
+    """The constraint as the screen or known only after evaluate; initial population from
+    scipy's Latin hypercube or from 5 x members screened candidates."""
     functions = Quadratic(expensive)
-    outcomes, summary, best = run_starts(functions, [1, 2, 3], SETTINGS)
+    settings = SimpleNamespace(**{**SETTINGS.__dict__, "initial_screen": initial_screen})
+    outcomes, summary, best = run_starts(functions, [1, 2, 3], settings)
     for outcome in outcomes:
         assert outcome.feasible
         assert np.max(np.abs(outcome.best.z - Z_STAR)) < 2e-3
@@ -80,6 +83,17 @@ def test_screened_points_are_never_evaluated():
     assert len(functions.evaluated) == outcome.computed
     assert outcome.evaluated + outcome.screened == outcome.trials
     assert outcome.evaluated_feasible == outcome.evaluated      # only the screen constrains
+
+
+def test_screened_initial_population_is_feasible():
+    """initial_screen = 5: 5 x 30 candidates screened, the 30 members all satisfy
+    x + y <= 1 (half the square is feasible, so 75 of 150 candidates are, on average),
+    so every evaluation of the initial population is of a feasible design."""
+    functions = Quadratic()
+    settings = SimpleNamespace(**{**SETTINGS.__dict__, "initial_screen": 5, "generations": 0})
+    outcome = search(functions, seed=5, settings=settings)
+    assert outcome.initial_screened == 150
+    assert outcome.trials == 30 and outcome.screened == 0 and outcome.evaluated_feasible == 30
 
 
 def test_same_seed_same_search():

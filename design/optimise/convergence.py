@@ -21,7 +21,9 @@ is at most ``agreement`` (default 0.1 = 10 %); otherwise **"best found"**, with 
 listed in ``missing``. A constraint is reported active at a start's best design when
 |g / scale| < ``active_tolerance`` (g is a ratio to its bound minus 1, scale 1, so 0.01 is
 1 % of the bound; a g in other units brings its scale, e.g. the damping constraint
-zeta_min - zeta with scale zeta_min: ``constraint_scales`` of the search functions).
+zeta_min - zeta with scale zeta_min: ``constraint_scales`` of the search functions). A
+variable is reported at a bound when its unit-cube coordinate is within
+``active_tolerance`` of 0 or 1 (the box bounds are constraints too).
 """
 
 from __future__ import annotations
@@ -63,8 +65,13 @@ def active_constraints(constraints: dict, tolerance: float, scales=None) -> list
                   if math.isfinite(g) and abs(g / scales.get(name, 1.0)) < tolerance)
 
 
+def at_bounds(z, names, tolerance: float) -> list[str]:
+    """Names of the variables within ``tolerance`` of a bound of the unit cube."""
+    return [name for name, value in zip(names, z) if value < tolerance or value > 1 - tolerance]
+
+
 def summarise(starts: list[dict], agreement: float, active_tolerance: float,
-              scales=None) -> dict:
+              scales=None, variable_names=None) -> dict:
     """The convergence summary of the starts (each a dict with ``seed``, ``objective``,
     ``feasible``, ``constraints`` of its best design, ``generations``, ``stop`` and the
     evaluation counts): the best objective per start, their spread, the active constraints
@@ -89,6 +96,9 @@ def summarise(starts: list[dict], agreement: float, active_tolerance: float,
                      + " ended at the generation limit, not stalled")
     per_start = [dict(s, active=active_constraints(s["constraints"], active_tolerance, scales))
                  for s in starts]
+    for s in per_start:
+        names = variable_names or [f"z{k}" for k in range(len(s.get("z", ())))]
+        s["at_bounds"] = at_bounds(s.get("z", ()), names, active_tolerance)
     evaluated = sum(s["evaluated"] for s in starts)
     feasible_evaluated = sum(s["evaluated_feasible"] for s in starts)
     return {"verdict": BEST_FOUND if missing else ESTABLISHED, "missing": missing,
@@ -97,5 +107,6 @@ def summarise(starts: list[dict], agreement: float, active_tolerance: float,
             "best_objectives": [s["objective"] for s in starts],
             "trials": sum(s["trials"] for s in starts),
             "screened": sum(s["screened"] for s in starts),
+            "initial_screened": sum(s.get("initial_screened", 0) for s in starts),
             "evaluated": evaluated, "evaluated_feasible": feasible_evaluated,
             "feasible_share": feasible_evaluated / evaluated if evaluated else math.nan}

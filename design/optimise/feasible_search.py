@@ -37,6 +37,12 @@ How scipy runs it (scipy 1.17.1, ``scipy/optimize/_differentialevolution.py``,
   the constraint vector: answered with zeros, nothing evaluated; ``_result`` calls it on
   the best point (cached).
 
+Initial population (``settings.initial_screen`` = k > 0): k x members Latin-hypercube
+points are screened only (:func:`screened_population`), and the members are the
+screen-feasible ones (then the least violating): the search starts feasible-first, and the
+generations are not spent leaving the infeasible part of the cube. k = 0: scipy's own
+Latin hypercube.
+
 The constraint vector is screen names, expensive names, then ``finite_objective`` (a design
 whose evaluation failed or diverged is infeasible). A screened-out point gets ``+inf`` in
 the expensive entries (not evaluated: ranked behind every evaluated design by the
@@ -120,6 +126,7 @@ class StartOutcome:
     evaluated_feasible: int = 0
     computed: int = 0         # expensive evaluations computed in this run
     wall_time: float = 0.0    # s
+    initial_screened: int = 0  # candidates screened (only) for the initial population
 
     def record(self) -> dict:
         return {"seed": self.seed, "objective": self.best.objective, "feasible": self.feasible,
@@ -127,6 +134,7 @@ class StartOutcome:
                 "stop": self.stop, "trials": self.trials, "screened": self.screened,
                 "evaluated": self.evaluated, "evaluated_feasible": self.evaluated_feasible,
                 "computed": self.computed, "wall_time_s": self.wall_time,
+                "initial_screened": self.initial_screened,
                 "seconds_per_evaluation": self.wall_time / self.computed if self.computed
                 else math.nan, "history": list(self.history), "z": list(self.best.z)}
 
@@ -220,11 +228,17 @@ def search(functions, *, seed: int, settings, x0=None, observer=None,
         return False
 
     begin = time.perf_counter()
+    init, candidates = "latinhypercube", 0
+    per_member = getattr(settings, "initial_screen", 0)
+    if per_member > 0:
+        members = max(5, settings.population * functions.dimension)
+        init = screened_population(functions, members, per_member, seed)
+        candidates = members * per_member
     constraint = NonlinearConstraint(run.constraint, -np.inf, 0.0)
     result = differential_evolution(
         run.objective, bounds=[(0.0, 1.0)] * functions.dimension, seed=seed,
         popsize=settings.population, maxiter=settings.generations, tol=settings.tolerance,
-        polish=False, updating="deferred", vectorized=True, init="latinhypercube",
+        polish=False, updating="deferred", vectorized=True, init=init,
         x0=None if x0 is None else np.clip(np.asarray(x0, dtype=float), 0.0, 1.0),
         constraints=(constraint,), callback=callback)
     if stop["reason"] != "stall" and result.nit < settings.generations:
@@ -232,4 +246,22 @@ def search(functions, *, seed: int, settings, x0=None, observer=None,
     best = run.cache[tuple(float(v) for v in result.x)]
     return StartOutcome(seed, best, is_feasible(functions, best), int(result.nit),
                         stop["reason"], run.history, wall_time=time.perf_counter() - begin,
-                        **run.counts)
+                        initial_screened=candidates, **run.counts)
+
+
+def screened_population(functions, members: int, per_member: int, seed: int) -> np.ndarray:
+    """A feasible-first initial population: ``members * per_member`` Latin-hypercube points
+    (scipy.stats.qmc, seeded), screened only (no expensive evaluation); the members are the
+    screen-feasible points in sampling order, then the least violating ones (sum of
+    max(0, g) over the screen constraints)."""
+    from scipy.stats import qmc
+
+    candidates = qmc.LatinHypercube(d=functions.dimension, rng=seed).random(members * per_member)
+    violation = []
+    for z in candidates:
+        g = functions.screen(z)
+        values = [g.get(name, -1.0) for name in functions.screen_names]
+        violation.append(sum(math.inf if not math.isfinite(v) else max(0.0, v)
+                             for v in values))
+    order = np.argsort(np.asarray(violation), kind="stable")
+    return candidates[order[:members]]

@@ -55,6 +55,7 @@ def run_starts(functions, seeds, settings, *, x0=None, observer=None, progress=N
                      f"{outcome.best.objective:.6g}"
                      + ("" if outcome.feasible else " (infeasible)"))
     summary = summarise([o.record() for o in outcomes], settings.agreement,
-                        settings.active_tolerance, getattr(functions, "constraint_scales", {}))
+                        settings.active_tolerance, getattr(functions, "constraint_scales", {}),
+                        getattr(functions, "variable_names", None))
     best = min((o.best for o in outcomes), key=lambda a: rank(functions, a))
     return outcomes, summary, best

@@ -60,7 +60,9 @@ units)::
     population = 6                      # per variable (scipy's popsize)
     generations = 8
     starts = 3                          # independent starts, seeds 1, 2, 3 (default 1)
-    stall_generations = 3               # stop a start after 3 generations without a
+    initial_screen = 10                 # initial population: the linearly feasible of 10 x
+                                        # members screened LHS points (0: plain LHS)
+    stall_generations = 10              # stop a start after 10 generations without a
     stall_tolerance = 1e-3              # relative improvement > 1e-3 (0: off)
     agreement = 0.1                     # "optimum established": starts within 10 %
     active_tolerance = 0.01             # |g| < 0.01: constraint active at the best
@@ -195,9 +197,11 @@ class GlobalSearch:
     penalty: float = _any_quantity(100.0, POSITIVE)
     #: independent starts (seeds seed, seed + 1, ...; design.optimise.multistart)
     starts: int = integer(default=1, minimum=1)
+    #: initial population from initial_screen x members screened candidates (0: plain LHS)
+    initial_screen: int = integer(default=10, minimum=0)
     #: stop a start when its best feasible objective improved by no more than
     #: stall_tolerance (relative) over the last stall_generations generations (0: off)
-    stall_generations: int = integer(default=3, minimum=0)
+    stall_generations: int = integer(default=10, minimum=0)
     stall_tolerance: float = _any_quantity(1e-3, bound(lambda v: v >= 0, "a tolerance >= 0"))
     #: "optimum established" when the starts' best objectives agree within this spread
     agreement: float = _any_quantity(0.1, POSITIVE)

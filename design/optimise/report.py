@@ -158,13 +158,15 @@ def convergence_section(summary: dict) -> list[str]:
                                             f": {len(summary['starts'])} feasible starts agree "
                                             f"within {summary['agreement']:.3g}") + ".", ""]
     lines += ["| start | seed | best objective | feasible | active constraints "
-              f"(abs g < {summary['active_tolerance']:.3g}) | generations | stop | designs | "
-              "screened out | transient evaluations | of feasible designs | s per evaluation |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              f"(abs g < {summary['active_tolerance']:.3g}) | variables at a bound | generations | "
+              "stop | designs | screened out | transient evaluations | of feasible designs | "
+              "wall s per transient evaluation |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for k, s in enumerate(summary["starts"], start=1):
         share = s["evaluated_feasible"] / s["evaluated"] if s["evaluated"] else math.nan
         lines.append(f"| {k} | {s['seed']} | {_fmt(s['objective'])} | "
                      f"{'yes' if s['feasible'] else 'no'} | {', '.join(s['active']) or 'none'} | "
+                     f"{', '.join(s['at_bounds']) or 'none'} | "
                      f"{s['generations']} | {s['stop']} | {s['trials']} | {s['screened']} | "
                      f"{s['evaluated']} | {s['evaluated_feasible']} ({_fmt(100 * share)} %) | "
                      f"{_fmt(s['seconds_per_evaluation'])} |")
@@ -173,7 +175,8 @@ def convergence_section(summary: dict) -> list[str]:
               f"feasible designs: {summary['evaluated_feasible']} of {summary['evaluated']} "
               f"({_fmt(100 * summary['feasible_share'])} %); designs screened out by the "
               f"linear constraints, never simulated: {summary['screened']} of "
-              f"{summary['trials']}."]
+              f"{summary['trials']} (and {summary.get('initial_screened', 0)} candidates "
+              "screened for the initial populations)."]
     lines += [f"- {note}" for note in summary["notes"]]
     return lines
 

@@ -141,6 +141,7 @@ class RigSearchFunctions:
         self.key = decision_key
         enforced = problem.constraints.enforced
         self.dimension = len(problem.variables)
+        self.variable_names = [v.name for v in problem.variables]
         self.linear = linear_names(problem)
         self.screen_names = tuple(n for n in self.linear if enforced(n))
         self.expensive_names = tuple(n for n in transient_names(problem) if enforced(n))

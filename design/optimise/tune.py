@@ -215,13 +215,14 @@ def _search_summary(info) -> dict | None:
     if not info:
         return None
     c = info["convergence"]
-    keys = ("seed", "objective", "feasible", "active", "generations", "stop", "trials",
-            "screened", "evaluated", "evaluated_feasible", "computed", "wall_time_s",
+    keys = ("seed", "objective", "feasible", "active", "at_bounds", "generations", "stop",
+            "trials", "initial_screened", "screened", "evaluated", "evaluated_feasible", "computed", "wall_time_s",
             "seconds_per_evaluation", "history")
     return {"verdict": c["verdict"], "missing": c["missing"], "notes": c["notes"],
             "spread": c["spread"], "agreement": c["agreement"],
             "active_tolerance": c["active_tolerance"], "seeds": info["seeds"],
             "designs": c["trials"], "screened": c["screened"],
+            "initial_screened": c["initial_screened"],
             "transient_evaluations": c["evaluated"],
             "feasible_transient_evaluations": c["evaluated_feasible"],
             "feasible_share": c["feasible_share"],

@@ -11,6 +11,7 @@ Protocol (``SearchFunctions``; z is a numpy vector in [0, 1]^dimension)::
     evaluate(z) -> (objective, {name: g})  or  (objective, {name: g}, {term: value})
     assess_many(Z) -> [Assessment]     # optional: rows of Z at once (e.g. on a process
                                        # pool), with the same rule as assess()
+    screen_many(Z) -> [{name: g}]      # optional: screens of the rows of Z at once
 
 Only the listed names count; other entries of the dicts (constraints computed but not
 enforced) are carried to the ``observer``. A listed name absent from a result counts as
@@ -257,9 +258,10 @@ def screened_population(functions, members: int, per_member: int, seed: int) -> 
     from scipy.stats import qmc
 
     candidates = qmc.LatinHypercube(d=functions.dimension, rng=seed).random(members * per_member)
+    batch = getattr(functions, "screen_many", None)
+    screens = batch(candidates) if batch else [functions.screen(z) for z in candidates]
     violation = []
-    for z in candidates:
-        g = functions.screen(z)
+    for g in screens:
         values = [g.get(name, -1.0) for name in functions.screen_names]
         violation.append(sum(math.inf if not math.isfinite(v) else max(0.0, v)
                              for v in values))

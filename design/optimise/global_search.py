@@ -53,6 +53,16 @@ def evaluate_point(problem_file: str, screen: bool = False, **unit) -> dict:
     return out
 
 
+def screen_point(problem_file: str, **unit) -> dict:
+    """Sweep point function of the screen alone: {g.NAME: value} of the linear constraints
+    (:func:`design.optimise.screen.screen_design`; NaN for a name not computed)."""
+    from .screen import linear_names, screen_design
+    ev = evaluator_for(problem_file)
+    problem = ev.problem
+    g, _ = screen_design(ev, problem.physical([unit[f"z{k}"] for k in range(len(problem.variables))]))
+    return {f"g.{name}": float(g.get(name, math.nan)) for name in linear_names(problem)}
+
+
 def feasible(result: dict, enforced) -> bool:
     return all(g <= 0 for name, g in result["constraints"].items() if enforced(name)) and \
         math.isfinite(result["objective"])

@@ -156,6 +156,24 @@ class RigSearchFunctions:
         objectives, g, _ = self.evaluator.transient(self.problem.physical(z))
         return self.evaluator.total(objectives), g, objectives
 
+    def screen_many(self, points) -> list[dict]:
+        """Screens of a batch on the sweep executor (the initial population's candidates)."""
+        from onboard.design.sweep import run_sweep
+        from .global_search import screen_point
+        samples = {f"z{k}": np.clip(np.asarray(points)[:, k], 0.0, 1.0)
+                   for k in range(self.dimension)}
+        data = run_sweep(screen_point, samples=samples,
+                         fixed={"problem_file": str(self.problem.file)}, scheduler=self.client,
+                         workers=self.workers, progress=False, description="screen")
+        out = []
+        for j in range(len(points)):
+            g = {name: float(data[f"g.{name}"].values[j]) for name in self.linear
+                 if f"g.{name}" in data}
+            # a failed point (no values) counts as violating every screen constraint
+            out.append({name: (math.inf if math.isnan(v) else v) for name, v in g.items()}
+                       or {name: math.inf for name in self.screen_names})
+        return out
+
     def assess_many(self, points) -> list[Assessment]:
         from onboard.design.sweep import run_sweep
         out: list = [None] * len(points)

@@ -13,7 +13,9 @@ from onboard.design.optimise.problem import load_problem
 from tune_problems import two_variable_shock_problem
 
 
-PROBLEM = two_variable_shock_problem(generations=1)
+# plain Latin-hypercube initial population (initial_screen = 0): some of its members
+# violate |S| < 3, so the screen has work on the workers too
+PROBLEM = two_variable_shock_problem(generations=1) + "initial_screen = 0\n"
 
 
 def test_same_answer_twice(tmp_path):

@@ -174,3 +174,34 @@ def test_multi_start_tune_end_to_end(tmp_path):
     report = (out / "report.md").read_text()
     assert "## Global search: convergence" in report
     assert f"**{search_summary['verdict']}**" in report
+
+
+class NarrowDisc(Quadratic):
+    """A feasible region of radius 0.05 around (0.3, 0.6) (0.8 % of the square), the
+    objective's minimum on its rim towards (0.8, 0.7): with a plain Latin-hypercube start
+    only a member or two is feasible, as on the rig (docs/optimisation.md)."""
+
+    @staticmethod
+    def g(z):
+        return float((z[0] - 0.3) ** 2 + (z[1] - 0.6) ** 2 - 0.05 ** 2)
+
+
+def test_stall_clock_waits_for_a_mostly_feasible_population():
+    """While fewer than half of the members are feasible, an unchanged best feasible
+    objective is not a stall: the search goes on moving the population into the narrow
+    region. Oracle: the KKT point on the rim, z* = c + r (d / |d|), d = (0.5, 0.1)."""
+    settings = SimpleNamespace(**{**SETTINGS.__dict__, "stall_generations": 3,
+                                  "stall_tolerance": 1e-3, "population": 10})
+    d = np.array([0.5, 0.1])
+    z_star = np.array([0.3, 0.6]) + 0.05 * d / np.linalg.norm(d)
+    outcome = search(NarrowDisc(), seed=4, settings=settings)
+    assert outcome.feasible
+    assert np.linalg.norm(np.asarray(outcome.best.z) - z_star) < 0.02
+
+
+def test_stall_clock_starts_at_a_half_feasible_population():
+    flat = [1.0] * 6
+    assert convergence.stalled(flat, 3, 1e-3)          # the plain criterion would stop here
+    assert not convergence.stalled_when_feasible(flat, [0.1] * 6, 3, 1e-3)
+    assert not convergence.stalled_when_feasible(flat, [0.1, 0.1, 0.1, 0.6, 0.6, 0.6], 3, 1e-3)
+    assert convergence.stalled_when_feasible(flat, [0.1, 0.1, 0.6, 0.6, 0.6, 0.6], 3, 1e-3)

@@ -166,13 +166,13 @@ def test_section_raises_coupled_mode_damping_and_keeps_zone_a(rig):
 
 
 def _problem_text(extra_variables: str, section: str) -> str:
-    text = (ROOT / "examples" / "pid_redesign.toml").read_text()
+    text = (ROOT / "examples" / "optimisation" / "pid_feedforward_section.toml").read_text()
     start = text.index("[tdb_mode_damping]")
     end = text.index("# The shocks are 1 s apart")
     text = text[:start] + section + extra_variables + text[end:]
     examples = ROOT / "examples"
-    return text.replace('"academic_rig/', f'"{examples}/academic_rig/').replace(
-        '"optimisation/', f'"{examples}/optimisation/')
+    return text.replace('"../academic_rig/', f'"{examples}/academic_rig/').replace(
+        'scenario = "harmonic', f'scenario = "{examples}/optimisation/harmonic')
 
 
 def test_problem_section_switch_and_errors(tmp_path):

@@ -45,6 +45,19 @@ def stalled(history, generations: int, tolerance: float) -> bool:
     return old - new <= tolerance * abs(old)
 
 
+def stalled_when_feasible(history, feasible_shares, generations: int, tolerance: float,
+                          share: float = 0.5) -> bool:
+    """:func:`stalled` with the clock started at the first generation whose population is at
+    least ``share`` feasible (``feasible_shares[k]``: feasible fraction of the population
+    after generation k, aligned with ``history``): while the search is still moving the
+    population into a narrow feasible region (cheap, screened generations), an unchanged best
+    feasible objective is not a stall."""
+    for k, value in enumerate(feasible_shares):
+        if value >= share:
+            return stalled(history[k:], generations, tolerance)
+    return False
+
+
 def spread(values) -> float:
     """(max - min) / |min| of the best objectives (module docstring)."""
     values = [float(v) for v in values]

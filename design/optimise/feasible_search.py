@@ -63,7 +63,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .convergence import stalled
+from .convergence import stalled_when_feasible
 
 FINITE_OBJECTIVE = "finite_objective"
 
@@ -222,8 +222,14 @@ def search(functions, *, seed: int, settings, x0=None, observer=None,
     run = _Run(functions, observer, start)
     stop = {"reason": "generations"}
 
+    shares = []
+
     def callback(intermediate_result):
-        if stalled(run.history, settings.stall_generations, settings.stall_tolerance):
+        energies = np.asarray(getattr(intermediate_result, "population_energies", [0.0]))
+        shares.append(float(np.mean(np.isfinite(energies))))   # infeasible members: inf
+        offset = len(run.history) - len(shares)   # history also holds the initial population
+        if stalled_when_feasible(run.history[offset:], shares, settings.stall_generations,
+                                 settings.stall_tolerance):
             stop["reason"] = "stall"
             return True
         return False

@@ -1,18 +1,30 @@
-"""Academic-rig PID redesign study (issue 7): tune the augmented PID and the TDB clearance
-ratio of examples/academic_rig/model.toml against the peak DE contact load of the 3.1 G shock
-train at 9500 rpm (examples/pid_redesign.toml), then check the acceptance on the full ten-shock
-case and show the trade-off against the clearance ratio 0.25 - 0.5.
+"""Academic-rig redesign study (issue 11), one command: PID retune, its ten-shock acceptance,
+the Pareto front of load vs |S|, the clearance-ratio trade-off, and the robust feedforward
+with a real accelerometer.
 
-    python3 examples/pid_redesign.py [--out DIR] [--scheduler ADDR]
+    python3 examples/pid_redesign.py [--out DIR] [--workers N] [--quick]
 
-Writes to DIR (default examples/optimisation/pid_redesign): the tuning run of ``onboard
-tune`` (iterations.csv, the tuned model, report.md with figures, summary.json), then
-acceptance.md, tradeoff.png and acceptance.json. Prints the measured figures and the run time.
+1. ``onboard tune examples/pid_redesign.toml`` (three starts of the feasible-first search,
+   PID / lead / derivative filter / low-pass, no feedforward) into DIR/tuning;
+2. acceptance: the committed and the tuned controller over all ten 3.1 G shocks (80 ms
+   windows, settled start) and the linear closed loop on 25 speeds 0 - 12 600 rpm
+   (design.optimise.verify);
+3. Pareto front of the larger peak TDB load vs the peak |S| (NSGA-II seeded with the tuning
+   log; design.optimise.pareto) into DIR/pareto;
+4. drop-at-rest and shock loads against the TDB clearance ratio for both controllers
+   (design.optimise.clearance_tradeoff) into DIR/clearance;
+5. feedforward K_ff through the accelerometer of examples/optimisation/feedforward_robust.toml
+   (1 ms delay, +10 % gain, noise): K_ff scanned, then refined by Brent's method, on the
+   worst case over delay, gain error and unbalance phase, next to the K_ff chosen with an
+   ideal sensor, into DIR/feedforward.
+Writes DIR/acceptance.md and DIR/acceptance.json (default DIR:
+examples/optimisation/pid_redesign). ``--quick``: small budgets (a smoke run, not a result).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -22,113 +34,149 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-
-RATIOS = (0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
-RPM = 2 * math.pi / 60
-
-
-def full_shock_peaks(evaluator, values):
-    """Peak DE / NDE contact loads (N) over the whole ten-shock case (0 - 11 s) and the
-    largest |i_c| (A)."""
-    case = evaluator.cases["shock"]
-    result = case.simulation.run(evaluator.case_parameters("shock", values),
-                                 x0=case.system.state_initial.copy(), progress=False)
-    loads = np.asarray(result.dataset["contact_force_normal"].values)
-    tdbs = list(result.dataset["tdb"].values)
-    current = float(np.max(np.abs(result.dataset["control_current"].values)))
-    return {"status": result.status, "DE": float(np.max(loads[:, tdbs.index("DE")])),
-            "NDE": float(np.max(loads[:, tdbs.index("NDE")])), "max_control_current": current}
+PROBLEM = HERE / "pid_redesign.toml"
+FEEDFORWARD = HERE / "optimisation" / "feedforward_robust.toml"
+DROP = HERE / "academic_rig" / "scenarios" / "drop_at_rest.toml"
+GAIN = "controllers.augmented_pid.base_acceleration_gain"
+RATIOS = (0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
 
 
-def fine_linear_check(evaluator, values, speeds_rpm):
-    """Spectral abscissa, least damping ratio and zone-A peak over a fine speed grid."""
-    from onboard.design.optimise import constraints as cons
-    lin = evaluator.linear["linearizer"]
-    names = set(evaluator.linear["system"].parameter_names)
-    overrides = {k: v for k, v in evaluator.overrides(values).items() if k in names}
-    f = np.geomspace(1.0, 5000.0, 1200)
-    abscissa, zeta, peak, x0 = -math.inf, math.inf, 0.0, None
-    for rpm in speeds_rpm:
-        l = lin.linearise(overrides, speed=rpm * RPM, x0=x0)
-        x0 = l.equilibrium
-        s = cons.spectral_summary(l.state_matrix)
-        abscissa = max(abscissa, s["spectral_abscissa"])
-        zeta = min(zeta, s["min_damping_ratio"])
-        modal = cons.ModalSensitivity(l.state_matrix, l.disturbance_inputs, l.measured_rows)
-        peak = max(peak, max(p for p, _ in modal.peaks(f)))
-    return {"spectral_abscissa": abscissa, "min_damping_ratio": zeta, "sensitivity_peak": peak}
+def tuning(out: Path, workers: int, quick: bool, progress) -> dict:
+    from onboard.design.optimise.tune import tune
+    from onboard.design.optimise.problem import load_problem
+    problem_file = PROBLEM
+    if quick:      # same problem, small budget: written next to the outputs
+        text = PROBLEM.read_text().replace("generations = 120", "generations = 6").replace(
+            'model = "academic_rig/', f'model = "{HERE}/academic_rig/').replace(
+            'scenario = "academic_rig/', f'scenario = "{HERE}/academic_rig/')
+        problem_file = out / "pid_redesign_quick.toml"
+        out.mkdir(parents=True, exist_ok=True)
+        problem_file.write_text(text)
+        load_problem(problem_file)
+    return tune(problem_file, out / "tuning", workers=workers, gradient_on=False,
+                progress=progress), problem_file
+
+
+def acceptance(evaluator, designs: dict) -> dict:
+    from onboard.design.optimise.verify import fine_linear_check, shock_train_check
+    speeds = np.linspace(0.0, 12600.0, 25)
+    return {label: {"shocks": shock_train_check(evaluator, "shock", values),
+                    "linear": fine_linear_check(evaluator, values, speeds)}
+            for label, values in designs.items()}
+
+
+def pareto_study(evaluator, out: Path, designs: dict, workers: int, quick: bool) -> dict:
+    from onboard.design.optimise import pareto
+    rows = pareto.read_log(out / "tuning" / "iterations.csv")
+    front = pareto.pareto_front(evaluator, rows, method="nsga2", population=8 if quick else 16,
+                                generations=1 if quick else 6, committed=designs["committed"],
+                                chosen=designs["tuned"], workers=workers, out_dir=out / "pareto")
+    return {"front_size": len(front["front"]), "evaluations": front["evaluations"],
+            "transient_runs": front["transient_runs"], "wall_time_s": front["wall_time_s"],
+            "front": [{k: r[k] for k in ("load", "sensitivity_peak", "source")} for r in front["front"]],
+            "figure": str(front["paths"].get("figure", ""))}
+
+
+def clearance_study(problem, out: Path, designs: dict, workers: int, quick: bool) -> dict:
+    from onboard.design.optimise.clearance_tradeoff import clearance_tradeoff
+    shock = problem.load_case("shock")
+    drop = dataclasses.replace(shock, name="drop", scenario=DROP, end=1.2,
+                               windows=((0.99, 1.2),), settle=0.3, gradient_window=None)
+    with_drop = dataclasses.replace(problem, load_cases=(shock, drop))
+    ratios = RATIOS[::2] if quick else RATIOS
+    result = clearance_tradeoff(with_drop, designs, ratios, workers=workers,
+                                out_dir=out / "clearance")
+    data = result["dataset"]
+    table = {name: np.asarray(data[name].values).tolist() for name in data.data_vars
+             if name.startswith("peak_contact_load")}
+    return {"ratios": [float(r) for r in data["clearance_ratio"].values], "designs": list(designs),
+            "peaks": table, "wall_time_s": result["wall_time_s"],
+            "figure": str(result["paths"].get("figure", ""))}
+
+
+def feedforward_study(out: Path, workers: int, quick: bool) -> dict:
+    """K_ff chosen on the worst case with the real sensor, and with the ideal sensor (no
+    accelerometer table: the exact housing acceleration), each evaluated both ways."""
+    from onboard.design.optimise.evaluate import Evaluator
+    from onboard.design.optimise.problem import load_problem
+    real_problem = load_problem(FEEDFORWARD)
+    ideal_problem = dataclasses.replace(real_problem, accelerometers={},
+                                        robust=_phases_only(real_problem.robust))
+    evaluators = {"real": Evaluator(real_problem), "ideal": Evaluator(ideal_problem)}
+    grid = np.linspace(-0.045, 0.0, 4 if quick else 10)
+    chosen, scans = {}, {}
+    for sensor, ev in evaluators.items():
+        scans[sensor] = [(float(k), _worst(ev, k)) for k in grid]
+        chosen[sensor] = _refine(ev, scans[sensor], 2 if quick else 12)
+    table = {}
+    for design, gain in chosen.items():
+        for sensor, ev in evaluators.items():
+            result = ev.evaluate({GAIN: gain})
+            table[f"{design}-sensor design, {sensor} sensor"] = {
+                "gain": gain, "nominal": result["nominal"]["objectives"],
+                "worst": result["objectives"], "constraints": result["constraints"]}
+    (out / "feedforward").mkdir(parents=True, exist_ok=True)
+    return {"chosen": chosen, "scans": scans, "table": table}
+
+
+def _phases_only(robust):
+    """The robust set without the sensor perturbations (the ideal sensor has no delay or
+    gain error to perturb): the worst case over the unbalance phase only."""
+    keep = tuple(p for p in robust.perturbations if "accelerometer" not in p.name)
+    return dataclasses.replace(robust, perturbations=keep)
+
+
+def _worst(evaluator, gain: float) -> float:
+    result = evaluator.evaluate({GAIN: gain})
+    ok = all(g <= 0 for g in result["constraints"].values())
+    return result["objective"] if ok else math.inf
+
+
+def _refine(evaluator, scan, iterations: int) -> float:
+    """Brent's bounded minimisation of the worst-case objective in the bracket around the
+    best scanned gain (scipy minimize_scalar, xatol 2e-4 A s^2/m)."""
+    from scipy.optimize import minimize_scalar
+    gains = [k for k, _ in scan]
+    best = int(np.argmin([v for _, v in scan]))
+    low, high = gains[max(best - 1, 0)], gains[min(best + 1, len(gains) - 1)]
+    result = minimize_scalar(lambda k: _worst(evaluator, k), bounds=(low, high), method="bounded",
+                             options={"maxiter": iterations, "xatol": 2e-4})
+    return float(result.x) if result.fun <= min(v for _, v in scan) else gains[best]
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(HERE / "optimisation" / "pid_redesign"))
-    parser.add_argument("--scheduler", default=None)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--quick", action="store_true", help="small budgets: a smoke run")
     args = parser.parse_args(argv)
-    start = time.perf_counter()
-    from onboard.design.optimise.global_search import baseline_values, evaluator_for
-    from onboard.design.optimise.report import tradeoff_plot
-    from onboard.design.optimise.tune import tune
+    sys.path.insert(0, str(HERE / "optimisation"))
+    from pid_redesign_report import write_acceptance
+    from onboard.design.optimise.global_search import evaluator_for
 
     out = Path(args.out)
-    summary = tune(HERE / "pid_redesign.toml", out, scheduler=args.scheduler)
-    tune_time = time.perf_counter() - start
-    problem_file = str((HERE / "pid_redesign.toml").resolve())
-    evaluator = evaluator_for(problem_file)
-    problem = evaluator.problem
-    baseline = baseline_values(problem)
-    tuned = summary["tuned"]["values"]
-
-    t0 = time.perf_counter()
-    checks = {"baseline": full_shock_peaks(evaluator, baseline),
-              "tuned": full_shock_peaks(evaluator, tuned)}
-    controller_only = dict(tuned)
-    controller_only["tdb_clearance_ratio"] = baseline["tdb_clearance_ratio"]
-    checks["tuned controller, model clearances"] = full_shock_peaks(evaluator, controller_only)
-    speeds = np.linspace(0.0, 9500.0, 20)
-    linear = {"baseline": fine_linear_check(evaluator, baseline, speeds),
-              "tuned": fine_linear_check(evaluator, tuned, speeds)}
-    tradeoff = []
-    for ratio in RATIOS:
-        row = {}
-        for label, design in (("baseline controller", baseline), ("tuned controller", tuned)):
-            values = dict(design)
-            values["tdb_clearance_ratio"] = ratio
-            row[label] = full_shock_peaks(evaluator, values)["DE"]
-        tradeoff.append((ratio, row))
-    tradeoff_plot(tradeoff, out / "tradeoff.png", "peak DE contact load, ten 3.1 G shocks (N)")
-    check_time = time.perf_counter() - t0
-    total = time.perf_counter() - start
-
-    reduction = 1.0 - checks["tuned"]["DE"] / checks["baseline"]["DE"]
-    reduction_controller = 1.0 - checks["tuned controller, model clearances"]["DE"] / checks["baseline"]["DE"]
-    accepted = (reduction >= 0.30 and linear["tuned"]["sensitivity_peak"] < 3.0
-                and linear["tuned"]["spectral_abscissa"] < 0)
-    lines = ["# Academic-rig PID redesign: acceptance", "",
-             "Full ten-shock case (3.1 G, 9500 rpm, 0 - 11 s), compiled dopri5 (rtol 1e-7):", "",
-             "| design | peak DE load (N) | peak NDE load (N) | max abs i_c (A) |", "|---|---|---|---|"]
-    for label, c in checks.items():
-        lines.append(f"| {label} | {c['DE']:.1f} | {c['NDE']:.1f} | {c['max_control_current']:.2f} |")
-    lines += ["", f"DE reduction, tuned design: {100 * reduction:.1f} % "
-                  f"(controller only, model clearances: {100 * reduction_controller:.1f} %). "
-                  f"Acceptance (>= 30 %, zone A, stable 0 - 9500 rpm): {'met' if accepted else 'NOT met'}.", "",
-              "Linear closed loop over 20 speeds 0 - 9500 rpm:", "",
-              "| design | spectral abscissa (1/s) | least damping ratio | peak sensitivity |", "|---|---|---|---|"]
-    for label, l in linear.items():
-        lines.append(f"| {label} | {l['spectral_abscissa']:.3f} | {l['min_damping_ratio']:.5f} | {l['sensitivity_peak']:.3f} |")
-    lines += ["", "Trade-off against the clearance ratio (peak DE load over the ten shocks, N):", "",
-              "| clearance ratio | baseline controller | tuned controller |", "|---|---|---|"]
-    for ratio, row in tradeoff:
-        lines.append(f"| {ratio:.2f} | {row['baseline controller']:.1f} | {row['tuned controller']:.1f} |")
-    lines += ["", "![trade-off](tradeoff.png)", "",
-              f"Run time: tuning {tune_time:.0f} s, checks {check_time:.0f} s, total {total:.0f} s "
-              f"(2 cores shared with other jobs).", "", "Tuning report: [report.md](report.md)"]
-    (out / "acceptance.md").write_text("\n".join(lines) + "\n")
-    (out / "acceptance.json").write_text(json.dumps(
-        {"checks": checks, "linear": linear, "tradeoff": tradeoff, "reduction": reduction,
-         "reduction_controller_only": reduction_controller, "accepted": accepted,
-         "time_s": {"tune": tune_time, "checks": check_time, "total": total}}, indent=1))
-    print("\n".join(lines))
+    times, begin = {}, time.perf_counter()
+    say = lambda text: print(f"pid_redesign: {text}", file=sys.stderr, flush=True)  # noqa: E731
+    summary, problem_file = tuning(out, args.workers, args.quick, say)
+    times["tuning_s"] = time.perf_counter() - begin
+    evaluator = evaluator_for(str(Path(problem_file).resolve()))
+    designs = {"committed": summary["baseline"]["values"], "tuned": summary["tuned"]["values"]}
+    steps = (("acceptance", lambda: acceptance(evaluator, designs)),
+             ("pareto", lambda: pareto_study(evaluator, out, designs, args.workers, args.quick)),
+             ("clearance", lambda: clearance_study(evaluator.problem, out, designs, args.workers,
+                                                   args.quick)),
+             ("feedforward", lambda: feedforward_study(out, args.workers, args.quick)))
+    results = {"summary": summary}
+    for name, step in steps:
+        t0 = time.perf_counter()
+        say(f"{name} ...")
+        results[name] = step()
+        times[f"{name}_s"] = time.perf_counter() - t0
+    times["total_s"] = time.perf_counter() - begin
+    results["times"] = times
+    (out / "acceptance.json").write_text(json.dumps(results, indent=1, default=str))
+    text = write_acceptance(out / "acceptance.md", results, quick=args.quick)
+    print(text)
     return 0
 
 

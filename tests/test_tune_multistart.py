@@ -205,3 +205,22 @@ def test_stall_clock_starts_at_a_half_feasible_population():
     assert not convergence.stalled_when_feasible(flat, [0.1] * 6, 3, 1e-3)
     assert not convergence.stalled_when_feasible(flat, [0.1, 0.1, 0.1, 0.6, 0.6, 0.6], 3, 1e-3)
     assert convergence.stalled_when_feasible(flat, [0.1, 0.1, 0.6, 0.6, 0.6, 0.6], 3, 1e-3)
+
+
+def test_polish_reaches_the_kkt_point_from_a_stopped_search():
+    """Differential evolution stopped early (2 generations) leaves the quadratic's best away
+    from z* = (0.55, 0.45); the Nelder-Mead polish (extreme barrier on g <= 0) ends on the
+    active constraint within 5e-3 of z* and never returns an infeasible design."""
+    from onboard.design.optimise.polish import polish
+    from onboard.design.optimise.feasible_search import assess
+    functions = Quadratic()
+    start = assess(functions, np.array([0.3, 0.3]))
+    best, count = polish(functions, start, evaluations=300, step=0.1)
+    assert 0 < count <= 300
+    assert functions.g(best.z) <= 0
+    assert np.linalg.norm(np.asarray(best.z) - Z_STAR) < 5e-3
+    assert best.objective == pytest.approx(F_STAR, abs=2e-3)
+    settings = SimpleNamespace(**{**SETTINGS.__dict__, "generations": 2, "polish_evaluations": 200})
+    outcome = search(Quadratic(), seed=1, settings=settings)
+    assert outcome.polished > 0 and outcome.feasible
+    assert np.linalg.norm(np.asarray(outcome.best.z) - Z_STAR) < 5e-3

@@ -128,6 +128,7 @@ class StartOutcome:
     computed: int = 0         # expensive evaluations computed in this run
     wall_time: float = 0.0    # s
     initial_screened: int = 0  # candidates screened (only) for the initial population
+    polished: int = 0         # designs assessed by the Nelder-Mead polish (design.optimise.polish)
 
     def record(self) -> dict:
         return {"seed": self.seed, "objective": self.best.objective, "feasible": self.feasible,
@@ -135,7 +136,7 @@ class StartOutcome:
                 "stop": self.stop, "trials": self.trials, "screened": self.screened,
                 "evaluated": self.evaluated, "evaluated_feasible": self.evaluated_feasible,
                 "computed": self.computed, "wall_time_s": self.wall_time,
-                "initial_screened": self.initial_screened,
+                "initial_screened": self.initial_screened, "polished": self.polished,
                 "seconds_per_evaluation": self.wall_time / self.computed if self.computed
                 else math.nan, "history": list(self.history), "z": list(self.best.z)}
 
@@ -251,9 +252,24 @@ def search(functions, *, seed: int, settings, x0=None, observer=None,
     if stop["reason"] != "stall" and result.nit < settings.generations:
         stop["reason"] = "tolerance"
     best = run.cache[tuple(float(v) for v in result.x)]
+    polished = 0
+    if getattr(settings, "polish_evaluations", 0) > 0:
+        from .polish import polish
+        best, polished = polish(functions, best, evaluations=settings.polish_evaluations,
+                                observer=_polish_observer(run), start_index=start,
+                                generation=int(result.nit))
     return StartOutcome(seed, best, is_feasible(functions, best), int(result.nit),
                         stop["reason"], run.history, wall_time=time.perf_counter() - begin,
-                        initial_screened=candidates, **run.counts)
+                        initial_screened=candidates, polished=polished, **run.counts)
+
+
+def _polish_observer(run):
+    """The polish's assessments counted and passed on like a generation's."""
+    def observe(start, generation, assessments):
+        run._count(assessments)
+        if run.observer:
+            run.observer(start, generation, assessments)
+    return observe
 
 
 def screened_population(functions, members: int, per_member: int, seed: int) -> np.ndarray:

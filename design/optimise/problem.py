@@ -246,6 +246,9 @@ class GlobalSearch:
     starts: int = integer(default=1, minimum=1)
     #: initial population from initial_screen x members screened candidates (0: plain LHS)
     initial_screen: int = integer(default=10, minimum=0)
+    #: designs assessed by the Nelder-Mead polish of each start's best (design.optimise.
+    #: polish; 0: no polish)
+    polish_evaluations: int = integer(default=0, minimum=0)
     #: stop a start when its best feasible objective improved by no more than
     #: stall_tolerance (relative) over the last stall_generations generations (0: off)
     stall_generations: int = integer(default=10, minimum=0)

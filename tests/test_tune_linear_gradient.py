@@ -46,23 +46,25 @@ def standstill(tmp_path_factory):
     return _problem(tmp_path_factory, '["0 rpm", "0 rpm"]', 1)
 
 
-def _central(function, z, h):
-    return np.array([(function(z + h * e) - function(z - h * e)) / (2 * h) for e in np.eye(z.size)])
+def _values(linear, point) -> dict:
+    r = linear(point)
+    return dict(r["g"], spectral_abscissa=r["details"]["spectral_abscissa_smooth"])
 
 
 def _check(linear, z, *, h=1e-4, tolerance=1e-5):
     """Each gradient against central differences with h = 1e-4 in the unit cube: truncation
-    ~ h^2 g''' and the rounding of the eigen-solver (cond(V) ~ 1e6 times 1e-16, over h) are
-    both ~1e-8 relative here (measured: 2e-7 worst component at h = 1e-4, 4e-5 at h = 1e-6,
-    where rounding dominates); 1e-5 relative to the largest component leaves room for both."""
+    ~ h^2 times the third derivative and the rounding of the eigen-solver (cond(V) ~ 1e6
+    times 1e-16, over h) are both ~1e-8 relative here (measured: 2e-7 worst component at
+    h = 1e-4, 4e-5 at h = 1e-6, where rounding dominates); 1e-5 relative to the largest
+    component leaves room for both."""
     exact = linear(z)
     assert set(exact["g"]) == {"min_damping_ratio", "sensitivity_peak"}
-    for name in exact["g"]:
-        fd = _central(lambda point: linear(point)["g"][name], z, h)
-        assert np.max(np.abs(fd - exact["dg"][name])) < tolerance * np.max(np.abs(fd)), name
-    fd = _central(lambda point: linear(point)["details"]["spectral_abscissa_smooth"], z, h)
-    gradient = exact["details"]["spectral_abscissa_gradient"]
-    assert np.max(np.abs(fd - gradient)) < tolerance * np.max(np.abs(fd))
+    gradients = dict(exact["dg"], spectral_abscissa=exact["details"]["spectral_abscissa_gradient"])
+    plus = [_values(linear, z + h * e) for e in np.eye(z.size)]
+    minus = [_values(linear, z - h * e) for e in np.eye(z.size)]
+    for name, gradient in gradients.items():
+        fd = np.array([(p[name] - m[name]) / (2 * h) for p, m in zip(plus, minus)])
+        assert np.max(np.abs(fd - gradient)) < tolerance * np.max(np.abs(fd)), name
     return exact
 
 

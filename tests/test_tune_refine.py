@@ -1,0 +1,142 @@
+"""The feasible refinement (design.optimise.refine) on analytic problems with known
+constrained optima: Rosenbrock's function in the disk x^2 + y^2 <= 1.5 (optimum on the
+circle, from a one-dimensional minimisation along it solved independently, and its KKT
+multiplier), the per-iterate log, the endpoint verdict and the best-feasible fallback."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from onboard.design.optimise.refine import RefineFunctions, judge, refine
+
+LOW, HIGH = -1.5, 1.5          # x, y = LOW + (HIGH - LOW) z
+RADIUS2 = 1.5
+
+
+class Rosenbrock:
+    """min (1 - x)^2 + 100 (y - x^2)^2 s.t. x^2 + y^2 <= 1.5, in the unit cube of (x, y)."""
+
+    variable_names = ("x", "y")
+
+    def __init__(self):
+        self.calls = 0
+
+    @staticmethod
+    def point(z):
+        return LOW + (HIGH - LOW) * np.asarray(z, float)
+
+    def objective(self, z):
+        self.calls += 1
+        x, y = self.point(z)
+        f = (1 - x) ** 2 + 100 * (y - x * x) ** 2
+        grad = np.array([-2 * (1 - x) - 400 * x * (y - x * x), 200 * (y - x * x)])
+        return f, grad * (HIGH - LOW)
+
+    def constraints(self, z):
+        x, y = self.point(z)
+        return {"disk": x * x + y * y - RADIUS2}, {"disk": np.array([2 * x, 2 * y]) * (HIGH - LOW)}
+
+
+def circle_optimum():
+    """Independent solution: on the active circle x = r cos t, y = r sin t minimise f(t)
+    (a bracket from a 3600-point scan, then Brent to 1e-12); the unconstrained minimum
+    (1, 1) lies outside (x^2 + y^2 = 2 > 1.5), so the constraint is active. The multiplier
+    from grad f + lambda grad g = 0: lambda = -(grad f . grad g) / |grad g|^2."""
+    r = math.sqrt(RADIUS2)
+
+    def f(t):
+        x, y = r * math.cos(t), r * math.sin(t)
+        return (1 - x) ** 2 + 100 * (y - x * x) ** 2
+
+    grid = np.linspace(0, 2 * math.pi, 3600, endpoint=False)
+    t0 = grid[int(np.argmin([f(t) for t in grid]))]
+    t = minimize_scalar(f, bracket=(t0 - 0.01, t0, t0 + 0.01), tol=1e-12).x
+    x, y = r * math.cos(t), r * math.sin(t)
+    grad_f = np.array([-2 * (1 - x) - 400 * x * (y - x * x), 200 * (y - x * x)])
+    grad_g = np.array([2 * x, 2 * y])
+    return np.array([x, y]), float(-(grad_f @ grad_g) / (grad_g @ grad_g))
+
+
+def test_rosenbrock_in_a_disk_is_found_with_the_constraint_active():
+    """From the feasible start (0, 0): the optimum within 1e-6 in (x, y) (IPOPT tol 1e-8;
+    the KKT point is regular, so the error in x is of the order of the optimality error),
+    the constraint active (|g| < 1e-7), its multiplier positive and equal to the KKT one
+    within 1e-5 relative; the endpoint feasible up to IPOPT's constraint tolerance."""
+    problem = Rosenbrock()
+    assert isinstance(problem, RefineFunctions)
+    optimum, multiplier = circle_optimum()
+    rows = []
+    result = refine(problem, [0.5, 0.5], iterations=200, tol=1e-10, log_row=rows.append)
+    assert result.status == "Solve_Succeeded" and result.termination.startswith("converged")
+    x = problem.point(result.endpoint["z"])
+    assert x == pytest.approx(optimum, abs=1e-6)
+    assert abs(result.endpoint["constraints"]["disk"]) < 1e-7
+    assert result.multipliers["disk"] > 0
+    assert result.multipliers["disk"] == pytest.approx(multiplier, rel=1e-5)
+    # every iterate logged, as it came, with the fields of the record
+    assert rows == result.iterates and len(rows) == result.iterations + 1
+    assert rows[0]["z"] == pytest.approx([0.5, 0.5], abs=1e-6) and rows[0]["feasible"]
+    for row in rows:
+        for key in ("iteration", "variables", "objective", "objective_surrogate", "constraints",
+                    "step_norm", "primal_infeasibility", "dual_infeasibility", "ipopt_inf_pr",
+                    "ipopt_inf_du", "feasible", "violated"):
+            assert key in row
+    assert rows[-1]["dual_infeasibility"] < 1e-6
+    # the step norms are the distances between logged iterates
+    assert rows[3]["step_norm"] == pytest.approx(np.linalg.norm(rows[3]["z"] - rows[2]["z"]))
+
+
+def test_an_infeasible_endpoint_is_reported_and_the_best_feasible_iterate_returned():
+    """IPOPT's iterates leave the disk on the way (an infeasible-path method): for each
+    iteration limit 1 ... 16 the endpoint is judged on g, the violated constraint is named
+    with its value, the termination says the limit was reached, and the result is the best
+    feasible iterate (lowest objective among the feasible ones) whenever the endpoint is
+    infeasible. At least one limit ends infeasible (measured: 13, with g = 0.103)."""
+    infeasible_ends = 0
+    for limit in range(1, 17):
+        result = refine(Rosenbrock(), [0.5, 0.5], iterations=limit)
+        end = result.endpoint
+        assert result.feasible == (end["constraints"]["disk"] <= 0)
+        if result.status == "Maximum_Iterations_Exceeded":
+            assert "iteration limit" in result.termination
+        if not result.feasible:
+            infeasible_ends += 1
+            assert result.violated == {"disk": end["constraints"]["disk"]} and end["constraints"]["disk"] > 0
+            feasible = [r for r in result.iterates if r["feasible"]]
+            best = min(feasible, key=lambda r: r["objective"])
+            assert result.best_feasible is best
+            assert np.array_equal(result.z, best["z"]) and result.returned.startswith("best feasible")
+            assert result.values["constraints"]["disk"] <= 0
+    assert infeasible_ends >= 1
+
+
+def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
+    """With ``true_values`` (here a constraint 1e-3 stricter than the surrogate one) the
+    verdict uses the true g; a callback returning True at iteration 2 stops IPOPT there
+    (User_Requested_Stop, stated in the termination)."""
+
+    class Stricter(Rosenbrock):
+        def true_values(self, z):
+            x, y = self.point(z)
+            f, _ = self.objective(z)
+            return f, {"disk": x * x + y * y - RADIUS2 + 1e-3}
+
+    result = refine(Stricter(), [0.5, 0.5], iterations=200, tol=1e-10)
+    assert result.endpoint["constraints"]["disk"] == pytest.approx(1e-3, abs=1e-7)
+    assert not result.feasible and result.violated["disk"] > 0
+    seen = []
+
+    def stop_at_the_third(row):
+        seen.append(row)
+        return len(seen) >= 3
+
+    stopped = refine(Rosenbrock(), [0.5, 0.5], iterations=200, iteration_callback=stop_at_the_third)
+    assert stopped.status == "User_Requested_Stop" and "stop requested" in stopped.termination
+    assert len(stopped.iterates) == 3
+
+
+def test_judge():
+    assert judge({"a": -1.0, "b": 0.0}) == (True, {})
+    assert judge({"a": 0.5, "b": math.nan}) == (False, {"a": 0.5, "b": pytest.approx(math.nan, nan_ok=True)})

@@ -114,8 +114,9 @@ def test_an_infeasible_endpoint_is_reported_and_the_best_feasible_iterate_return
 
 def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
     """With ``true_values`` (here a constraint 1e-3 stricter than the surrogate one) the
-    verdict uses the true g; a callback returning True at iteration 2 stops IPOPT there
-    (User_Requested_Stop, stated in the termination)."""
+    verdict uses the true g; a callback returning True at its third call (iteration 2)
+    stops IPOPT there (User_Requested_Stop, stated in the termination) before that iterate
+    is evaluated: two iterates logged, the third point is the endpoint."""
 
     class Stricter(Rosenbrock):
         def true_values(self, z):
@@ -128,15 +129,90 @@ def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
     assert not result.feasible and result.violated["disk"] > 0
     seen = []
 
-    def stop_at_the_third(row):
-        seen.append(row)
+    def stop_at_the_third(current):
+        seen.append(current["x"].copy())
         return len(seen) >= 3
 
     stopped = refine(Rosenbrock(), [0.5, 0.5], iterations=200, iteration_callback=stop_at_the_third)
     assert stopped.status == "User_Requested_Stop" and "stop requested" in stopped.termination
-    assert len(stopped.iterates) == 3
+    assert len(stopped.iterates) == 2
+    assert np.array_equal(stopped.endpoint["z"], seen[2]) and stopped.endpoint["iteration"] == 2
 
 
 def test_judge():
     assert judge({"a": -1.0, "b": 0.0}) == (True, {})
     assert judge({"a": 0.5, "b": math.nan}) == (False, {"a": 0.5, "b": pytest.approx(math.nan, nan_ok=True)})
+
+
+# ---------------------------------------------------------------- the Evaluator-backed path
+@pytest.fixture(scope="module")
+def rig(tmp_path_factory):
+    """K_P and K_D of the academic rig against the peak DE load of a 20 ms window of the
+    3.1 G shock (4000 RK4 steps), with damping and zone A at 9500 rpm."""
+    from tune_problems import objective, rig_problem, shock_case, variable
+
+    from onboard.design.optimise.evaluate import Evaluator
+    from onboard.design.optimise.global_search import baseline_values
+    from onboard.design.optimise.problem import load_problem
+    from onboard.design.optimise.transient_gradient import EvaluatorFunctions
+    text = rig_problem(
+        variable("controllers.augmented_pid.proportional_gain", "1350 A/m", "2700 A/m", "log"),
+        variable("controllers.augmented_pid.derivative_gain", "1.05 A s/m", "2.63 A s/m", "log"),
+        shock_case(end="1.015 s", window=("0.995 s", "1.015 s")),
+        objective("peak_contact_load", "100 N", tdb="DE"),
+        """[constraints]
+speeds = ["9500 rpm", "9500 rpm"]
+speed_points = 1
+min_damping_ratio = 0.001
+max_sensitivity = 2.9
+current_saturation = "report"
+[gradient]
+sharpness = 200.0
+iterations = 2
+""")
+    path = tmp_path_factory.mktemp("refine_rig") / "problem.toml"
+    path.write_text(text)
+    problem = load_problem(path)
+    evaluator = Evaluator(problem)
+    values = baseline_values(problem)
+    return problem, evaluator, values, EvaluatorFunctions(evaluator, values)
+
+
+def test_evaluator_functions_transient_constraint_jacobian(rig):
+    """The enforced transient constraints' AD Jacobian (through the RK4 window) against
+    central differences of the value-only Function (h = 1e-6 in the unit cube; the same
+    accuracy argument and measured agreement as tests/test_tune_gradient.py: 1e-4 relative
+    to the largest component), and the linear ones named as the Evaluator names them."""
+    problem, _, values, functions = rig
+    z = np.array(problem.unit(values))
+    g, dg = functions.constraints(z)
+    assert {"min_damping_ratio", "sensitivity_peak"} <= set(g)
+    transient = functions.transient
+    assert transient.g_names and set(transient.g_names) <= set(g)
+    h = 1e-6
+    value = lambda point: np.asarray(transient.g_function(point, *functions.states), float).ravel()
+    fd = np.array([(value(z + h * e) - value(z - h * e)) / (2 * h) for e in np.eye(z.size)]).T
+    for k, name in enumerate(transient.g_names):
+        assert np.max(np.abs(fd[k] - dg[name])) < 1e-4 * np.max(np.abs(fd[k])), name
+
+
+def test_gradient_solve_logs_every_iterate_with_its_full_evaluation(rig):
+    """Two IPOPT iterations from the rig's (feasible) baseline: every iterate is a
+    "gradient" row of the iteration log with the Evaluator's true values, the verdict is
+    stated, and the design returned is feasible by the Evaluator's constraints."""
+    from onboard.design.optimise.global_search import feasible
+    from onboard.design.optimise.log import IterationLog
+    from onboard.design.optimise.transient_gradient import gradient_solve
+    problem, evaluator, values, _ = rig
+    log = IterationLog(problem)
+    messages = []
+    out = gradient_solve(evaluator, values, log, progress=messages.append)
+    rows = [r for r in log.rows if r["solver"] == "gradient"]
+    assert len(rows) == len(out["iterates"]) >= 2
+    for row, iterate in zip(rows, out["iterates"]):
+        assert row["objective"] == pytest.approx(iterate["objective"], rel=1e-12)
+        assert bool(row["feasible"]) == iterate["feasible"]
+    assert out["iterates"][0]["feasible"]             # the baseline is feasible
+    assert out["ipopt_status"] in out["status"] and ("feasible" in out["status"])
+    assert feasible(out["result"], problem.constraints.enforced)
+    assert any(m.startswith("gradient: ") for m in messages)

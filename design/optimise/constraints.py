@@ -22,11 +22,10 @@ Transient (from the load-case simulations, over each load case's window):
   i_max and the other at i_min; g = max |f_amb| / F_cap - 1;
 * TDB static capacity: f_n <= C_s (``tdb.NAME.static_capacity``); g = max f_n / C_s - 1.
 
-Derivatives for the gradient solver: the linear constraints' smooth surrogates (smooth min
-of zeta, smooth max of |S| by log-sum-exp) are differentiated by finite differences of this
-cheap linear analysis (see :mod:`design.optimise.transient_gradient`), not by perturbation
-theory: repeated eigenvalues of the symmetric rotor at standstill make eigenvalue
-derivatives ill-defined there.
+Derivatives for the gradient solver: the smooth surrogates of the linear constraints (soft
+min of zeta, log-sum-exp of |S| over the frequency grid, lines and speeds) with exact
+derivatives are in :mod:`design.optimise.linear_gradient` (eigenvalue sensitivities; the
+repeated eigenvalues of the symmetric rotor at standstill through their cluster means).
 """
 
 from __future__ import annotations

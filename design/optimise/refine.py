@@ -215,9 +215,9 @@ class _Iterations(casadi.Callback):
         return [1 if self.on_iterate(named) else 0]
 
 
-def _stop_flag(callback, named, row) -> bool:
-    """A user iteration callback: a Python callable(record) -> bool (the iterate's record),
-    or a CasADi Function with nlpsol's outputs as inputs (e.g.
+def _stop_flag(callback, named) -> bool:
+    """A user iteration callback: a Python callable({x, f, g, lam_x, lam_g}) -> bool (IPOPT's
+    current iterate), or a CasADi Function with nlpsol's outputs as inputs (e.g.
     design.optimise.tune.StopWhenRequested)."""
     if callback is None:
         return False
@@ -229,7 +229,7 @@ def _stop_flag(callback, named, row) -> bool:
             args.append(casadi.DM(value) if value is not None and value.size == sp.numel()
                         else casadi.DM(sp))
         return bool(float(callback.call(args)[0]))
-    return bool(callback(row))
+    return bool(callback(named))
 
 
 def judge(g: dict) -> tuple[bool, dict]:
@@ -243,8 +243,8 @@ def refine(functions, z_start, *, iterations: int = 10, log_row: Callable | None
            acceptable_iter: int = 5, check: bool = True) -> RefineResult:
     """IPOPT from ``z_start`` (unit cube) on a :class:`RefineFunctions` problem (module
     docstring). ``log_row(record)`` is called with each iterate's record as it comes;
-    ``iteration_callback`` (callable(record) -> bool or a CasADi Function of nlpsol's
-    outputs) stops IPOPT when it returns true; ``check``: evaluate ``true_values`` at each
+    ``iteration_callback`` (callable({x, f, g, lam_x, lam_g}) -> bool or a CasADi Function of
+    nlpsol's outputs) stops IPOPT when it returns true, before that iterate is evaluated; ``check``: evaluate ``true_values`` at each
     iterate when the problem has it."""
     z0 = np.clip(np.asarray(z_start, dtype=float).ravel(), 0.0, 1.0)
     n = z0.size
@@ -273,7 +273,9 @@ def refine(functions, z_start, *, iterations: int = 10, log_row: Callable | None
         return row
 
     def on_iterate(named):
-        if oracle.error is not None:
+        # the stop request first: an iterate at which a stop is requested is not evaluated
+        # (the endpoint record below is, unless the problem's evaluation refuses)
+        if oracle.error is not None or _stop_flag(iteration_callback, named):
             return True
         try:
             row = record(named)
@@ -283,7 +285,7 @@ def refine(functions, z_start, *, iterations: int = 10, log_row: Callable | None
         iterates.append(row)
         if log_row is not None:
             log_row(row)
-        return _stop_flag(iteration_callback, named, row)
+        return False
 
     values = _Values(oracle, len(names))
     monitor = _Iterations(n, len(names), on_iterate)

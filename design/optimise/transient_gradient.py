@@ -19,8 +19,15 @@ Objective: sum over objectives of weight * smooth_max(samples) / reference, with
 problem's surrogate (log-sum-exp or p-norm, :mod:`design.optimise.objectives`) over the RK4
 samples. Transient constraints (enforced ones: current headroom, AMB and TDB capacity) are
 smooth maxima of the same trajectory (AD). Linear constraints (damping over the speed grid,
-zone A) are smooth surrogates from the linear analysis, differentiated by forward finite
-differences of that cheap analysis (CasADi ``enable_fd`` on a Callback).
+zone A) are the smooth surrogates of :mod:`design.optimise.linear_gradient` with exact
+derivatives (eigenvalue sensitivities, the modal adjoint of S_j).
+
+The solver. :class:`EvaluatorFunctions` is the :class:`design.optimise.refine.RefineFunctions`
+of an Evaluator (surrogates with their derivatives, and the Evaluator's full evaluation as
+the true values); :func:`gradient_solve` (the call of ``onboard tune``) runs
+:func:`design.optimise.refine.refine` (IPOPT with the constraints as g <= 0) on it, logs
+every iterate with its full evaluation, and returns the endpoint if it is feasible, else the
+best feasible iterate, with the verdict.
 
 Derivative safety. The TDB resistance torque of :mod:`codegen.tdb.spin_up` is written as
 z F^(1 + y) d_m / C_s^y (F = max(f_n, 0)), whose AD derivative out of contact is 0, not the
@@ -29,10 +36,13 @@ NaN (inf * 0) of the printed z (F/C_s)^y F d_m; no swap is needed when building.
 
 from __future__ import annotations
 
+import math
 import time
 
 import casadi
 import numpy as np
+
+from onboard.errors import InputError
 
 from . import constraints as cons
 from .objectives import radial, smooth_max
@@ -231,85 +241,149 @@ class TransientObjective:
         return float(j), np.asarray(grad, float).ravel()
 
 
-class _LinearConstraints(casadi.Callback):
-    """Smooth linear constraints g(z) (damping soft-min, zone-A LSE), derivatives by
-    forward finite differences of the linear analysis (CasADi enable_fd)."""
+class EvaluatorFunctions:
+    """The :class:`design.optimise.refine.RefineFunctions` of an Evaluator's problem:
 
-    def __init__(self, evaluator, names, sharpness):
-        casadi.Callback.__init__(self)
-        self.evaluator, self.names, self.sharpness = evaluator, names, sharpness
-        self.n = len(evaluator.problem.variables)
-        self.construct("linear_constraints", {"enable_fd": True, "fd_method": "forward"})
+    * ``objective``: the transient surrogate J(z) and its adjoint gradient
+      (:class:`TransientObjective`, start states of the windows fixed at ``start_values``);
+    * ``constraints``: the enforced transient smooth maxima of the RK4 windows (AD
+      Jacobian) and the linear constraints of
+      :class:`design.optimise.linear_gradient.LinearGradient` (exact derivatives), under the
+      Evaluator's names; a design without a levitated equilibrium gives NaN (IPOPT cuts
+      its step back);
+    * ``true_values``: the Evaluator's full evaluation (compiled dopri5 load cases over
+      their windows, hard peaks, the linear analysis with refined peaks), its enforced
+      constraints; the full results are kept in ``results`` for the iteration log."""
 
-    def get_n_in(self):
-        return 1
+    def __init__(self, evaluator, start_values: dict, *, linear_options: dict | None = None):
+        from .linear_gradient import LinearGradient
+        problem = evaluator.problem
+        self.evaluator, self.problem = evaluator, problem
+        self.variable_names = [v.name for v in problem.variables]
+        self.transient = TransientObjective(evaluator)
+        self.states = [casadi.DM(x) for x in self.transient.start_states(start_values)]
+        c = problem.constraints
+        self.linear = None
+        if evaluator.linear is not None and (c.min_damping_ratio is not None or c.max_sensitivity is not None):
+            self.linear = LinearGradient(evaluator, **(linear_options or {}))
+        tr = self.transient
+        inputs = [tr.z] + [tr.x0[n] for n in tr.cases]
+        g = tr.g_expression
+        self._derivatives = casadi.Function(
+            "J_g", inputs, [tr.objective_expression, casadi.gradient(tr.objective_expression, tr.z),
+                            g, casadi.jacobian(g, tr.z)])
+        self._last = (None, None)
+        self.results: dict = {}
 
-    def get_n_out(self):
-        return 1
+    def _transient(self, z):
+        key = np.asarray(z, float).tobytes()
+        if self._last[0] != key:
+            out = self._derivatives(np.asarray(z, float), *self.states)
+            self._last = (key, [np.asarray(o, float) for o in out])
+        return self._last[1]
 
-    def get_sparsity_in(self, i):
-        return casadi.Sparsity.dense(self.n, 1)
+    def objective(self, z):
+        j, grad, _, _ = self._transient(z)
+        return float(j.item()), grad.ravel()
 
-    def get_sparsity_out(self, i):
-        return casadi.Sparsity.dense(len(self.names), 1)
+    def constraints(self, z):
+        _, _, g, jac = self._transient(z)
+        values = {name: float(g[k, 0]) for k, name in enumerate(self.transient.g_names)}
+        gradients = {name: jac[k] for k, name in enumerate(self.transient.g_names)}
+        if self.linear is not None:
+            c = self.problem.constraints
+            names = [n for n, on in (("min_damping_ratio", c.min_damping_ratio is not None),
+                                     ("sensitivity_peak", c.max_sensitivity is not None))
+                     if on and c.enforced(n)]
+            try:
+                linear = self.linear(np.clip(np.asarray(z, float), 0.0, 1.0))
+                values.update({n: linear["g"][n] for n in names})
+                gradients.update({n: linear["dg"][n] for n in names})
+            except InputError:           # no levitated equilibrium: as bad as unstable
+                values.update({n: math.nan for n in names})
+                gradients.update({n: np.full(len(self.variable_names), math.nan) for n in names})
+        return values, gradients
 
-    def eval(self, arg):
-        values = self.evaluator.problem.physical(np.clip(np.asarray(arg[0]).ravel(), 0, 1))
-        g, _ = self.evaluator.linear_constraints(values, smooth=self.sharpness)
-        return [casadi.DM([min(g.get(n, 0.0), 1e3) for n in self.names])]
+    def true_values(self, z):
+        values = self.problem.physical(np.clip(np.asarray(z, float), 0.0, 1.0))
+        result = self.evaluator.evaluate(values)
+        self.results[np.asarray(z, float).tobytes()] = result
+        enforced = self.problem.constraints.enforced
+        return float(result["objective"]), {k: float(v) for k, v in result["constraints"].items()
+                                            if enforced(k)}
+
+    def result(self, z):
+        """The Evaluator's full result at z (computed by ``true_values``, or now)."""
+        key = np.asarray(z, float).tobytes()
+        if key not in self.results:
+            self.true_values(z)
+        return self.results[key]
+
+
+def _verdict(refined) -> str:
+    """One line: IPOPT status, termination, the endpoint's verdict, which design is returned."""
+    if refined.feasible:
+        endpoint = "endpoint feasible"
+    else:
+        endpoint = "endpoint INFEASIBLE (" + ", ".join(
+            f"{k} g = {v:+.4g}" for k, v in refined.violated.items()) + ")"
+    return f"{refined.status} ({refined.termination}); {endpoint}; result: {refined.returned}"
 
 
 def gradient_solve(evaluator, start_values: dict, log=None, *, iterations: int | None = None,
                    progress=None, iteration_callback=None) -> dict:
-    """IPOPT from ``start_values`` (physical); returns the design IPOPT ends on, evaluated in
-    full by the compiled simulation (true peaks), plus IPOPT's statistics. Each IPOPT
-    objective evaluation is logged as a "gradient" row with the surrogate objective.
-    ``iteration_callback``: CasADi's nlpsol option (a Function returning non-zero stops
-    IPOPT), e.g. design.optimise.tune.StopWhenRequested."""
+    """Feasible refinement (:func:`design.optimise.refine.refine`) from ``start_values``
+    (physical) on :class:`EvaluatorFunctions`: every iterate is evaluated in full (true
+    objective and constraints by the compiled simulation) and logged as a "gradient" row;
+    the returned design is the endpoint if feasible, else the best feasible iterate; the
+    verdict (IPOPT status, termination, violated constraints) is in ``status`` and
+    ``verdict``. ``iteration_callback``: a CasADi Function of nlpsol's outputs returning
+    non-zero to stop (design.optimise.tune.StopWhenRequested)."""
+    from .evaluate import penalised
+    from .global_search import feasible
+    from .refine import refine
     problem = evaluator.problem
     iterations = problem.gradient.iterations if iterations is None else iterations
     start = time.perf_counter()
-    objective = TransientObjective(evaluator)
+    functions = EvaluatorFunctions(evaluator, start_values)
     build_time = time.perf_counter() - start
-    states = objective.start_states(start_values)
-    z0 = np.clip(problem.unit(start_values), 0.0, 1.0)
-    lin_names = [n for n, on in (("min_damping_ratio", problem.constraints.min_damping_ratio is not None),
-                                 ("sensitivity_peak", problem.constraints.max_sensitivity is not None)) if on]
-    callback = _LinearConstraints(evaluator, lin_names, 50.0) if lin_names else None
-    z = objective.z
-    # the NLP differentiates these value-only Functions itself (reverse AD for f)
-    f = objective.value_function(z, *[casadi.DM(s) for s in states])
-    g_parts = []
-    if objective.g_names:
-        g_parts.append(objective.g_function(z, *[casadi.DM(s) for s in states]))
-    if callback is not None:
-        g_parts.append(callback(z))
-    g = casadi.vertcat(*g_parts) if g_parts else casadi.MX(0, 1)
-    names = objective.g_names + lin_names
-    options = {"ipopt.max_iter": max(iterations, 1), "ipopt.hessian_approximation": "limited-memory",
-               "ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-6,
-               "ipopt.acceptable_tol": 1e-4, "ipopt.mu_strategy": "adaptive"}
-    if iteration_callback is not None:
-        options["iteration_callback"] = iteration_callback
-    solver = casadi.nlpsol("tune", "ipopt", {"x": z, "f": f, "g": g}, options)
+    enforced = problem.constraints.enforced
+
+    def log_row(row):
+        values = problem.physical(row["z"])
+        result = functions.result(row["z"])
+        if log is not None:
+            log.add("gradient", row["iteration"], values, result,
+                    penalised(result, problem.global_search.penalty, enforced),
+                    feasible(result, enforced))
+        if progress:
+            progress(f"gradient iteration {row['iteration']}: objective {row['objective']:.4g} "
+                     f"(surrogate {row['objective_surrogate']:.4g}), step {row['step_norm']:.3g}, "
+                     + ("feasible" if row["feasible"] else "infeasible: " + ", ".join(row["violated"])))
+
     solve_start = time.perf_counter()
-    solution = solver(x0=z0, lbx=0.0, ubx=1.0, lbg=-casadi.inf, ubg=0.0)
+    z0 = np.clip(problem.unit(start_values), 0.0, 1.0)
+    refined = refine(functions, z0, iterations=max(iterations, 1), log_row=log_row,
+                     iteration_callback=iteration_callback)
     solve_time = time.perf_counter() - solve_start
-    stats = solver.stats()
-    z_opt = np.clip(np.asarray(solution["x"]).ravel(), 0.0, 1.0)
-    values = problem.physical(z_opt)
-    result = evaluator.evaluate(values)
-    if log is not None:
-        from .evaluate import penalised
-        from .global_search import feasible
-        log.add("gradient", int(stats.get("iter_count", 0)), values, result,
-                penalised(result, problem.global_search.penalty, problem.constraints.enforced),
-                feasible(result, problem.constraints.enforced))
+    values = problem.physical(refined.z)
+    result = functions.result(refined.z)
+    if refined.endpoint is not None and not any(r is refined.endpoint for r in refined.iterates):
+        log_row(refined.endpoint)              # the endpoint outside the iterates (a stop)
+    verdict = _verdict(refined)
     if progress:
-        progress(f"gradient: {stats.get('return_status')} after {stats.get('iter_count')} "
-                 f"iterations, surrogate {float(solution['f']):.4g}")
-    return {"values": values, "unit": list(z_opt), "result": result,
-            "surrogate": float(solution["f"]), "constraint_names": names,
-            "status": stats.get("return_status"), "iterations": int(stats.get("iter_count", 0)),
+        progress(f"gradient: {verdict}")
+    return {"values": values, "unit": list(map(float, refined.z)), "result": result,
+            "surrogate": float(refined.endpoint["objective_surrogate"]),
+            "constraint_names": list(refined.multipliers), "status": verdict,
+            "ipopt_status": refined.status, "termination": refined.termination,
+            "feasible": refined.feasible, "violated": refined.violated,
+            "returned": refined.returned, "multipliers": refined.multipliers,
+            "iterations": refined.iterations,
+            "iterates": [_json_row(r) for r in refined.iterates],
             "build_time": build_time, "solve_time": solve_time,
-            "steps_per_window": {n: tr.n_steps for n, tr in objective.cases.items()}}
+            "steps_per_window": {n: tr.n_steps for n, tr in functions.transient.cases.items()}}
+
+
+def _json_row(row) -> dict:
+    return {k: (list(map(float, v)) if isinstance(v, np.ndarray) else v) for k, v in row.items()}

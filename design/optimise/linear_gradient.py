@@ -46,7 +46,9 @@ Smooth aggregates (objectives.log_sum_exp, max v <= LSE <= max v + ln(N)/k):
   dS_j = (dc_j V) r (W b_j) + (c_j V) r (W db_j) + (c_j V) diag(r) D diag(r) (W b_j)
   (no division by lambda_k - lambda_l: valid for repeated eigenvalues) and
   d LSE = Re sum kappa dS, kappa = softmax(k |S|) conj(S) / |S|, summed over the grid first
-  (an n x n adjoint per speed), then contracted with each direction's D.
+  (an n x n adjoint per speed), then contracted with each direction's D; grid points whose
+  softmax weights are all below 1e-16 are left out of that sum (their terms are below
+  1e-16 relative each).
 
 Every derivative is checked against central differences of the same functions
 (tests/test_tune_linear_gradient.py).
@@ -176,7 +178,7 @@ class ModalDerivatives:
         a = np.asarray(state_matrix, dtype=float)
         self.eigenvalues, self.vectors = np.linalg.eig(a)
         self.left = np.linalg.inv(self.vectors)                     # W = V^-1
-        self.projected = np.einsum("kn,inm,ml->ikl", self.left, d_state_matrix, self.vectors)
+        self.projected = self.left[None] @ np.asarray(d_state_matrix) @ self.vectors[None]
         diagonal = np.einsum("ikk->ik", self.projected)             # d lambda_k per direction
         self.clusters = eigen_clusters(self.eigenvalues, tolerance)
         self.means = np.array([self.eigenvalues[c].mean() for c in self.clusters])
@@ -235,8 +237,15 @@ def smooth_sensitivity_peak(modals, pairs, derivatives, frequencies, sharpness: 
     gradient, offset = np.zeros(m), 0
     for modal, (r, cv, wb, sens), d in zip(modals, pieces, derivatives):
         size = sens.size
-        kappa = weights[offset:offset + size].reshape(sens.shape) * np.conj(sens) / np.abs(sens)
+        share = weights[offset:offset + size].reshape(sens.shape)
         offset += size
+        # frequencies whose softmax weights are all below 1e-16 (the weights sum to 1) add
+        # less than 1e-16 relative each: left out of the adjoint (on the rig ~95 % of the grid)
+        rows = np.max(share, axis=1) >= 1e-16
+        if not np.any(rows):
+            continue
+        r, share, sens = r[rows], share[rows], sens[rows]
+        kappa = share * np.conj(sens) / np.abs(sens)
         rho = kappa.T @ r                                           # (lines, n)
         adjoint = np.zeros((r.shape[1], r.shape[1]), dtype=complex)
         for j in range(cv.shape[0]):

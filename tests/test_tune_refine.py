@@ -62,7 +62,7 @@ def circle_optimum():
 def test_rosenbrock_in_a_disk_is_found_with_the_constraint_active():
     """From the feasible start (0, 0): the optimum within 1e-6 in (x, y) (IPOPT tol 1e-8;
     the KKT point is regular, so the error in x is of the order of the optimality error),
-    the constraint active (|g| < 1e-7), its multiplier positive and equal to the KKT one
+    the constraint active (-1e-6 margin of the NLP: -1.1e-6 < g <= 0), its multiplier positive and equal to the KKT one
     within 1e-5 relative; the endpoint feasible up to IPOPT's constraint tolerance."""
     problem = Rosenbrock()
     assert isinstance(problem, RefineFunctions)
@@ -71,8 +71,8 @@ def test_rosenbrock_in_a_disk_is_found_with_the_constraint_active():
     result = refine(problem, [0.5, 0.5], iterations=200, tol=1e-10, log_row=rows.append)
     assert result.status == "Solve_Succeeded" and result.termination.startswith("converged")
     x = problem.point(result.endpoint["z"])
-    assert x == pytest.approx(optimum, abs=1e-6)
-    assert abs(result.endpoint["constraints"]["disk"]) < 1e-7
+    assert x == pytest.approx(optimum, abs=2e-6)   # the 1e-6 margin moves it by ~4e-7
+    assert -1.1e-6 < result.endpoint["constraints"]["disk"] <= 0 and result.feasible
     assert result.multipliers["disk"] > 0
     assert result.multipliers["disk"] == pytest.approx(multiplier, rel=1e-5)
     # every iterate logged, as it came, with the fields of the record
@@ -89,14 +89,15 @@ def test_rosenbrock_in_a_disk_is_found_with_the_constraint_active():
 
 
 def test_an_infeasible_endpoint_is_reported_and_the_best_feasible_iterate_returned():
-    """IPOPT's iterates leave the disk on the way (an infeasible-path method): for each
+    """With IPOPT's own filter bound (max_violation None: theta_max_fact 1e4) the iterates
+    leave the disk on the way (an infeasible-path method): for each
     iteration limit 1 ... 16 the endpoint is judged on g, the violated constraint is named
     with its value, the termination says the limit was reached, and the result is the best
     feasible iterate (lowest objective among the feasible ones) whenever the endpoint is
     infeasible. At least one limit ends infeasible (measured: 13, with g = 0.103)."""
     infeasible_ends = 0
     for limit in range(1, 17):
-        result = refine(Rosenbrock(), [0.5, 0.5], iterations=limit)
+        result = refine(Rosenbrock(), [0.5, 0.5], iterations=limit, max_violation=None)
         end = result.endpoint
         assert result.feasible == (end["constraints"]["disk"] <= 0)
         if result.status == "Maximum_Iterations_Exceeded":
@@ -112,6 +113,22 @@ def test_an_infeasible_endpoint_is_reported_and_the_best_feasible_iterate_return
     assert infeasible_ends >= 1
 
 
+@pytest.mark.parametrize("start", [(0.5, 0.5), (0.8, 0.5), (0.5, 0.8), (0.7, 0.7)])
+def test_the_filter_bound_keeps_the_iterates_feasible(start):
+    """With the default max_violation = 1e-4 no trial point violating g by more than 1e-4
+    is accepted (IPOPT's filter, theta <= theta_max), so every iterate has g <= 1e-4;
+    measured on these four starts over the whole run (tol 1e-10): one iterate of 38 - 80
+    outside the disk, at g = 1.2e-5 (start (0.5, 0.8)), all others strictly inside (with
+    IPOPT's default bound the first 16 iterates reached g = 0.103, 0.26, 0.052, 0.019); the
+    endpoint is the optimum of the first test, feasible."""
+    problem = Rosenbrock()
+    result = refine(problem, list(start), iterations=300, tol=1e-10)
+    assert all(row["constraints"]["disk"] <= 1e-4 for row in result.iterates)
+    assert sum(not row["feasible"] for row in result.iterates) <= 1
+    assert result.feasible and result.returned == "endpoint"
+    assert problem.point(result.z) == pytest.approx(circle_optimum()[0], abs=2e-6)
+
+
 def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
     """With ``true_values`` (here a constraint 1e-3 stricter than the surrogate one) the
     verdict uses the true g; a callback returning True at its third call (iteration 2)
@@ -125,7 +142,7 @@ def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
             return f, {"disk": x * x + y * y - RADIUS2 + 1e-3}
 
     result = refine(Stricter(), [0.5, 0.5], iterations=200, tol=1e-10)
-    assert result.endpoint["constraints"]["disk"] == pytest.approx(1e-3, abs=1e-7)
+    assert result.endpoint["constraints"]["disk"] == pytest.approx(1e-3 - 1e-6, abs=1e-7)   # margin
     assert not result.feasible and result.violated["disk"] > 0
     seen = []
 

@@ -19,7 +19,13 @@ The NLP. min f(z) s.t. g(z) <= 0, 0 <= z <= 1, one CasADi Callback giving (f, g)
 Jacobian Callback giving (df/dz, dg/dz) from the same evaluation (cached on z: IPOPT asks for
 values and derivatives at the same point separately), limited-memory (L-BFGS) Hessian,
 ``tol`` / ``acceptable_tol`` and ``max_iter`` as given. IPOPT's iterates need not be
-feasible (its slacks keep g <= 0 only at convergence), so every iterate is logged
+feasible (its slacks keep g <= 0 only at convergence); its filter's upper bound on the
+violation (``theta_max_fact``, here ``max_violation`` = 1e-4 instead of IPOPT's 1e4)
+rejects trial points that violate the constraints by more than that, so the line search
+backtracks towards the feasible set instead of accepting a large objective decrease at any
+violation (on the academic rig the default took a first step to |S| 6.3 from 2.81; the
+Rosenbrock starts of tests/test_tune_refine.py stay feasible at every iterate). Every
+iterate is logged
 (iteration, z, surrogate f and g, the true ones when the problem gives them, the step norm
 |z_k - z_(k-1)|, IPOPT's inf_pr / inf_du), the endpoint is judged and, if it is infeasible,
 the best feasible iterate is the result; the violated constraints are named with their g.
@@ -68,7 +74,9 @@ class RefineFunctions(Protocol):
 @dataclass
 class RefineResult:
     """``z``: the design returned (unit cube): the endpoint if it is feasible and the best
-    feasible design seen, else the best feasible iterate, else the (infeasible) endpoint;
+    feasible design seen (within 1e-9 relative in the objective: the last iterates of a
+    converged run differ by rounding), else the best feasible iterate, else the
+    (infeasible) endpoint;
     ``values``: {"objective", "constraints"} at ``z`` (true when the problem gives them);
     ``status``: IPOPT's return status, ``termination`` in words; ``feasible`` and
     ``violated`` {name: g > 0}: of the **endpoint**; ``returned``: which design ``z`` is;
@@ -240,12 +248,17 @@ def judge(g: dict) -> tuple[bool, dict]:
 
 def refine(functions, z_start, *, iterations: int = 10, log_row: Callable | None = None,
            iteration_callback=None, tol: float = 1e-6, acceptable_tol: float = 1e-4,
-           acceptable_iter: int = 5, check: bool = True) -> RefineResult:
+           acceptable_iter: int = 5, check: bool = True,
+           max_violation: float | None = 1e-4, margin: float = 1e-6) -> RefineResult:
     """IPOPT from ``z_start`` (unit cube) on a :class:`RefineFunctions` problem (module
     docstring). ``log_row(record)`` is called with each iterate's record as it comes;
     ``iteration_callback`` (callable({x, f, g, lam_x, lam_g}) -> bool or a CasADi Function of
     nlpsol's outputs) stops IPOPT when it returns true, before that iterate is evaluated; ``check``: evaluate ``true_values`` at each
-    iterate when the problem has it."""
+    iterate when the problem has it; ``max_violation``: IPOPT's ``theta_max_fact``, the
+    filter's upper bound on the constraint violation of a trial point (theta_max =
+    max_violation max(1, theta(z_start)); IPOPT's default 1e4 lets the first steps leave the
+    feasible set far behind, None restores it); ``margin``: the NLP asks g <= -margin so that
+    a converged active constraint ends strictly feasible (the verdict is on g <= 0)."""
     z0 = np.clip(np.asarray(z_start, dtype=float).ravel(), 0.0, 1.0)
     n = z0.size
     oracle = _Oracle(functions, n)
@@ -296,11 +309,16 @@ def refine(functions, z_start, *, iterations: int = 10, log_row: Callable | None
                "ipopt.hessian_approximation": "limited-memory", "ipopt.print_level": 0,
                "print_time": False, "ipopt.mu_strategy": "adaptive",
                "iteration_callback": monitor, "error_on_fail": False}
+    if max_violation is not None:           # the filter's upper bound on the violation
+        options["ipopt.theta_max_fact"] = float(max_violation)
+        options["ipopt.theta_min_fact"] = min(1e-4, 0.1 * float(max_violation))
     solver = casadi.nlpsol("refine", "ipopt", {"x": z, "f": f, "g": g}, options)
-    solution = solver(x0=z0, lbx=0.0, ubx=1.0, lbg=-casadi.inf, ubg=0.0)
+    solution = solver(x0=z0, lbx=0.0, ubx=1.0, lbg=-casadi.inf, ubg=-float(margin))
     if oracle.error is not None:
         raise oracle.error
     stats = solver.stats()
+    if stats.get("return_status") in ("Invalid_Option", "Invalid_Problem_Definition"):
+        raise ValueError(f"IPOPT refused the problem: {stats.get('return_status')}")
     _attach_ipopt_columns(iterates, stats)
     return _result(functions, oracle, solution, stats, iterates, record)
 
@@ -326,7 +344,8 @@ def _result(functions, oracle, solution, stats, iterates, record) -> RefineResul
     best = min(feasible_rows, key=lambda r: r["objective"]) if feasible_rows else None
     if best is None:
         chosen, returned = endpoint, "endpoint (no feasible iterate)"
-    elif best is endpoint or (endpoint["feasible"] and endpoint["objective"] <= best["objective"]):
+    elif best is endpoint or (endpoint["feasible"] and endpoint["objective"]
+                              <= best["objective"] + 1e-9 * abs(best["objective"])):
         chosen, returned = endpoint, "endpoint"
     else:
         chosen = best

@@ -159,20 +159,18 @@ class StateMatrixDerivatives:
 
 
 def eigen_clusters(eigenvalues, tolerance: float = CLUSTER_TOLERANCE) -> list[list[int]]:
-    """Indices grouped into clusters of eigenvalues within ``tolerance`` |lambda| of a
-    member (single linkage along the sorted order of real then imaginary part)."""
+    """Indices grouped into clusters: the connected components of the relation
+    |lambda_i - lambda_j| <= tolerance max(|lambda_i|, |lambda_j|) (single linkage), in the
+    order of their first member."""
+    from scipy.sparse.csgraph import connected_components
     lam = np.asarray(eigenvalues, dtype=complex)
-    order = np.lexsort((lam.imag, lam.real))
-    clusters: list[list[int]] = []
-    for k in order:
-        for cluster in clusters:
-            if any(abs(lam[k] - lam[i]) <= tolerance * max(abs(lam[k]), abs(lam[i]), 1e-300)
-                   for i in cluster):
-                cluster.append(int(k))
-                break
-        else:
-            clusters.append([int(k)])
-    return clusters
+    size = np.maximum(np.abs(lam)[:, None], np.abs(lam)[None, :])
+    close = np.abs(lam[:, None] - lam[None, :]) <= tolerance * np.maximum(size, 1e-300)
+    _, labels = connected_components(close, directed=False)
+    clusters: dict[int, list[int]] = {}
+    for k, label in enumerate(labels):
+        clusters.setdefault(int(label), []).append(k)
+    return list(clusters.values())
 
 
 class ModalDerivatives:
@@ -284,6 +282,17 @@ def smooth_sensitivity_peak(modals, pairs, derivatives, frequencies, sharpness: 
     return float(value), gradient, float(np.max(magnitudes))
 
 
+_CONTROLLER = []
+
+
+def _blas_controller():
+    """threadpoolctl's controller, made once (its library scan takes milliseconds)."""
+    if not _CONTROLLER:
+        from threadpoolctl import ThreadpoolController
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
+
+
 class LinearGradient:
     """The smooth linear constraints of an Evaluator's problem with exact gradients in the
     unit cube (module docstring). ``__call__(unit)`` -> {"g": {name: g}, "dg": {name: (m,)},
@@ -303,6 +312,13 @@ class LinearGradient:
         self.frequencies = np.geomspace(f0, f1, n)
 
     def __call__(self, unit, *, equilibrium: bool = True) -> dict:
+        """One BLAS thread: the matrices are 60 x 60 on the rig, where OpenBLAS's threads
+        cost more than they bring (measured 2.1 s against 0.17 s for the rig's 5 speeds
+        while the machine was loaded)."""
+        with _blas_controller().limit(limits=1, user_api="blas"):
+            return self._evaluate(unit, equilibrium)
+
+    def _evaluate(self, unit, equilibrium: bool) -> dict:
         ev = self.evaluator
         problem, c = ev.problem, ev.problem.constraints
         unit = np.asarray(unit, dtype=float)

@@ -50,12 +50,16 @@ def _timed(function, repeats: int = 3):
 
 
 def linear_cost(evaluator, z) -> dict:
+    """Both paths with one BLAS thread (LinearGradient sets it itself; the Evaluator's
+    analysis under the same limit, for a like-for-like figure)."""
+    from threadpoolctl import threadpool_limits
     from onboard.design.optimise.linear_gradient import LinearGradient, finite_difference_gradient
     linear = LinearGradient(evaluator)
-    exact, exact_times = _timed(lambda: linear(z))
-    (g_fd, fd), fd_times = _timed(lambda: finite_difference_gradient(evaluator, z))
-    value_only, value_times = _timed(lambda: evaluator.linear_constraints(
-        evaluator.problem.physical(z), smooth=50.0))
+    exact, exact_times = _timed(lambda: linear(z), 5)
+    with threadpool_limits(limits=1, user_api="blas"):
+        (g_fd, fd), fd_times = _timed(lambda: finite_difference_gradient(evaluator, z), 5)
+        value_only, value_times = _timed(lambda: evaluator.linear_constraints(
+            evaluator.problem.physical(z), smooth=50.0), 5)
     print(f"linear constraints, 5 speeds, 5 variables: exact value + gradient "
           f"{min(exact_times):.2f} s (runs {', '.join(f'{t:.2f}' for t in exact_times)}); "
           f"forward differences (6 analyses) {min(fd_times):.2f} s "

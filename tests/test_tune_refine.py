@@ -156,6 +156,21 @@ def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
     assert np.array_equal(stopped.endpoint["z"], seen[2]) and stopped.endpoint["iteration"] == 2
 
 
+def test_a_nan_region_makes_ipopt_cut_its_step_back():
+    """An objective that is NaN beyond x = 0.9 (as a design without equilibrium): IPOPT
+    backtracks (CasADi warns), no iterate lies in the NaN region, the run ends normally."""
+
+    class Holed(Rosenbrock):
+        def objective(self, z):
+            f, g = super().objective(z)
+            return (math.nan, g * math.nan) if self.point(z)[0] > 0.9 else (f, g)
+
+    result = refine(Holed(), [0.5, 0.5], iterations=60)
+    assert all(Holed.point(row["z"])[0] <= 0.9 for row in result.iterates)
+    assert all(math.isfinite(row["objective"]) for row in result.iterates)
+    assert result.feasible and result.status != "Invalid_Number_Detected"
+
+
 def test_judge():
     assert judge({"a": -1.0, "b": 0.0}) == (True, {})
     assert judge({"a": 0.5, "b": math.nan}) == (False, {"a": 0.5, "b": pytest.approx(math.nan, nan_ok=True)})

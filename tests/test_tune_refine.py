@@ -156,6 +156,29 @@ def test_true_values_decide_feasibility_and_a_stop_request_ends_the_run():
     assert np.array_equal(stopped.endpoint["z"], seen[2]) and stopped.endpoint["iteration"] == 2
 
 
+def test_value_only_trial_points_give_the_same_run():
+    """A problem with ``values`` (no derivatives) serves IPOPT's line-search trial points:
+    the run is the same as without it (same iterates to rounding), and the value-only
+    method is used (the line search's trial points that are not accepted iterates)."""
+
+    class WithValues(Rosenbrock):
+        def __init__(self):
+            super().__init__()
+            self.value_calls = 0
+
+        def values(self, z):
+            self.value_calls += 1
+            f, _ = Rosenbrock.objective(self, z)
+            return f, self.constraints(z)[0]
+
+    plain, fast = Rosenbrock(), WithValues()
+    a = refine(plain, [0.5, 0.5], iterations=300, tol=1e-10)
+    b = refine(fast, [0.5, 0.5], iterations=300, tol=1e-10)
+    assert len(a.iterates) == len(b.iterates)
+    assert np.allclose([r["z"] for r in a.iterates], [r["z"] for r in b.iterates], atol=1e-12)
+    assert fast.value_calls > 0
+
+
 def test_a_nan_region_makes_ipopt_cut_its_step_back():
     """An objective that is NaN beyond x = 0.9 (as a design without equilibrium): IPOPT
     backtracks (CasADi warns), no iterate lies in the NaN region, the run ends normally."""

@@ -10,7 +10,9 @@ The protocol (:class:`RefineFunctions`). A problem is anything with
   names at every z;
 * optionally ``true_values(z) -> (f, {name: g})``: the exact objective and constraints where
   ``objective``/``constraints`` are smooth surrogates (e.g. a log-sum-exp of a peak). When
-  given, feasibility and the best iterate are judged on them.
+  given, feasibility and the best iterate are judged on them;
+* optionally ``values(z) -> (f, {name: g})``: the surrogates without derivatives, for the
+  line search's trial points (a forward RK4 window instead of forward plus adjoint).
 
 Nothing else: the global search (another module) can feed the same kind of object. The
 unit cube is the box of the NLP (IPOPT's bounds 0 <= z <= 1).
@@ -105,6 +107,7 @@ class _Oracle:
         self.functions, self.n = functions, n
         self.names: list | None = None
         self.cache: dict = {}
+        self.value_cache: dict = {}
         self.error: BaseException | None = None
 
     def __call__(self, z):
@@ -123,6 +126,29 @@ class _Oracle:
             if len(self.cache) > 64:
                 self.cache.pop(next(iter(self.cache)))
         return self.cache[key]
+
+    def values(self, z):
+        """(f, g) only: the problem's ``values`` when it has one (cached apart), else the
+        full evaluation."""
+        z = np.asarray(z, dtype=float).ravel()
+        key = z.tobytes()
+        if key in self.cache or not hasattr(self.functions, "values"):
+            f, _, g, _ = self(z)
+            return f, g
+        if key not in self.value_cache:
+            f, g = self.functions.values(z)
+            self.value_cache[key] = (float(f), np.array([float(g[k]) for k in self.names]))
+            if len(self.value_cache) > 64:
+                self.value_cache.pop(next(iter(self.value_cache)))
+        return self.value_cache[key]
+
+    def safe_values(self, z):
+        try:
+            return self.values(z)
+        except BaseException as error:          # noqa: BLE001 - re-raised by refine()
+            if self.error is None:
+                self.error = error
+            return math.nan, np.full(len(self.names or []), math.nan)
 
     def safe(self, z):
         """As __call__, but an exception is kept (re-raised after the solve) and NaNs
@@ -158,7 +184,7 @@ class _Values(casadi.Callback):
         return casadi.Sparsity.dense(1, 1) if i == 0 else casadi.Sparsity.dense(self.ng, 1)
 
     def eval(self, arg):
-        f, _, g, _ = self.oracle.safe(np.asarray(arg[0]))
+        f, g = self.oracle.safe_values(np.asarray(arg[0]))
         return [f, g]
 
     def has_jacobian(self, *args):

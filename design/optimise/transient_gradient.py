@@ -272,7 +272,8 @@ class EvaluatorFunctions:
         self._derivatives = casadi.Function(
             "J_g", inputs, [tr.objective_expression, casadi.gradient(tr.objective_expression, tr.z),
                             g, casadi.jacobian(g, tr.z)])
-        self._last = (None, None)
+        self._values = casadi.Function("J_g_values", inputs, [tr.objective_expression, g])
+        self._last = self._linear_last = (None, None)
         self.results: dict = {}
 
     def _transient(self, z):
@@ -290,6 +291,17 @@ class EvaluatorFunctions:
         _, _, g, jac = self._transient(z)
         values = {name: float(g[k, 0]) for k, name in enumerate(self.transient.g_names)}
         gradients = {name: jac[k] for k, name in enumerate(self.transient.g_names)}
+        linear_values, linear_gradients = self._linear(z)
+        values.update(linear_values)
+        gradients.update(linear_gradients)
+        return values, gradients
+
+    def _linear(self, z):
+        """({name: g}, {name: dg/dz}) of the enforced linear constraints."""
+        key = np.asarray(z, float).tobytes()
+        if self._linear_last[0] == key:
+            return self._linear_last[1]
+        values, gradients = {}, {}
         if self.linear is not None:
             c = self.problem.constraints
             names = [n for n, on in (("min_damping_ratio", c.min_damping_ratio is not None),
@@ -302,7 +314,16 @@ class EvaluatorFunctions:
             except InputError:           # no levitated equilibrium: as bad as unstable
                 values.update({n: math.nan for n in names})
                 gradients.update({n: np.full(len(self.variable_names), math.nan) for n in names})
+        self._linear_last = (key, (values, gradients))
         return values, gradients
+
+    def values(self, z):
+        """(J, {name: g}) without the transient derivatives (line-search trial points)."""
+        j, g = self._values(np.asarray(z, float), *self.states)
+        g = np.asarray(g, float).ravel()
+        out = {name: float(g[k]) for k, name in enumerate(self.transient.g_names)}
+        out.update(self._linear(z)[0])
+        return float(j), out
 
     def true_values(self, z):
         values = self.problem.physical(np.clip(np.asarray(z, float), 0.0, 1.0))

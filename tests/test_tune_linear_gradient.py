@@ -71,14 +71,17 @@ def _check(linear, z, *, h=1e-4, tolerance=1e-5):
 def test_linear_constraint_gradients_against_central_differences(speed_grid):
     problem, linear, z = speed_grid
     exact = _check(linear, z)
-    # the smooth values bound the exact ones from the conservative side (LSE >= max, soft
-    # min <= min): the Evaluator's hard zone-A peak and least damping ratio
+    # the soft min is conservative (<= the least damping ratio); the |S| LSE is >= the
+    # maximum over its own points and within ln(N)/k of the Evaluator's refined peak (N =
+    # (1200 + 5 per mode) frequencies x 4 lines x 3 speeds), on either side: the refined
+    # peak of a lightly damped mode may lie between the LSE's points (measured at the
+    # baseline on 5 speeds: 2.877 against 2.886)
     hard, details = linear.evaluator.linear_constraints(problem.physical(z))
-    assert exact["g"]["sensitivity_peak"] >= hard["sensitivity_peak"] - 1e-9
     assert exact["g"]["min_damping_ratio"] >= hard["min_damping_ratio"] - 1e-12
-    # the LSE overshoot is inside its bound ln(N)/k (N = 1200 frequencies x 4 lines x 3 speeds)
-    bound = np.log(1200 * 4 * 3) / linear.sensitivity_sharpness
-    assert exact["details"]["sensitivity_peak_smooth"] - details["sensitivity_peak"] < bound
+    smooth = exact["details"]["sensitivity_peak_smooth"]
+    assert smooth >= exact["details"]["sensitivity_peak_grid"]
+    bound = np.log(1400 * 4 * 3) / linear.sensitivity_sharpness
+    assert abs(smooth - details["sensitivity_peak"]) < bound
 
 
 def test_the_moving_equilibrium_matters_for_a_bias_current_only(speed_grid):

@@ -89,24 +89,40 @@ class ModalSensitivity:
         return np.abs(1.0 + (1.0 / (s[:, None] - self.eigenvalues[None, :])) @ self.residues.T)
 
     def peaks(self, frequencies):
-        """[(peak |S_j|, frequency Hz)] per line: grid maximum, then a bounded scalar
-        refinement in log f between its grid neighbours."""
-        from scipy.optimize import minimize_scalar
+        """[(peak |S_j|, frequency Hz)] per line: the grid maximum and the damped frequencies
+        Im(lambda)/2 pi of the lightly damped modes (zeta < 0.02) inside the grid, each
+        refined by a bounded scalar search in log f between its neighbours; the largest.
+        A lightly damped peak is narrower than a log grid's step: on the academic rig a
+        570.9 Hz peak of 3.83 lay between the points of the 1200-point grid, whose
+        refinement around the grid maximum reported 2.91 (baseline: 2.886 at 570.5 Hz
+        against 2.806 at 96 Hz)."""
         f = np.asarray(frequencies, dtype=float)
+        lam = self.eigenvalues
+        sharp = (lam.imag > 1e-6 * np.abs(lam)) & (-lam.real < 0.02 * np.abs(lam))
+        modal = lam.imag[sharp] / (2 * np.pi)
+        modal = modal[(modal > f.min()) & (modal < f.max())]
+        f = np.unique(np.concatenate([f, modal]))
         mag = self(f)
+        starts = np.searchsorted(f, modal)
         out = []
         for j in range(mag.shape[1]):
-            k = int(np.argmax(mag[:, j]))
-            best, best_f = float(mag[k, j]), float(f[k])
-            lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
-            if hi > lo:
-                r = minimize_scalar(lambda lf: -float(self(np.exp(lf))[0, j]),
-                                    bounds=(np.log(lo), np.log(hi)), method="bounded",
-                                    options={"xatol": 1e-10})
-                if -r.fun > best:
-                    best, best_f = float(-r.fun), float(np.exp(r.x))
-            out.append((best, best_f))
+            candidates = {int(np.argmax(mag[:, j]))} | {int(k) for k in starts}
+            best = max((self._refine(f, mag, k, j) for k in candidates), key=lambda p: p[0])
+            out.append(best)
         return out
+
+    def _refine(self, f, mag, k, j):
+        """(|S_j|, f) of the bounded scalar maximum in log f between f[k-1] and f[k+1]."""
+        from scipy.optimize import minimize_scalar
+        best, best_f = float(mag[k, j]), float(f[k])
+        lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
+        if hi > lo:
+            r = minimize_scalar(lambda lf: -float(self(np.exp(lf))[0, j]),
+                                bounds=(np.log(lo), np.log(hi)), method="bounded",
+                                options={"xatol": 1e-10})
+            if -r.fun > best:
+                best, best_f = float(-r.fun), float(np.exp(r.x))
+        return best, best_f
 
 
 def sensitivity_functions(state_matrix, inputs, rows, frequencies):

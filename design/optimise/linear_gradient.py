@@ -38,15 +38,16 @@ Smooth aggregates (objectives.log_sum_exp, max v <= LSE <= max v + ln(N)/k):
   zeta = -Re mu / |mu|, d zeta = -d a / r + a (a d a + b d b) / r^3 (mu = a + ib, r = |mu|);
 * spectral abscissa: LSE of Re mu over all clusters and speeds with
   k = abscissa_sharpness (1/(1/s)), reported (not a constraint of the problem file);
-* ISO 14839-3 peak: LSE of |S_j(j w)| over the frequency grid plus the damped frequency
-  Im mu of every oscillatory cluster inside the grid's range (a lightly damped peak is
+* ISO 14839-3 peak: LSE of |S_j(j w)| over the frequency grid plus five points
+  Im mu + c |Re mu|, c = -1, -0.5, 0, 0.5, 1, in the half-power band of every oscillatory
+  cluster inside the grid's range (a lightly damped peak is
   narrower than the grid's 0.7 % steps: on the rig a step of the default IPOPT filter
   reached a design whose refined peak was 6.28 with the grid LSE at 4.64; 6.18 with the
   modal points), every line and
   every speed, k = sensitivity_sharpness per unit |S| (bias at most ln(N)/k: 200 and the
   rig's ~1230 x 4 x 5 values give 0.051 at most; the overshoot measured is smaller since
   few values lie near the peak); g = LSE / S_max - 1. A modal point moves with z: its
-  term adds dS/ds j d(Im mu). With S_j(s) = 1 + (c_j V) diag(r) (W b_j),
+  term adds dS/ds j d(Im mu + c |Re mu|). With S_j(s) = 1 + (c_j V) diag(r) (W b_j),
   r_k = 1 / (s - lambda_k) (:class:`design.optimise.constraints.ModalSensitivity`),
   dS_j = (dc_j V) r (W b_j) + (c_j V) r (W db_j) + (c_j V) diag(r) D diag(r) (W b_j)
   (no division by lambda_k - lambda_l: valid for repeated eigenvalues) and
@@ -223,15 +224,21 @@ def smooth_abscissa(modals, sharpness: float):
     return float(log_sum_exp(re, sharpness, 1.0)), _softmax(re, sharpness) @ d_re, float(np.max(re))
 
 
+#: modal points at Im mu + c |Re mu| (inside the half-power band, where the peak of |S| is)
+MODAL_OFFSETS = (-1.0, -0.5, 0.0, 0.5, 1.0)
+
+
 def _modal_points(modal, frequencies):
-    """(s = j Im mu, cluster index) of the oscillatory clusters inside the grid's range: the
-    peaks of |S| sit near the damped frequencies, which a log grid of 0.7 % steps misses
-    for modes with zeta below ~0.004 (half-power band 2 zeta)."""
+    """(s = j (Im mu + c |Re mu|), cluster index, c) of the oscillatory clusters inside the
+    grid's range: the peaks of |S| sit in the modes' half-power bands, which a log grid of
+    0.7 % steps misses for modes with zeta below ~0.004 (band 2 zeta)."""
     f0, f1 = float(np.min(frequencies)), float(np.max(frequencies))
     mu = modal.means
     index = [k for k, value in enumerate(mu) if value.imag > 1e-6 * abs(value)
              and f0 <= value.imag / (2 * np.pi) <= f1]
-    return 1j * mu[index].imag, index
+    points = [(k, c) for k in index for c in MODAL_OFFSETS]
+    s = np.array([1j * (mu[k].imag + c * abs(mu[k].real)) for k, c in points], dtype=complex)
+    return s, [k for k, _ in points], np.array([c for _, c in points])
 
 
 def smooth_sensitivity_peak(modals, pairs, derivatives, frequencies, sharpness: float):
@@ -239,21 +246,21 @@ def smooth_sensitivity_peak(modals, pairs, derivatives, frequencies, sharpness: 
     its gradient (m,), max |S| over those points). ``pairs``: [(b (n, lines), c (lines, n))]
     per speed; ``derivatives``: the :class:`StateMatrixDerivatives` results per speed
     (module docstring). A modal point moves with the design: its term adds
-    dS/ds j d(Im mu), dS/ds = -(c V) diag(r^2) (W b)."""
+    dS/ds j d(Im mu + c |Re mu|), dS/ds = -(c V) diag(r^2) (W b)."""
     grid = 2j * np.pi * np.asarray(frequencies, dtype=float)
     pieces = []
     for modal, (b, c) in zip(modals, pairs):
-        extra, index = _modal_points(modal, frequencies)
+        extra, index, offsets = _modal_points(modal, frequencies)
         s = np.concatenate([grid, extra])
         r = 1.0 / (s[:, None] - modal.eigenvalues[None, :])        # (N, n)
         cv, wb = c @ modal.vectors, modal.left @ b                  # (lines, n), (n, lines)
-        pieces.append((r, cv, wb, 1.0 + r @ (cv.T * wb), index))    # S (N, lines)
+        pieces.append((r, cv, wb, 1.0 + r @ (cv.T * wb), (index, offsets)))  # S (N, lines)
     magnitudes = np.concatenate([np.abs(p[3]).ravel() for p in pieces])
     value = log_sum_exp(magnitudes, sharpness, 1.0)
     weights = _softmax(magnitudes, sharpness)
     m = modals[0].mean_derivatives.shape[1]
     gradient, offset = np.zeros(m), 0
-    for modal, (r, cv, wb, sens, index), d in zip(modals, pieces, derivatives):
+    for modal, (r, cv, wb, sens, (index, offsets)), d in zip(modals, pieces, derivatives):
         size = sens.size
         share = weights[offset:offset + size].reshape(sens.shape)
         offset += size
@@ -262,7 +269,10 @@ def smooth_sensitivity_peak(modals, pairs, derivatives, frequencies, sharpness: 
             rm, km = r[-len(index):], kappa_all[-len(index):]
             ds = -(rm * rm) @ (cv.T * wb)                           # dS/ds (points, lines)
             moving = np.sum(km * ds, axis=1) * 1j                   # per point
-            gradient += (moving[None, :] * modal.mean_derivatives[index].T.imag).sum(axis=1).real
+            d_mu = modal.mean_derivatives[index]                     # (points, m)
+            sign = np.sign(modal.means[index].real)[:, None]
+            d_omega = d_mu.imag + offsets[:, None] * sign * d_mu.real   # d (Im mu + c |Re mu|)
+            gradient += (moving[:, None] * d_omega).sum(axis=0).real
         # points whose softmax weights are all below 1e-16 (the weights sum to 1) add
         # less than 1e-16 relative each: left out of the adjoint (on the rig ~95 % of them)
         rows = np.max(share, axis=1) >= 1e-16

@@ -25,9 +25,11 @@ feasible (its slacks keep g <= 0 only at convergence); its filter's upper bound 
 violation (``theta_max_fact``, here ``max_violation`` = 1e-4 instead of IPOPT's 1e4)
 rejects trial points that violate the constraints by more than that, so the line search
 backtracks towards the feasible set instead of accepting a large objective decrease at any
-violation (on the academic rig the default took a first step to |S| 6.3 from 2.81; the
-Rosenbrock starts of tests/test_tune_refine.py stay feasible at every iterate). Every
-iterate is logged
+violation (Rosenbrock starts of tests/test_tune_refine.py: one iterate of 38 - 80 at
+g = 1.2e-5, against g up to 0.26 with the default). It is not a guarantee: with the
+adaptive barrier update IPOPT's free mode accepted a rig step to g = +0.27
+(docs/optimisation_gradient.md), and the monotone mode's restoration phase ignores it too
+(measured on Rosenbrock: g up to 2.8). Every iterate is logged
 (iteration, z, surrogate f and g, the true ones when the problem gives them, the step norm
 |z_k - z_(k-1)|, IPOPT's inf_pr / inf_du), the endpoint is judged and, if it is infeasible,
 the best feasible iterate is the result; the violated constraints are named with their g.

@@ -54,9 +54,9 @@ def _values(linear, point) -> dict:
 def _check(linear, z, *, h=1e-4, tolerance=1e-5):
     """Each gradient against central differences with h = 1e-4 in the unit cube: truncation
     ~ h^2 times the third derivative and the rounding of the eigen-solver (cond(V) ~ 1e6
-    times 1e-16, over h) are both ~1e-8 relative here (measured: 2e-7 worst component at
-    h = 1e-4, 4e-5 at h = 1e-6, where rounding dominates); 1e-5 relative to the largest
-    component leaves room for both."""
+    times 1e-16, over h) are both ~1e-8 relative here (measured: 4e-8 of the largest
+    component at h = 1e-4; 4e-5 per component at h = 1e-6, where rounding dominates);
+    1e-5 relative to the largest component leaves room for both."""
     exact = linear(z)
     assert set(exact["g"]) == {"min_damping_ratio", "sensitivity_peak"}
     gradients = dict(exact["dg"], spectral_abscissa=exact["details"]["spectral_abscissa_gradient"])
@@ -87,8 +87,8 @@ def test_linear_constraint_gradients_against_central_differences(speed_grid):
 def test_the_moving_equilibrium_matters_for_a_bias_current_only(speed_grid):
     """dx_eq / dz (implicit function theorem) is zero for the controller gains (the currents
     that hold the rotor up do not depend on them) and not for the DE bias current: leaving
-    it out changes the bias component of the zone-A gradient by 8e-4 relative (measured),
-    far above the 1e-5 agreement with central differences above."""
+    it out changes the bias component of the zone-A gradient by 2.8e-4 relative and of the
+    damping one by 4.6e-4 (measured), above the 1e-5 agreement with central differences."""
     _, linear, z = speed_grid
     full, frozen = linear(z), linear(z, equilibrium=False)
     for name in full["g"]:

@@ -45,7 +45,7 @@ Smooth aggregates (objectives.log_sum_exp, max v <= LSE <= max v + ln(N)/k):
   reached a design whose refined peak was 6.28 with the grid LSE at 4.64; 6.18 with the
   modal points), every line and
   every speed, k = sensitivity_sharpness per unit |S| (bias at most ln(N)/k: 200 and the
-  rig's ~1230 x 4 x 5 values give 0.051 at most; the overshoot measured is smaller since
+  rig's ~1350 x 4 x 5 values give 0.051 at most; the overshoot measured is smaller since
   few values lie near the peak); g = LSE / S_max - 1. A modal point moves with z: its
   term adds dS/ds j d(Im mu + c |Re mu|). With S_j(s) = 1 + (c_j V) diag(r) (W b_j),
   r_k = 1 / (s - lambda_k) (:class:`design.optimise.constraints.ModalSensitivity`),

@@ -131,17 +131,14 @@ def test_contact_share_equals_a_central_difference_of_every_mode(rig):
         assert -1e-3 <= m.contact_share <= 1.0 + 1e-3, m
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "zone A is not kept: at 0 rpm |S| = 3.350 at 570.7 Hz (a peak between the 400 grid "
-    "points this test used; found by constraints.ModalSensitivity.peaks since it refines "
-    "the lightly damped modes, and confirmed by a 200 000-point grid and the solve-based "
-    "design.sensitivity.sensitivity_closed_loop: 3.3496); branch gradient, for the lead"))
-def test_section_raises_coupled_mode_damping_and_keeps_zone_a(rig):
+def test_section_raises_coupled_mode_damping(rig):
     """With the section at the coupled mode (zeta_s 0.2, G 1.3, phi 0.2 rad: a design found
     by a grid over width, gain and phase) the coupled mode's damping ratio rises by more
     than 50 % over the baseline (neutral section); without contact the closed loop stays
-    stable with zone A (peak |S| < 3, ISO 14839-3) at 0, 4750 and 9500 rpm, and its least
-    damping ratio stays above the problem's 0.001."""
+    stable at 0, 4750 and 9500 rpm, and its least damping ratio stays above the problem's
+    0.001. Zone A is NOT kept (the former claim): the peak |S| with the lightly damped modes
+    refined (constraints.ModalSensitivity.peaks) is above the 400-point grid's, 3.35 at
+    570.7 Hz at 0 rpm (design.sensitivity's solve-based value 3.3496), zone B."""
     lin = rig["linearizer"]
     mode = rig["mode"]
     neutral = tdb_mode.section_overrides("augmented_pid", rig["index"],
@@ -166,8 +163,12 @@ def test_section_raises_coupled_mode_damping_and_keeps_zone_a(rig):
     print(f"coupled mode: off {off.frequency:.1f} Hz zeta {off.damping_ratio:.4f}; "
           f"on {on.frequency:.1f} Hz zeta {on.damping_ratio:.4f}; peaks {peaks}; least {least}")
     assert on.damping_ratio > 1.5 * off.damping_ratio
-    assert max(peaks["on", rpm] for rpm in (0.0, 4750.0, 9500.0)) < 3.0
     assert min(least["on", rpm] for rpm in (0.0, 4750.0, 9500.0)) > 0.001
+    a = lin.linearise(design, speed=0.0)
+    refined = max(p for p, _ in cons.ModalSensitivity(
+        a.state_matrix, a.disturbance_inputs, a.measured_rows).peaks(frequencies))
+    assert refined >= peaks["on", 0.0] - 1e-9      # a max over a superset of the grid
+    assert refined > 3.0                           # zone B: the refined peak at 570.7 Hz
 
 
 def _problem_text(extra_variables: str, section: str) -> str:

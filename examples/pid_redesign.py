@@ -46,9 +46,12 @@ def tuning(out: Path, workers: int, quick: bool, progress) -> dict:
     from onboard.design.optimise.problem import load_problem
     problem_file = PROBLEM
     if quick:      # same problem, small budget: written next to the outputs
-        text = PROBLEM.read_text().replace("generations = 120", "generations = 6").replace(
-            'model = "academic_rig/', f'model = "{HERE}/academic_rig/').replace(
-            'scenario = "academic_rig/', f'scenario = "{HERE}/academic_rig/')
+        import re
+        text = PROBLEM.read_text()
+        for key, value in (("generations", 3), ("starts", 2), ("polish_evaluations", 4),
+                           ("initial_screen", 3)):
+            text = re.sub(rf"^{key} = \d+", f"{key} = {value}", text, flags=re.M)
+        text = text.replace('"academic_rig/', f'"{HERE}/academic_rig/')
         problem_file = out / "pid_redesign_quick.toml"
         out.mkdir(parents=True, exist_ok=True)
         problem_file.write_text(text)
@@ -87,10 +90,13 @@ def clearance_study(problem, out: Path, designs: dict, workers: int, quick: bool
     result = clearance_tradeoff(with_drop, designs, ratios, workers=workers,
                                 out_dir=out / "clearance")
     data = result["dataset"]
-    table = {name: np.asarray(data[name].values).tolist() for name in data.data_vars
-             if name.startswith("peak_contact_load")}
-    return {"ratios": [float(r) for r in data["clearance_ratio"].values], "designs": list(designs),
-            "peaks": table, "wall_time_s": result["wall_time_s"],
+    values = {name: np.asarray(data[name].values).tolist() for name in
+              ("drop_peak_load", "shock_peak_load", "committed_drop_peak_load",
+               "committed_shock_peak_load", "committed_clearance_ratio")}
+    return {"ratios": [float(r) for r in data["clearance_ratio"].values],
+            "designs": [str(d) for d in data["design"].values],
+            "tdbs": [str(t) for t in data["tdb"].values], **values,
+            "wall_time_s": result["wall_time_s"],
             "figure": str(result["paths"].get("figure", ""))}
 
 
@@ -103,11 +109,11 @@ def feedforward_study(out: Path, workers: int, quick: bool) -> dict:
     ideal_problem = dataclasses.replace(real_problem, accelerometers={},
                                         robust=_phases_only(real_problem.robust))
     evaluators = {"real": Evaluator(real_problem), "ideal": Evaluator(ideal_problem)}
-    grid = np.linspace(-0.045, 0.0, 4 if quick else 10)
+    grid = np.linspace(-0.045, 0.0, 4 if quick else 7)
     chosen, scans = {}, {}
     for sensor, ev in evaluators.items():
         scans[sensor] = [(float(k), _worst(ev, k)) for k in grid]
-        chosen[sensor] = _refine(ev, scans[sensor], 2 if quick else 12)
+        chosen[sensor] = _refine(ev, scans[sensor], 2 if quick else 8)
     table = {}
     for design, gain in chosen.items():
         for sensor, ev in evaluators.items():

@@ -89,26 +89,33 @@ def _pareto_lines(p: dict, out: Path) -> list[str]:
              "0 - 12 600 rpm; designs with |S| up to 4 (zone C limit) admitted.", ""]
     if p["front"]:
         lines += ["| peak load (N) | peak abs S | source |", "|---|---|---|"]
-        lines += [f"| {r['load']:.1f} | {r['sensitivity_peak']:.3f} | {r['source']} |" for r in p["front"]]
+        seen = set()
+        for r in p["front"]:
+            key = (round(r["load"], 1), round(r["sensitivity_peak"], 3))
+            if key not in seen:
+                seen.add(key)
+                lines.append(f"| {key[0]:.1f} | {key[1]:.3f} | {r['source']} |")
     if p["figure"]:
         lines += ["", f"![Pareto front]({Path(p['figure']).relative_to(out)})"]
     return lines
 
 
 def _clearance_lines(cl: dict, out: Path) -> list[str]:
-    lines = ["", "## 4. Clearance ratio trade-off (TDB clearance / AMB air gap, both TDBs)", "",
-             f"Drop at rest (AMBs cut at 1 s, 0.99 - 1.2 s) and shocks 1 - 3 (80 ms windows), "
-             f"{cl['wall_time_s']:.0f} s; the last column of each design is the model file's "
-             "own clearances (108 / 98 um).", ""]
     ratios = cl["ratios"]
-    head = "| peak load (N) | design | " + " | ".join(
-        "file" if math.isnan(r) else f"{r:.2f}" for r in ratios) + " |"
-    lines += [head, "|" + "---|" * (len(ratios) + 2)]
-    for name, table in cl["peaks"].items():
-        for k, design in enumerate(cl["designs"]):
-            row = table[k] if isinstance(table[0], list) else table
-            lines.append(f"| {name.removeprefix('peak_contact_load.')} | {design} | "
-                         + " | ".join(f"{v:.1f}" for v in row) + " |")
+    lines = ["", "## 4. Clearance ratio trade-off (TDB clearance / AMB air gap, both TDBs)", "",
+             f"Peak TDB normal load (N) of the drop at rest (AMBs cut at 1 s, window 0.99 - 1.2 s) "
+             f"and of shocks 1 - 3 (80 ms windows) against one clearance ratio on both TDBs, "
+             f"{cl['wall_time_s']:.0f} s; 'file': the model file's own clearances (ratios "
+             + " / ".join(f"{t} {r:.3f}" for t, r in zip(cl["tdbs"], cl["committed_clearance_ratio"]))
+             + ").", "",
+             "| load case, TDB | controller | " + " | ".join(f"{r:.2f}" for r in ratios) + " | file |",
+             "|" + "---|" * (len(ratios) + 3)]
+    for case in ("drop", "shock"):
+        for j, tdb in enumerate(cl["tdbs"]):
+            for k, design in enumerate(cl["designs"]):
+                row = [cl[f"{case}_peak_load"][k][i][j] for i in range(len(ratios))]
+                row.append(cl[f"committed_{case}_peak_load"][k][j])
+                lines.append(f"| {case}, {tdb} | {design} | " + " | ".join(f"{v:.1f}" for v in row) + " |")
     if cl["figure"]:
         lines += ["", f"![clearance trade-off]({Path(cl['figure']).relative_to(out)})"]
     return lines
@@ -121,7 +128,7 @@ def _feedforward_lines(ff: dict) -> list[str]:
              "window, worst case over the unbalance phase (0, 120, 240 deg) and, for the real "
              "sensor, its delay (0.25 / 1 / 2 ms) and gain error (-10 / +10 / nominal +10 %). "
              "Real sensor: Butterworth 1 kHz, 1 ms Pade delay, +10 % gain, 0.1 m/s^2 RMS noise. "
-             "K_ff chosen by a 10-point scan and Brent's method on the worst case.", "",
+             "K_ff chosen by a 7-point scan on -0.045 - 0 A s^2/m and 8 iterations of Brent's method on the worst case of the objective: peak loads / 100 N plus 0.1 x peak TDB-station displacements / 100 um.", "",
              "| design (K_ff, A s^2/m) | evaluated with | nominal DE / NDE (N) | worst DE / NDE (N) |",
              "|---|---|---|---|"]
     for label, row in ff["table"].items():
@@ -132,8 +139,8 @@ def _feedforward_lines(ff: dict) -> list[str]:
 
 
 def _de_nde(objectives: dict) -> str:
-    de = next(v for k, v in objectives.items() if k.endswith(".DE"))
-    nde = next(v for k, v in objectives.items() if k.endswith(".NDE"))
+    de = objectives["peak_contact_load.shock.DE"]
+    nde = objectives["peak_contact_load.shock.NDE"]
     return f"{de:.1f} / {nde:.1f}"
 
 

@@ -1,12 +1,12 @@
 """Multi-objective answers on the academic rig (issue 11, item 7), without the CLI:
 
 1. the Pareto front of the peak TDB load of the 3.1 G shock case (max of DE and NDE over
-   shocks 1 - 3, window 0.99 - 3.1 s of examples/pid_redesign.toml) against the ISO 14839-3
+   shocks 1 - 3, window 0.99 - 3.1 s of examples/optimisation/pid_feedforward_section.toml) against the ISO 14839-3
    sensitivity peak (0 - 9500 rpm, 5 speeds), by NSGA-II over the five PID / lead variables
-   of examples/pid_redesign.toml (no feedforward, no coupled-mode section, the model file's
+   of examples/optimisation/pid_feedforward_section.toml (no feedforward, no coupled-mode section, the model file's
    clearances), with the problem's other constraints (damping, capacities; saturation in
    the shock case reported, as in the problem);
-2. the front of the shipped tuning log (examples/optimisation/pid_redesign/iterations.csv),
+2. the front of the shipped tuning log (examples/optimisation/pid_feedforward_section/iterations.csv),
    the cheap first answer (nine variables with feedforward: another design space);
 3. the clearance-ratio trade-off of the committed and the chosen controller.
 
@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-PROBLEM = HERE.parent / "pid_redesign.toml"
+PROBLEM = HERE / "pid_feedforward_section.toml"
 PID = ("controllers.augmented_pid.proportional_gain", "controllers.augmented_pid.integral_gain",
        "controllers.augmented_pid.derivative_gain",
        "controllers.augmented_pid.filters.0.zero_frequency",
@@ -68,7 +68,7 @@ def main(argv=None) -> int:
     print(json.dumps(report["nsga2"], indent=1))
     if not args.skip_log:
         full = Evaluator(problem)
-        rows = pareto.read_log(HERE / "pid_redesign" / "iterations.csv")
+        rows = pareto.read_log(HERE / "pid_feedforward_section" / "iterations.csv")
         logged = pareto.pareto_front(full, rows, load_case="shock", method="log",
                                      out_dir=out / "log")
         report["log"] = _summary(logged)

@@ -13,14 +13,6 @@ import dataclasses
 import math
 from types import MappingProxyType
 
-#: growth rates below max(STABILITY_ABSOLUTE, STABILITY_RELATIVE * ||A||_1) (1/s) count as
-#: neutral: the eigenvalues of A are computed with a backward error of order eps ||A||
-#: (LAPACK), ||A||_1 is ~1e8 1/s on the benchmark rotor (bending modes, amplifier), so
-#: 1e-10 ||A|| stays far above round-off while a controller that fails to levitate gives
-#: growth rates of tens to thousands of 1/s
-STABILITY_ABSOLUTE = 1e-6
-STABILITY_RELATIVE = 1e-10
-
 
 def without_contact(scenario):
     """The scenario without its TDBs (levitated means inside the clearances) and without
@@ -87,11 +79,9 @@ def check_stability(scenario, system=None, speeds_count: int = 5):
                                   f"controllers that levitate the rotor: no equilibrium at "
                                   f"{rpm:.6g} rpm ({error.value})")
             raise
-        eigenvalues = np.linalg.eigvals(linear.state_matrix)
-        worst = eigenvalues[int(np.argmax(eigenvalues.real))]
-        limit = max(STABILITY_ABSOLUTE,
-                    STABILITY_RELATIVE * float(np.linalg.norm(linear.state_matrix, 1)))
-        if worst.real > limit:
+        from onboard.simulate.linearise import least_stable
+        worst, unstable = least_stable(linear.state_matrix)
+        if unstable:
             return InputError(
                 file, field, gains,
                 f"controllers that keep the levitated rotor stable: at {rpm:.6g} rpm the "

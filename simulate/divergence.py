@@ -22,10 +22,8 @@ import math
 import numpy as np
 
 from onboard.errors import InputError
+from onboard.simulate.linearise import least_stable
 
-#: neutral band of the growth rates (1/s): the constants of design.levitation_check
-STABILITY_ABSOLUTE = 1e-6
-STABILITY_RELATIVE = 1e-10
 HINT = "; hint: "
 
 
@@ -50,11 +48,8 @@ def closed_loop_hint(simulation) -> str | None:
                         "controllers do not hold the rotor; check their gains and signs "
                         "(onboard simulate --check)")
             raise
-        eigenvalues = np.linalg.eigvals(linear.state_matrix)
-        worst = eigenvalues[int(np.argmax(eigenvalues.real))]
-        limit = max(STABILITY_ABSOLUTE,
-                    STABILITY_RELATIVE * float(np.linalg.norm(linear.state_matrix, 1)))
-        if worst.real > limit:
+        worst, unstable = least_stable(linear.state_matrix)
+        if unstable:
             return (f"unstable closed loop (max Re = {worst.real:.4g} 1/s at "
                     f"{abs(worst.imag) / (2.0 * math.pi):.4g} Hz, {rpm:.6g} rpm): the "
                     "controllers do not stabilise the levitated rotor (a gain too low or of "

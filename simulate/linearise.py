@@ -34,6 +34,23 @@ import numpy as np
 from onboard.errors import InputError
 from onboard.simulate.equilibrium import newton_equilibrium
 
+#: growth rates below max(STABILITY_ABSOLUTE, STABILITY_RELATIVE * ||A||_1) (1/s) count as
+#: neutral: the eigenvalues of A are computed with a backward error of order eps ||A||
+#: (LAPACK), ||A||_1 is ~1e8 1/s on the benchmark rotor (bending modes, amplifier), so
+#: 1e-10 ||A|| stays far above round-off while a controller that fails to levitate gives
+#: growth rates of tens to thousands of 1/s
+STABILITY_ABSOLUTE = 1e-6
+STABILITY_RELATIVE = 1e-10
+
+
+def least_stable(state_matrix) -> tuple[complex, bool]:
+    """(eigenvalue of largest real part (1/s), whether it grows beyond the neutral band
+    max(STABILITY_ABSOLUTE, STABILITY_RELATIVE ||A||_1))."""
+    eigenvalues = np.linalg.eigvals(state_matrix)
+    worst = eigenvalues[int(np.argmax(eigenvalues.real))]
+    limit = max(STABILITY_ABSOLUTE, STABILITY_RELATIVE * float(np.linalg.norm(state_matrix, 1)))
+    return complex(worst), bool(worst.real > limit)
+
 LINE_STATE = re.compile(r"^(?P<line>[^.]+\.[^.]+)\.(controller\.\d+|control_current|delay\.\d+)$")
 
 

@@ -93,6 +93,20 @@ def test_lowest_modes_equal_ross_within_a_tenth_of_a_percent(stem, oracle):
 
 
 @pytest.mark.parametrize("stem", CYLINDRICAL)
+def test_every_stored_mode_equals_ross_with_the_consistent_element(stem):
+    # the importer writes [shaft] element = "timoshenko" (ROSS's element, Nelson 1980: shear
+    # in every matrix): every stored mode (16 - 18) at 0 and 500 rad/s within 0.1 % (issue
+    # 16); measured 3.9e-9 (rotor_example) and 1.1e-9 (stepped hollow): the same element.
+    # With element = "seed_hermite" the higher modes were 5.8e-3 and 1.8e-2 off.
+    data = imported(stem)
+    assert data["shaft"]["element"] == "timoshenko"
+    ross = reference(stem)["wn"]
+    ours = onboard_frequencies(data, ross)
+    for speed, wn in ross.items():
+        np.testing.assert_allclose(ours[speed][:len(wn)], wn, rtol=1e-6)
+
+
+@pytest.mark.parametrize("stem", CYLINDRICAL)
 def test_without_shear_every_mode_equals_ross(stem):
     # oracle: ROSS with shear_effects = false; onboard with shear coefficient 1e12 (its shear
     # factor 12 E I / (k_S G S l^2) becomes ~1e-12): same Euler-Bernoulli element with

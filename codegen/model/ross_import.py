@@ -377,7 +377,8 @@ def _materials_text(materials: dict) -> list[str]:
 
 def _shaft_text(pieces) -> list[str]:
     """[[shaft.sections]]: runs of equal consecutive pieces, with the elements they came from."""
-    lines = ["[shaft]", "start = \"0 m\"  # ROSS node 0", ""]
+    lines = ["[shaft]", "start = \"0 m\"  # ROSS node 0",
+             "element = \"timoshenko\"  # ROSS's shaft element (Nelson 1980): shear in every matrix", ""]
     runs = []
     for piece in pieces:
         same = (piece.length, piece.outer, piece.inner, piece.material, piece.shear)

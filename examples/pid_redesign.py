@@ -165,6 +165,9 @@ def main(argv=None) -> int:
     say = lambda text: print(f"pid_redesign: {text}", file=sys.stderr, flush=True)  # noqa: E731
     summary, problem_file = tuning(out, args.workers, args.quick, say)
     times["tuning_s"] = time.perf_counter() - begin
+    if summary.get("interrupted"):
+        say(f"interrupted during the tuning: its partial outputs are in {out / 'tuning'}")
+        return 130
     evaluator = evaluator_for(str(Path(problem_file).resolve()))
     designs = {"committed": summary["baseline"]["values"], "tuned": summary["tuned"]["values"]}
     steps = (("acceptance", lambda: acceptance(evaluator, designs)),

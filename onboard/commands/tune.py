@@ -21,6 +21,7 @@ gradient solver (``--no-progress``: none); the result line goes to stdout.
 from __future__ import annotations
 
 import argparse
+import sys
 
 NAME = "tune"
 HELP = "tune controller and TDB clearance against contact-load objectives (design problem file)"
@@ -64,12 +65,7 @@ def run(args) -> int:
             from onboard.errors import InputError
             raise InputError(str(resume), "--resume", str(resume), "an existing iteration log")
 
-    if args.progress is False:
-        def report(text):
-            pass
-    else:
-        def report(text):
-            progress.line(NAME, text)
+    report = _reporter(args.progress, progress)
     summary = tune(args.problem, args.out, scheduler=args.scheduler, workers=args.workers,
                    global_search_on=not args.no_global, gradient_on=not args.no_gradient,
                    figures=not args.no_figures, resume=resume, progress=report,
@@ -109,3 +105,24 @@ def _seeds(args) -> list[int] | None:
         seed = load_problem(args.problem).global_search.seed
         return [seed + k for k in range(args.starts)]
     return None
+
+
+def _reporter(flag, progress):
+    """The progress callback: nothing (--no-progress), one plain line per generation and
+    solver on stderr (not a terminal), or on a terminal a tqdm bar whose text is the latest
+    line (generations counted; a line that is not a generation's is printed above it)."""
+    mode = progress.mode(flag)
+    if mode is False:
+        return lambda text: None
+    if mode == progress.LINES:
+        return lambda text: progress.line(NAME, text)
+    from tqdm import tqdm
+    bar = tqdm(desc="onboard tune", unit=" generations", leave=False)
+
+    def report(text):
+        if ": generation " in text:
+            bar.update(1)
+            bar.set_postfix_str(text.split(": ", 1)[-1], refresh=True)
+        else:
+            bar.write(f"onboard tune: {text}", file=sys.stderr)
+    return report

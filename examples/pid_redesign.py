@@ -109,11 +109,11 @@ def feedforward_study(out: Path, workers: int, quick: bool) -> dict:
     ideal_problem = dataclasses.replace(real_problem, accelerometers={},
                                         robust=_phases_only(real_problem.robust))
     evaluators = {"real": Evaluator(real_problem), "ideal": Evaluator(ideal_problem)}
-    grid = np.linspace(-0.045, 0.0, 4 if quick else 7)
+    grid = np.linspace(-0.045, 0.0, 3 if quick else 7)
     chosen, scans = {}, {}
     for sensor, ev in evaluators.items():
         scans[sensor] = [(float(k), _worst(ev, k)) for k in grid]
-        chosen[sensor] = _refine(ev, scans[sensor], 2 if quick else 8)
+        chosen[sensor] = _refine(ev, scans[sensor], 1 if quick else 8)
     table = {}
     for design, gain in chosen.items():
         for sensor, ev in evaluators.items():

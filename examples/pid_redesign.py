@@ -17,8 +17,8 @@ with a real accelerometer.
    (1 ms delay, +10 % gain, noise): K_ff scanned, then refined by Brent's method, on the
    worst case over delay, gain error and unbalance phase, next to the K_ff chosen with an
    ideal sensor, into DIR/feedforward.
-Writes DIR/acceptance.md and DIR/acceptance.json (default DIR:
-examples/optimisation/pid_redesign). ``--quick``: small budgets (a smoke run, not a result).
+Writes DIR/acceptance.md and DIR/acceptance.json (default DIR: out/pid_redesign; the
+committed results in examples/optimisation/pid_redesign were written with --out there). ``--quick``: small budgets (a smoke run, not a result).
 """
 
 from __future__ import annotations
@@ -152,7 +152,9 @@ def _refine(evaluator, scan, iterations: int) -> float:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default=str(HERE / "optimisation" / "pid_redesign"))
+    parser.add_argument("--out", default="out/pid_redesign",
+                        help="output directory (default out/pid_redesign; the committed results "
+                             "are examples/optimisation/pid_redesign)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="small budgets: a smoke run")
     args = parser.parse_args(argv)

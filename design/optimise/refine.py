@@ -222,13 +222,15 @@ class _Jacobian(casadi.Callback):
         return [casadi.DM(df).T, casadi.DM(jac)]
 
 
-class _Iterations(casadi.Callback):
-    """IPOPT's iteration callback: records each iterate; returns 1 to stop."""
+class IterationCallback(casadi.Callback):
+    """IPOPT's ``iteration_callback`` as a CasADi Callback: ``on_iterate({x, f, g, lam_x,
+    lam_g})`` sees each iterate (numpy vectors of ``n`` variables and ``ng`` constraints) and
+    returns True to stop (IPOPT ends with User_Requested_Stop)."""
 
-    def __init__(self, n, ng, on_iterate):
+    def __init__(self, n, ng, on_iterate, name: str = "refine_iterations"):
         casadi.Callback.__init__(self)
         self.n, self.ng, self.on_iterate = n, ng, on_iterate
-        self.construct("refine_iterations", {})
+        self.construct(name, {})
 
     def get_n_in(self):
         return casadi.nlpsol_n_out()
@@ -329,7 +331,7 @@ def refine(functions, z_start, *, iterations: int = 10, log_row: Callable | None
         return False
 
     values = _Values(oracle, len(names))
-    monitor = _Iterations(n, len(names), on_iterate)
+    monitor = IterationCallback(n, len(names), on_iterate)
     z = casadi.MX.sym("z", n)
     f, g = values(z)
     options = {"ipopt.max_iter": max(int(iterations), 0), "ipopt.tol": tol,

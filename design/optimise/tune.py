@@ -10,11 +10,10 @@ import json
 import time
 from pathlib import Path
 
-import casadi
-
 from onboard.simulate import interrupt
 
 from .evaluate import penalised
+from .refine import IterationCallback
 from .global_search import baseline_values, evaluator_for, feasible, global_search
 from .log import IterationLog, read_memo
 from .model_writer import write_tuned_model
@@ -23,38 +22,13 @@ from .report import write_report
 from .screen import with_stability
 
 
-class StopWhenRequested(casadi.Callback):
+class StopWhenRequested(IterationCallback):
     """IPOPT ``iteration_callback``: returns 1 (IPOPT ends with User_Requested_Stop) once a
     stop request is pending (:mod:`simulate.interrupt`), 0 otherwise. Its inputs are the
-    NLP solver's outputs (x of ``n`` variables, f, g, multipliers); only the flag is read."""
+    NLP solver's outputs (x of ``n`` variables, f, ...); only the flag is read."""
 
     def __init__(self, n: int):
-        casadi.Callback.__init__(self)
-        self.n = n
-        self.construct("stop_when_requested", {})
-
-    def get_n_in(self):
-        return casadi.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return casadi.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "stop"
-
-    def get_sparsity_in(self, i):
-        name = casadi.nlpsol_out(i)
-        if name == "f":
-            return casadi.Sparsity.scalar()
-        if name in ("x", "lam_x"):
-            return casadi.Sparsity.dense(self.n)
-        return casadi.Sparsity(0, 0)      # g, lam_g, lam_p: not read (sized by CasADi)
-
-    def eval(self, arg):
-        return [1 if interrupt.requested() else 0]
+        super().__init__(n, 0, lambda named: interrupt.requested(), name="stop_when_requested")
 
 
 def model_overrides(evaluator, values: dict) -> tuple[dict, dict]:

@@ -87,7 +87,7 @@ def test_nsga2_finds_the_constrained_zdt1_front():
 
 
 def test_log_rows_recover_sensitivity_and_feasibility():
-    problem = load_problem(RIG_MODEL.parents[1] / "pid_redesign.toml")
+    problem = load_problem(RIG_MODEL.parents[1] / "optimisation" / "pid_feedforward_section.toml")
     s_max = problem.constraints.max_sensitivity
     labels = pareto.load_labels(problem, "shock")
     assert labels == ["peak_contact_load.shock.DE", "peak_contact_load.shock.NDE"]

@@ -25,6 +25,8 @@ from types import MappingProxyType
 
 from onboard.errors import InputError
 
+from .split import copy_name
+
 
 def read_accelerometers(reader, table: dict) -> dict:
     """``[accelerometers]`` -> {controller name: schema.Accelerometer} (one-line
@@ -47,7 +49,7 @@ def with_accelerometers(model, sensors: dict, split: dict, file=None):
     controllers = dict(model.controllers)
     for name, sensor in sensors.items():
         targets = [name] if name in controllers else \
-            [c for c in controllers if name in split and c.startswith(f"{name}_")]
+            [copy_name(name, amb) for amb in split.get(name, ()) if copy_name(name, amb) in controllers]
         if not targets:
             raise InputError(file, f"accelerometers.{name}", name,
                              f"a controller of the model ({', '.join(sorted(controllers))})")

@@ -41,17 +41,17 @@ GAIN = "controllers.augmented_pid.base_acceleration_gain"
 RATIOS = (0.15, 0.2, 0.25, 0.3, 0.4, 0.5)
 
 
-def tuning(out: Path, workers: int, quick: bool, progress) -> dict:
+def tuning(out: Path, workers: int, quick: bool, progress, problem=PROBLEM) -> dict:
     from onboard.design.optimise.tune import tune
     from onboard.design.optimise.problem import load_problem
-    problem_file = PROBLEM
+    problem_file = Path(problem)
     if quick:      # same problem, small budget: written next to the outputs
         import re
-        text = PROBLEM.read_text()
+        text = problem_file.read_text()
         for key, value in (("generations", 3), ("starts", 2), ("polish_evaluations", 4),
                            ("initial_screen", 3)):
             text = re.sub(rf"^{key} = \d+", f"{key} = {value}", text, flags=re.M)
-        text = text.replace('"academic_rig/', f'"{HERE}/academic_rig/')
+        text = text.replace('"academic_rig/', f'"{problem_file.parent}/academic_rig/')
         problem_file = out / "pid_redesign_quick.toml"
         out.mkdir(parents=True, exist_ok=True)
         problem_file.write_text(text)
@@ -157,6 +157,8 @@ def main(argv=None) -> int:
                              "are examples/optimisation/pid_redesign)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="small budgets: a smoke run")
+    parser.add_argument("--problem", default=str(PROBLEM),
+                        help="the PID problem file (default examples/pid_redesign.toml)")
     args = parser.parse_args(argv)
     sys.path.insert(0, str(HERE / "optimisation"))
     from pid_redesign_report import write_acceptance
@@ -165,7 +167,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     times, begin = {}, time.perf_counter()
     say = lambda text: print(f"pid_redesign: {text}", file=sys.stderr, flush=True)  # noqa: E731
-    summary, problem_file = tuning(out, args.workers, args.quick, say)
+    summary, problem_file = tuning(out, args.workers, args.quick, say, args.problem)
     times["tuning_s"] = time.perf_counter() - begin
     if summary.get("interrupted"):
         say(f"interrupted during the tuning: its partial outputs are in {out / 'tuning'}")

@@ -68,22 +68,10 @@ def pade(frequency, delay, order):
 def benchmark_data(gain, sensor=None):
     """The rigid symmetric rotor of tests/test_feedforward.py (benchmark AMBs and controller
     on a stiffened uniform shaft, gravity off, linear law), with an accelerometer table."""
-    data = tomllib.loads((MODELS / "benchmark_amb_rotor.toml").read_text())
-    data["gravity"] = False
-    data["reduction"]["modes"] = 4
-    data["materials"]["steel"]["young_modulus"] = "210000 GPa"
-    data["shaft"]["sections"] = [{"outer_diameter": "32 mm", "length": "645 mm",
-                                  "elements": 20, "material": "steel"}]
-    for key in ("discs", "added_masses", "unbalances"):
-        data.pop(key, None)
-    data["sensors"]["NDE"]["position"] = f"{645 - 120.4} mm"
-    data["ambs"]["NDE"]["position"] = f"{645 - 75.25} mm"
-    for name in ("DE", "NDE"):
-        data["ambs"][name]["force_law"] = "linear"
-    controller = data["controllers"]["augmented_pid"]
-    controller["base_acceleration_gain"] = gain
+    from test_feedforward import rigid_symmetric_data
+    data = rigid_symmetric_data(gain)
     if sensor is not None:
-        controller["accelerometer"] = dict(sensor)
+        data["controllers"]["augmented_pid"]["accelerometer"] = dict(sensor)
     return data
 
 

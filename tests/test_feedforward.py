@@ -34,7 +34,9 @@ MODELS = Path(__file__).resolve().parents[1] / "examples" / "models"
 DIAMETER, LENGTH, DENSITY = 0.032, 0.645, 7850.0
 
 
-def rigid_symmetric_model(gain):
+def rigid_symmetric_data(gain) -> dict:
+    """Model-file data of the rigid symmetric rotor (benchmark AMBs and controller on a
+    stiffened uniform shaft, gravity off, linear law) with feedforward gain ``gain``."""
     data = tomllib.loads((MODELS / "benchmark_amb_rotor.toml").read_text())
     data["gravity"] = False
     data["reduction"]["modes"] = 4
@@ -48,7 +50,11 @@ def rigid_symmetric_model(gain):
     for name in ("DE", "NDE"):
         data["ambs"][name]["force_law"] = "linear"
     data["controllers"]["augmented_pid"]["base_acceleration_gain"] = gain
-    return model_from_dict(data)
+    return data
+
+
+def rigid_symmetric_model(gain):
+    return model_from_dict(rigid_symmetric_data(gain))
 
 
 def steady_amplitude(gain, frequency, acceleration=1.0):

@@ -25,10 +25,13 @@ RIG = os.path.join(ROOT, "examples", "industrial_rig")
 G = 9.80665
 
 
-def _bounce(c=200e-6, e=0.7, depth=50e-6, dt=1e-6):
+def _bounce(c=200e-6, e=0.7, depth=50e-6, rest=20e-6, dt=1e-6):
     """z(t), load(t) of a point mass dropped from 0 onto a spring at z = -c (load > 0 below),
     leaving it at e times the impact speed: free fall, a half-sine contact of the given depth,
-    then a free flight (peak e^2 c above -c), then contact again."""
+    then a free flight (peak e^2 c above -c), then at rest on the spring, ``rest`` below -c.
+    Returns t, z, load and the three heights / c of the first rebound: above the contact level
+    (e^2), above the rest level ((e^2 c + rest) / c), from the impact's bottom
+    ((e^2 c + depth) / c)."""
     v0 = math.sqrt(2 * G * c)
     t1 = v0 / G
     tc = 1e-3                                   # contact duration
@@ -42,21 +45,80 @@ def _bounce(c=200e-6, e=0.7, depth=50e-6, dt=1e-6):
     fly = (t >= t2) & (t < t2 + flight)
     s = t[fly] - t2
     z[fly] = -c + v1 * s - G * s ** 2 / 2
-    z[t >= t2 + flight] = -c - 1e-6
+    z[t >= t2 + flight] = -c - rest
     load = np.where(z < -c, 1e3 * (-c - z) / depth, 0.0)
-    return t, z, load, e ** 2, (e ** 2 * c + depth) / c
+    return t, z, load, (e ** 2, (e ** 2 * c + rest) / c, (e ** 2 * c + depth) / c)
 
 
 def test_first_rebound_of_a_bouncing_mass():
     # Oracle: the free flight of a rebound at e v0 rises e^2 h above the contact (h = c, the
-    # drop height). Tolerance 1e-3 (the 1 us sampling of the peak and of the contact level).
-    t, z, load, height, from_bottom = _bounce()
-    got, got_bottom, t_peak = metrics.first_rebound(t, z, load, 200e-6)
-    assert got == pytest.approx(height, abs=1e-3)
-    assert got_bottom == pytest.approx(from_bottom, abs=1e-3)
+    # drop height); the rest and the impact's bottom lie `rest` and `depth` below the contact
+    # level by construction. Tolerance 1e-3 (the 1 us sampling of the peak and of the contact
+    # level).
+    c, rest = 200e-6, 20e-6
+    t, z, load, (height, above_rest, from_bottom) = _bounce(c=c, rest=rest)
+    got = metrics.first_rebound(t, z, load, c, rest_level=-c - rest)
+    assert got.above_contact == pytest.approx(height, abs=1e-3)
+    assert got.above_rest == pytest.approx(above_rest, abs=1e-3)
+    assert got.from_bottom == pytest.approx(from_bottom, abs=1e-3)
+    # the peak of the flight at t2 + e v0 / g
+    v0 = math.sqrt(2 * G * c)
+    assert got.time == pytest.approx(v0 / G + 1e-3 + 0.7 * v0 / G, abs=2e-6)
+    assert metrics.first_rebound(t, z, load, c).above_rest is None   # no rest level given
     # contact chatter shorter than FLIGHT_MIN is not a rebound: no free flight, 0
     never = metrics.first_rebound(t, np.minimum(z, -200e-6), np.where(t > 0.0065, 1.0, 0.0), 2e-4)
-    assert never == (0.0, None, None)
+    assert never == (0.0, None, None, None)
+    assert metrics.first_rebound(t, z, np.zeros_like(t), c) == (None,) * 4   # no contact
+
+
+def test_rest_level_of_drop_metrics_is_the_final_position():
+    # drop_metrics takes the rest level as the mean z over the last 0.1 s: on the synthetic
+    # bounce held at rest for 0.2 s, the reading above the rest is (e^2 c + rest) / c.
+    import xarray as xr
+
+    c, rest = 200e-6, 20e-6
+    t, z, load, (_, above_rest, _) = _bounce(c=c, rest=rest, dt=2e-5)
+    t = np.concatenate([t, t[-1] + np.arange(1, 10001) * 2e-5])
+    z = np.concatenate([z, np.full(10000, -c - rest)])
+    load = np.concatenate([load, np.full(10000, 400.0)])
+    zeros = np.zeros_like(t)
+    ds = xr.Dataset({
+        "displacement": (("time", "axis", "station"), np.stack([zeros, z], 1)[:, :, None]),
+        "contact_force_normal": (("time", "tdb"), load[:, None]),
+        "tdb_speed": (("time", "tdb"), zeros[:, None]), "speed": ("time", zeros)},
+        coords={"time": t, "axis": ["x", "z"], "station": ["tdb.DE"], "tdb": ["DE"]})
+    cfg = {"clearance": c, "rotor_radius": 0.04, "inner_race_radius": 0.0403}
+    m = metrics.drop_metrics(ds, {"DE": cfg}, 0.0)["DE"]
+    # tolerance 2e-3: the 20 us sampling of the peak and of the contact level
+    assert m["rebound_above_rest"] == pytest.approx(above_rest, abs=2e-3)
+    assert m["resting_load"] == pytest.approx(400.0)
+
+
+def test_sensitivity_runs_scale_the_files_values():
+    # Oracle: the model file's own values (model.toml: c_rd 1.4e4 N s/m, crushing 100 um) and
+    # the free decay of a damped oscillator, delta = 2 pi zeta / sqrt(1 - zeta^2): the log-
+    # decrement reading's zeta gives back delta = 0.16. Tolerance 1e-9 relative (float).
+    from onboard.validation.tdb_selection.runs import (LOG_DECREMENT_SHARE, SENSITIVITY,
+                                                        VARIANT_DIAGNOSIS)
+
+    zeta = 0.16 * LOG_DECREMENT_SHARE
+    assert 2 * math.pi * zeta / math.sqrt(1 - zeta ** 2) == pytest.approx(0.16, rel=1e-9)
+    study = read_study_file(os.path.join(RIG, "study.toml"))
+    fields = {tag: f for tag, _, _, f in SENSITIVITY}
+    for tag, key, file_value, factor in (("damping_loss_factor", "ribbon_damping", 1.4e4, 0.5),
+                                         ("damping_log_decrement", "ribbon_damping", 1.4e4,
+                                          LOG_DECREMENT_SHARE),
+                                         ("crushing_double", "ribbon_crushing", 100e-6, 2.0)):
+        run = runs.Run("drop_at_rest", "drop_at_rest.toml", "model_1", tag=tag,
+                       tdb_fields=fields[tag])
+        tdbs = runs.variant_tdbs(runs.prepare_run(run, RIG, study))
+        for side in ("DE", "NDE"):
+            assert tdbs[side][key] == pytest.approx(factor * file_value, rel=1e-9), (tag, side)
+    plan = runs.plan(VARIANTS)
+    names = {r.name for r in plan}
+    assert {f"drop_at_rest_model_1_{tag}" for tag in fields} <= names
+    assert {f"drop_at_rest_{v}_{tag}" for v, tag, _, _ in VARIANT_DIAGNOSIS} <= names
+    assert len(names) == len(plan)
 
 
 def test_spin_up_time_of_a_constant_torque():
@@ -124,8 +186,9 @@ def test_each_variant_drops_onto_its_tdbs(variant):
 
 @pytest.mark.slow
 def test_report_command_on_the_industrial_rig(tmp_path):
-    # The whole study through the CLI (10 runs, about 40 s): exit 0, the report and its three
-    # figures, the acceptance lines printed. Oracle for the spin-up line: Table 3.5 within 30 %.
+    # The whole study through the CLI (22 runs, about 20 - 60 s): exit 0, the report and its
+    # four figures and diagnosis sections, the acceptance lines printed. Oracle for the
+    # spin-up line: Table 3.5 within 30 %.
     import subprocess
     import sys
 
@@ -133,7 +196,10 @@ def test_report_command_on_the_industrial_rig(tmp_path):
                           str(tmp_path), "--no-progress"], capture_output=True, text=True,
                          cwd=ROOT)
     assert out.returncode == 0, out.stderr
-    assert (tmp_path / "industrial_rig.md").exists()
-    assert len(list((tmp_path / "industrial_rig_figures").glob("*.png"))) == 3
+    text = (tmp_path / "industrial_rig.md").read_text()
+    for section in ("the reading of the first-rebound height", "one-factor sensitivity",
+                    "the clearance split", "the orderings"):
+        assert f"## Diagnosis: {section}" in text, section
+    assert len(list((tmp_path / "industrial_rig_figures").glob("*.png"))) == 4
     lines = [line for line in out.stdout.splitlines() if "time to full speed" in line]
     assert len(lines) == 2 and all(line.startswith("PASS") for line in lines)

@@ -66,7 +66,9 @@ def acceptance(results) -> list[dict]:
     rows.append({"criterion": "Table 3.4, first rebound / clearance, model 1, DE, within 30 %",
                  "onboard": f"{m1['rebound']:.2f} ({rel:+.0%})", "seed": f"{seed:.2f}",
                  "verdict": "PASS" if abs(rel) <= tol else "MISS",
-                 "note": f"other reading (from the impact's bottom): {m1['rebound_from_bottom']:.2f} "
+                 "note": "other readings: above the final rest "
+                         f"{m1['rebound_above_rest']:.2f} ({_rel(m1['rebound_above_rest'], seed):+.0%}), "
+                         f"from the impact's bottom {m1['rebound_from_bottom']:.2f} "
                          f"({_rel(m1['rebound_from_bottom'], seed):+.0%}); measured 0.80"})
     for table, key, title in ((TABLE_3_3, "normalised_load", "Table 3.3 (drop loads)"),
                               (TABLE_3_4, "rebound", "Table 3.4 (first rebound)")):

@@ -6,12 +6,22 @@ Per TDB (``DE``, ``NDE``):
   ``contact_force_normal``; normalised in the report by the study file's
   ``normalising_load`` (the seed's Table 3.3 normalisation);
 - ``rebound``: the height of the first vertical rebound over the clearance (Table 3.4), at the
-  TDB plane: the highest z between the end of the first contact (the load falls below
-  CONTACT_THRESHOLD for at least FLIGHT_MIN) and the next contact, above the level z_contact
-  where it first touched the TDB: (z_max - z_contact) / c, the free flight of the rebound
-  (h = e^2 h_drop for a coefficient of restitution e); 0 if the rotor never leaves the TDB.
-  The seed does not define the height; ``rebound_from_bottom`` is the other reading,
-  (z_max - z_min) / c from the bottom of the first impact (the ribbon's crush included);
+  TDB plane. The seed does not define the reference level of the height; three readings are
+  computed, each from the highest z between the end of the first contact (the load falls below
+  CONTACT_THRESHOLD for at least FLIGHT_MIN) and the next contact (0 if the rotor never leaves
+  the TDB):
+
+  * ``rebound`` (the acceptance's): above the level z_contact where the rotor first touched
+    the TDB, (z_max - z_contact) / c: the free flight of the rebound (h = e^2 h_drop for a
+    coefficient of restitution e). The seed's z/c figures plot the rebounds and, separately,
+    "the depth of penetration" (3.3.2) against the TDB surface, and the seed identifies a
+    clearance as "the measured positions where the rotor enters in contact with the TDBs"
+    (4.1.3): the contact level is the -1 line of its normalised plots;
+  * ``rebound_above_rest``: above the final resting level z_rest (the mean z over the last
+    0.1 s, the rotor on the TDB under its weight), (z_max - z_rest) / c: the reading of a
+    probe signal whose bottom is the rotor's final position;
+  * ``rebound_from_bottom``: (z_max - z_min) / c from the bottom of the first impact (the
+    ribbon's crush and the penetration included), the peak-to-peak reading;
 - ``spin_up_time``: the time from the AMB shut-down until the race reaches 99 % of its
   rolling speed Omega R_r / R_ir (Table 3.5; None when it does not within the run);
 - ``first_contact``: the time of the first contact (s); ``resting_load``: the mean normal load
@@ -19,6 +29,8 @@ Per TDB (``DE``, ``NDE``):
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,27 +43,38 @@ FLIGHT_MIN = 1e-3
 FULL_SPEED_SHARE = 0.99
 
 
-def first_rebound(t, z, load, clearance):
-    """(height above the contact level / c, height above the impact's bottom / c, time of the
-    peak) of the first rebound (module docstring); (None, None, None) without a contact, and
-    (0, None, None) when the rotor never leaves the TDB after its first contact."""
+class Rebound(NamedTuple):
+    """The first rebound's height / c in the three readings (module docstring) and the time
+    (s) of its peak; None where there is no contact (all) or no free flight (the last three)."""
+
+    above_contact: float | None
+    above_rest: float | None
+    from_bottom: float | None
+    time: float | None
+
+
+def first_rebound(t, z, load, clearance, rest_level=None) -> Rebound:
+    """The first rebound of z(t) (m) under the normal load(t) (N), :class:`Rebound`;
+    ``rest_level`` (m): the final resting z (``above_rest`` is None without it). Without a
+    contact all are None; when the rotor never leaves the TDB, ``above_contact`` is 0."""
     on = load > CONTACT_THRESHOLD
     if not on.any():
-        return None, None, None
+        return Rebound(None, None, None, None)
     i0 = int(np.argmax(on))
     contact_level = z[i0]
     step = float(t[1] - t[0]) if len(t) > 1 else 1.0
     width = max(1, int(round(FLIGHT_MIN / step)))
     free = np.convolve((~on[i0:]).astype(float), np.ones(width), "valid") >= width
     if not free.any():
-        return 0.0, None, None
+        return Rebound(0.0, None, None, None)
     i1 = i0 + int(np.argmax(free))
     again = np.nonzero(on[i1:])[0]
     i2 = i1 + int(again[0]) if again.size else len(t)
     peak = i1 + int(np.argmax(z[i1:i2]))
     bottom = float(np.min(z[i0:i1]))
-    return (float((z[peak] - contact_level) / clearance), float((z[peak] - bottom) / clearance),
-            float(t[peak]))
+    rest = None if rest_level is None else float((z[peak] - rest_level) / clearance)
+    return Rebound(float((z[peak] - contact_level) / clearance), rest,
+                   float((z[peak] - bottom) / clearance), float(t[peak]))
 
 
 def spin_up_time(t, race_speed, rotor_speed, rotor_radius, race_radius, start):
@@ -73,14 +96,14 @@ def drop_metrics(ds, tdbs: dict, shutdown_time: float) -> dict:
         load = ds["contact_force_normal"].sel(tdb=name).values
         z = ds["displacement"].sel(axis="z", station=f"tdb.{name}").values
         c = cfg["clearance"]
-        rebound, rebound_from_bottom, rebound_time = first_rebound(
-            t[after], z[after], load[after], c)
+        rebound = first_rebound(t[after], z[after], load[after], c,
+                                rest_level=float(np.mean(z[tail])))
         on = after & (load > CONTACT_THRESHOLD)
         k = int(np.argmax(np.where(after, load, -np.inf)))
         out[name] = {
             "peak_load": float(load[k]), "peak_time": float(t[k]),
-            "rebound": rebound, "rebound_from_bottom": rebound_from_bottom,
-            "rebound_time": rebound_time,
+            "rebound": rebound.above_contact, "rebound_above_rest": rebound.above_rest,
+            "rebound_from_bottom": rebound.from_bottom, "rebound_time": rebound.time,
             "first_contact": float(t[int(np.argmax(on))]) if on.any() else None,
             "resting_load": float(np.mean(load[tail])),
             "spin_up_time": spin_up_time(t, ds["tdb_speed"].sel(tdb=name).values,

@@ -35,6 +35,7 @@ def make_figures(results, fig_dir: Path, dpi: int = 80) -> list:
     _drop_figure(results, plt, save)
     _table_figure(results, plt, save)
     _speed_figure(results, plt, save)
+    _reading_figure(results, plt, save)
     return out
 
 
@@ -70,7 +71,7 @@ def _table_figure(results, plt, save):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     names = [v.replace("model_", "M").replace("_modified", " mod") for v in VARIANTS]
     for ax, (table, key, title) in zip(axes, ((TABLE_3_3, "normalised_load", "Table 3.3: normalised peak load"),
-                                              (TABLE_3_4, "rebound", "Table 3.4: first rebound / clearance"))):
+                                              (TABLE_3_4, "rebound", "Table 3.4: first rebound / clearance (above the contact)"))):
         pos = np.arange(len(VARIANTS))
         for k, side in enumerate(SIDES):
             ours = table_values(results, side, key)
@@ -112,3 +113,29 @@ def _speed_figure(results, plt, save):
         ax.legend(fontsize=7)
     save(fig, "drop_6500rpm.png", "Drop at 6 500 rpm, model 1: TDB speed over the rolling speed "
          "(Figure 3.21(a)), horizontal displacement (Figure 3.20), orbits (Figure 3.19)")
+
+
+def _reading_figure(results, plt, save):
+    """Model 1 at rest: z / c at each TDB plane with the three reference levels of the first
+    rebound's height (metrics.first_rebound) and its peak."""
+    run = "drop_at_rest_model_1"
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax, side in zip(axes, SIDES):
+        t, _, z, f = _signals(results, run, side)
+        m = results.metrics[run][side]
+        if m["rebound_time"] is None:
+            continue
+        peak = float(np.interp(m["rebound_time"], t, z))
+        ax.plot(t, z, "k", lw=0.9, label="model 1, z / c")
+        for key, label, color in (("rebound", "first contact (acceptance)", "C0"),
+                                  ("rebound_above_rest", "final rest", "C2"),
+                                  ("rebound_from_bottom", "bottom of the impact", "C3")):
+            level = peak - m[key]
+            ax.axhline(level, color=color, lw=0.8, ls="--",
+                       label=f"{label}: height {m[key]:.2f}")
+        ax.plot([m["rebound_time"]], [peak], "o", color="k", ms=4)
+        ax.set(xlim=(0.2, 0.26), xlabel="time (s)", ylabel="z / clearance",
+               title=f"{side} TDB plane: the three readings of the first rebound")
+        ax.legend(fontsize=7, loc="upper right")
+    save(fig, "rebound_readings.png", "Drop at rest, model 1: the first rebound's height above "
+         "the first contact, above the final rest and from the impact's bottom (/ clearance)")

@@ -10,6 +10,7 @@ the scenario's initial state (levitated on the linearised AMBs).
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,13 +44,80 @@ CLEARANCE_DIAGNOSIS = (("equal_clearances", (("DE", "clearance", "300 um"),
                                                 ("NDE", "clearance", "300 um"))))
 
 
+@dataclass(frozen=True)
+class Scaled:
+    """A TDB field set to ``factor`` times the variant's own value of it (SI)."""
+
+    factor: float
+
+
+#: seed 3.1.3.2: c_rd "measured with logarithmic decrement technique, is set to 0.16". The
+#: model file reads 0.16 as a damping ratio zeta (c = 2 zeta sqrt(k m)); read as a loss factor
+#: eta = 2 zeta the same 0.16 gives half that c; read as a logarithmic decrement delta,
+#: zeta = delta / sqrt(4 pi^2 + delta^2) (eq. of the free decay), a c LOG_DECREMENT_SHARE times
+#: the file's
+RIBBON_READING = 0.16
+LOG_DECREMENT_SHARE = RIBBON_READING / math.sqrt(4 * math.pi ** 2 + RIBBON_READING ** 2) / RIBBON_READING
+
+
+def _both(field, value):
+    return (("DE", field, value), ("NDE", field, value))
+
+
+#: one-factor sensitivity of model 1 at rest to the assumed TDB values (not in the
+#: acceptance): (tag, factor, reading, fields set on both TDBs). Each is one assumption of
+#: model.toml changed to another reading the seed leaves open (the file's header says why
+#: the file's own reading was kept).
+SENSITIVITY = (
+    ("damping_loss_factor", "ribbon damping c_rd", "0.16 a loss factor: c_rd / 2",
+     _both("ribbon_damping", Scaled(0.5))),
+    ("damping_log_decrement", "ribbon damping c_rd", "0.16 a log decrement: "
+     f"c_rd x {LOG_DECREMENT_SHARE:.3f}", _both("ribbon_damping", Scaled(LOG_DECREMENT_SHARE))),
+    ("dashpots", "series damping c_eq (eq. 3.5)", "the two dashpots in series",
+     _both("series_damping", "dashpots")),
+    ("crushing_half", "ribbon crushing capacity", "50 um (file 100 um)",
+     _both("ribbon_crushing", Scaled(0.5))),
+    ("crushing_double", "ribbon crushing capacity", "200 um (file 100 um)",
+     _both("ribbon_crushing", Scaled(2.0))),
+    ("ribbon_soft", "ribbon stiffness k_rd", "1e7 N/m (file 2e7 N/m)",
+     _both("ribbon_stiffness", Scaled(0.5))),
+    ("ribbon_stiff", "ribbon stiffness k_rd", "4e7 N/m (file 2e7 N/m)",
+     _both("ribbon_stiffness", Scaled(2.0))),
+    ("hertz_bearing", "ball-bearing law", "Hertz K_b delta^1.5 in series (file: k_brg "
+     "linearised at the weight share)", _both("bearing_model", "hertz")),
+)
+
+#: one-factor runs of the other variants at rest, for the orderings (not in the acceptance):
+#: (variant, tag, label, fields set on both TDBs). Model 2: the Hunt-Crossley rotor / inner
+#: race and outer race / housing constants x 100, to measure what the contacts' compliance in
+#: series with k_brg takes off model 2's load (seed 3.3.2: models 1 and 2 "close" because these
+#: stiffnesses are "much greater" than the ribbon's). Model 3: the assumed slipping threshold
+#: mu F_N (study.toml, 1 500 N) halved and doubled, beta unchanged; beta halved (the stuck
+#: stiffness 2 beta mu F_N from 5 to 2.5 k_rd).
+VARIANT_DIAGNOSIS = (
+    ("model_2", "stiff_contacts", "Hunt-Crossley K x 100 (rotor / race and race / housing)",
+     _both("contact_stiffness", Scaled(100.0)) + _both("housing_stiffness", Scaled(100.0))),
+    ("model_3", "slip_half", "mu F_N / 2 (750 N)", _both("dahl_slip_threshold", Scaled(0.5))),
+    ("model_3", "slip_double", "mu F_N x 2 (3 000 N)", _both("dahl_slip_threshold", Scaled(2.0))),
+    ("model_3", "beta_half", "beta / 2 (stuck stiffness 2.5 k_rd)",
+     _both("dahl_beta", Scaled(0.5))),
+)
+
+
 def plan(variants, duration: float | None = None, diagnosis: bool = True) -> list[Run]:
     """Every variant on every scenario of :data:`SCENARIOS`, then (``diagnosis``) model 1 at
-    rest under :data:`CLEARANCE_DIAGNOSIS`."""
+    rest under :data:`CLEARANCE_DIAGNOSIS` and :data:`SENSITIVITY`, then
+    the runs of :data:`VARIANT_DIAGNOSIS`."""
     out = [Run(name, file, variant, duration) for name, file in SCENARIOS for variant in variants]
+    rest = ("drop_at_rest", "drop_at_rest.toml")
     if diagnosis and "model_1" in variants:
-        out += [Run("drop_at_rest", "drop_at_rest.toml", "model_1", duration, tag, fields)
+        out += [Run(*rest, "model_1", duration, tag, fields)
                 for tag, fields in CLEARANCE_DIAGNOSIS]
+        out += [Run(*rest, "model_1", duration, tag, fields)
+                for tag, _, _, fields in SENSITIVITY]
+    if diagnosis:
+        out += [Run(*rest, variant, duration, tag, fields)
+                for variant, tag, _, fields in VARIANT_DIAGNOSIS if variant in variants]
     return out
 
 
@@ -64,6 +132,10 @@ def prepare_run(run: Run, rig_dir, study):
     variant = study.variants[run.variant]
     tables = {k: dict(v) for k, v in variant.tdb_tables(scenario.model.tdb_tables).items()}
     for tdb, key, value in run.tdb_fields:
+        if isinstance(value, Scaled):
+            from onboard.codegen.tdb.config import parse_tdb
+
+            value = value.factor * parse_tdb(tdb, tables[tdb], scenario.model.file)[key]
         tables[tdb][key] = value
     model = dataclasses.replace(scenario.model, tdb_tables={
         k: MappingProxyType(v) for k, v in tables.items()})

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from . import diagnosis
 from .criteria import SIDES, acceptance, conclusions, table_values
 from .seed import TABLE_3_3, TABLE_3_4, TABLE_3_5
 from .study_file import VARIANTS
@@ -28,7 +29,9 @@ def write_report(results, out_dir, *, dpi: int = 80) -> Path:
     fig_dir.mkdir(parents=True, exist_ok=True)
     figures = make_figures(results, fig_dir, dpi=dpi)
     lines = (_header(results) + _acceptance(results) + _reading() + _conclusions(results) + _tables(results)
-             + _spin(results) + _diagnosis(results) + _figures(figures, out_dir) + _runs(results))
+             + _spin(results) + diagnosis.readings(results) + diagnosis.sensitivity(results)
+             + _diagnosis(results) + diagnosis.variant_runs(results)
+             + _figures(figures, out_dir) + _runs(results))
     path.write_text("\n".join(lines))
     return path
 
@@ -71,16 +74,18 @@ def _reading() -> list[str]:
             "no ribbon, ball-bearing or contact parameter, no Dahl fit, no AMB transfer "
             "function and no load normaliser for this rig (each value assumed in "
             "`model.toml` / `study.toml` with its reason); nothing is tuned to Tables 3.3 - 3.5. "
-            "(1) The first-rebound height is not defined by the seed: the acceptance uses the "
-            "free flight above the level of the first contact; the other reading (from the bottom "
-            "of the impact) is in the note and in the absolute table. (2) It depends on the "
-            "clearance split, which the seed does not give: the NDE TDB, with the smaller "
-            "clearance, is touched first and its rebound pitches the rotor into the DE TDB "
-            "(diagnosis table). (3) Models 3 and 3 modified use assumed Dahl parameters (slipping "
-            "threshold, beta), not the seed's harmonic-test fit: their orderings against models "
-            "1 and 2 test those assumptions as much as the model. (4) The normaliser (17.8 kN) "
-            "is an upper bound of the seed's: it scales every normalised load alike and changes "
-            "no ordering.", ""]
+            "(1) The seed does not define the reference level of the first-rebound height: the "
+            "acceptance measures it above the level of the first contact, the TDB surface; the "
+            "reason and the two other readings (above the final rest, from the impact's bottom) "
+            "are in the readings section below, and the values it is most sensitive to in the "
+            "one-factor sensitivity table. (2) It depends on the clearance split, which the seed "
+            "does not give: the NDE TDB, with the smaller clearance, is touched first and its "
+            "rebound pitches the rotor into the DE TDB (clearance table). (3) Models 3 and 3 "
+            "modified use assumed Dahl parameters (slipping threshold, beta), not the seed's "
+            "harmonic-test fit: their orderings against models 1 and 2 test those assumptions "
+            "as much as the model (measured in the orderings section). (4) The normaliser "
+            "(17.8 kN) is an upper bound of the seed's: it scales every normalised load alike and "
+            "changes no ordering.", ""]
 
 
 def _conclusions(results) -> list[str]:
@@ -103,8 +108,8 @@ def _tables(results) -> list[str]:
             out.append(f"| {side} | {table[side]['measured']:.2f} | " + " | ".join(
                 f"{table[side][v]:.2f} / {ours[v]:.2f}" for v in VARIANTS) + " |")
         out.append("")
-    out += ["Absolute onboard figures (drop at rest): peak loads (N) and the other reading of "
-            "the rebound (from the bottom of the first impact, / clearance):", "",
+    out += ["Absolute onboard figures (drop at rest): peak loads (N) and the reading of "
+            "the rebound from the bottom of the first impact (/ clearance):", "",
             "| side | " + " | ".join(VARIANTS) + " |", "|---" * (1 + len(VARIANTS)) + "|"]
     for side in SIDES:
         cells = []

@@ -71,26 +71,34 @@ def test_first_rebound_of_a_bouncing_mass():
     assert metrics.first_rebound(t, z, np.zeros_like(t), c) == (None,) * 4   # no contact
 
 
-def test_rest_level_of_drop_metrics_is_the_final_position():
+def test_rest_level_and_sensor_plane_of_drop_metrics():
     # drop_metrics takes the rest level as the mean z over the last 0.1 s: on the synthetic
-    # bounce held at rest for 0.2 s, the reading above the rest is (e^2 c + rest) / c.
+    # bounce held at rest for 0.2 s, the reading above the rest is (e^2 c + rest) / c. A
+    # sensor whose z is 0.9 times the TDB's (a rotor pivoting about a far point) reads
+    # 0.9 e^2 above its own contact level, over the TDB's clearance.
     import xarray as xr
 
     c, rest = 200e-6, 20e-6
-    t, z, load, (_, above_rest, _) = _bounce(c=c, rest=rest, dt=2e-5)
+    t, z, load, (height, above_rest, _) = _bounce(c=c, rest=rest, dt=2e-5)
     t = np.concatenate([t, t[-1] + np.arange(1, 10001) * 2e-5])
     z = np.concatenate([z, np.full(10000, -c - rest)])
     load = np.concatenate([load, np.full(10000, 400.0)])
     zeros = np.zeros_like(t)
     ds = xr.Dataset({
-        "displacement": (("time", "axis", "station"), np.stack([zeros, z], 1)[:, :, None]),
+        "displacement": (("time", "axis", "station"),
+                         np.stack([np.stack([zeros, z], 1), np.stack([zeros, 0.9 * z], 1)], 2)),
         "contact_force_normal": (("time", "tdb"), load[:, None]),
         "tdb_speed": (("time", "tdb"), zeros[:, None]), "speed": ("time", zeros)},
-        coords={"time": t, "axis": ["x", "z"], "station": ["tdb.DE"], "tdb": ["DE"]})
+        coords={"time": t, "axis": ["x", "z"], "station": ["tdb.DE", "sensor.DE"], "tdb": ["DE"]})
     cfg = {"clearance": c, "rotor_radius": 0.04, "inner_race_radius": 0.0403}
     m = metrics.drop_metrics(ds, {"DE": cfg}, 0.0)["DE"]
-    # tolerance 2e-3: the 20 us sampling of the peak and of the contact level
-    assert m["rebound_above_rest"] == pytest.approx(above_rest, abs=2e-3)
+    # tolerance: the 20 us sampling of the contact level, the first contact sample at most
+    # v dt below -c with the synthetic contact's entry speed v = pi depth / tc (0.157 m/s):
+    # 3.1 um, 0.016 c; the peak's sampling error g dt^2 / 8 is negligible
+    tol = math.pi * 50e-6 / 1e-3 * 2e-5 / c
+    assert m["rebound_above_rest"] == pytest.approx(above_rest, abs=tol)
+    assert m["rebound"] == pytest.approx(height, abs=tol)
+    assert m["rebound_at_sensor"] == pytest.approx(0.9 * m["rebound"], rel=1e-9)
     assert m["resting_load"] == pytest.approx(400.0)
 
 

@@ -6,13 +6,14 @@ study's runs (validation.tdb_selection.runs: SENSITIVITY, VARIANT_DIAGNOSIS)."""
 from __future__ import annotations
 
 from .criteria import SIDES
-from .seed import TABLE_3_4
+from .seed import TABLE_3_4, TOLERANCE
 from .study_file import VARIANTS
 
 #: the three readings of the first rebound (metrics module docstring), the acceptance's first
 READINGS = (("rebound", "above the first contact (acceptance)"),
             ("rebound_above_rest", "above the final resting level"),
-            ("rebound_from_bottom", "from the bottom of the impact"))
+            ("rebound_from_bottom", "from the bottom of the impact"),
+            ("rebound_at_sensor", "above the first contact, at the sensor plane"))
 
 
 def _f(value, digits=2):
@@ -31,7 +32,10 @@ def readings(results) -> list[str]:
            "with the TDBs\" (4.1.3), so -1 on its normalised plots is the contact level. A probe "
            "signal gives two other levels: the rotor's final rest on the TDB under its weight, "
            "and the bottom of the first impact (a peak-to-peak reading, which counts the "
-           "penetration in the rebound). All three, / clearance, drop at rest:", "",
+           "penetration in the rebound). The seed's displacements are measured at the sensors, "
+           "not at the TDBs (\"Inductive sensors measured the rotor displacements at AMB DE and "
+           "NDE\", 3.3.1): the last row is the acceptance's reading on z at the sensor plane. "
+           "All, / clearance, drop at rest:", "",
            "| side | reading | measured | " + " | ".join(
                f"{v} seed / onboard" for v in VARIANTS) + " |", "|---" * (3 + len(VARIANTS)) + "|"]
     for side in SIDES:
@@ -40,16 +44,23 @@ def readings(results) -> list[str]:
                      f"{_f(results.metric('drop_at_rest', v)[side][key])}" for v in VARIANTS]
             out.append(f"| {side} | {label} | {TABLE_3_4[side]['measured']:.2f} | "
                        + " | ".join(cells) + " |")
-    from .seed import TOLERANCE
+    return out + [""] + _readings_summary(results)
 
-    dev = {key: [_rel_seed(results, s, key) for s in SIDES] for key, _ in READINGS}
-    both = [label for key, label in READINGS
-            if all(abs(d) <= TOLERANCE["rebound_DE_model_1"] for d in dev[key])]
-    return out + ["", "Model 1 against the seed's model 1 (DE / NDE): " + "; ".join(
-        f"{label} " + " / ".join(f"{d:+.0%}" for d in dev[key]) for key, label in READINGS)
+
+def _readings_summary(results) -> list[str]:
+    """Model 1 against the seed's model 1 in each reading, and which fall within 30 %."""
+    m1 = results.metric("drop_at_rest", "model_1")
+    dev = {key: [_rel_seed(results, s, key) for s in SIDES] for key, _ in READINGS
+           if None not in (m1[s][key] for s in SIDES)}
+    tol = TOLERANCE["rebound_DE_model_1"]
+    both = [label for key, label in READINGS if key in dev and all(abs(d) <= tol for d in dev[key])]
+    return ["Model 1 against the seed's model 1 (DE / NDE): " + "; ".join(
+        f"{label} " + " / ".join(f"{d:+.0%}" for d in dev[key])
+        for key, label in READINGS if key in dev)
         + ". Within 30 % at both sides: " + (", ".join(both) if both else "no reading")
         + ". The acceptance's reading is the one the seed's text supports (above), not the one "
-        "that matches.", "",
+        "that matches; it stays at the TDB plane, where the clearance is defined, the sensor "
+        "positions being assumed (model.toml).", "",
         "A negative height (here or below): the ribbon's force fell to zero (the rotor left it, "
         "the ribbon's damping pulling) before the rotor came back up to the contact level.", ""]
 
@@ -94,8 +105,6 @@ def sensitivity(results) -> list[str]:
 
 
 def _sensitivity_verdict(results, rows) -> str:
-    from .seed import TABLE_3_4, TOLERANCE
-
     seed = TABLE_3_4["DE"]["model_1"]
     best = max(rows, key=lambda r: results.metrics[r[0]]["DE"]["rebound"])
     value = results.metrics[best[0]]["DE"]["rebound"]

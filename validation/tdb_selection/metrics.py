@@ -22,6 +22,10 @@ Per TDB (``DE``, ``NDE``):
     probe signal whose bottom is the rotor's final position;
   * ``rebound_from_bottom``: (z_max - z_min) / c from the bottom of the first impact (the
     ribbon's crush and the penetration included), the peak-to-peak reading;
+  * ``rebound_at_sensor``: the acceptance's reading on z at the displacement sensor of the
+    same name (station ``sensor.NAME``; the seed: "Inductive sensors measured the rotor
+    displacements at AMB DE and NDE and are not collocated with actuators", 3.3.1), the
+    contact timed by the TDB's load, over the TDB's clearance; None without such a sensor;
 - ``spin_up_time``: the time from the AMB shut-down until the race reaches 99 % of its
   rolling speed Omega R_r / R_ir (Table 3.5; None when it does not within the run);
 - ``first_contact``: the time of the first contact (s); ``resting_load``: the mean normal load
@@ -98,12 +102,18 @@ def drop_metrics(ds, tdbs: dict, shutdown_time: float) -> dict:
         c = cfg["clearance"]
         rebound = first_rebound(t[after], z[after], load[after], c,
                                 rest_level=float(np.mean(z[tail])))
+        sensor = f"sensor.{name}"
+        at_sensor = None
+        if sensor in ds["displacement"].coords["station"].values:
+            zs = ds["displacement"].sel(axis="z", station=sensor).values
+            at_sensor = first_rebound(t[after], zs[after], load[after], c).above_contact
         on = after & (load > CONTACT_THRESHOLD)
         k = int(np.argmax(np.where(after, load, -np.inf)))
         out[name] = {
             "peak_load": float(load[k]), "peak_time": float(t[k]),
             "rebound": rebound.above_contact, "rebound_above_rest": rebound.above_rest,
             "rebound_from_bottom": rebound.from_bottom, "rebound_time": rebound.time,
+            "rebound_at_sensor": at_sensor,
             "first_contact": float(t[int(np.argmax(on))]) if on.any() else None,
             "resting_load": float(np.mean(load[tail])),
             "spin_up_time": spin_up_time(t, ds["tdb_speed"].sel(tdb=name).values,

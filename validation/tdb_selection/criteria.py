@@ -117,10 +117,14 @@ def conclusions(results) -> list[dict]:
                                      f"{reb_gap[s]:.2f} c apart" for s in SIDES)
                 + f" (close: <= {CLOSE_LOAD:.0%}, <= {CLOSE_REBOUND} c)", "holds": close})
     flat = {s: at["model_3"][s]["rebound"] < at["model_1"][s]["rebound"] for s in SIDES}
+    measure = "; ".join(f"{s}: {at['model_3'][s]['rebound']:.2f} against model 1 "
+                        f"{at['model_1'][s]['rebound']:.2f}" for s in SIDES)
+    double = results.metrics.get("drop_at_rest_model_3_slip_double")
+    if double:                   # the diagnosis run with the assumed mu F_N doubled
+        measure += (" (with the assumed mu F_N doubled: " + "; ".join(
+            f"{s} {double[s]['rebound']:.2f}" for s in SIDES) + ", orderings section)")
     out.append({"claim": "Model 3 (generalised Dahl) flattens the rebounds, 3.3.2",
-                "measure": "; ".join(f"{s}: {at['model_3'][s]['rebound']:.2f} against model 1 "
-                                     f"{at['model_1'][s]['rebound']:.2f}" for s in SIDES),
-                "holds": all(flat.values())})
+                "measure": measure, "holds": all(flat.values())})
     back = {s: at["model_3_modified"][s]["rebound"] > at["model_3"][s]["rebound"] for s in SIDES}
     out.append({"claim": "The reduced slipping threshold brings the rebounds back, 3.3.2",
                 "measure": "; ".join(f"{s}: {at['model_3_modified'][s]['rebound']:.2f} against "

@@ -9,8 +9,8 @@ and checked (size, SHA-256 and the HMAC of this user's key) is loaded; any other
 rebuilt with one warning line.
 
 The cache key is the caller's structure key, a hash of the serialised Functions, the onboard
-and CasADi versions, the compiler (path and ``--version``), the CPU model, the flags and the
-extra sources. The times of the C generation and of the compiler (s) are reported in the
+and CasADi versions, the compiler (path and ``--version``), the CPU model, the flags, the
+extra sources and the files they ``#include "..."`` (e.g. ``c_templates/onboard_eval.h``). The times of the C generation and of the compiler (s) are reported in the
 returned :class:`CompiledLibrary` and recorded in the entry's manifest.
 Numbers that a study varies must be inputs ``p`` of the Functions, so one library serves a
 sweep; anything else in the Functions is structure and changes the key.
@@ -32,6 +32,7 @@ import ctypes
 import functools
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -209,6 +210,23 @@ def _die_with_parent() -> None:
         pass
 
 
+_LOCAL_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"/]+)"', re.MULTILINE)
+
+
+def local_includes(sources) -> list:
+    """Paths of the files that ``#include "name"`` lines of ``sources`` name, looked up next
+    to each source (recursively, each once, in order of appearance)."""
+    found, pending = {}, [Path(s) for s in sources]
+    while pending:
+        source = pending.pop(0)
+        for name in _LOCAL_INCLUDE.findall(source.read_text()):
+            path = source.parent / name
+            if path.is_file() and path not in found:
+                found[path] = None
+                pending.append(path)
+    return list(found)
+
+
 @dataclass
 class _Build:
     """What one library is built from, its cache key, and the build itself (times in s)."""
@@ -236,7 +254,15 @@ class _Build:
             "flags": self.flags,
             "defines": self.defines,
             "sources": [hashlib.sha256(s.read_bytes()).hexdigest() for s in self.extra_sources],
+            "includes": {path.name: hashlib.sha256(path.read_bytes()).hexdigest()
+                         for path in self.local_includes},
         })
+
+    @property
+    def local_includes(self) -> list:
+        """The files named by ``#include "name"`` in the extra sources (next to them, e.g.
+        ``c_templates/onboard_eval.h``): copied into the build and part of the key."""
+        return local_includes(self.extra_sources)
 
     def run(self, root: Path) -> tuple[Path, dict]:
         """Generate, compile and publish into the cache; returns (entry, manifest)."""
@@ -279,6 +305,8 @@ class _Build:
         for extra in self.extra_sources:
             shutil.copy(extra, directory / extra.name)
             sources.append(directory / extra.name)
+        for header in self.local_includes:
+            shutil.copy(header, directory / header.name)
         return [self.compiler, *self.flags, *[f"-D{k}={v}" for k, v in self.defines.items()],
                 "-o", str(directory / cache.LIBRARY_NAME), *map(str, sources), "-lm"]
 

@@ -137,6 +137,7 @@ class EtdOperator(ctypes.Structure):
         ("level", ctypes.POINTER(_DOUBLE_P)),
         ("out_index", ctypes.POINTER(ctypes.c_longlong)),
         ("need_level", ctypes.c_int),
+        ("small_blocks", ctypes.c_int),
     ]
 
 

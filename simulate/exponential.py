@@ -137,30 +137,42 @@ def _phi(Z: np.ndarray) -> list[np.ndarray]:
     return [X[:, :b, k * b:(k + 1) * b] for k in range(4)]
 
 
+#: 1 / (j + 3)!, j = 0 .. 19: the series of phi3
+_PHI3_SERIES = np.array([1.0 / math.factorial(j + 3) for j in range(20)])
+
+
 def phi_scalar(z: np.ndarray) -> list[np.ndarray]:
-    """[e^z, phi1(z), phi2(z), phi3(z)] of complex z: phi_k(z) = sum_j z^j / (j + k)! for
-    |z| <= 1 (20 terms: truncation < 1/20!), else the recurrence phi_{k+1} = (phi_k - 1/k!)
-    / z (cancellation at most a factor e / |z|^k <= e)."""
+    """[e^z, phi1(z), phi2(z), phi3(z)] of complex z. For |z| <= 1 the series phi3(z) =
+    sum_j z^j / (j + 3)! (20 terms: truncation < 1/23!) and the backward recurrence
+    phi_k = z phi_{k+1} + 1/k! (stable there: errors scaled by |z| <= 1); beyond, the
+    forward recurrence phi_{k+1} = (phi_k - 1/k!) / z from e^z (cancellation at most a
+    factor e / |z|^k <= e). A few numpy calls whatever the number of z (the powers of z
+    as one cumulative product)."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) <= 1.0
-    out = [np.exp(z)]
     zs = np.where(small, z, 0.0)
     zl = np.where(small, 1.0, z)
-    for k in range(1, 4):
-        series = np.zeros_like(z)
-        for j in range(19, -1, -1):
-            series = series * zs + 1.0 / math.factorial(j + k)
+    powers = np.cumprod(np.concatenate([np.ones((1, z.size), dtype=complex),
+                                        np.broadcast_to(zs.reshape(1, -1), (19, z.size))]),
+                        axis=0)
+    series3 = (_PHI3_SERIES @ powers).reshape(z.shape)
+    series2 = zs * series3 + 0.5
+    series1 = zs * series2 + 1.0
+    out = [np.exp(z)]
+    for k, series in ((1, series1), (2, series2), (3, series3)):
         recurrence = (out[k - 1] - 1.0 / math.factorial(k - 1)) / zl
         out.append(np.where(small, series, recurrence))
     return out
 
 
-def _phi_rotation(Z: np.ndarray) -> list[np.ndarray]:
+def _phi_rotation(Z: np.ndarray, values=None) -> list[np.ndarray]:
     """The phi-functions of a stack of 1 x 1 blocks or of 2 x 2 blocks [[a, b], [-b, a]]:
-    f(a I + b J) = Re f(a + i b) I + Im f(a + i b) J with J^2 = -I."""
+    f(a I + b J) = Re f(a + i b) I + Im f(a + i b) J with J^2 = -I (``values``:
+    phi_scalar of :func:`_rotation_values` when already computed)."""
+    if values is None:
+        values = phi_scalar(_rotation_values(Z))
     if Z.shape[1] == 1:
-        return [v.real[:, None, None] for v in phi_scalar(Z[:, 0, 0])]
-    values = phi_scalar(Z[:, 0, 0] + 1j * Z[:, 0, 1])
+        return [v.real[:, None, None] for v in values]
     out = []
     for v in values:
         m = np.empty(Z.shape)
@@ -169,6 +181,12 @@ def _phi_rotation(Z: np.ndarray) -> list[np.ndarray]:
         m[:, 1, 0] = -v.imag
         out.append(m)
     return out
+
+
+def _rotation_values(Z: np.ndarray) -> np.ndarray:
+    """The complex numbers a + i b of a stack of 1 x 1 blocks [a] or 2 x 2 blocks
+    [[a, b], [-b, a]]."""
+    return Z[:, 0, 0].astype(complex) if Z.shape[1] == 1 else Z[:, 0, 0] + 1j * Z[:, 0, 1]
 
 
 def _rotation_form(Z: np.ndarray) -> bool:
@@ -243,17 +261,42 @@ class LinearPart:
         """{block size: [e^{hA}, phi1, phi2, phi3] stacked over the blocks of that size} at
         h A (kept: the half step of one level is the step of the next, the dense-output
         times q H recur in every coarse level)."""
-        if h not in self._functions:
-            out = {}
-            for size, members in self.by_size.items():
-                Z = self.stacks[size] * h
-                out[size] = _phi_rotation(Z) if _rotation_form(Z) else _phi(Z)
-            self._functions[h] = out
+        self.compute([h])
         return self._functions[h]
+
+    def compute(self, steps) -> None:
+        """The phi-functions of every step in ``steps`` (s) not computed yet, in one batch
+        per block size (one numpy evaluation over all steps and blocks: a level of 16
+        dense-output times costs about as much as one step size)."""
+        missing = list(dict.fromkeys(h for h in steps if h not in self._functions))
+        if not missing:
+            return
+        hs = np.asarray(missing, dtype=float)
+        results = [dict() for _ in missing]
+        stacks = {size: (hs[:, None, None, None] * stack[None]).reshape(-1, size, size)
+                  for size, stack in self.stacks.items()}
+        rotation = [size for size, Z in stacks.items() if _rotation_form(Z)]
+        # one phi_scalar call for the blocks of every rotation-form size
+        scalars = [_rotation_values(stacks[size]) for size in rotation]
+        values = phi_scalar(np.concatenate(scalars)) if scalars else []
+        ends = np.cumsum([0] + [len(v) for v in scalars])
+        for size, Z in stacks.items():
+            if size in rotation:
+                k = rotation.index(size)
+                part = _phi_rotation(Z, [v[ends[k]:ends[k + 1]] for v in values])
+            else:
+                part = _phi(Z)
+            for k, result in enumerate(results):
+                result[size] = [v.reshape(len(missing), *self.stacks[size].shape)[k]
+                                for v in part]
+        for h, result in zip(missing, results):
+            self._functions[h] = result
 
     def level(self, h: float, outputs_per_step: int) -> np.ndarray:
         """Packed [E, Eh, Ph, F1, F2, F3] of step h (s) (etd.c), and for a coarse step over
         ``outputs_per_step`` output intervals [E_tau, G1, G2, G3] at each interior output."""
+        taus = [h * q / outputs_per_step for q in range(1, outputs_per_step)]
+        self.compute([h, 0.5 * h, *taus])
         full, half = self.functions(h), self.functions(0.5 * h)
         sizes = list(self.by_size)
         parts = [{s: full[s][0] for s in sizes}, {s: half[s][0] for s in sizes},

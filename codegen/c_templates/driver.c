@@ -21,43 +21,11 @@
  * constant outside the table.
  *
  * Status codes: the macros ONBOARD_ST_* given on the compiler's command line by
- * codegen/compile.py from the one table in codegen/driver.py (Status).
+ * codegen/compile.py from the one table in codegen/driver.py (Status). The evaluation of the
+ * CasADi functions, the input table and the divergence check are shared with etd.c
+ * (onboard_eval.h).
  */
-#include <math.h>
-#include <stdlib.h>
-#include <string.h>
-
-#ifndef casadi_real
-#define casadi_real double
-#endif
-#ifndef casadi_int
-#define casadi_int long long int
-#endif
-
-#ifndef ONBOARD_EXPORT
-#define ONBOARD_EXPORT __attribute__((visibility("default")))
-#endif
-
-#define CAT2(a, b) a##b
-#define CAT(a, b) CAT2(a, b)
-
-int ONBOARD_RHS(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int CAT(ONBOARD_RHS, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);
-int CAT(ONBOARD_RHS, _checkout)(void);
-void CAT(ONBOARD_RHS, _release)(int mem);
-int ONBOARD_OUT(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int CAT(ONBOARD_OUT, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);
-int CAT(ONBOARD_OUT, _checkout)(void);
-void CAT(ONBOARD_OUT, _release)(int mem);
-
-#if !defined(ONBOARD_ST_OK) || !defined(ONBOARD_ST_NONFINITE) || !defined(ONBOARD_ST_LIMIT) || \
-    !defined(ONBOARD_ST_HMIN) || !defined(ONBOARD_ST_MAXSTEPS) || !defined(ONBOARD_ST_EVAL)
-#error "compile with the ONBOARD_ST_* status codes of onboard.codegen.driver.Status"
-#endif
-enum {
-  ST_OK = ONBOARD_ST_OK, ST_NONFINITE = ONBOARD_ST_NONFINITE, ST_LIMIT = ONBOARD_ST_LIMIT,
-  ST_HMIN = ONBOARD_ST_HMIN, ST_MAXSTEPS = ONBOARD_ST_MAXSTEPS, ST_EVAL = ONBOARD_ST_EVAL
-};
+#include "onboard_eval.h"
 
 /* layout of the caller-owned driver state buffer (doubles) */
 enum { DS_T = 0, DS_H, DS_ERR_OLD, DS_T_OLD, DS_HAVE_STEP, DS_HEADER };
@@ -93,14 +61,6 @@ typedef struct {
 } onboard_call_t;
 
 typedef struct {
-  const casadi_real** arg;
-  casadi_real** res;
-  casadi_int* iw;
-  casadi_real* w;
-  int mem;
-} eval_t;
-
-typedef struct {
   int nx, nu, ny, n_table;
   const double* p;
   const double* t_table;
@@ -110,60 +70,20 @@ typedef struct {
   long n_rhs;
 } problem_t;
 
-static int eval_alloc(eval_t* e, int is_out) {
-  casadi_int sz_arg, sz_res, sz_iw, sz_w;
-  if (is_out) CAT(ONBOARD_OUT, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  else CAT(ONBOARD_RHS, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  e->arg = (const casadi_real**)calloc(sz_arg > 4 ? sz_arg : 4, sizeof(casadi_real*));
-  e->res = (casadi_real**)calloc(sz_res > 1 ? sz_res : 1, sizeof(casadi_real*));
-  e->iw = (casadi_int*)calloc(sz_iw > 1 ? sz_iw : 1, sizeof(casadi_int));
-  e->w = (casadi_real*)calloc(sz_w > 1 ? sz_w : 1, sizeof(casadi_real));
-  e->mem = is_out ? CAT(ONBOARD_OUT, _checkout)() : CAT(ONBOARD_RHS, _checkout)();
-  return (e->arg && e->res && e->iw && e->w) ? 0 : 1;
-}
-
-static void eval_free(eval_t* e, int is_out) {
-  if (is_out) CAT(ONBOARD_OUT, _release)(e->mem);
-  else CAT(ONBOARD_RHS, _release)(e->mem);
-  free((void*)e->arg); free(e->res); free(e->iw); free(e->w);
-}
-
 static void input_at(problem_t* P, double t) {
-  int j, lo, hi, mid;
-  double s;
-  if (P->nu == 0) return;
-  if (P->n_table <= 0) { for (j = 0; j < P->nu; ++j) P->u[j] = 0.0; return; }
-  if (P->n_table == 1 || t <= P->t_table[0]) {
-    for (j = 0; j < P->nu; ++j) P->u[j] = P->u_table[j];
-    return;
-  }
-  if (t >= P->t_table[P->n_table - 1]) {
-    for (j = 0; j < P->nu; ++j) P->u[j] = P->u_table[(P->n_table - 1) * P->nu + j];
-    return;
-  }
-  lo = 0; hi = P->n_table - 1;
-  while (hi - lo > 1) { mid = (lo + hi) / 2; if (P->t_table[mid] <= t) lo = mid; else hi = mid; }
-  s = (t - P->t_table[lo]) / (P->t_table[hi] - P->t_table[lo]);
-  for (j = 0; j < P->nu; ++j)
-    P->u[j] = (1.0 - s) * P->u_table[lo * P->nu + j] + s * P->u_table[hi * P->nu + j];
+  input_table_at(P->nu, P->n_table, P->t_table, P->u_table, t, P->u);
 }
 
 static int f_eval(problem_t* P, double t, const double* x, double* xdot) {
-  double tt = t;
   input_at(P, t);
-  P->rhs.arg[0] = &tt; P->rhs.arg[1] = x; P->rhs.arg[2] = P->nu ? P->u : 0; P->rhs.arg[3] = P->p;
-  P->rhs.res[0] = xdot;
   P->n_rhs++;
-  return ONBOARD_RHS(P->rhs.arg, P->rhs.res, P->rhs.iw, P->rhs.w, P->rhs.mem);
+  return eval_call(&P->rhs, 0, t, x, P->nu ? P->u : 0, P->p, xdot);
 }
 
 static int y_eval(problem_t* P, double t, const double* x, double* y) {
-  double tt = t;
   if (P->ny == 0) return 0;
   input_at(P, t);
-  P->out.arg[0] = &tt; P->out.arg[1] = x; P->out.arg[2] = P->nu ? P->u : 0; P->out.arg[3] = P->p;
-  P->out.res[0] = y;
-  return ONBOARD_OUT(P->out.arg, P->out.res, P->out.iw, P->out.w, P->out.mem);
+  return eval_call(&P->out, 1, t, x, P->nu ? P->u : 0, P->p, y);
 }
 
 /* Dormand-Prince 5(4) tableau */
@@ -186,15 +106,6 @@ static const double PD[7][4] = {
     {0, 127303824393.0 / 49829197408, -318862633887.0 / 49829197408, 701980252875.0 / 199316789632},
     {0, -282668133.0 / 205662961, 2019193451.0 / 616988883, -1453857185.0 / 822651844},
     {0, 40617522.0 / 29380423, -110615467.0 / 29380423, 69997945.0 / 29380423}};
-
-static int first_bad(int nx, const double* x, const double* limit, int* why) {
-  int i;
-  for (i = 0; i < nx; ++i) {
-    if (!isfinite(x[i])) { *why = ST_NONFINITE; return i; }
-    if (limit && fabs(x[i]) > limit[i]) { *why = ST_LIMIT; return i; }
-  }
-  return -1;
-}
 
 ONBOARD_EXPORT int onboard_state_size(int nx) { return DS_HEADER + 9 * nx; }
 

@@ -39,35 +39,7 @@
  * A level whose matrices are not there yet stops the call with need_level set (Python
  * computes it and calls again; the state buffer keeps everything).
  */
-#include <math.h>
-#include <stdlib.h>
-#include <string.h>
-
-#ifndef casadi_real
-#define casadi_real double
-#endif
-#ifndef casadi_int
-#define casadi_int long long int
-#endif
-#ifndef ONBOARD_EXPORT
-#define ONBOARD_EXPORT __attribute__((visibility("default")))
-#endif
-#define CAT2(a, b) a##b
-#define CAT(a, b) CAT2(a, b)
-
-int ONBOARD_RHS(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int CAT(ONBOARD_RHS, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);
-int CAT(ONBOARD_RHS, _checkout)(void);
-void CAT(ONBOARD_RHS, _release)(int mem);
-int ONBOARD_OUT(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int CAT(ONBOARD_OUT, _work)(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);
-int CAT(ONBOARD_OUT, _checkout)(void);
-void CAT(ONBOARD_OUT, _release)(int mem);
-
-enum {
-  ST_OK = ONBOARD_ST_OK, ST_NONFINITE = ONBOARD_ST_NONFINITE, ST_LIMIT = ONBOARD_ST_LIMIT,
-  ST_HMIN = ONBOARD_ST_HMIN, ST_MAXSTEPS = ONBOARD_ST_MAXSTEPS, ST_EVAL = ONBOARD_ST_EVAL
-};
+#include "onboard_eval.h"
 
 /* the same struct as onboard_call_t of driver.c (codegen/driver.py checks the size) */
 typedef struct {
@@ -110,20 +82,14 @@ typedef struct {
   const double* const* level; /* N_LEVELS pointers, level l at [l + L_COARSE]; NULL: missing */
   const long long* out_index; /* per output time of the call: j (t_out = t_origin + j H) */
   int need_level;          /* out: the missing level, or -1000 */
+  int small_blocks;        /* set by the driver: 1 when index is 0 .. nx-1 in order and
+                              every block is 1 x 1 or 2 x 2 (the eigenbasis' blocks) */
 } etd_operator_t;
 
 /* state buffer (doubles) */
 enum { S_T0 = 0, S_H, S_J, S_SUB, S_LEVEL, S_HAVE, S_J_OLD, S_LEVEL_OLD, S_STARTED, S_H_PREV,
        S_HEADER };
 /* then z, z_old, Nx, M, Nc (the step in z), x = T z, and M of the last accepted step (nx each) */
-
-typedef struct {
-  const casadi_real** arg;
-  casadi_real** res;
-  casadi_int* iw;
-  casadi_real* w;
-  int mem;
-} eval_t;
 
 typedef struct {
   const etd_call_t* c;
@@ -134,46 +100,41 @@ typedef struct {
   double *f, *v, *xs, *v2;  /* scratch */
 } problem_t;
 
-static int eval_alloc(eval_t* e, int is_out) {
-  casadi_int sz_arg, sz_res, sz_iw, sz_w;
-  if (is_out) CAT(ONBOARD_OUT, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  else CAT(ONBOARD_RHS, _work)(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  e->arg = (const casadi_real**)calloc(sz_arg > 4 ? sz_arg : 4, sizeof(casadi_real*));
-  e->res = (casadi_real**)calloc(sz_res > 1 ? sz_res : 1, sizeof(casadi_real*));
-  e->iw = (casadi_int*)calloc(sz_iw > 1 ? sz_iw : 1, sizeof(casadi_int));
-  e->w = (casadi_real*)calloc(sz_w > 1 ? sz_w : 1, sizeof(casadi_real));
-  e->mem = is_out ? CAT(ONBOARD_OUT, _checkout)() : CAT(ONBOARD_RHS, _checkout)();
-  return (e->arg && e->res && e->iw && e->w) ? 0 : 1;
-}
-
-static void eval_free(eval_t* e, int is_out) {
-  if (is_out) CAT(ONBOARD_OUT, _release)(e->mem);
-  else CAT(ONBOARD_RHS, _release)(e->mem);
-  free((void*)e->arg); free(e->res); free(e->iw); free(e->w);
-}
-
-/* inputs u(t): the table of driver.c, interpolated linearly, constant outside */
+/* inputs u(t): the table of driver.c (onboard_eval.h) */
 static void input_at(problem_t* P, double t) {
   const etd_call_t* c = P->c;
-  int j, lo, hi, mid, nu = c->nu, n = c->n_table;
-  double s;
-  if (nu == 0) return;
-  if (n <= 0) { for (j = 0; j < nu; ++j) P->u[j] = 0.0; return; }
-  if (n == 1 || t <= c->t_table[0]) { for (j = 0; j < nu; ++j) P->u[j] = c->u_table[j]; return; }
-  if (t >= c->t_table[n - 1]) {
-    for (j = 0; j < nu; ++j) P->u[j] = c->u_table[(n - 1) * nu + j];
-    return;
-  }
-  lo = 0; hi = n - 1;
-  while (hi - lo > 1) { mid = (lo + hi) / 2; if (c->t_table[mid] <= t) lo = mid; else hi = mid; }
-  s = (t - c->t_table[lo]) / (c->t_table[hi] - c->t_table[lo]);
-  for (j = 0; j < nu; ++j)
-    P->u[j] = (1.0 - s) * c->u_table[lo * nu + j] + s * c->u_table[hi * nu + j];
+  input_table_at(c->nu, c->n_table, c->t_table, c->u_table, t, P->u);
 }
 
-/* y = M v (acc = 0) or y += M v (acc = 1) for a packed block-diagonal matrix M */
+/* is the block structure of op 1 x 1 and 2 x 2 blocks of consecutive states, in order? */
+static int small_blocks(const etd_operator_t* op) {
+  int b, i;
+  for (i = 0; i < op->nx; ++i) if (op->index[i] != i) return 0;
+  for (b = 0; b < op->n_blocks; ++b) if (op->block_start[b + 1] - op->block_start[b] > 2) return 0;
+  return 1;
+}
+
+/* y = M v (acc = 0) or y += M v (acc = 1) for a packed block-diagonal matrix M; with
+ * small_blocks the 1 x 1 and 2 x 2 blocks are multiplied out directly (no index lookup,
+ * no inner loops; the sums may round differently in the last bit) */
 static void bmv(const etd_operator_t* op, const double* M, const double* v, double* y, int acc) {
   int b, r, k;
+  if (op->small_blocks) {
+    const int* start = op->block_start;
+    for (b = 0; b < op->n_blocks; ++b) {
+      const int i = start[b];
+      const double* m = M + op->matrix_start[b];
+      if (start[b + 1] - i == 1) {
+        const double s = m[0] * v[i];
+        if (acc) y[i] += s; else y[i] = s;
+      } else {
+        const double v0 = v[i], v1 = v[i + 1];
+        const double s0 = m[0] * v0 + m[1] * v1, s1 = m[2] * v0 + m[3] * v1;
+        if (acc) { y[i] += s0; y[i + 1] += s1; } else { y[i] = s0; y[i + 1] = s1; }
+      }
+    }
+    return;
+  }
   for (b = 0; b < op->n_blocks; ++b) {
     const int* idx = op->index + op->block_start[b];
     const int bs = op->block_start[b + 1] - op->block_start[b];
@@ -187,11 +148,19 @@ static void bmv(const etd_operator_t* op, const double* M, const double* v, doub
 }
 
 /* y = M v for a dense COLUMN-major nx x nx matrix (column by column: the inner loop over
- * rows has independent lanes, so the compiler vectorises it without reassociating sums) */
+ * rows has independent lanes, so the compiler vectorises it without reassociating sums;
+ * four columns per pass, added one after the other as in a single-column loop, so y is
+ * loaded and stored a quarter as often) */
 static void dmv(int nx, const double* M, const double* v, double* y) {
-  int r, k;
+  int r, k = 0;
   for (r = 0; r < nx; ++r) y[r] = 0.0;
-  for (k = 0; k < nx; ++k) {
+  for (; k + 4 <= nx; k += 4) {
+    const double* m0 = M + (long)k * nx;
+    const double *m1 = m0 + nx, *m2 = m1 + nx, *m3 = m2 + nx;
+    const double v0 = v[k], v1 = v[k + 1], v2 = v[k + 2], v3 = v[k + 3];
+    for (r = 0; r < nx; ++r) y[r] = (((y[r] + m0[r] * v0) + m1[r] * v1) + m2[r] * v2) + m3[r] * v3;
+  }
+  for (; k < nx; ++k) {
     const double* m = M + (long)k * nx;
     const double vk = v[k];
     for (r = 0; r < nx; ++r) y[r] += m[r] * vk;
@@ -205,15 +174,12 @@ static void to_x(const etd_operator_t* op, int nx, const double* z, double* x) {
 
 /* N_z(t, z) = Tinv f(t, T z) - B z into n; x = T z when the caller knows it, else NULL */
 static int n_eval(problem_t* P, double t, const double* z, const double* known_x, double* n) {
-  double tt = t;
   int i, nx = P->c->nx;
   const double* x = known_x;
   if (!x) { to_x(P->op, nx, z, P->xs); x = P->xs; }
   input_at(P, t);
-  P->rhs.arg[0] = &tt; P->rhs.arg[1] = x; P->rhs.arg[2] = P->c->nu ? P->u : 0;
-  P->rhs.arg[3] = P->c->p; P->rhs.res[0] = P->f;
   P->n_rhs++;
-  if (ONBOARD_RHS(P->rhs.arg, P->rhs.res, P->rhs.iw, P->rhs.w, P->rhs.mem)) return 1;
+  if (eval_call(&P->rhs, 0, t, x, P->c->nu ? P->u : 0, P->c->p, P->f)) return 1;
   bmv(P->op, P->op->A, z, P->v2, 0);
   if (P->op->Tinv) { dmv(nx, P->op->Tinv, P->f, n); for (i = 0; i < nx; ++i) n[i] -= P->v2[i]; }
   else for (i = 0; i < nx; ++i) n[i] = P->f[i] - P->v2[i];
@@ -221,21 +187,9 @@ static int n_eval(problem_t* P, double t, const double* z, const double* known_x
 }
 
 static int y_eval(problem_t* P, double t, const double* x, double* y) {
-  double tt = t;
   if (P->c->ny == 0) return 0;
   input_at(P, t);
-  P->out.arg[0] = &tt; P->out.arg[1] = x; P->out.arg[2] = P->c->nu ? P->u : 0;
-  P->out.arg[3] = P->c->p; P->out.res[0] = y;
-  return ONBOARD_OUT(P->out.arg, P->out.res, P->out.iw, P->out.w, P->out.mem);
-}
-
-static int first_bad(int nx, const double* x, const double* limit, int* why) {
-  int i;
-  for (i = 0; i < nx; ++i) {
-    if (!isfinite(x[i])) { *why = ST_NONFINITE; return i; }
-    if (limit && fabs(x[i]) > limit[i]) { *why = ST_LIMIT; return i; }
-  }
-  return -1;
+  return eval_call(&P->out, 1, t, x, P->c->nu ? P->u : 0, P->c->p, y);
 }
 
 ONBOARD_EXPORT int onboard_etd_state_size(int nx) { return S_HEADER + 7 * nx; }
@@ -459,6 +413,7 @@ ONBOARD_EXPORT int onboard_etd_integrate(etd_call_t* call, etd_operator_t* op) {
   memset(&P, 0, sizeof(P));
   memset(&v, 0, sizeof(v));
   P.c = call; P.op = op;
+  op->small_blocks = small_blocks(op);
   P.u = (double*)calloc(call->nu > 0 ? call->nu : 1, sizeof(double));
   v.x = call->state + S_HEADER; v.x_old = v.x + nx; v.nx_ = v.x_old + nx; v.m = v.nx_ + nx;
   v.nc = v.m + nx; v.X = v.nc + nx; v.pm = v.X + nx;

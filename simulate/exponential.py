@@ -85,26 +85,26 @@ def real_eigenbasis(J: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]] | None
     (cond > COND_LIMIT: a defective or nearly defective J, e.g. free rigid modes)."""
     nx = J.shape[0]
     values, vectors = np.linalg.eig(J)
-    columns, blocks, used = [], [], np.zeros(nx, dtype=bool)
     order = np.argsort(-np.abs(values))
-    for i in order:
-        if used[i]:
-            continue
-        used[i] = True
-        if abs(values[i].imag) <= 1e-12 * max(abs(values[i]), 1.0):
-            blocks.append(np.array([len(columns)]))
-            columns.append(vectors[:, i].real)
-            continue
-        partner = np.flatnonzero(~used & (np.abs(values - np.conj(values[i]))
-                                          <= 1e-9 * max(abs(values[i]), 1.0)))
-        if partner.size == 0:
-            return None
-        used[partner[0]] = True
-        v = vectors[:, i] if values[i].imag > 0 else vectors[:, partner[0]]
-        blocks.append(np.array([len(columns), len(columns) + 1]))
-        columns += [v.real, v.imag]
-    T = np.column_stack(columns) if columns else np.zeros((0, 0))
-    if nx and not np.linalg.cond(T) <= COND_LIMIT:
+    values, vectors = values[order], vectors[:, order]
+    scale = np.maximum(np.abs(values), 1.0)
+    real = np.abs(values.imag) <= 1e-12 * scale
+    upper = ~real & (values.imag > 0)
+    # LAPACK returns the eigenvalues of a real matrix in exact conjugate pairs; check it
+    lower = ~real & ~upper
+    if upper.sum() != lower.sum() or not np.all(
+            np.abs(np.sort_complex(values[upper]) - np.sort_complex(np.conj(values[lower])))
+            <= 1e-9 * scale.max(initial=1.0)):
+        return None
+    kept = np.flatnonzero(real | upper)        # one column (real) or two (pair) each
+    widths = np.where(real[kept], 1, 2)
+    starts = np.concatenate([[0], np.cumsum(widths)[:-1]])
+    T = np.zeros((nx, int(widths.sum())))
+    T[:, starts] = vectors[:, kept].real
+    pairs = widths == 2
+    T[:, starts[pairs] + 1] = vectors[:, kept[pairs]].imag
+    blocks = [np.arange(start, start + width) for start, width in zip(starts, widths)]
+    if T.shape[1] != nx or (nx and not np.linalg.cond(T) <= COND_LIMIT):
         return None
     return T, blocks
 
@@ -229,18 +229,18 @@ class LinearPart:
         self.block_start = np.ascontiguousarray(np.concatenate([[0], np.cumsum(sizes)]).astype(np.intc))
         self.matrix_start = np.ascontiguousarray(
             np.concatenate([[0], np.cumsum(sizes ** 2)]).astype(np.intc))
-        self.block_matrices = [J[np.ix_(b, b)] for b in blocks]
-        self.A = self.pack(self.block_matrices)
         self._functions = {}
         self.by_size = {}
         for i, b in enumerate(blocks):
             self.by_size.setdefault(len(b), []).append(i)
         #: per block size: the stacked block matrices and their places in a packed vector
-        self.stacks = {size: np.stack([self.block_matrices[i] for i in members])
-                       for size, members in self.by_size.items()}
-        self.positions = {size: np.concatenate([self.matrix_start[i] + np.arange(size * size)
-                                                for i in members])
-                          for size, members in self.by_size.items()}
+        self.stacks, self.positions = {}, {}
+        for size, members in self.by_size.items():
+            rows = np.stack([blocks[i] for i in members])            # (n, size)
+            self.stacks[size] = J[rows[:, :, None], rows[:, None, :]]
+            self.positions[size] = (self.matrix_start[members][:, None]
+                                    + np.arange(size * size)).ravel()
+        self.A = self._scatter(self.stacks)
 
     @property
     def block_doubles(self) -> int:
@@ -294,23 +294,29 @@ class LinearPart:
 
     def level(self, h: float, outputs_per_step: int) -> np.ndarray:
         """Packed [E, Eh, Ph, F1, F2, F3] of step h (s) (etd.c), and for a coarse step over
-        ``outputs_per_step`` output intervals [E_tau, G1, G2, G3] at each interior output."""
-        taus = [h * q / outputs_per_step for q in range(1, outputs_per_step)]
+        ``outputs_per_step`` output intervals [E_tau, G1, G2, G3] at each interior output
+        tau = q h / outputs_per_step (each matrix packed as :meth:`pack`, one after the
+        other; per block size one numpy evaluation over all matrices)."""
+        taus = np.array([h * q / outputs_per_step for q in range(1, outputs_per_step)])
         self.compute([h, 0.5 * h, *taus])
-        full, half = self.functions(h), self.functions(0.5 * h)
-        sizes = list(self.by_size)
-        parts = [{s: full[s][0] for s in sizes}, {s: half[s][0] for s in sizes},
-                 {s: 0.5 * h * half[s][1] for s in sizes},
-                 {s: h * (full[s][1] - 3 * full[s][2] + 4 * full[s][3]) for s in sizes},
-                 {s: 2 * h * (full[s][2] - 2 * full[s][3]) for s in sizes},
-                 {s: h * (4 * full[s][3] - full[s][2]) for s in sizes}]
-        for q in range(1, outputs_per_step):
-            tau = h * q / outputs_per_step
-            at = self.functions(tau)
-            parts += [{s: at[s][0] for s in sizes}, {s: tau * at[s][1] for s in sizes},
-                      {s: tau ** 2 / h * at[s][2] for s in sizes},
-                      {s: 2 * tau ** 3 / h ** 2 * at[s][3] for s in sizes}]
-        return np.ascontiguousarray(np.concatenate([self._scatter(p) for p in parts]))
+        n_parts = 6 + 4 * len(taus)
+        packed = np.empty((n_parts, self.block_doubles))
+        for size in self.by_size:
+            full, half = self.functions(h)[size], self.functions(0.5 * h)[size]
+            parts = [full[0], half[0], 0.5 * h * half[1],
+                     h * (full[1] - 3 * full[2] + 4 * full[3]),
+                     2 * h * (full[2] - 2 * full[3]), h * (4 * full[3] - full[2])]
+            if len(taus):
+                at = [np.stack([self._functions[tau][size][k] for tau in taus]) for k in range(4)]
+                shape = (-1,) + (1,) * (at[0].ndim - 1)
+                dense = np.stack([at[0], taus.reshape(shape) * at[1],
+                                  (taus ** 2 / h).reshape(shape) * at[2],
+                                  (2 * taus ** 3 / h ** 2).reshape(shape) * at[3]], axis=1)
+                parts = np.concatenate([np.stack(parts), dense.reshape(-1, *full[0].shape)])
+            else:
+                parts = np.stack(parts)
+            packed[:, self.positions[size]] = parts.reshape(n_parts, -1)
+        return np.ascontiguousarray(packed.ravel())
 
 
 def output_grid(t0: float, t_out: np.ndarray, spacing: float | None) -> tuple[float, np.ndarray]:
@@ -366,14 +372,19 @@ class EtdDriver:
                          max_steps=settings.max_steps, x_limit=pointer(self.limit))
         self.state = None
         self.spacing = None
-        self.levels = {}
+        self.set_linear(self.linear)
+
+    def set_linear(self, linear: LinearPart) -> None:
+        """Use ``linear`` (blocks in the coordinates z of T) for the run, before its start:
+        the C operator is built from it, no level computed yet."""
+        self.linear, self.levels = linear, {}
         self.pointers = (ctypes.POINTER(ctypes.c_double) * self.etd.levels)()
-        lin = self.linear
-        self.operator = EtdOperator(nx=nx, n_blocks=len(lin.blocks),
-                                    index=lin.index.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                    block_start=lin.block_start.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                    matrix_start=lin.matrix_start.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                    block_doubles=lin.block_doubles, A=pointer(lin.A),
+        int_p = ctypes.POINTER(ctypes.c_int)
+        self.operator = EtdOperator(nx=linear.nx, n_blocks=len(linear.blocks),
+                                    index=linear.index.ctypes.data_as(int_p),
+                                    block_start=linear.block_start.ctypes.data_as(int_p),
+                                    matrix_start=linear.matrix_start.ctypes.data_as(int_p),
+                                    block_doubles=linear.block_doubles, A=pointer(linear.A),
                                     T=None if self.T is None else pointer(self.T),
                                     Tinv=None if self.T is None else pointer(self.T_inv),
                                     level=self.pointers)

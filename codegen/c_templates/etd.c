@@ -147,6 +147,31 @@ static void bmv(const etd_operator_t* op, const double* M, const double* v, doub
   }
 }
 
+/* y = M0 v0 + M1 v1 + M2 v2 + M3 v3 (added in that order) for four packed block-diagonal
+ * matrices (the final formula of a step, the dense output): one pass with small_blocks */
+static void bmv4(const etd_operator_t* op, const double* const M[4], const double* v0,
+                 const double* v1, const double* v2, const double* v3, double* y) {
+  int b;
+  if (!op->small_blocks) {
+    bmv(op, M[0], v0, y, 0); bmv(op, M[1], v1, y, 1);
+    bmv(op, M[2], v2, y, 1); bmv(op, M[3], v3, y, 1);
+    return;
+  }
+  for (b = 0; b < op->n_blocks; ++b) {
+    const int i = op->block_start[b], at = op->matrix_start[b];
+    const double *m0 = M[0] + at, *m1 = M[1] + at, *m2 = M[2] + at, *m3 = M[3] + at;
+    if (op->block_start[b + 1] - i == 1) {
+      y[i] = ((m0[0] * v0[i] + m1[0] * v1[i]) + m2[0] * v2[i]) + m3[0] * v3[i];
+    } else {
+      const int j = i + 1;
+      y[i] = (((m0[0] * v0[i] + m0[1] * v0[j]) + (m1[0] * v1[i] + m1[1] * v1[j]))
+              + (m2[0] * v2[i] + m2[1] * v2[j])) + (m3[0] * v3[i] + m3[1] * v3[j]);
+      y[j] = (((m0[2] * v0[i] + m0[3] * v0[j]) + (m1[2] * v1[i] + m1[3] * v1[j]))
+              + (m2[2] * v2[i] + m2[3] * v2[j])) + (m3[2] * v3[i] + m3[3] * v3[j]);
+    }
+  }
+}
+
 /* y = M v for a dense COLUMN-major nx x nx matrix (column by column: the inner loop over
  * rows has independent lanes, so the compiler vectorises it without reassociating sums;
  * four columns per pass, added one after the other as in a single-column loop, so y is
@@ -164,6 +189,31 @@ static void dmv(int nx, const double* M, const double* v, double* y) {
     const double* m = M + (long)k * nx;
     const double vk = v[k];
     for (r = 0; r < nx; ++r) y[r] += m[r] * vk;
+  }
+}
+
+/* y_j = M v_j for n (<= 3) vectors at once (dense column-major M, as dmv: the same sums
+ * in the same order for each vector, one pass over M) */
+static void dmv_many(int nx, const double* M, int n, const double* const* v, double* const* y) {
+  int r, k, j;
+  for (j = 0; j < n; ++j) for (r = 0; r < nx; ++r) y[j][r] = 0.0;
+  for (k = 0; k + 4 <= nx; k += 4) {
+    const double* m0 = M + (long)k * nx;
+    const double *m1 = m0 + nx, *m2 = m1 + nx, *m3 = m2 + nx;
+    for (j = 0; j < n; ++j) {
+      const double v0 = v[j][k], v1 = v[j][k + 1], v2 = v[j][k + 2], v3 = v[j][k + 3];
+      double* yj = y[j];
+      for (r = 0; r < nx; ++r)
+        yj[r] = (((yj[r] + m0[r] * v0) + m1[r] * v1) + m2[r] * v2) + m3[r] * v3;
+    }
+  }
+  for (; k < nx; ++k) {
+    const double* m = M + (long)k * nx;
+    for (j = 0; j < n; ++j) {
+      const double vk = v[j][k];
+      double* yj = y[j];
+      for (r = 0; r < nx; ++r) yj[r] += m[r] * vk;
+    }
   }
 }
 
@@ -272,15 +322,21 @@ static int etd_step(problem_t* P, const double* D, double t, double h, double h_
   bmv(op, Eh, v->a, v->cc, 0); bmv(op, Ph, P->v, v->cc, 1);
   if (n_eval(P, t + h, v->cc, NULL, v->nc)) return 1;
   for (i = 0; i < nx; ++i) { v->m[i] = 0.5 * (v->na[i] + v->nb[i]); P->v[i] = v->na[i] + v->nb[i]; }
-  bmv(op, E, v->x, v->x1, 0); bmv(op, F1, v->nx_, v->x1, 1); bmv(op, F2, P->v, v->x1, 1);
-  bmv(op, F3, v->nc, v->x1, 1);
-  etd_error(op, nx, F2, F3, h, h_prev, v, P->v);
-  to_x(op, nx, v->x1, v->X1);
-  to_x(op, nx, v->e, v->EX);
-  if (h_prev > 0.0) {        /* |stage term| + |interpolation term|, each in x */
-    to_x(op, nx, v->tmp, P->xs);
-    for (i = 0; i < nx; ++i) v->EX[i] = fabs(v->EX[i]) + fabs(P->xs[i]);
+  {
+    const double* const Fs[4] = {E, F1, F2, F3};
+    bmv4(op, Fs, v->x, v->nx_, P->v, v->nc, v->x1);
   }
+  etd_error(op, nx, F2, F3, h, h_prev, v, P->v);
+  if (op->T) {               /* X1 = T x1, EX = T e (and T tmp) in one pass over T */
+    const double* zs[3] = {v->x1, v->e, v->tmp};
+    double* xs[3] = {v->X1, v->EX, P->xs};
+    dmv_many(nx, op->T, h_prev > 0.0 ? 3 : 2, zs, xs);
+  } else {
+    memcpy(v->X1, v->x1, nx * sizeof(double)); memcpy(v->EX, v->e, nx * sizeof(double));
+    memcpy(P->xs, v->tmp, nx * sizeof(double));
+  }
+  if (h_prev > 0.0)          /* |stage term| + |interpolation term|, each in x */
+    for (i = 0; i < nx; ++i) v->EX[i] = fabs(v->EX[i]) + fabs(P->xs[i]);
   return 0;
 }
 
@@ -303,14 +359,12 @@ static void dense(const etd_operator_t* op, int nx, const double* D, int l_old, 
   const double* G = D + 6 * bd + (long)(q - 1) * 4 * bd;
   int i;
   double* zo = v->zd;
-  bmv(op, G, v->x_old, zo, 0);
-  bmv(op, G + bd, v->nx_, zo, 1);
   for (i = 0; i < nx; ++i) {
     w1[i] = -3.0 * v->nx_[i] + 4.0 * v->m[i] - v->nc[i];
     w2[i] = 2.0 * v->nx_[i] - 4.0 * v->m[i] + 2.0 * v->nc[i];
   }
-  bmv(op, G + 2 * bd, w1, zo, 1);
-  bmv(op, G + 3 * bd, w2, zo, 1);
+  const double* const Gs[4] = {G, G + bd, G + 2 * bd, G + 3 * bd};
+  bmv4(op, Gs, v->x_old, v->nx_, w1, w2, zo);
   to_x(op, nx, zo, xo);
   (void)m;
 }

@@ -146,16 +146,14 @@ def phi_scalar(z: np.ndarray) -> list[np.ndarray]:
     sum_j z^j / (j + 3)! (20 terms: truncation < 1/23!) and the backward recurrence
     phi_k = z phi_{k+1} + 1/k! (stable there: errors scaled by |z| <= 1); beyond, the
     forward recurrence phi_{k+1} = (phi_k - 1/k!) / z from e^z (cancellation at most a
-    factor e / |z|^k <= e). A few numpy calls whatever the number of z (the powers of z
-    as one cumulative product)."""
+    factor e / |z|^k <= e). The same numpy calls whatever the number of z."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) <= 1.0
     zs = np.where(small, z, 0.0)
     zl = np.where(small, 1.0, z)
-    powers = np.cumprod(np.concatenate([np.ones((1, z.size), dtype=complex),
-                                        np.broadcast_to(zs.reshape(1, -1), (19, z.size))]),
-                        axis=0)
-    series3 = (_PHI3_SERIES @ powers).reshape(z.shape)
+    series3 = np.zeros_like(z)
+    for c in _PHI3_SERIES[::-1]:   # Horner: no high powers of a tiny z (subnormals)
+        series3 = series3 * zs + c
     series2 = zs * series3 + 0.5
     series1 = zs * series2 + 1.0
     out = [np.exp(z)]
@@ -398,6 +396,12 @@ class EtdDriver:
             raise InputError(None, "solver.max_step", self.settings.max_step,
                              f"at least {self.spacing * 2.0 ** -self.etd.fine:g} s")
         self.operator.l_min = l_min
+        # the phi-functions of the likely levels in one batch (steps 16 H .. H / 128 and the
+        # dense-output times q H of the coarse steps); any other level comes when needed
+        start = time.perf_counter()
+        coarse = [self.spacing * q for q in range(1, 2 ** -l_min)] if l_min < 0 else []
+        self.linear.compute([self.spacing * 2.0 ** -l for l in range(l_min, 9)] + coarse)
+        self.setup_time += time.perf_counter() - start
         z0 = self.x0 if self.T is None else self.T_inv.T @ self.x0
         # first step: one output spacing (no coarse-level matrices unless the run needs them)
         self.state = self.etd.new_state(self.t0, z0, self.x0, self.spacing, max(l_min, 0))

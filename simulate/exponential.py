@@ -48,6 +48,21 @@ COND_LIMIT = 1e9
 GRID_TOLERANCE = 1e-6
 
 
+_BLAS_CONTROLLER = None
+
+
+def one_blas_thread():
+    """Context in which BLAS / LAPACK run on one thread: the set-up's matrices are small
+    (nx <= ~100), and threaded BLAS only spins against the integration (measured on the
+    loaded 2-core machine: an 83 x 83 product 11.9 ms CPU threaded, 0.07 ms on one thread).
+    The threadpoolctl controller is made once per process (4 ms; then 0.1 ms a context)."""
+    global _BLAS_CONTROLLER
+    if _BLAS_CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+        _BLAS_CONTROLLER = ThreadpoolController()
+    return _BLAS_CONTROLLER.limit(limits=1, user_api="blas")
+
+
 def state_jacobian(functions, t0: float, x0, u0, p) -> np.ndarray:
     """d f / d x (dense, SI) of the system's ``rhs`` at (t0, x0, u0, p); the CasADi Function
     is built once per compiled system and kept on it."""
@@ -348,18 +363,8 @@ class EtdDriver:
         self.p = np.ascontiguousarray(p, dtype=float)
         nx = system.nx
         start = time.perf_counter()
-        J = state_jacobian(system, self.t0, self.x0, table(self.t0), self.p)
-        basis = real_eigenbasis(J)
-        if basis is None:      # z = x, the stiff blocks of J
-            self.T = self.T_inv = None
-            self.linear = LinearPart(J, stiff_blocks(J))
-        else:                  # z = T^-1 x, B = T^-1 J T block-diagonal
-            T, blocks = basis
-            T_inv = np.linalg.inv(T)
-            self.linear = LinearPart(rotation_blocks(T_inv @ J @ T, blocks), blocks)
-            # etd.c takes them column-major (its vectorised product)
-            self.T = np.ascontiguousarray(T.T)
-            self.T_inv = np.ascontiguousarray(T_inv.T)
+        with one_blas_thread():
+            self._linear_part(state_jacobian(system, self.t0, self.x0, table(self.t0), self.p))
         self.setup_time = time.perf_counter() - start
         self.atol = per_state(settings.atol, nx)
         self.limit = per_state(settings.state_limit, nx)
@@ -371,6 +376,20 @@ class EtdDriver:
         self.state = None
         self.spacing = None
         self.set_linear(self.linear)
+
+    def _linear_part(self, J: np.ndarray) -> None:
+        """T, T^-1 and the block-diagonal linear part from the Jacobian J (module docstring)."""
+        basis = real_eigenbasis(J)
+        if basis is None:      # z = x, the stiff blocks of J
+            self.T = self.T_inv = None
+            self.linear = LinearPart(J, stiff_blocks(J))
+        else:                  # z = T^-1 x, B = T^-1 J T block-diagonal
+            T, blocks = basis
+            T_inv = np.linalg.inv(T)
+            self.linear = LinearPart(rotation_blocks(T_inv @ J @ T, blocks), blocks)
+            # etd.c takes them column-major (its vectorised product)
+            self.T = np.ascontiguousarray(T.T)
+            self.T_inv = np.ascontiguousarray(T_inv.T)
 
     def set_linear(self, linear: LinearPart) -> None:
         """Use ``linear`` (blocks in the coordinates z of T) for the run, before its start:
@@ -400,7 +419,8 @@ class EtdDriver:
         # dense-output times q H of the coarse steps); any other level comes when needed
         start = time.perf_counter()
         coarse = [self.spacing * q for q in range(1, 2 ** -l_min)] if l_min < 0 else []
-        self.linear.compute([self.spacing * 2.0 ** -l for l in range(l_min, 9)] + coarse)
+        with one_blas_thread():
+            self.linear.compute([self.spacing * 2.0 ** -l for l in range(l_min, 9)] + coarse)
         self.setup_time += time.perf_counter() - start
         z0 = self.x0 if self.T is None else self.T_inv.T @ self.x0
         # first step: one output spacing (no coarse-level matrices unless the run needs them)
@@ -410,7 +430,8 @@ class EtdDriver:
     def _add_level(self, level: int) -> None:
         h = self.spacing * 2.0 ** -level
         start = time.perf_counter()
-        data = self.linear.level(h, 2 ** -level if level < 0 else 1)
+        with one_blas_thread():
+            data = self.linear.level(h, 2 ** -level if level < 0 else 1)
         self.setup_time += time.perf_counter() - start
         self.levels[level] = data
         self.pointers[level + self.etd.coarse] = pointer(data)

@@ -47,3 +47,16 @@ def first_bad(x: np.ndarray, limit: np.ndarray | None) -> tuple[int, Status]:
         return -1, Status.OK
     i = int(np.argmax(bad))
     return i, Status.NONFINITE if not np.isfinite(x[i]) else Status.LIMIT
+
+
+def output_buffers(n: int, nx: int, ny: int, buffers=None):
+    """(x_out, y_out): C-contiguous float arrays of n x nx and n x max(ny, 1) for a driver
+    to write the outputs of n output times into: ``buffers`` (a caller's (x, y) of at least
+    n rows, e.g. views into the whole run's arrays) or new zero arrays."""
+    if buffers is None:
+        return np.zeros((n, nx)), np.zeros((n, max(ny, 1)))
+    x_out, y_out = buffers[0][:n], buffers[1][:n]
+    if not (x_out.flags.c_contiguous and y_out.flags.c_contiguous
+            and x_out.shape == (n, nx) and y_out.shape == (n, max(ny, 1))):
+        raise ValueError("output buffers must be C-contiguous n x nx and n x max(ny, 1)")
+    return x_out, y_out

@@ -37,7 +37,7 @@ import scipy.sparse
 from onboard.codegen.driver import Call, EtdOperator, Status, pointer
 from onboard.errors import InputError
 
-from .chunk import Chunk, per_state
+from .chunk import Chunk, output_buffers, per_state
 
 #: a two-way coupling of loop frequency >= rho(J) / BLOCK_RATIO joins a stiff block
 BLOCK_RATIO = 30.0
@@ -436,7 +436,10 @@ class EtdDriver:
         self.levels[level] = data
         self.pointers[level + self.etd.coarse] = pointer(data)
 
-    def advance(self, t_out) -> Chunk:
+    #: advance() writes into caller buffers (simulate.integrate.Integrator.run)
+    writes_into = True
+
+    def advance(self, t_out, buffers=None) -> Chunk:
         t_out = np.ascontiguousarray(t_out, dtype=float)
         if self.state is None:
             if not np.any(t_out > self.t0):      # outputs at the start only: H not known yet
@@ -444,7 +447,7 @@ class EtdDriver:
             self._start(t_out)
         _, index = output_grid(self.t0, t_out, self.spacing)
         nx, ny, n = self.system.nx, self.system.ny, len(t_out)
-        x_out, y_out = np.zeros((n, nx)), np.zeros((n, max(ny, 1)))
+        x_out, y_out = output_buffers(n, nx, ny, buffers)
         totals = dict(n_steps=0, n_rejected=0, n_rhs=0)
         done, status, start = 0, Status.OK, time.perf_counter()
         while done < n:

@@ -44,7 +44,7 @@ from onboard.codegen.driver import Call, Status, pointer
 from onboard.errors import InputError
 
 from . import interrupt
-from .chunk import Chunk, first_bad, per_state
+from .chunk import Chunk, first_bad, output_buffers, per_state
 from .exponential import EtdDriver
 from .fallback import AdaptiveFallback, FixedStepFallback
 from .progress import Progress
@@ -177,12 +177,14 @@ class _CDriver:
             max_steps=settings.max_steps, x_limit=pointer(self.limit),
             state=pointer(self.state))
 
-    def advance(self, t_out: np.ndarray) -> Chunk:
+    #: advance() writes into caller buffers (Integrator.run: no copy of the chunks)
+    writes_into = True
+
+    def advance(self, t_out: np.ndarray, buffers=None) -> Chunk:
         nx, ny = self.system.nx, self.system.ny
         t_out = np.ascontiguousarray(t_out, dtype=float)
         n = len(t_out)
-        x_out = np.zeros((n, nx))
-        y_out = np.zeros((n, max(ny, 1)))
+        x_out, y_out = output_buffers(n, nx, ny, buffers)
         call = self.call
         call.n_out, call.t_out = n, pointer(t_out)
         call.x_out, call.y_out = pointer(x_out), pointer(y_out)
@@ -314,13 +316,19 @@ class Integrator:
         else:
             self.driver = FixedStepFallback(system, settings, t0, x0, p, table)
 
-    def advance(self, t_out) -> Chunk:
-        """Integrate through the output times ``t_out`` (ascending, >= the last output)."""
+    def advance(self, t_out, buffers=None) -> Chunk:
+        """Integrate through the output times ``t_out`` (ascending, >= the last output).
+        ``buffers``: (x, y) arrays of at least len(t_out) rows (see :func:`output_buffers`)
+        that a compiled driver writes the chunk's states and outputs into (the chunk's x
+        and y are then views of them); other drivers ignore them."""
         t_out = np.asarray(t_out, dtype=float).ravel()
         if t_out.size and (t_out[0] < self.t_last or np.any(np.diff(t_out) < 0)):
             raise InputError(None, "output_times", f"{t_out[0]!r}...",
                              f"ascending times from {self.t_last!r} on")
-        chunk = self.driver.advance(t_out)
+        if buffers is not None and getattr(self.driver, "writes_into", False):
+            chunk = self.driver.advance(t_out, buffers)
+        else:
+            chunk = self.driver.advance(t_out)
         if chunk.t.size:
             self.t_last = float(chunk.t[-1])
         return chunk
@@ -346,13 +354,14 @@ class Integrator:
         """
         t_out = np.asarray(t_out, dtype=float).ravel()
         schedule = _ChunkSchedule(t_out, chunk_wall_time, first_chunk_duration, chunk_outputs)
-        parts = _Parts(self.system)
+        parts = _Parts(self.system, t_out.size)
         duration = float(t_out[-1] - t_out[0]) if t_out.size else 0.0
         with Progress(duration, progress) as bar, interrupt.stop_requests():
             try:
                 index = 0
                 while index < t_out.size:
-                    chunk = self.advance(t_out[index:index + schedule.length])
+                    chunk = self.advance(t_out[index:index + schedule.length],
+                                         parts.buffers(index))
                     index += schedule.length
                     parts.add(chunk)
                     if chunk.t.size:
@@ -390,18 +399,35 @@ class _ChunkSchedule:
 
 
 class _Parts:
-    """The chunks of a run so far, their totals and the run's status."""
+    """The chunks of a run so far, their totals and the run's status. The states and
+    outputs go into arrays of the whole run (allocated once: no concatenation at the end);
+    a compiled driver writes into them directly (:meth:`buffers`), the others' chunks are
+    copied in."""
 
-    def __init__(self, system):
+    def __init__(self, system, n_out: int):
         self.system = system
-        self.ts, self.xs, self.ys = [], [], []
+        self.ts = []
+        self.x = np.zeros((n_out, system.nx))
+        self.y = np.zeros((n_out, max(system.ny, 1)))
+        self.count = 0
         self.totals = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "wall_time": 0.0,
                        "chunks": 0}
         self.status, self.message = "completed", ""
         self.bad_component, self.t_bad = -1, math.nan
 
+    def buffers(self, index: int):
+        """(x, y) views from output ``index`` on, for the next chunk to write into."""
+        return self.x[index:], self.y[index:]
+
     def add(self, chunk: Chunk) -> None:
-        self.ts.append(chunk.t); self.xs.append(chunk.x); self.ys.append(chunk.y)
+        n, ny = len(chunk.t), self.system.ny
+        self.ts.append(chunk.t)
+        x, y = self.x[self.count:self.count + n], self.y[self.count:self.count + n, :ny]
+        if not np.shares_memory(chunk.x, x):
+            x[:] = chunk.x
+        if ny and not np.shares_memory(chunk.y, y):
+            y[:] = chunk.y
+        self.count += n
         for key in ("n_steps", "n_rejected", "n_rhs", "wall_time"):
             self.totals[key] += getattr(chunk, key)
         self.totals["chunks"] += 1
@@ -411,11 +437,12 @@ class _Parts:
         self.bad_component, self.t_bad = chunk.bad_component, chunk.t_bad
 
     def solution(self) -> Solution:
-        totals, nx, ny = self.totals, self.system.nx, self.system.ny
+        totals, n, ny = self.totals, self.count, self.system.ny
+        full = n == len(self.x)
         return Solution(
             t=np.concatenate(self.ts) if self.ts else np.zeros(0),
-            x=np.concatenate(self.xs) if self.xs else np.zeros((0, nx)),
-            y=np.concatenate(self.ys) if self.ys else np.zeros((0, ny)),
+            x=self.x if full else self.x[:n].copy(),
+            y=self.y[:, :ny] if full and ny == self.y.shape[1] else self.y[:n, :ny].copy(),
             status=self.status, message=self.message, bad_component=self.bad_component,
             t_bad=self.t_bad, stats=totals, n_steps=totals["n_steps"],
             n_rejected=totals["n_rejected"], n_rhs=totals["n_rhs"],

@@ -123,3 +123,44 @@ def test_the_drivers_share_one_header_and_the_key_follows_it(tmp_path):
     assert key() == before
     header.write_text("#define K 2\n")
     assert key() != before
+
+
+@pytest.mark.parametrize("method", ["dopri5", "etdrk4", "rk4"])
+def test_run_into_whole_run_buffers_equals_chunks_concatenated(method):
+    """Integrator.run has the compiled drivers write every chunk straight into the run's
+    arrays; the states and outputs equal, to the last bit, the chunks of Integrator.advance
+    (each into its own new arrays, as before) concatenated, with the same chunk lengths."""
+    functions, library = _nonlinear_system()
+    settings = SolverSettings(method=method, rtol=1e-6, atol=1e-10, step=2e-5)
+    x0, p = np.array([1e-4, 1e-2, 0.0, 0.0]), np.array([2.0])
+    times = np.linspace(0.0, 0.05, 501)
+    whole = Integrator(functions, library, settings, 0.0, x0, p).run(times, chunk_outputs=70)
+    stepper = Integrator(functions, library, settings, 0.0, x0, p)
+    chunks = [stepper.advance(times[i:i + 70]) for i in range(0, len(times), 70)]
+    assert whole.status == "completed" and whole.stats["chunks"] == len(chunks)
+    np.testing.assert_array_equal(whole.t, times)
+    np.testing.assert_array_equal(whole.x, np.concatenate([c.x for c in chunks]))
+    np.testing.assert_array_equal(whole.y, np.concatenate([c.y for c in chunks]))
+    assert whole.y.shape == (len(times), 3)
+
+
+def test_diverged_run_keeps_only_the_outputs_reached():
+    """A run stopped by a state limit returns the outputs up to the stop, not the rest of
+    the preallocated arrays: as many rows as times, equal to the free run's up to there."""
+    functions, library = _nonlinear_system()
+    x0, p, times = np.array([1e-4, 1e-2, 0, 0]), np.array([2.0]), np.linspace(0.0, 0.05, 501)
+    free = Integrator(functions, library, SolverSettings(rtol=1e-6, atol=1e-10), 0.0, x0,
+                      p).run(times, chunk_outputs=50)
+    peak = np.max(np.abs(free.x[:, 3]))     # the slow mode's velocity, 0 at the start
+    assert peak > 0
+    limit = [1e9, 1e9, 1e9, 0.5 * peak]
+    solution = Integrator(functions, library,
+                          SolverSettings(rtol=1e-6, atol=1e-10, state_limit=limit), 0.0, x0,
+                          p).run(times, chunk_outputs=50)
+    assert solution.status == "diverged"
+    n = len(solution.t)
+    assert 0 < n < 501
+    assert solution.x.shape == (n, 4) and solution.y.shape == (n, 3)
+    assert np.all(np.abs(solution.x[:, 3]) <= 0.5 * peak)
+    np.testing.assert_array_equal(solution.x, free.x[:n])
+    np.testing.assert_array_equal(solution.y, free.y[:n])

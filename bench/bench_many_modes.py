@@ -23,6 +23,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
+
+# one thread for OpenMP / BLAS, set before numpy loads OpenBLAS (setting it later in main()
+# is too late: OpenBLAS reads it when loaded)
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 import sys
 import tempfile
 import time
@@ -65,7 +70,6 @@ def main(argv=None) -> int:
     parser.add_argument("--atol", type=float, default=1e-8)
     parser.add_argument("--reference-step", type=float, default=2e-6)
     args = parser.parse_args(argv)
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ.setdefault("ONBOARD_CACHE_DIR", tempfile.mkdtemp(prefix="onboard-bench-"))
     from onboard.codegen.compile import compile_system, cpu_identity
     from onboard.simulate.integrate import Integrator, SolverSettings, integrate

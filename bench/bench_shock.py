@@ -11,7 +11,7 @@ wall time per simulated second (best of ``--repeat``) and the error of the peak 
 Targets (issue 3): <= 0.05 s per simulated second with the peak AMB force within 1 % of the
 reference; compile < 30 s. No assertion: the figures go into bench/RESULTS.md.
 
-    python3 bench/bench_shock.py [--duration 1.0] [--repeat 3] [--quick]
+    python3 bench/bench_shock.py [--duration 1.0] [--repeat 3] [--quick] [--methods dopri5,etdrk4]
 """
 
 from __future__ import annotations
@@ -19,6 +19,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
+
+# one thread for OpenMP / BLAS, set before numpy loads OpenBLAS (setting it later in main()
+# is too late: OpenBLAS reads it when loaded)
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
 import platform
 import sys
 import tempfile
@@ -56,9 +61,10 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, default=1.0, help="simulated time (s)")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="fewer candidate settings")
+    parser.add_argument("--methods", default="",
+                        help="only these methods, comma separated (e.g. dopri5,etdrk4)")
     args = parser.parse_args(argv)
 
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
     cache = tempfile.mkdtemp(prefix="onboard-bench-cache-")
     os.environ["ONBOARD_CACHE_DIR"] = cache
     from onboard.codegen.compile import compile_system, default_flags
@@ -117,9 +123,12 @@ def main(argv=None) -> int:
                   ("dopri5", dict(rtol=1e-6, atol=1e-10)), ("dopri5", dict(rtol=1e-8, atol=1e-12)),
                   ("rk4", dict(step=5e-6)), ("rk4", dict(step=2e-5)), ("rk5", dict(step=5e-6)),
                   ("rk5", dict(step=2e-5)), ("cvodes", dict(rtol=1e-6, atol=1e-10)),
-                  ("etdrk4", dict(rtol=1e-3, atol=1e-7)), ("etdrk4", dict(rtol=1e-2, atol=1e-6))]
+                  ("etdrk4", dict(rtol=1e-3, atol=1e-7)), ("etdrk4", dict(rtol=1e-2, atol=1e-6)),
+                  ("etdrk4", dict(rtol=1e-1, atol=1e-5))]
     if args.quick:
         candidates = candidates[:4] + [candidates[5]]
+    if args.methods:
+        candidates = [c for c in candidates if c[0] in args.methods.split(",")]
     print(f"{'method':8s} {'settings':28s} {'steps':>8s} {'rejected':>8s} {'wall s/s':>9s} "
           f"{'cpu s/s':>9s} "
           f"{'peak err %':>10s} {'max err/peak %':>14s}")

@@ -419,8 +419,7 @@ class EtdDriver:
         # dense-output times q H of the coarse steps); any other level comes when needed
         start = time.perf_counter()
         coarse = [self.spacing * q for q in range(1, 2 ** -l_min)] if l_min < 0 else []
-        with one_blas_thread():
-            self.linear.compute([self.spacing * 2.0 ** -l for l in range(l_min, 9)] + coarse)
+        self.linear.compute([self.spacing * 2.0 ** -l for l in range(l_min, 9)] + coarse)
         self.setup_time += time.perf_counter() - start
         z0 = self.x0 if self.T is None else self.T_inv.T @ self.x0
         # first step: one output spacing (no coarse-level matrices unless the run needs them)
@@ -430,8 +429,7 @@ class EtdDriver:
     def _add_level(self, level: int) -> None:
         h = self.spacing * 2.0 ** -level
         start = time.perf_counter()
-        with one_blas_thread():
-            data = self.linear.level(h, 2 ** -level if level < 0 else 1)
+        data = self.linear.level(h, 2 ** -level if level < 0 else 1)
         self.setup_time += time.perf_counter() - start
         self.levels[level] = data
         self.pointers[level + self.etd.coarse] = pointer(data)

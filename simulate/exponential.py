@@ -37,7 +37,7 @@ import scipy.sparse
 from onboard.codegen.driver import Call, EtdOperator, Status, pointer
 from onboard.errors import InputError
 
-from .chunk import Chunk, per_state
+from .chunk import Chunk, output_buffers, per_state
 
 #: a two-way coupling of loop frequency >= rho(J) / BLOCK_RATIO joins a stiff block
 BLOCK_RATIO = 30.0
@@ -46,6 +46,21 @@ BLOCK_RATIO = 30.0
 COND_LIMIT = 1e9
 #: |t_j - t0 - j H| / H allowed for an output time on the grid
 GRID_TOLERANCE = 1e-6
+
+
+_BLAS_CONTROLLER = None
+
+
+def one_blas_thread():
+    """Context in which BLAS / LAPACK run on one thread: the set-up's matrices are small
+    (nx <= ~100), and threaded BLAS only spins against the integration (measured on the
+    loaded 2-core machine: an 83 x 83 product 11.9 ms CPU threaded, 0.07 ms on one thread).
+    The threadpoolctl controller is made once per process (4 ms; then 0.1 ms a context)."""
+    global _BLAS_CONTROLLER
+    if _BLAS_CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+        _BLAS_CONTROLLER = ThreadpoolController()
+    return _BLAS_CONTROLLER.limit(limits=1, user_api="blas")
 
 
 def state_jacobian(functions, t0: float, x0, u0, p) -> np.ndarray:
@@ -85,26 +100,26 @@ def real_eigenbasis(J: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]] | None
     (cond > COND_LIMIT: a defective or nearly defective J, e.g. free rigid modes)."""
     nx = J.shape[0]
     values, vectors = np.linalg.eig(J)
-    columns, blocks, used = [], [], np.zeros(nx, dtype=bool)
     order = np.argsort(-np.abs(values))
-    for i in order:
-        if used[i]:
-            continue
-        used[i] = True
-        if abs(values[i].imag) <= 1e-12 * max(abs(values[i]), 1.0):
-            blocks.append(np.array([len(columns)]))
-            columns.append(vectors[:, i].real)
-            continue
-        partner = np.flatnonzero(~used & (np.abs(values - np.conj(values[i]))
-                                          <= 1e-9 * max(abs(values[i]), 1.0)))
-        if partner.size == 0:
-            return None
-        used[partner[0]] = True
-        v = vectors[:, i] if values[i].imag > 0 else vectors[:, partner[0]]
-        blocks.append(np.array([len(columns), len(columns) + 1]))
-        columns += [v.real, v.imag]
-    T = np.column_stack(columns) if columns else np.zeros((0, 0))
-    if nx and not np.linalg.cond(T) <= COND_LIMIT:
+    values, vectors = values[order], vectors[:, order]
+    scale = np.maximum(np.abs(values), 1.0)
+    real = np.abs(values.imag) <= 1e-12 * scale
+    upper = ~real & (values.imag > 0)
+    # LAPACK returns the eigenvalues of a real matrix in exact conjugate pairs; check it
+    lower = ~real & ~upper
+    if upper.sum() != lower.sum() or not np.all(
+            np.abs(np.sort_complex(values[upper]) - np.sort_complex(np.conj(values[lower])))
+            <= 1e-9 * scale.max(initial=1.0)):
+        return None
+    kept = np.flatnonzero(real | upper)        # one column (real) or two (pair) each
+    widths = np.where(real[kept], 1, 2)
+    starts = np.concatenate([[0], np.cumsum(widths)[:-1]])
+    T = np.zeros((nx, int(widths.sum())))
+    T[:, starts] = vectors[:, kept].real
+    pairs = widths == 2
+    T[:, starts[pairs] + 1] = vectors[:, kept[pairs]].imag
+    blocks = [np.arange(start, start + width) for start, width in zip(starts, widths)]
+    if T.shape[1] != nx or (nx and not np.linalg.cond(T) <= COND_LIMIT):
         return None
     return T, blocks
 
@@ -137,30 +152,40 @@ def _phi(Z: np.ndarray) -> list[np.ndarray]:
     return [X[:, :b, k * b:(k + 1) * b] for k in range(4)]
 
 
+#: 1 / (j + 3)!, j = 0 .. 19: the series of phi3
+_PHI3_SERIES = np.array([1.0 / math.factorial(j + 3) for j in range(20)])
+
+
 def phi_scalar(z: np.ndarray) -> list[np.ndarray]:
-    """[e^z, phi1(z), phi2(z), phi3(z)] of complex z: phi_k(z) = sum_j z^j / (j + k)! for
-    |z| <= 1 (20 terms: truncation < 1/20!), else the recurrence phi_{k+1} = (phi_k - 1/k!)
-    / z (cancellation at most a factor e / |z|^k <= e)."""
+    """[e^z, phi1(z), phi2(z), phi3(z)] of complex z. For |z| <= 1 the series phi3(z) =
+    sum_j z^j / (j + 3)! (20 terms: truncation < 1/23!) and the backward recurrence
+    phi_k = z phi_{k+1} + 1/k! (stable there: errors scaled by |z| <= 1); beyond, the
+    forward recurrence phi_{k+1} = (phi_k - 1/k!) / z from e^z (cancellation at most a
+    factor e / |z|^k <= e). The same numpy calls whatever the number of z."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) <= 1.0
-    out = [np.exp(z)]
     zs = np.where(small, z, 0.0)
     zl = np.where(small, 1.0, z)
-    for k in range(1, 4):
-        series = np.zeros_like(z)
-        for j in range(19, -1, -1):
-            series = series * zs + 1.0 / math.factorial(j + k)
+    series3 = np.zeros_like(z)
+    for c in _PHI3_SERIES[::-1]:   # Horner: no high powers of a tiny z (subnormals)
+        series3 = series3 * zs + c
+    series2 = zs * series3 + 0.5
+    series1 = zs * series2 + 1.0
+    out = [np.exp(z)]
+    for k, series in ((1, series1), (2, series2), (3, series3)):
         recurrence = (out[k - 1] - 1.0 / math.factorial(k - 1)) / zl
         out.append(np.where(small, series, recurrence))
     return out
 
 
-def _phi_rotation(Z: np.ndarray) -> list[np.ndarray]:
+def _phi_rotation(Z: np.ndarray, values=None) -> list[np.ndarray]:
     """The phi-functions of a stack of 1 x 1 blocks or of 2 x 2 blocks [[a, b], [-b, a]]:
-    f(a I + b J) = Re f(a + i b) I + Im f(a + i b) J with J^2 = -I."""
+    f(a I + b J) = Re f(a + i b) I + Im f(a + i b) J with J^2 = -I (``values``:
+    phi_scalar of :func:`_rotation_values` when already computed)."""
+    if values is None:
+        values = phi_scalar(_rotation_values(Z))
     if Z.shape[1] == 1:
-        return [v.real[:, None, None] for v in phi_scalar(Z[:, 0, 0])]
-    values = phi_scalar(Z[:, 0, 0] + 1j * Z[:, 0, 1])
+        return [v.real[:, None, None] for v in values]
     out = []
     for v in values:
         m = np.empty(Z.shape)
@@ -169,6 +194,12 @@ def _phi_rotation(Z: np.ndarray) -> list[np.ndarray]:
         m[:, 1, 0] = -v.imag
         out.append(m)
     return out
+
+
+def _rotation_values(Z: np.ndarray) -> np.ndarray:
+    """The complex numbers a + i b of a stack of 1 x 1 blocks [a] or 2 x 2 blocks
+    [[a, b], [-b, a]]."""
+    return Z[:, 0, 0].astype(complex) if Z.shape[1] == 1 else Z[:, 0, 0] + 1j * Z[:, 0, 1]
 
 
 def _rotation_form(Z: np.ndarray) -> bool:
@@ -211,18 +242,18 @@ class LinearPart:
         self.block_start = np.ascontiguousarray(np.concatenate([[0], np.cumsum(sizes)]).astype(np.intc))
         self.matrix_start = np.ascontiguousarray(
             np.concatenate([[0], np.cumsum(sizes ** 2)]).astype(np.intc))
-        self.block_matrices = [J[np.ix_(b, b)] for b in blocks]
-        self.A = self.pack(self.block_matrices)
         self._functions = {}
         self.by_size = {}
         for i, b in enumerate(blocks):
             self.by_size.setdefault(len(b), []).append(i)
         #: per block size: the stacked block matrices and their places in a packed vector
-        self.stacks = {size: np.stack([self.block_matrices[i] for i in members])
-                       for size, members in self.by_size.items()}
-        self.positions = {size: np.concatenate([self.matrix_start[i] + np.arange(size * size)
-                                                for i in members])
-                          for size, members in self.by_size.items()}
+        self.stacks, self.positions = {}, {}
+        for size, members in self.by_size.items():
+            rows = np.stack([blocks[i] for i in members])            # (n, size)
+            self.stacks[size] = J[rows[:, :, None], rows[:, None, :]]
+            self.positions[size] = (self.matrix_start[members][:, None]
+                                    + np.arange(size * size)).ravel()
+        self.A = self._scatter(self.stacks)
 
     @property
     def block_doubles(self) -> int:
@@ -243,31 +274,62 @@ class LinearPart:
         """{block size: [e^{hA}, phi1, phi2, phi3] stacked over the blocks of that size} at
         h A (kept: the half step of one level is the step of the next, the dense-output
         times q H recur in every coarse level)."""
-        if h not in self._functions:
-            out = {}
-            for size, members in self.by_size.items():
-                Z = self.stacks[size] * h
-                out[size] = _phi_rotation(Z) if _rotation_form(Z) else _phi(Z)
-            self._functions[h] = out
+        self.compute([h])
         return self._functions[h]
+
+    def compute(self, steps) -> None:
+        """The phi-functions of every step in ``steps`` (s) not computed yet, in one batch
+        per block size (one numpy evaluation over all steps and blocks: a level of 16
+        dense-output times costs about as much as one step size)."""
+        missing = list(dict.fromkeys(h for h in steps if h not in self._functions))
+        if not missing:
+            return
+        hs = np.asarray(missing, dtype=float)
+        results = [dict() for _ in missing]
+        stacks = {size: (hs[:, None, None, None] * stack[None]).reshape(-1, size, size)
+                  for size, stack in self.stacks.items()}
+        rotation = [size for size, Z in stacks.items() if _rotation_form(Z)]
+        # one phi_scalar call for the blocks of every rotation-form size
+        scalars = [_rotation_values(stacks[size]) for size in rotation]
+        values = phi_scalar(np.concatenate(scalars)) if scalars else []
+        ends = np.cumsum([0] + [len(v) for v in scalars])
+        for size, Z in stacks.items():
+            if size in rotation:
+                k = rotation.index(size)
+                part = _phi_rotation(Z, [v[ends[k]:ends[k + 1]] for v in values])
+            else:
+                part = _phi(Z)
+            for k, result in enumerate(results):
+                result[size] = [v.reshape(len(missing), *self.stacks[size].shape)[k]
+                                for v in part]
+        for h, result in zip(missing, results):
+            self._functions[h] = result
 
     def level(self, h: float, outputs_per_step: int) -> np.ndarray:
         """Packed [E, Eh, Ph, F1, F2, F3] of step h (s) (etd.c), and for a coarse step over
-        ``outputs_per_step`` output intervals [E_tau, G1, G2, G3] at each interior output."""
-        full, half = self.functions(h), self.functions(0.5 * h)
-        sizes = list(self.by_size)
-        parts = [{s: full[s][0] for s in sizes}, {s: half[s][0] for s in sizes},
-                 {s: 0.5 * h * half[s][1] for s in sizes},
-                 {s: h * (full[s][1] - 3 * full[s][2] + 4 * full[s][3]) for s in sizes},
-                 {s: 2 * h * (full[s][2] - 2 * full[s][3]) for s in sizes},
-                 {s: h * (4 * full[s][3] - full[s][2]) for s in sizes}]
-        for q in range(1, outputs_per_step):
-            tau = h * q / outputs_per_step
-            at = self.functions(tau)
-            parts += [{s: at[s][0] for s in sizes}, {s: tau * at[s][1] for s in sizes},
-                      {s: tau ** 2 / h * at[s][2] for s in sizes},
-                      {s: 2 * tau ** 3 / h ** 2 * at[s][3] for s in sizes}]
-        return np.ascontiguousarray(np.concatenate([self._scatter(p) for p in parts]))
+        ``outputs_per_step`` output intervals [E_tau, G1, G2, G3] at each interior output
+        tau = q h / outputs_per_step (each matrix packed as :meth:`pack`, one after the
+        other; per block size one numpy evaluation over all matrices)."""
+        taus = np.array([h * q / outputs_per_step for q in range(1, outputs_per_step)])
+        self.compute([h, 0.5 * h, *taus])
+        n_parts = 6 + 4 * len(taus)
+        packed = np.empty((n_parts, self.block_doubles))
+        for size in self.by_size:
+            full, half = self.functions(h)[size], self.functions(0.5 * h)[size]
+            parts = [full[0], half[0], 0.5 * h * half[1],
+                     h * (full[1] - 3 * full[2] + 4 * full[3]),
+                     2 * h * (full[2] - 2 * full[3]), h * (4 * full[3] - full[2])]
+            if len(taus):
+                at = [np.stack([self._functions[tau][size][k] for tau in taus]) for k in range(4)]
+                shape = (-1,) + (1,) * (at[0].ndim - 1)
+                dense = np.stack([at[0], taus.reshape(shape) * at[1],
+                                  (taus ** 2 / h).reshape(shape) * at[2],
+                                  (2 * taus ** 3 / h ** 2).reshape(shape) * at[3]], axis=1)
+                parts = np.concatenate([np.stack(parts), dense.reshape(-1, *full[0].shape)])
+            else:
+                parts = np.stack(parts)
+            packed[:, self.positions[size]] = parts.reshape(n_parts, -1)
+        return np.ascontiguousarray(packed.ravel())
 
 
 def output_grid(t0: float, t_out: np.ndarray, spacing: float | None) -> tuple[float, np.ndarray]:
@@ -301,7 +363,22 @@ class EtdDriver:
         self.p = np.ascontiguousarray(p, dtype=float)
         nx = system.nx
         start = time.perf_counter()
-        J = state_jacobian(system, self.t0, self.x0, table(self.t0), self.p)
+        with one_blas_thread():
+            self._linear_part(state_jacobian(system, self.t0, self.x0, table(self.t0), self.p))
+        self.setup_time = time.perf_counter() - start
+        self.atol = per_state(settings.atol, nx)
+        self.limit = per_state(settings.state_limit, nx)
+        self.call = Call(method=0, nx=nx, nu=system.nu, ny=system.ny, p=pointer(self.p),
+                         n_table=len(table.t), t_table=pointer(table.t),
+                         u_table=pointer(table.u), rtol=settings.rtol, atol=pointer(self.atol),
+                         h_fixed=settings.step, h_min=settings.h_min, h_max=settings.max_step,
+                         max_steps=settings.max_steps, x_limit=pointer(self.limit))
+        self.state = None
+        self.spacing = None
+        self.set_linear(self.linear)
+
+    def _linear_part(self, J: np.ndarray) -> None:
+        """T, T^-1 and the block-diagonal linear part from the Jacobian J (module docstring)."""
         basis = real_eigenbasis(J)
         if basis is None:      # z = x, the stiff blocks of J
             self.T = self.T_inv = None
@@ -313,24 +390,18 @@ class EtdDriver:
             # etd.c takes them column-major (its vectorised product)
             self.T = np.ascontiguousarray(T.T)
             self.T_inv = np.ascontiguousarray(T_inv.T)
-        self.setup_time = time.perf_counter() - start
-        self.atol = per_state(settings.atol, nx)
-        self.limit = per_state(settings.state_limit, nx)
-        self.call = Call(method=0, nx=nx, nu=system.nu, ny=system.ny, p=pointer(self.p),
-                         n_table=len(table.t), t_table=pointer(table.t),
-                         u_table=pointer(table.u), rtol=settings.rtol, atol=pointer(self.atol),
-                         h_fixed=settings.step, h_min=settings.h_min, h_max=settings.max_step,
-                         max_steps=settings.max_steps, x_limit=pointer(self.limit))
-        self.state = None
-        self.spacing = None
-        self.levels = {}
+
+    def set_linear(self, linear: LinearPart) -> None:
+        """Use ``linear`` (blocks in the coordinates z of T) for the run, before its start:
+        the C operator is built from it, no level computed yet."""
+        self.linear, self.levels = linear, {}
         self.pointers = (ctypes.POINTER(ctypes.c_double) * self.etd.levels)()
-        lin = self.linear
-        self.operator = EtdOperator(nx=nx, n_blocks=len(lin.blocks),
-                                    index=lin.index.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                    block_start=lin.block_start.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                    matrix_start=lin.matrix_start.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-                                    block_doubles=lin.block_doubles, A=pointer(lin.A),
+        int_p = ctypes.POINTER(ctypes.c_int)
+        self.operator = EtdOperator(nx=linear.nx, n_blocks=len(linear.blocks),
+                                    index=linear.index.ctypes.data_as(int_p),
+                                    block_start=linear.block_start.ctypes.data_as(int_p),
+                                    matrix_start=linear.matrix_start.ctypes.data_as(int_p),
+                                    block_doubles=linear.block_doubles, A=pointer(linear.A),
                                     T=None if self.T is None else pointer(self.T),
                                     Tinv=None if self.T is None else pointer(self.T_inv),
                                     level=self.pointers)
@@ -344,6 +415,12 @@ class EtdDriver:
             raise InputError(None, "solver.max_step", self.settings.max_step,
                              f"at least {self.spacing * 2.0 ** -self.etd.fine:g} s")
         self.operator.l_min = l_min
+        # the phi-functions of the likely levels in one batch (steps 16 H .. H / 128 and the
+        # dense-output times q H of the coarse steps); any other level comes when needed
+        start = time.perf_counter()
+        coarse = [self.spacing * q for q in range(1, 2 ** -l_min)] if l_min < 0 else []
+        self.linear.compute([self.spacing * 2.0 ** -l for l in range(l_min, 9)] + coarse)
+        self.setup_time += time.perf_counter() - start
         z0 = self.x0 if self.T is None else self.T_inv.T @ self.x0
         # first step: one output spacing (no coarse-level matrices unless the run needs them)
         self.state = self.etd.new_state(self.t0, z0, self.x0, self.spacing, max(l_min, 0))
@@ -357,7 +434,10 @@ class EtdDriver:
         self.levels[level] = data
         self.pointers[level + self.etd.coarse] = pointer(data)
 
-    def advance(self, t_out) -> Chunk:
+    #: advance() writes into caller buffers (simulate.integrate.Integrator.run)
+    writes_into = True
+
+    def advance(self, t_out, buffers=None) -> Chunk:
         t_out = np.ascontiguousarray(t_out, dtype=float)
         if self.state is None:
             if not np.any(t_out > self.t0):      # outputs at the start only: H not known yet
@@ -365,7 +445,7 @@ class EtdDriver:
             self._start(t_out)
         _, index = output_grid(self.t0, t_out, self.spacing)
         nx, ny, n = self.system.nx, self.system.ny, len(t_out)
-        x_out, y_out = np.zeros((n, nx)), np.zeros((n, max(ny, 1)))
+        x_out, y_out = output_buffers(n, nx, ny, buffers)
         totals = dict(n_steps=0, n_rejected=0, n_rhs=0)
         done, status, start = 0, Status.OK, time.perf_counter()
         while done < n:

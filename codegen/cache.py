@@ -365,3 +365,52 @@ def publish(build_dir: Path, key: str, root: Path | None = None) -> tuple[Path, 
             pass
         shutil.rmtree(trash, ignore_errors=True)
     raise RuntimeError(f"could not publish cache entry {final}")
+
+
+# --------------------------------------------------------------------------- signed data
+def _data_hmac(secret: bytes, context: str, name: str, payload: str) -> str:
+    """HMAC-SHA256 (user key) of a data file's context, file name and payload text."""
+    mac = hmac.new(secret, HMAC_CONTEXT + context.encode() + b"\0" + name.encode() + b"\0",
+                   hashlib.sha256)
+    mac.update(payload.encode())
+    return mac.hexdigest()
+
+
+def read_signed_json(path: Path, context: str) -> tuple[object | None, str | None]:
+    """``(payload, None)`` of a data file :func:`write_signed_json` wrote with this user's key
+    and ``context``; ``(None, None)`` when there is none; ``(None, reason)`` for one that must
+    not be trusted (not this user's alone, unreadable, or its HMAC does not match: e.g.
+    edited, truncated, or signed for another context or file name), as :func:`verify_entry`
+    rules for libraries."""
+    path = Path(path)
+    if not path.exists():
+        return None, None
+    try:
+        record = json.loads(_read_private(path))
+        payload = record["payload"]
+        expected = _data_hmac(user_key(), context, path.name, payload)
+        if not hmac.compare_digest(expected, str(record.get("hmac", ""))):
+            raise _Refused("it is not signed with this user's key")
+        return json.loads(payload), None
+    except _Refused as refused:
+        return None, str(refused)
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, AttributeError):
+        return None, f"{path.name} is unreadable"
+
+
+def write_signed_json(path: Path, payload, context: str) -> None:
+    """Write ``payload`` (JSON-serialisable) to ``path`` with its HMAC (user key, ``context``
+    and the file name), 0600, atomically (a temporary file renamed into place: a concurrent
+    reader sees the old file or the new one)."""
+    path = Path(path)
+    text = json.dumps(payload, sort_keys=True)
+    record = {"hmac": _data_hmac(user_key(), context, path.name, text), "payload": text}
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    handle = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+    try:
+        with os.fdopen(handle, "w") as stream:
+            os.fchmod(stream.fileno(), 0o600)
+            stream.write(json.dumps(record))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import re
 from functools import lru_cache
+from pathlib import Path
 
 
 def _import_pint():
@@ -41,13 +42,36 @@ def _import_pint():
     return pint
 
 
-pint = _import_pint()
-
 from onboard.errors import InputError
+from onboard.codegen.quantity_memo import QuantityMemo
 
 STANDARD_GRAVITY = 9.80665  # m/s^2, exact by definition (CGPM 1901)
 
-def _registry():
+
+class _Pint:
+    """pint and its registry, made on first use (``_PINT.module``, ``_PINT.registry``): a
+    run whose every quantity text is in the :class:`_Memo` never imports pint (0.3 s)."""
+
+    _module = None
+    _registry = None
+
+    @property
+    def module(self):
+        if self._module is None:
+            type(self)._module = _import_pint()
+        return self._module
+
+    @property
+    def registry(self):
+        if self._registry is None:
+            type(self)._registry = _registry(self.module)
+        return self._registry
+
+
+_PINT = _Pint()
+
+
+def _registry(pint):
     """pint's UnitRegistry with its parsed definitions cached on disk in the private cache
     root (``<root>/.pint``, hidden like the build and trash directories, so that the
     root lists only compiled entries; :func:`codegen.cache.private_subdir`; pint's own ``cache_folder``
@@ -65,8 +89,6 @@ def _registry():
             pass
     return pint.UnitRegistry()
 
-
-_REGISTRY = _registry()
 
 # kind -> (SI unit for pint, words for the error message, example)
 KINDS: dict[str, tuple[str, str, str]] = {
@@ -121,12 +143,12 @@ _ANGULAR_NAMES = ("radian", "revolution", "degree", "turn", "grade", "arcminute"
 _G_TOKEN = re.compile(r"(?<![A-Za-z_])G(?![A-Za-z_])")
 
 
-def _is_angular(quantity: pint.Quantity) -> bool:
+def _is_angular(quantity) -> bool:
     names = " ".join(str(name) for name in quantity._units.keys())
     return any(angular in names for angular in _ANGULAR_NAMES)
 
 
-def _is_cyclic(quantity: pint.Quantity) -> bool:
+def _is_cyclic(quantity) -> bool:
     names = " ".join(str(name) for name in quantity._units.keys())
     return "hertz" in names
 
@@ -149,10 +171,12 @@ _QUANTITY_TEXT = re.compile(rf"^{_NUMBER}(?:\s*{_UNIT})?$", re.IGNORECASE)
 
 
 @lru_cache(maxsize=4096)
-def _parse_text(text: str) -> pint.Quantity:
+def _parse_text(text: str):
+    """pint's Quantity (or plain number) of a quantity text that :data:`_QUANTITY_TEXT`
+    admits; ValueError for any other text."""
     if not _QUANTITY_TEXT.match(text):
         raise ValueError(f"not a number with a unit: {text!r}")
-    return _REGISTRY.Quantity(_G_TOKEN.sub("standard_gravity", text))
+    return _PINT.registry.Quantity(_G_TOKEN.sub("standard_gravity", text))
 
 
 def _bad(file, field, value, kind):
@@ -164,25 +188,23 @@ def to_si(value, kind: str, *, file=None, field: str = "<value>") -> float:
     """Return ``value`` as a float in the SI unit of ``kind`` (see :data:`KINDS`).
 
     Plain numbers (int or float, not bool) are taken as already in SI. Strings are parsed
-    by pint after mapping ``G`` to standard gravity. NaN and infinite values are rejected.
-    Raises InputError(file, field, value, expected) on anything else.
+    by pint after mapping ``G`` to standard gravity (a text converted before is taken from
+    the signed memo, :mod:`codegen.quantity_memo`: the same float). NaN and infinite values
+    are rejected. Raises InputError(file, field, value, expected) on anything else.
     """
     if kind not in KINDS:
         raise ValueError(f"unknown quantity kind {kind!r}; known: {sorted(KINDS)}")
-    unit = KINDS[kind][0]
     if isinstance(value, bool) or value is None:
         raise _bad(file, field, value, kind)
     if isinstance(value, (int, float)):
         number = float(value)
     elif isinstance(value, str):
-        try:
-            quantity = _parse_text(value.strip())
-        except Exception:
-            raise _bad(file, field, value, kind) from None
-        if not isinstance(quantity, pint.Quantity) or not quantity._units:
-            number = float(getattr(quantity, "magnitude", quantity))  # bare number: SI
-        else:
-            number = _convert(quantity, kind, unit, file, field, value)
+        text = value.strip()
+        number = _MEMO.get(kind, text)
+        if number is None:
+            number = _text_to_si(text, kind, file, field, value)
+            if math.isfinite(number):
+                _MEMO.put(kind, text, number)
     else:
         raise _bad(file, field, value, kind)
     if not math.isfinite(number):
@@ -190,7 +212,20 @@ def to_si(value, kind: str, *, file=None, field: str = "<value>") -> float:
     return number
 
 
+def _text_to_si(text: str, kind: str, file, field, value) -> float:
+    """A quantity text in the SI unit of ``kind``, converted by pint (:func:`to_si`)."""
+    pint = _PINT.module
+    try:
+        quantity = _parse_text(text)
+    except Exception:
+        raise _bad(file, field, value, kind) from None
+    if not isinstance(quantity, pint.Quantity) or not quantity._units:
+        return float(getattr(quantity, "magnitude", quantity))  # bare number: SI
+    return _convert(quantity, kind, KINDS[kind][0], file, field, value)
+
+
 def _convert(quantity, kind, unit, file, field, value) -> float:
+    pint = _PINT.module
     if kind in ("angular_speed", "angular_acceleration") and _is_cyclic(quantity):
         quantity = quantity * 2.0 * math.pi  # Hz written for a speed: revolutions per second
     try:
@@ -215,14 +250,26 @@ def to_base_si(value, *, file=None, field: str = "<value>") -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
         raise InputError(file, field, value, "a number (SI) or a quantity with a unit")
     if isinstance(value, str):
-        try:
-            quantity = _parse_text(value.strip())
-            number = (float(quantity.to_base_units().magnitude)
-                      if isinstance(quantity, pint.Quantity) else float(quantity))
-        except Exception:
-            raise InputError(file, field, value, "a number (SI) or a quantity with a unit") from None
+        text = value.strip()
+        number = _MEMO.get(_BASE_SI, text)
+        if number is None:
+            try:
+                quantity = _parse_text(text)
+                number = (float(quantity.to_base_units().magnitude)
+                          if isinstance(quantity, _PINT.module.Quantity) else float(quantity))
+            except Exception:
+                raise InputError(file, field, value,
+                                 "a number (SI) or a quantity with a unit") from None
+            if math.isfinite(number):
+                _MEMO.put(_BASE_SI, text, number)
     else:
         number = float(value)
     if not math.isfinite(number):
         raise InputError(file, field, value, "a finite number")
     return number
+
+
+#: memo kind of :func:`to_base_si` (not a kind of :data:`KINDS`)
+_BASE_SI = "<base SI>"
+#: texts converted before, by kind (codegen.quantity_memo; keyed by this module's source)
+_MEMO = QuantityMemo([Path(__file__)])

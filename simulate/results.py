@@ -34,7 +34,6 @@ from pathlib import Path
 
 import casadi
 import numpy as np
-import xarray as xr
 
 from onboard import __version__
 from onboard.errors import InputError
@@ -119,7 +118,7 @@ def _long_name(name: str) -> str:
     return LONG_NAMES.get(name, name.replace("_", " "))
 
 
-def describe(dataset: xr.Dataset) -> xr.Dataset:
+def describe(dataset: "xr.Dataset") -> "xr.Dataset":
     """Give every variable and coordinate of a results Dataset a ``long_name`` and ``units``
     (label coordinates: "1"), and every state-vector variable (dim ``state_name``) the
     ``state_units`` list (from the dataset attribute of that name) with ``units``
@@ -145,14 +144,25 @@ def software_versions() -> dict:
     import sys
 
     out = {"python": sys.version.split()[0], "onboard": __version__,
-           "casadi": casadi.__version__, "numpy": np.__version__, "xarray": xr.__version__,
+           "casadi": casadi.__version__, "numpy": np.__version__, "xarray": package_version("xarray"),
            "platform": platform.platform(), "machine": platform.machine()}
     for name in ("scipy", "netCDF4", "pint"):
-        try:
-            out[name] = __import__(name).__version__
-        except Exception:  # pragma: no cover - optional in this writer
-            out[name] = "unknown"
+        out[name] = package_version(name)
     return out
+
+
+def package_version(name: str) -> str:
+    """``name.__version__`` of an imported package, else its installed distribution's
+    version (the same string, without importing it: pint costs 0.3 s), else "unknown"."""
+    module = sys.modules.get(name)
+    if module is not None and getattr(module, "__version__", None):
+        return str(module.__version__)
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(name)
+    except PackageNotFoundError:  # pragma: no cover - optional in this writer
+        return "unknown"
 
 
 def _spec_fields(spec):
@@ -174,13 +184,20 @@ def output_shapes(output_layout) -> list:
     return shapes
 
 
-def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=None,
-                  attributes: dict | None = None, status: str = "completed") -> xr.Dataset:
-    """Dataset from output times ``t`` (s), stacked outputs ``y`` (n_t, n_y) and the layout.
+def build_dataset(t, y, output_layout, **options) -> "xr.Dataset":
+    """Dataset from output times ``t`` (s), stacked outputs ``y`` (n_t, n_y) and the layout
+    (:func:`results_content`, the same arguments)."""
+    return results_content(t, y, output_layout, **options).to_dataset()
 
-    ``x`` (n_t, n_x) with ``state_names`` adds the raw states as variable ``state``
-    (dims time, state_name).
-    """
+
+def results_content(t, y, output_layout, *, x=None, state_names=None, state_units=None,
+                    attributes: dict | None = None, status: str = "completed"):
+    """The :class:`simulate.results_file.ResultsContent` (variables, coordinates, attributes
+    of the results Dataset) from output times ``t`` (s), stacked outputs ``y`` (n_t, n_y) and
+    the layout. ``x`` (n_t, n_x) with ``state_names`` adds the raw states as variable
+    ``state`` (dims time, state_name)."""
+    from .results_file import ResultsContent
+
     if status not in STATUSES:
         raise ValueError(f"status {status!r} not one of {STATUSES}")
     t = np.asarray(t, dtype=float)
@@ -220,8 +237,6 @@ def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=
         if state_units is not None:
             attrs.update({"units": MIXED_UNITS, "state_units": json.dumps(list(state_units))})
         variables["state"] = (("time", "state_name"), x, attrs)
-    with dask_hidden():
-        dataset = xr.Dataset(variables, coords=coords)
     attrs = {
         "status": status,
         "onboard_version": __version__,
@@ -235,8 +250,7 @@ def build_dataset(t, y, output_layout, *, x=None, state_names=None, state_units=
         attrs["state_units"] = json.dumps([str(u) for u in state_units])
     for key, value in (attributes or {}).items():
         attrs[key] = _attribute_value(value)
-    dataset.attrs.update(attrs)
-    return dataset
+    return ResultsContent(variables, coords, attrs)
 
 
 def _attribute_value(value):
@@ -272,18 +286,28 @@ def check_output_path(path, *, file=None, field: str = "--out") -> Path:
     return path
 
 
-def write_netcdf(dataset: xr.Dataset, path) -> Path:
-    """Write atomically (temporary file in the same directory, then ``os.replace``), with
-    the attributes :func:`describe` completes, only onto a new path or a regular file
-    (:func:`check_output_path`)."""
-    with dask_hidden():
-        describe(dataset)
+def write_netcdf(dataset, path) -> Path:
+    """Write a results ``xarray.Dataset`` or :class:`simulate.results_file.ResultsContent`
+    (the same file, without xarray) atomically (temporary file in the same directory, then
+    ``os.replace``), with the attributes :func:`describe` completes, only onto a new path or
+    a regular file (:func:`check_output_path`)."""
+    from .results_file import ResultsContent
+
+    content = isinstance(dataset, ResultsContent)
+    if content:
+        dataset.describe()
+    else:
+        with dask_hidden():
+            describe(dataset)
     path = check_output_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
     try:
-        with dask_hidden():
-            dataset.to_netcdf(tmp, engine="netcdf4")
+        if content:
+            dataset.write(tmp)
+        else:
+            with dask_hidden():
+                dataset.to_netcdf(tmp, engine="netcdf4")
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -291,7 +315,9 @@ def write_netcdf(dataset: xr.Dataset, path) -> Path:
     return path
 
 
-def read_netcdf(path) -> xr.Dataset:
+def read_netcdf(path) -> "xr.Dataset":
     """Load a results file fully into memory (the file is closed on return)."""
+    import xarray as xr
+
     with xr.open_dataset(path, engine="netcdf4") as dataset:
         return dataset.load()

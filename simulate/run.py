@@ -31,12 +31,15 @@ from .caps import check_rotor_held, memory_estimate, output_width
 
 from .integrate import Integrator, SolverSettings
 from .prepared import DEFAULT_STATE_LIMIT, refuse_unread
-from .results import build_dataset, dask_hidden, write_netcdf
+from .results import results_content, write_netcdf
 
 
 @dataclass
 class RunResult:
-    dataset: object
+    """A run's results: ``content`` (a :class:`simulate.results_file.ResultsContent`, or the
+    ``xarray.Dataset`` once :attr:`dataset` was asked for or set) and its statistics."""
+
+    content: object
     status: str
     message: str
     t: np.ndarray
@@ -53,6 +56,20 @@ class RunResult:
     stats: dict = field(default_factory=dict)
     scenario: object = None
     system: object = None
+
+    @property
+    def dataset(self):
+        """The results ``xarray.Dataset`` (made from :attr:`content` on first use: xarray
+        is imported only then; writing :attr:`content` needs no xarray)."""
+        from .results_file import ResultsContent
+
+        if isinstance(self.content, ResultsContent):
+            self.content = self.content.to_dataset()
+        return self.content
+
+    @dataset.setter
+    def dataset(self, value) -> None:
+        self.content = value
 
 
 def file_hash(path) -> str:
@@ -165,22 +182,21 @@ def run_system(system, t_out, *, parameters: dict | None = None, x0=None,
     if status == "partial" and t.size == t_out.size:
         status, message = "completed", ""    # the stop request came after the last output
     attrs = _run_attributes(system, settings, p, message, library, wall, totals, attributes)
-    with dask_hidden():             # numpy arrays only: xarray need not import dask
-        dataset = build_dataset(t, y, system.output_layout, x=x if include_states else None,
-                                state_names=system.state_names if include_states else None,
-                                state_units=system.state_units,
-                                attributes=attrs, status=status)
-        if not include_states and x.shape[0]:
-            dataset["final_state"] = (("state_name",), x[-1],
-                                      {"units": "SI (see state_units)", "time": float(t[-1])})
-            dataset = dataset.assign_coords(state_name=[str(n) for n in system.state_names])
+    dataset = results_content(t, y, system.output_layout, x=x if include_states else None,
+                              state_names=system.state_names if include_states else None,
+                              state_units=system.state_units, attributes=attrs,
+                              status=status)
+    if not include_states and x.shape[0]:
+        dataset.add_variable("final_state", ("state_name",), x[-1],
+                             {"units": "SI (see state_units)", "time": float(t[-1])})
+        dataset.add_coordinate("state_name", [str(n) for n in system.state_names])
     buffer = driver_buffer(integrator)
     if status == "partial" and buffer is not None:
-        dataset["driver_state"] = (("driver_state_index",), buffer.copy(), {
+        dataset.add_variable("driver_state", ("driver_state_index",), buffer.copy(), {
             "long_name": "state buffer of the compiled driver where the run stopped (time, "
                          "state, step size, ...: onboard simulate --resume)", "units": "1"})
     path = write_netcdf(dataset, out) if out else None
-    return RunResult(dataset=dataset, status=status, message=message, t=t, x=x, y=y,
+    return RunResult(content=dataset, status=status, message=message, t=t, x=x, y=y,
                      compile_time=library.compile_time, cache_hit=library.cache_hit,
                      compiled=library.compiled, wall_time=wall, n_steps=totals["n_steps"],
                      n_rejected=totals["n_rejected"], n_rhs=totals["n_rhs"], path=path,
@@ -285,5 +301,5 @@ def run_scenario(path, *, out=None, progress=None, settings: SolverSettings | No
     if result.status == "diverged":
         name_the_cause(result, simulation)
     if out:
-        result.path = write_netcdf(result.dataset, out)
+        result.path = write_netcdf(result.content, out)
     return result

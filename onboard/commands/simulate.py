@@ -236,7 +236,7 @@ def _run(args) -> int:
                               simulation=simulation)
     phase(f"writing {out}")
     with interrupt.shielded():       # a (second) signal now waits for the write
-        write_netcdf(result.dataset, out)
+        write_netcdf(result.content, out)   # no xarray needed unless it is a Dataset
     _WRITTEN["path"] = out
     _STATE["phase"] = "after the write"
     return _report(args, scenario, result, out)
@@ -270,9 +270,9 @@ def _prepare_within_caps(args, path: Path):
 
 def _report(args, scenario: Path, result, out: Path) -> int:
     """The summary line (stdout), the plots, and the exit code of a finished run."""
-    ds = result.dataset
-    samples = ds.sizes.get("time", 0)
-    last = float(ds["time"].values[-1]) if samples else 0.0   # numpy: no xarray indexing
+    times = _output_times(result.content)
+    samples = times.size
+    last = float(times[-1]) if samples else 0.0
     summary = (f"{result.status}: {samples} samples to t = {last:.6g} s, "
                f"{result.n_steps} steps, integration {result.stats['wall_time']:.3g} s, "
                f"compile {result.compile_time:.3g} s{' (cached)' if result.cache_hit else ''}"
@@ -285,7 +285,7 @@ def _report(args, scenario: Path, result, out: Path) -> int:
               f"write finished, the results in {out} are complete", file=sys.stderr)
     if args.plots and samples and not interrupt.requested():
         from onboard.simulate.plots import save_all
-        written = save_all(ds, args.plots, model=result.scenario.model)
+        written = save_all(result.dataset, args.plots, model=result.scenario.model)
         print(f"onboard simulate: {len(written)} plots in {args.plots}")
     if result.status == "diverged":
         print(f"onboard simulate: error: {scenario}: {result.message}", file=sys.stderr)
@@ -295,3 +295,15 @@ def _report(args, scenario: Path, result, out: Path) -> int:
               file=sys.stderr)
         return 130
     return 0
+
+
+def _output_times(content):
+    """The output times (s) of a result's content: a ResultsContent or an xarray Dataset."""
+    from onboard.simulate.results_file import ResultsContent
+
+    if isinstance(content, ResultsContent):
+        return content.values("time")          # always a coordinate (results_content)
+    if "time" not in content.sizes:
+        import numpy as np
+        return np.zeros(0)
+    return content["time"].values

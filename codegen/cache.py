@@ -376,19 +376,20 @@ def _data_hmac(secret: bytes, context: str, name: str, payload: str) -> str:
     return mac.hexdigest()
 
 
-def read_signed_json(path: Path, context: str) -> tuple[object | None, str | None]:
+def read_signed_json(path: Path, context: str,
+                     secret: bytes | None = None) -> tuple[object | None, str | None]:
     """``(payload, None)`` of a data file :func:`write_signed_json` wrote with this user's key
     and ``context``; ``(None, None)`` when there is none; ``(None, reason)`` for one that must
     not be trusted (not this user's alone, unreadable, or its HMAC does not match: e.g.
     edited, truncated, or signed for another context or file name), as :func:`verify_entry`
-    rules for libraries."""
+    rules for libraries. ``secret``: the user key (default :func:`user_key`)."""
     path = Path(path)
     if not path.exists():
         return None, None
     try:
         record = json.loads(_read_private(path))
         payload = record["payload"]
-        expected = _data_hmac(user_key(), context, path.name, payload)
+        expected = _data_hmac(secret or user_key(), context, path.name, payload)
         if not hmac.compare_digest(expected, str(record.get("hmac", ""))):
             raise _Refused("it is not signed with this user's key")
         return json.loads(payload), None
@@ -398,13 +399,15 @@ def read_signed_json(path: Path, context: str) -> tuple[object | None, str | Non
         return None, f"{path.name} is unreadable"
 
 
-def write_signed_json(path: Path, payload, context: str) -> None:
+def write_signed_json(path: Path, payload, context: str, secret: bytes | None = None) -> None:
     """Write ``payload`` (JSON-serialisable) to ``path`` with its HMAC (user key, ``context``
     and the file name), 0600, atomically (a temporary file renamed into place: a concurrent
-    reader sees the old file or the new one)."""
+    reader sees the old file or the new one). ``secret``: the user key (default
+    :func:`user_key`)."""
     path = Path(path)
     text = json.dumps(payload, sort_keys=True)
-    record = {"hmac": _data_hmac(user_key(), context, path.name, text), "payload": text}
+    record = {"hmac": _data_hmac(secret or user_key(), context, path.name, text),
+              "payload": text}
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
     handle = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
     try:

@@ -50,6 +50,7 @@ class QuantityMemo:
         self._used: dict = {}
         self._dirty = False
         self._path: Path | None = None
+        self._secret: bytes | None = None     # the user key when the memo was read
 
     @staticmethod
     def _name(kind: str, text: str) -> str:
@@ -68,22 +69,29 @@ class QuantityMemo:
         return folder / f"{make_key(parts)}.json"
 
     def _load(self) -> dict:
+        """The entries, read on first use from the memo file of the cache root and user key
+        of that moment (both kept for the save at exit); no memo file when there is no
+        private root or no usable user key (the conversions are then pint's, as before)."""
+        from onboard.codegen.cache import user_key
+        from onboard.errors import InputError
+
         if self._entries is None:
             self._entries = {}
             try:
                 self._path = self.file()
-            except OSError:
-                self._path = None
+                self._secret = user_key() if self._path is not None else None
+            except (OSError, InputError):
+                self._path = self._secret = None
             if self._path is not None:
-                self._entries = self._read(self._path)
+                self._entries = self._read(self._path, self._secret)
         return self._entries
 
     @staticmethod
-    def _read(path: Path) -> dict:
+    def _read(path: Path, secret: bytes) -> dict:
         """The verified entries of ``path`` ({} when missing; one warning when refused)."""
         from onboard.codegen.cache import _warn, read_signed_json
 
-        payload, problem = read_signed_json(path, CONTEXT)
+        payload, problem = read_signed_json(path, CONTEXT, secret)
         if problem is None and payload is not None and not (
                 isinstance(payload, dict)
                 and all(isinstance(v, float) for v in payload.values())):
@@ -115,13 +123,13 @@ class QuantityMemo:
         if not self._dirty or self._path is None:
             return
         try:
-            on_disk, problem = read_signed_json(self._path, CONTEXT)
+            on_disk, problem = read_signed_json(self._path, CONTEXT, self._secret)
             merged = dict(on_disk) if problem is None and isinstance(on_disk, dict) else {}
             merged = {k: v for k, v in merged.items() if isinstance(v, float)}
             merged.update(self._entries or {})
             if len(merged) > MAX_ENTRIES:
                 merged = dict(list(self._used.items())[-MAX_ENTRIES:])
-            write_signed_json(self._path, merged, CONTEXT)
+            write_signed_json(self._path, merged, CONTEXT, self._secret)
             self._dirty = False
         except OSError:
             pass

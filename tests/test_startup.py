@@ -42,7 +42,7 @@ def scenario_file(tmp_path: Path, modes: int | None = None, duration: str = "5 m
 
 
 HEAVY = ("control", "scipy.signal", "scipy.integrate", "scipy.stats", "matplotlib", "dask",
-         "distributed")
+         "distributed", "pint", "xarray", "pandas")
 
 PROBE = """
 import json, sys
@@ -54,8 +54,10 @@ print(json.dumps({"code": code, "loaded": sorted(m for m in %r if m in sys.modul
 
 def test_cached_simulate_imports_no_control_scipy_signal_integrate_dask(tmp_path):
     """``onboard simulate`` of a cached AMB model imports none of python-control (and its
-    scipy.signal and matplotlib), scipy.integrate (the no-compiler fallback's RK45) or dask
-    (xarray's duck-array checks): 3.4 s -> 1.5 s of CPU (docs/reliability.md)."""
+    scipy.signal and matplotlib), scipy.integrate (the no-compiler fallback's RK45), dask
+    (xarray's duck-array checks), pint (its quantity texts are in the signed memo of the
+    first run, codegen/quantity_memo.py) or xarray and pandas (the results file is written
+    with netCDF4, simulate/results_file.py): docs/reliability.md section 6."""
     scenario = scenario_file(tmp_path)
     command = [sys.executable, "-c", PROBE, "simulate", str(scenario), "--no-progress",
                "--out", str(tmp_path / "out.nc")]

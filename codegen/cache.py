@@ -417,3 +417,42 @@ def write_signed_json(path: Path, payload, context: str, secret: bytes | None = 
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def read_signed_bytes(path: Path, context: str,
+                      secret: bytes | None = None) -> tuple[bytes | None, str | None]:
+    """``(data, None)`` of a file :func:`write_signed_bytes` wrote with this user's key and
+    ``context``; ``(None, None)`` when there is none; ``(None, reason)`` for one that must
+    not be trusted (as :func:`read_signed_json`). The data are checked before anyone uses
+    them: a pickle read here is as trusted as a library :func:`verify_entry` passed."""
+    path = Path(path)
+    if not path.exists():
+        return None, None
+    try:
+        record = _read_private(path)
+    except _Refused as refused:
+        return None, str(refused)
+    mac, _, data = record.partition(b"\n")
+    expected = _data_hmac(secret or user_key(), context, path.name, "")
+    expected = hmac.new(bytes.fromhex(expected), data, hashlib.sha256).hexdigest()
+    if not hmac.compare_digest(expected.encode(), mac):
+        return None, "it is not signed with this user's key"
+    return data, None
+
+
+def write_signed_bytes(path: Path, data: bytes, context: str,
+                       secret: bytes | None = None) -> None:
+    """Write ``data`` to ``path`` behind its HMAC (user key, ``context``, the file name),
+    0600, atomically (:func:`write_signed_json`)."""
+    path = Path(path)
+    key = bytes.fromhex(_data_hmac(secret or user_key(), context, path.name, ""))
+    mac = hmac.new(key, data, hashlib.sha256).hexdigest().encode()
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    handle = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            os.fchmod(stream.fileno(), 0o600)
+            stream.write(mac + b"\n" + data)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -48,7 +48,6 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 import scipy.sparse
 
 from onboard.errors import InputError
@@ -121,8 +120,14 @@ def modal_basis(mass, stiffness, n_modes: int, reduction_stiffness=None, *, file
     faster (3 ms against 0.15 - 0.4 s for 2 threads on a busy machine: thread start-up and
     spinning dominate such small problems).
 
+    scipy.linalg (0.12 s of imports, not needed by a System from the build cache) is imported
+    here, before the limits: threadpoolctl limits only the BLAS libraries already loaded,
+    and scipy's OpenBLAS imported inside the block would run on every thread (another
+    basis: found by the before/after comparison of docs/reliability.md section 6).
+
     Raises :class:`InputError` if ``n_modes`` is not in 1 .. n_dof.
     """
+    import scipy.linalg   # before the limits: threadpoolctl limits only the BLAS loaded
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):
@@ -168,6 +173,8 @@ def _modal_basis(mass, stiffness, n_modes, reduction_stiffness, file, field_name
 
 def _dense_modes(Ks, Ms, n_modes, file):
     """The first ``n_modes`` eigenpairs of (Ks, Ms), dense LAPACK."""
+    import scipy.linalg   # loaded by modal_basis (0.12 s that a cached System never needs)
+
     try:
         return scipy.linalg.eigh(Ks, Ms, subset_by_index=[0, n_modes - 1])
     except (np.linalg.LinAlgError, ValueError) as error:
@@ -183,6 +190,7 @@ def _sparse_modes(Ks, Ms, n_modes):
     """The first ``n_modes`` eigenpairs of (Ks, Ms) by shift-invert Lanczos (module
     docstring), or None if the solver fails or a residual exceeds :data:`SPARSE_RESIDUAL`
     (the caller then takes the dense path)."""
+    import scipy.linalg
     import scipy.sparse.linalg   # here: 0.4 s of imports that a dense-path build never needs
 
     n = Ks.shape[0]

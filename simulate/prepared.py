@@ -58,17 +58,26 @@ def levitated_state(system, p, *, t: float = 0.0, tolerance: float = 1e-9,
                      "a levitated static equilibrium (Newton did not converge)")
 
 
-def build_scenario_system(scenario, *, tdbs=None):
+def build_scenario_system(scenario, *, tdbs=None, cache: bool = False):
     """The :class:`codegen.rhs.System` of a scenario: the model's elements (its TDBs, or
     ``tdbs`` when given, else the scenario's selection), the base motion; rebuilt from the
-    overridden model only when an override names model structure (module docstring)."""
-    from onboard.codegen.rhs import build_system
-
+    overridden model only when an override names model structure (module docstring).
+    ``cache``: take the System from the signed build cache when these inputs were built
+    before (:mod:`simulate.build_cache`; ``onboard simulate``), else build and store it."""
     selection = scenario.tdbs if tdbs is None else tdbs
 
     def build(model):
-        return build_system(model, base_motion=scenario.base_motion, tdbs=selection,
-                            gravity_follows_base=scenario.gravity_follows_base)
+        def run_build():
+            from onboard.codegen.rhs import build_system
+
+            return build_system(model, base_motion=scenario.base_motion, tdbs=selection,
+                                gravity_follows_base=scenario.gravity_follows_base)
+        if not cache:
+            return run_build()
+        from .build_cache import cached_system
+
+        return cached_system((model, scenario.base_motion, selection,
+                              scenario.gravity_follows_base), run_build)
 
     system = build(scenario.model)
     model_names = set(scenario.model.parameters())
@@ -136,11 +145,14 @@ def refuse_unread(system, p) -> None:
 class Simulation:
     """A scenario prepared once: ``system``, ``compiled`` (functions, library; compiled on
     first use), the scenario's p values ``parameters`` and solver ``settings`` (module
-    docstring). ``jacobian`` adds the compiled state Jacobian (default: for cvodes)."""
+    docstring). ``jacobian`` adds the compiled state Jacobian (default: for cvodes);
+    ``build_cache`` takes the system from the signed build cache (:mod:`simulate.build_cache`)."""
 
-    def __init__(self, scenario, system=None, *, jacobian: bool | None = None, flags=None):
+    def __init__(self, scenario, system=None, *, jacobian: bool | None = None, flags=None,
+                 build_cache: bool = False):
         self.scenario = scenario
-        self.system = build_scenario_system(scenario) if system is None else system
+        self.system = build_scenario_system(scenario, cache=build_cache) if system is None \
+            else system
         settings = scenario.solver.settings()
         if np.all(np.asarray(settings.state_limit) == math.inf):
             # a state beyond 1e6 (SI: m, rad, A, modal m kg^0.5) has blown up by any measure

@@ -99,14 +99,16 @@ PROBE = r"""
 import json, sys
 from onboard.cli import main
 code = main(sys.argv[1:])
-print(json.dumps({"code": code, "loaded": sorted(m for m in ("pint", "xarray", "pandas")
+print(json.dumps({"code": code, "loaded": sorted(m for m in ("pint", "xarray", "pandas",
+                                                              "scipy.linalg")
                                                  if m in sys.modules)}))
 """
 
 
 def test_warm_simulate_is_bit_identical_to_a_cold_one(tmp_path):
-    """A cold run (fresh cache: pint converts, the library is compiled) and a warm one
-    (memo and library from the cache: no pint, xarray or pandas) write the same file."""
+    """A cold run (fresh cache: pint converts, the system is built, the library compiled)
+    and a warm one (memo, built system and library from the cache: no pint, xarray, pandas
+    or scipy.linalg) write the same file."""
     from test_startup import scenario_file
 
     scenario = scenario_file(tmp_path, duration="2 ms")
@@ -120,7 +122,7 @@ def test_warm_simulate_is_bit_identical_to_a_cold_one(tmp_path):
                                 capture_output=True, text=True, env=env, timeout=600)
         assert result.returncode == 0, result.stderr[-2000:]
         reports.append(json.loads(result.stdout.splitlines()[-1]))
-    assert reports[0]["code"] == 0 and "pint" in reports[0]["loaded"]
+    assert reports[0]["code"] == 0 and {"pint", "scipy.linalg"} <= set(reports[0]["loaded"])
     assert reports[1] == {"code": 0, "loaded": []}
     assert comparable(tmp_path / "warm.nc") == comparable(tmp_path / "cold.nc")
     with netCDF4.Dataset(tmp_path / "warm.nc") as nc:

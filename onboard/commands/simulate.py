@@ -253,7 +253,7 @@ def _prepare_within_caps(args, path: Path):
     scenario = load_scenario(path)
     caps.check_samples(scenario)
     caps.check_rotor_held(scenario)
-    simulation = prepare(scenario)
+    simulation = prepare(scenario, build_cache=True)   # a warm start loads the built system
     ny = caps.output_width(simulation.system)
     estimate = caps.memory_estimate(caps.output_samples(scenario), simulation.system.nx, ny,
                                     args.states)

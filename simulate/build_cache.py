@@ -12,7 +12,8 @@ SX with ``casadi.global_pickle_context``, numpy arrays, layouts) is kept as a pi
   sequences, numpy arrays by their bytes, floats by their repr); an input of any other type
   (no canonical form known) is not cached: the system is built as before;
 - the code: the bytes of every ``.py`` file of the onboard packages, the element-table
-  plugins registered (entry points), the versions of Python, CasADi, numpy and scipy, the
+  plugins registered (entry points, and the file of each plugin's module: a plugin whose
+  other modules change without that file is not seen), the versions of Python, CasADi, numpy and scipy, the
   BLAS/OpenMP thread variables and the machine.
 
 The same rules as for compiled libraries (codegen/cache.py): only in a cache root private to
@@ -94,6 +95,7 @@ def digest(value, h) -> None:
 def code_digest() -> str:
     """SHA-256 of the code that builds a System (module docstring)."""
     import importlib
+    import importlib.util
     import platform
     from importlib.metadata import entry_points
 
@@ -108,6 +110,9 @@ def code_digest() -> str:
             h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
     for point in sorted(entry_points(group="onboard.element_tables"), key=lambda e: e.name):
         h.update(f"{point.name}={point.value};".encode())
+        spec = importlib.util.find_spec(point.value.split(":")[0])
+        if spec is not None and spec.origin and Path(spec.origin).is_file():
+            h.update(Path(spec.origin).read_bytes())      # a plugin outside onboard too
     from .run import THREAD_VARIABLES
 
     threads = {name: os.environ.get(name, "") for name in THREAD_VARIABLES}

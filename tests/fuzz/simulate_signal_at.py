@@ -73,7 +73,10 @@ def main() -> int:
             if second is not None:
                 send(second)
             time.sleep(0.3)
-        wrap(xarray.Dataset, "to_netcdf", during_write)
+        from onboard.simulate.results_file import ResultsContent
+
+        wrap(xarray.Dataset, "to_netcdf", during_write)     # a Dataset (e.g. --resume)
+        wrap(ResultsContent, "write", during_write)         # a run's results (no xarray)
         if phase == "run+write":
             from onboard.simulate.prepared import Simulation
             wrap(Simulation, "initial_state", lambda: send(first))

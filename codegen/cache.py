@@ -24,6 +24,12 @@ and renamed into place with one ``os.rename`` (atomic on POSIX within one file s
 two processes build the same entry at once, the first rename wins and the second process
 finds a valid entry and discards its own build; both succeed. An entry that fails
 verification (truncated, corrupted, half-deleted, unsigned) is moved aside and rebuilt.
+
+Signed data files under the same rules (:func:`write_signed_json` / :func:`read_signed_json`,
+:func:`write_signed_bytes` / :func:`read_signed_bytes`: 0600, HMAC of the user key, a
+context and the file name, checked before use, written atomically): the memo of quantity
+conversions (codegen/quantity_memo.py, ``<root>/.units``) and the built systems of
+``onboard simulate`` (simulate/build_cache.py, ``<root>/.builds``).
 """
 
 from __future__ import annotations

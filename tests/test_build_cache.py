@@ -97,10 +97,9 @@ def test_tampered_entry_is_refused_and_rebuilt(scenario, tmp_path, tamper):
     lines = [str(w.message) for w in caught if w.category is cache.CacheWarning]
     assert len(lines) == 1 and str(path) in lines[0] and "rebuilding" in lines[0], lines
     same_system(again, built)
-    if tamper is not flip_byte and tamper is not other_key:
-        return                                  # a file others may write stays refused
     data, problem = cache.read_signed_bytes(path, build_cache.CONTEXT)
-    assert problem is None and data is not None              # rewritten, valid again
+    assert problem is None and data is not None              # replaced by a valid entry
+    assert os.stat(path).st_mode & 0o777 == 0o600
 
 
 def test_key_follows_every_input_and_refuses_unknown_types(scenario):

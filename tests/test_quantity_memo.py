@@ -132,10 +132,9 @@ def test_tampered_memo_is_refused_and_rebuilt(env, tmp_path, tamper):
     assert again["pint"]
     (message,) = again["warnings"]
     assert "\n" not in message and str(path) in message and "rebuilding" in message
-    if tamper != "writable_by_others":        # rebuilt: valid again, read without pint
-        final = convert(env)
-        assert final["values"] == cold["values"] and not final["pint"]
-        assert final["warnings"] == []
+    final = convert(env)                      # rebuilt: valid again, read without pint
+    assert final["values"] == cold["values"] and not final["pint"]
+    assert final["warnings"] == [] and stat_mode(path) == 0o600
 
 
 def test_memo_keeps_only_this_process_texts_beyond_its_cap(tmp_path, monkeypatch):

@@ -27,7 +27,7 @@ from pathlib import Path
 #: HMAC context of the memo files
 CONTEXT = "quantity-memo-v1"
 #: entries beyond which a save keeps only the texts this process used
-MAX_ENTRIES = 20000
+MAX_ENTRIES = 5000
 
 
 def _pint_version() -> str:

@@ -15,7 +15,9 @@ the user key); a file that fails the check (edited, truncated, not this user's a
 signed for another key) is refused with one :class:`codegen.cache.CacheWarning` line and
 rebuilt from pint, never trusted. Written atomically at process exit when a text was added
 (merged with what another process wrote meanwhile); beyond :data:`MAX_ENTRIES` only the
-texts of this process are kept (a fuzz run must not make every start read a huge file).
+texts of this process are kept (a fuzz run must not make every start read a huge file;
+measured: 278 texts of the academic rig and the benchmark rotor take 10.3 kB, 37 bytes a
+text, so a full memo is about 0.19 MB).
 """
 
 from __future__ import annotations

@@ -24,6 +24,12 @@ and renamed into place with one ``os.rename`` (atomic on POSIX within one file s
 two processes build the same entry at once, the first rename wins and the second process
 finds a valid entry and discards its own build; both succeed. An entry that fails
 verification (truncated, corrupted, half-deleted, unsigned) is moved aside and rebuilt.
+
+Signed data files under the same rules (:func:`write_signed_json` / :func:`read_signed_json`,
+:func:`write_signed_bytes` / :func:`read_signed_bytes`: 0600, HMAC of the user key, a
+context and the file name, checked before use, written atomically): the memo of quantity
+conversions (codegen/quantity_memo.py, ``<root>/.units``) and the built systems of
+``onboard simulate`` (simulate/build_cache.py, ``<root>/.builds``).
 """
 
 from __future__ import annotations
@@ -365,3 +371,94 @@ def publish(build_dir: Path, key: str, root: Path | None = None) -> tuple[Path, 
             pass
         shutil.rmtree(trash, ignore_errors=True)
     raise RuntimeError(f"could not publish cache entry {final}")
+
+
+# --------------------------------------------------------------------------- signed data
+def _data_hmac(secret: bytes, context: str, name: str, payload: str) -> str:
+    """HMAC-SHA256 (user key) of a data file's context, file name and payload text."""
+    mac = hmac.new(secret, HMAC_CONTEXT + context.encode() + b"\0" + name.encode() + b"\0",
+                   hashlib.sha256)
+    mac.update(payload.encode())
+    return mac.hexdigest()
+
+
+def read_signed_json(path: Path, context: str,
+                     secret: bytes | None = None) -> tuple[object | None, str | None]:
+    """``(payload, None)`` of a data file :func:`write_signed_json` wrote with this user's key
+    and ``context``; ``(None, None)`` when there is none; ``(None, reason)`` for one that must
+    not be trusted (not this user's alone, unreadable, or its HMAC does not match: e.g.
+    edited, truncated, or signed for another context or file name), as :func:`verify_entry`
+    rules for libraries. ``secret``: the user key (default :func:`user_key`)."""
+    path = Path(path)
+    if not path.exists():
+        return None, None
+    try:
+        record = json.loads(_read_private(path))
+        payload = record["payload"]
+        expected = _data_hmac(secret or user_key(), context, path.name, payload)
+        if not hmac.compare_digest(expected, str(record.get("hmac", ""))):
+            raise _Refused("it is not signed with this user's key")
+        return json.loads(payload), None
+    except _Refused as refused:
+        return None, str(refused)
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, AttributeError):
+        return None, f"{path.name} is unreadable"
+
+
+def write_signed_json(path: Path, payload, context: str, secret: bytes | None = None) -> None:
+    """Write ``payload`` (JSON-serialisable) to ``path`` with its HMAC (user key, ``context``
+    and the file name), 0600, atomically (a temporary file renamed into place: a concurrent
+    reader sees the old file or the new one). ``secret``: the user key (default
+    :func:`user_key`)."""
+    path = Path(path)
+    text = json.dumps(payload, sort_keys=True)
+    record = {"hmac": _data_hmac(secret or user_key(), context, path.name, text),
+              "payload": text}
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    handle = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+    try:
+        with os.fdopen(handle, "w") as stream:
+            os.fchmod(stream.fileno(), 0o600)
+            stream.write(json.dumps(record))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def read_signed_bytes(path: Path, context: str,
+                      secret: bytes | None = None) -> tuple[bytes | None, str | None]:
+    """``(data, None)`` of a file :func:`write_signed_bytes` wrote with this user's key and
+    ``context``; ``(None, None)`` when there is none; ``(None, reason)`` for one that must
+    not be trusted (as :func:`read_signed_json`). The data are checked before anyone uses
+    them: a pickle read here is as trusted as a library :func:`verify_entry` passed."""
+    path = Path(path)
+    if not path.exists():
+        return None, None
+    try:
+        record = _read_private(path)
+    except _Refused as refused:
+        return None, str(refused)
+    mac, _, data = record.partition(b"\n")
+    expected = _data_hmac(secret or user_key(), context, path.name, "")
+    expected = hmac.new(bytes.fromhex(expected), data, hashlib.sha256).hexdigest()
+    if not hmac.compare_digest(expected.encode(), mac):
+        return None, "it is not signed with this user's key"
+    return data, None
+
+
+def write_signed_bytes(path: Path, data: bytes, context: str,
+                       secret: bytes | None = None) -> None:
+    """Write ``data`` to ``path`` behind its HMAC (user key, ``context``, the file name),
+    0600, atomically (:func:`write_signed_json`)."""
+    path = Path(path)
+    key = bytes.fromhex(_data_hmac(secret or user_key(), context, path.name, ""))
+    mac = hmac.new(key, data, hashlib.sha256).hexdigest().encode()
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    handle = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            os.fchmod(stream.fileno(), 0o600)
+            stream.write(mac + b"\n" + data)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

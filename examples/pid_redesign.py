@@ -84,7 +84,8 @@ def clearance_study(problem, out: Path, designs: dict, workers: int, quick: bool
     from onboard.design.optimise.clearance_tradeoff import clearance_tradeoff
     shock = problem.load_case("shock")
     drop = dataclasses.replace(shock, name="drop", scenario=DROP, end=1.2,
-                               windows=((0.99, 1.2),), settle=0.3, gradient_window=None)
+                               windows=((0.99, 1.2),), settle=0.3, gradient_window=None,
+                               windows_from="train")
     with_drop = dataclasses.replace(problem, load_cases=(shock, drop))
     ratios = RATIOS[::2] if quick else RATIOS
     result = clearance_tradeoff(with_drop, designs, ratios, workers=workers,

@@ -113,6 +113,9 @@ class Evaluator:
                                      str(case.scenario), f"a scenario of the problem's model {problem.model}")
             if self.model is not original_model:
                 scenario = dataclasses.replace(scenario, model=self.model)
+            if case.windows_from == "settled_state":
+                from .restart import check_restartable
+                check_restartable(problem, case, scenario)
             simulation = prepare(scenario)
             simulation.settings = dataclasses.replace(simulation.settings, state_limit=1e6)
             dt = float(np.median(np.diff(scenario.output_times)))
@@ -338,13 +341,28 @@ class Evaluator:
 
     def window_series(self, case, result) -> dict:
         """The outputs over the case's windows (samples of every window, in order) and
-        ``segments``: the (first, last + 1) sample indices of each window in them."""
-        t = result.t
-        keep, segments = window_samples(t, case.windows)
-        series = {"coords": self.cases[case.name].coords, "time": t[keep], "segments": segments}
-        for name in _NEEDED:
-            if name in result.dataset:
-                series[name] = np.asarray(result.dataset[name].values)[keep]
+        ``segments``: the (first, last + 1) sample indices of each window in them.
+        ``result``: one run through every window, or a list of runs (one per window, in
+        order: design.optimise.restart; a single-element list is one run)."""
+        results = list(result) if isinstance(result, (list, tuple)) else [result]
+        if len(results) == 1:
+            pairs = [(results[0], case.windows)]
+        else:
+            pairs = [(r, [w]) for r, w in zip(results, case.windows)]
+        times, parts, segments, count = [], {name: [] for name in _NEEDED}, [], 0
+        for run, windows in pairs:
+            keep, segs = window_samples(run.t, windows)
+            times.append(run.t[keep])
+            segments += [(a + count, b + count) for a, b in segs]
+            count += len(keep)
+            for name in _NEEDED:
+                if name in run.dataset:
+                    parts[name].append(np.asarray(run.dataset[name].values)[keep])
+        series = {"coords": self.cases[case.name].coords, "time": np.concatenate(times),
+                  "segments": segments}
+        for name, arrays in parts.items():
+            if arrays:
+                series[name] = np.concatenate(arrays)
         return series
 
     def transient(self, values: dict, perturbation: dict | None = None) -> tuple[dict, dict, dict]:
@@ -353,16 +371,22 @@ class Evaluator:
         overrides = self.overrides(values, perturbation)
         series, status = {}, {}
         for case in problem.load_cases:
-            result = self.simulate(case.name, values, perturbation=perturbation)
-            if result.status == "partial":
-                # simulate.integrate turns Ctrl-C/SIGTERM into a partial solution; here it
-                # must stop the tuning run, not be scored as a failed (infeasible) design
-                raise KeyboardInterrupt(f"load case {case.name}: {result.message}")
-            status[case.name] = result.status
-            if result.status != "completed":
+            if case.windows_from == "settled_state":
+                from .restart import run_windows
+                runs = [r for _, r in run_windows(self, case, values, perturbation)]
+            else:
+                runs = [self.simulate(case.name, values, perturbation=perturbation)]
+            for result in runs:
+                if result.status == "partial":
+                    # simulate.integrate turns Ctrl-C/SIGTERM into a partial solution; here
+                    # it must stop the tuning run, not be scored as a failed (infeasible) design
+                    raise KeyboardInterrupt(f"load case {case.name}: {result.message}")
+            failed = [r.status for r in runs if r.status != "completed"]
+            status[case.name] = failed[0] if failed else "completed"
+            if failed:
                 series[case.name] = None
                 continue
-            series[case.name] = self.window_series(case, result)
+            series[case.name] = self.window_series(case, runs)
         objectives, g = {}, {}
         for obj in problem.objectives:
             s = series[obj.load_case]

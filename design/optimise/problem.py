@@ -39,6 +39,7 @@ units)::
     # windows = [["0.99 s", "1.1 s"], ["1.99 s", "2.1 s"]]   # over these windows, or
     # shock_windows = "80 ms"           # one window of 80 ms from each shock's start
     # settle = "0.3 s"                  # run starts 0.3 s before the first window
+    # windows_from = "settled_state"    # or "train" (default): design.optimise.restart
     gradient_window = ["0.995 s", "1.06 s"]  # differentiable RK4 simulation (default: window)
 
     Every load case starts from the levitated equilibrium (controller and amplifier states
@@ -175,6 +176,10 @@ class LoadCase:
     #: s, simulated before the first window and never scored (None: the run starts at 0)
     settle: float | None = quantity("time", default=OPTIONAL, nonnegative=True,
                                     python_default=None)
+    #: "train": the scenario simulated from the start through every window; "settled_state":
+    #: the settling run through the first window, then each further shock window from the
+    #: settled state at the same unbalance phase (design.optimise.restart)
+    windows_from: str = declare(Spec("literal", "train", choices=("train", "settled_state")))
 
     @property
     def window(self) -> tuple:

@@ -30,6 +30,8 @@ repeated eigenvalues of the symmetric rotor at standstill through their cluster 
 
 from __future__ import annotations
 
+import math
+
 import casadi
 import numpy as np
 
@@ -106,10 +108,56 @@ class ModalSensitivity:
         starts = np.searchsorted(f, modal)
         out = []
         for j in range(mag.shape[1]):
-            candidates = {int(np.argmax(mag[:, j]))} | {int(k) for k in starts}
-            best = max((self._refine(f, mag, k, j) for k in candidates), key=lambda p: p[0])
-            out.append(best)
+            top = int(np.argmax(mag[:, j]))
+            candidates = list({top} | {int(k) for k in starts})   # the former set order
+            bounds = self.interval_bounds(f, mag, candidates, j)
+            # in decreasing order of their upper bounds, until no bound can beat the best so
+            # far: the same maximum as refining all (ties: the first in the set order)
+            found, best = {}, -math.inf
+            for position in np.argsort(-bounds, kind="stable"):
+                if bounds[position] < best:
+                    break
+                k = candidates[position]
+                found[k] = self._refine(f, mag, k, j)
+                best = max(best, found[k][0])
+            out.append(max((found[k] for k in candidates if k in found), key=lambda p: p[0]))
         return out
+
+    def interval_bounds(self, f, mag, candidates, j) -> np.ndarray:
+        """Upper bounds of |S_j| on [f[k-1], f[k+1]] for each candidate k (the interval the
+        refinement searches), with a relative margin of 1e-9 for rounding. With
+        T_i(w) = r_ij / (jw - lambda_i), c_i = |jw_k - lambda_i|, d_i the distance of
+        lambda_i to the segment j[w_lo, w_hi] and D = max |w - w_k| on it, the triangle
+        inequality on T_i(w) - T_i(w_k) = r_ij (jw_k - jw) / ((jw - l_i)(jw_k - l_i)) gives
+
+            |S_j(jw)| <= |S_j(jw_k)| + sum_i e_i,   e_i = |r_ij| min(D / (d_i c_i), 1/d_i + 1/c_i),
+
+        and, taking the mode m nearest to resonance (largest |r_mj| / d_m) apart,
+
+            |S_j(jw)| <= |S_j(jw_k) - T_m(w_k)| + |r_mj| / d_m + sum_(i != m) e_i;
+
+        the smaller of the two. A refinement whose bound is below the best value found
+        cannot change the peak (:meth:`peaks`)."""
+        k = np.asarray(candidates, dtype=int)
+        w = 2 * np.pi * f
+        lo, hi, wc = w[np.maximum(k - 1, 0)], w[np.minimum(k + 1, f.size - 1)], w[k]
+        lam = self.eigenvalues[None, :]
+        r = self.residues[j][None, :]
+        nearest = np.clip(lam.imag, lo[:, None], hi[:, None])
+        d = np.abs(1j * nearest - lam)
+        c = np.abs(1j * wc[:, None] - lam)
+        spread = np.maximum(wc - lo, hi - wc)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e = np.abs(r) * np.minimum(spread / (d * c), 1.0 / d + 1.0 / c)
+            e = np.where(d > 0, e, np.inf)
+            terms = r / (1j * wc[:, None] - lam)
+            value = 1.0 + terms.sum(axis=1)
+            m = np.argmax(np.abs(r) / d, axis=1)
+            rows = np.arange(k.size)
+            apart = (np.abs(value - terms[rows, m]) + np.abs(r[0, m]) / d[rows, m]
+                     + e.sum(axis=1) - e[rows, m])
+        bound = np.minimum(mag[k, j] + e.sum(axis=1), np.where(np.isfinite(apart), apart, np.inf))
+        return bound * (1.0 + 1e-9) + 1e-12
 
     def _refine(self, f, mag, k, j):
         """(|S_j|, f) of the bounded scalar maximum in log f between f[k-1] and f[k+1]."""

@@ -149,3 +149,29 @@ def test_pruned_peak_search_equals_refining_every_candidate():
             for k, bound in zip(candidates, bounds):
                 dense = modal(np.geomspace(f[k - 1], f[k + 1], 200))[:, j]
                 assert dense.max() <= bound
+
+
+def test_bounded_minimum_is_scipys_step_for_step():
+    """design.optimise.bounded_minimum against scipy's minimize_scalar(method="bounded") on
+    the screen's own refinement functions (|S| of the rig's lines between grid points) and on
+    a parabola, a cusp and a monotone function: the same x and f(x), bit for bit."""
+    from scipy.optimize import minimize_scalar
+
+    from onboard.design.optimise.bounded_minimum import bounded_minimum
+    from onboard.design.optimise.constraints import ModalSensitivity
+    from onboard.design.optimise.evaluate import Evaluator
+
+    problem = load_problem(ROOT / "examples/pid_redesign.toml")
+    ev = Evaluator(problem)
+    lin = ev.linearisations(ev.baseline)[0]
+    modal = ModalSensitivity(lin.state_matrix, lin.disturbance_inputs, lin.measured_rows)
+    cases = [(lambda x: (x - 0.3) ** 2, -1.0, 2.0, 1e-5), (lambda x: abs(x - 0.7) ** 0.5, 0.0, 1.0, 1e-10),
+             (lambda x: x, 0.0, 1.0, 1e-8)]
+    for centre in (96.0, 250.0, 570.0, 1500.0):
+        for j in range(4):
+            cases.append((lambda lf, j=j: -float(modal(np.exp(lf))[0, j]),
+                          np.log(centre / 1.01), np.log(centre * 1.01), 1e-10))
+    for func, lo, hi, xatol in cases:
+        expected = minimize_scalar(func, bounds=(lo, hi), method="bounded", options={"xatol": xatol})
+        x, fun = bounded_minimum(func, lo, hi, xatol=xatol)
+        assert (x, fun) == (expected.x, expected.fun)

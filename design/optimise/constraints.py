@@ -161,15 +161,15 @@ class ModalSensitivity:
 
     def _refine(self, f, mag, k, j):
         """(|S_j|, f) of the bounded scalar maximum in log f between f[k-1] and f[k+1]."""
-        from scipy.optimize import minimize_scalar
+        from .bounded_minimum import bounded_minimum
         best, best_f = float(mag[k, j]), float(f[k])
         lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
         if hi > lo:
-            r = minimize_scalar(lambda lf: -float(self(np.exp(lf))[0, j]),
-                                bounds=(np.log(lo), np.log(hi)), method="bounded",
-                                options={"xatol": 1e-10})
-            if -r.fun > best:
-                best, best_f = float(-r.fun), float(np.exp(r.x))
+            # scipy's minimize_scalar(method="bounded", xatol=1e-10), step for step
+            x, fun = bounded_minimum(lambda lf: -float(self(np.exp(lf))[0, j]),
+                                     np.log(lo), np.log(hi), xatol=1e-10)
+            if -fun > best:
+                best, best_f = float(-fun), float(np.exp(x))
         return best, best_f
 
 

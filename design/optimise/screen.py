@@ -187,10 +187,12 @@ class RigSearchFunctions:
         if missing:
             samples = {f"z{k}": np.clip(np.asarray([points[s][k] for s in missing]), 0.0, 1.0)
                        for k in range(self.dimension)}
+            # one design per task: a generation mixes screens (~40 ms) with transients
+            # (~0.45 s), and chunks of several designs left one worker idle at its end
             data = run_sweep(self.point, samples=samples,
                              fixed={"problem_file": str(self.problem.file), "screen": True},
                              scheduler=self.client, workers=self.workers, progress=False,
-                             description="global search")
+                             description="global search", chunk_size=1)
             for j, s in enumerate(missing):
                 row = {name: float(data[name].values[j]) for name in data.data_vars
                        if name not in ("error", "done")}

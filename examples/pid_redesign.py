@@ -107,6 +107,10 @@ def feedforward_study(out: Path, workers: int, quick: bool) -> dict:
     from onboard.design.optimise.evaluate import Evaluator
     from onboard.design.optimise.problem import load_problem
     real_problem = load_problem(FEEDFORWARD)
+    # the members of the robust set on the local process pool (the same numbers as serial:
+    # tests/test_tune_robust.py)
+    parallel = dataclasses.replace(real_problem.robust, executor="processes", workers=workers)
+    real_problem = dataclasses.replace(real_problem, robust=parallel)
     ideal_problem = dataclasses.replace(real_problem, accelerometers={},
                                         robust=_phases_only(real_problem.robust))
     evaluators = {"real": Evaluator(real_problem), "ideal": Evaluator(ideal_problem)}

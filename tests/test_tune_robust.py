@@ -183,3 +183,30 @@ def test_processes_executor_gives_the_serial_numbers(tmp_path):
     assert result["objectives"] == expected["objectives"]
     assert [m["objectives"] for m in result["robust"]["members"]] == \
         [m["objectives"] for m in expected["robust"]["members"]]
+
+
+def test_two_problems_of_one_file_run_their_own_members_on_processes(tmp_path):
+    """Two evaluators of one problem file (the second's robust set changed with
+    dataclasses.replace, as examples/pid_redesign.py removes the sensor): on forked workers
+    each evaluates its own members, the numbers of its serial evaluation exactly (the
+    workers inherit the evaluator being evaluated, not the first one of that file)."""
+    import dataclasses
+
+    path = tmp_path / "problem.toml"
+    path.write_text(BASE + WORST.replace('statistic = "worst"',
+                                         'statistic = "worst"\nexecutor = "processes"'))
+    first = Evaluator(load_problem(path), linear=False)
+    robust = first.problem.robust
+    narrow = dataclasses.replace(robust.perturbations[0], values=(-0.05, 0.05))
+    second_problem = dataclasses.replace(first.problem, robust=dataclasses.replace(
+        robust, perturbations=(narrow,)))
+    second = Evaluator(second_problem, linear=False)
+    serial = Evaluator(dataclasses.replace(second_problem, robust=dataclasses.replace(
+        second_problem.robust, executor="serial")), linear=False)
+    values = first.baseline
+    wide = first.evaluate(values)
+    got, expected = second.evaluate(values), serial.evaluate(values)
+    assert [m["objectives"] for m in got["robust"]["members"]] == \
+        [m["objectives"] for m in expected["robust"]["members"]]
+    assert [m["objectives"] for m in got["robust"]["members"]] != \
+        [m["objectives"] for m in wide["robust"]["members"]]

@@ -221,11 +221,22 @@ def _run_members(evaluator, values, perturbations, robust) -> list[dict]:
         return [evaluator.evaluate(values, perturbation=p, robust=False) for p in perturbations]
     from onboard.design.sweep import run_sweep
     from .global_search import _EVALUATORS
-    _EVALUATORS.setdefault(str(evaluator.problem.file), evaluator)   # inherited by the fork
-    data = run_sweep(member_point, samples={"member": np.arange(len(perturbations))},
-                     fixed={"problem_file": str(evaluator.problem.file), "values": dict(values)},
-                     scheduler="processes", workers=robust.workers, progress=False,
-                     description="robust set")
+    # this evaluator, inherited by the forked workers under its problem file's key (two
+    # problems of one file, e.g. a sensor removed with dataclasses.replace, must not share
+    # the first one built); the main process's entry is put back afterwards
+    key = str(evaluator.problem.file)
+    before = _EVALUATORS.get(key)
+    _EVALUATORS[key] = evaluator
+    try:
+        data = run_sweep(member_point, samples={"member": np.arange(len(perturbations))},
+                         fixed={"problem_file": key, "values": dict(values)},
+                         scheduler="processes", workers=robust.workers, progress=False,
+                         description="robust set", chunk_size=1)
+    finally:
+        if before is None:
+            _EVALUATORS.pop(key, None)
+        else:
+            _EVALUATORS[key] = before
     out = []
     for j in range(len(perturbations)):
         row = {name: float(data[name].values[j]) for name in data.data_vars

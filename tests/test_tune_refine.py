@@ -251,6 +251,7 @@ def test_evaluator_functions_transient_constraint_jacobian(rig):
         assert np.max(np.abs(fd[k] - dg[name])) < 1e-4 * np.max(np.abs(fd[k])), name
 
 
+@pytest.mark.slow   # 19 - 23 s on the shared 2-core machine
 def test_gradient_solve_logs_every_iterate_with_its_full_evaluation(rig):
     """Two IPOPT iterations from the rig's (feasible) baseline: every iterate is a
     "gradient" row of the iteration log with the Evaluator's true values, the verdict is

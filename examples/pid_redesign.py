@@ -84,7 +84,8 @@ def clearance_study(problem, out: Path, designs: dict, workers: int, quick: bool
     from onboard.design.optimise.clearance_tradeoff import clearance_tradeoff
     shock = problem.load_case("shock")
     drop = dataclasses.replace(shock, name="drop", scenario=DROP, end=1.2,
-                               windows=((0.99, 1.2),), settle=0.3, gradient_window=None)
+                               windows=((0.99, 1.2),), settle=0.3, gradient_window=None,
+                               windows_from="train")
     with_drop = dataclasses.replace(problem, load_cases=(shock, drop))
     ratios = RATIOS[::2] if quick else RATIOS
     result = clearance_tradeoff(with_drop, designs, ratios, workers=workers,
@@ -106,6 +107,10 @@ def feedforward_study(out: Path, workers: int, quick: bool) -> dict:
     from onboard.design.optimise.evaluate import Evaluator
     from onboard.design.optimise.problem import load_problem
     real_problem = load_problem(FEEDFORWARD)
+    # the members of the robust set on the local process pool (the same numbers as serial:
+    # tests/test_tune_robust.py)
+    parallel = dataclasses.replace(real_problem.robust, executor="processes", workers=workers)
+    real_problem = dataclasses.replace(real_problem, robust=parallel)
     ideal_problem = dataclasses.replace(real_problem, accelerometers={},
                                         robust=_phases_only(real_problem.robust))
     evaluators = {"real": Evaluator(real_problem), "ideal": Evaluator(ideal_problem)}

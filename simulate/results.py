@@ -125,16 +125,25 @@ def describe(dataset: "xr.Dataset") -> "xr.Dataset":
     :data:`MIXED_UNITS`; in place, what is already there is kept. Returns ``dataset``."""
     state_units = dataset.attrs.get("state_units")
     for name in list(dataset.data_vars) + list(dataset.coords):
-        attrs = dataset.variables[name].attrs
-        attrs.setdefault("long_name", _long_name(name))
-        if name in dataset.data_vars and "state_name" in dataset[name].dims:
-            if "state_units" not in attrs and state_units is not None \
-                    and len(json.loads(state_units)) == dataset.sizes["state_name"]:
-                attrs["state_units"] = state_units
-            if "state_units" in attrs:
-                attrs["units"] = MIXED_UNITS
-        attrs.setdefault("units", "1")
+        describe_variable(name, dataset.variables[name].attrs,
+                          name in dataset.data_vars and "state_name" in dataset[name].dims,
+                          state_units, dataset.sizes.get("state_name"))
     return dataset
+
+
+def describe_variable(name: str, attrs: dict, on_states: bool, state_units,
+                      state_count) -> None:
+    """The rule of :func:`describe` for one variable's ``attrs`` (in place): ``on_states``
+    for a data variable along ``state_name`` (``state_count`` entries), ``state_units`` the
+    dataset attribute (a JSON list) or None."""
+    attrs.setdefault("long_name", _long_name(name))
+    if on_states:
+        if "state_units" not in attrs and state_units is not None \
+                and len(json.loads(state_units)) == state_count:
+            attrs["state_units"] = state_units
+        if "state_units" in attrs:
+            attrs["units"] = MIXED_UNITS
+    attrs.setdefault("units", "1")
 
 
 def software_versions() -> dict:

@@ -19,8 +19,6 @@ attribute.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 
@@ -95,18 +93,12 @@ class ResultsContent:
 
     def describe(self) -> None:
         """:func:`simulate.results.describe` on this content (in place)."""
-        from .results import MIXED_UNITS, _long_name
+        from .results import describe_variable
 
         state_units = self.attrs.get("state_units")
         for name, is_coordinate, (dims, _, attrs) in self.ordered():
-            attrs.setdefault("long_name", _long_name(name))
-            if not is_coordinate and "state_name" in dims:
-                if "state_units" not in attrs and state_units is not None \
-                        and len(json.loads(state_units)) == self.sizes["state_name"]:
-                    attrs["state_units"] = state_units
-                if "state_units" in attrs:
-                    attrs["units"] = MIXED_UNITS
-            attrs.setdefault("units", "1")
+            describe_variable(name, attrs, not is_coordinate and "state_name" in dims,
+                              state_units, self.sizes.get("state_name"))
 
     def write(self, path) -> None:
         """Write the file ``to_dataset().to_netcdf(path, engine="netcdf4")`` writes (module

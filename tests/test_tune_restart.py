@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from tune_problems import RIG_SHOCK, ROOT, objective, rig_problem, variable
+from tune_problems import RIG_SHOCK, ROOT, shock_problem_file
 
 from onboard.errors import InputError
 from onboard.design.optimise.problem import load_problem
@@ -15,16 +15,7 @@ from onboard.design.optimise.restart import source_times
 DROP = ROOT / "examples/academic_rig/scenarios/drop_at_rest.toml"
 
 
-def _problem(tmp_path, case: str, scenario=RIG_SHOCK, name="problem.toml"):
-    text = rig_problem(
-        variable("controllers.augmented_pid.proportional_gain", "1500 A/m", "2700 A/m", "log"),
-        f'[[load_cases]]\nname = "shock"\nscenario = "{scenario}"\n{case}',
-        objective("peak_contact_load", "100 N", tdb="DE"),
-        objective("peak_contact_load", "100 N", tdb="NDE"),
-        '[constraints]\nspeeds = ["9500 rpm", "9500 rpm"]\nspeed_points = 1\n')
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+_problem = shock_problem_file
 
 
 @pytest.mark.parametrize("rpm,period", [(9500.0, 1.0), (7300.0, 0.7), (12000.0, 1.3)])
@@ -110,14 +101,7 @@ def test_study_settle_outlasts_the_slowest_mode():
 
 def _refine_all(modal, frequencies):
     """The former ModalSensitivity.peaks: every candidate of every line refined."""
-    f = np.asarray(frequencies, dtype=float)
-    lam = modal.eigenvalues
-    sharp = (lam.imag > 1e-6 * np.abs(lam)) & (-lam.real < 0.02 * np.abs(lam))
-    modes = lam.imag[sharp] / (2 * np.pi)
-    modes = modes[(modes > f.min()) & (modes < f.max())]
-    f = np.unique(np.concatenate([f, modes]))
-    mag = modal(f)
-    starts = np.searchsorted(f, modes)
+    f, mag, starts = modal.candidate_grid(frequencies)
     return [max((modal._refine(f, mag, k, j) for k in {int(np.argmax(mag[:, j]))} |
                  {int(k) for k in starts}), key=lambda p: p[0]) for j in range(mag.shape[1])]
 

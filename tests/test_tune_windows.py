@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from tune_problems import RIG_SHOCK, objective, rig_problem, variable
+from tune_problems import shock_problem_file
 
 from onboard.errors import InputError
 from onboard.design.optimise.objectives import true_value, window_samples
@@ -67,16 +67,7 @@ def test_window_samples_segments():
     assert segments == [(0, 3), (3, 5)]
 
 
-def _problem(tmp_path, case: str):
-    text = rig_problem(
-        variable("controllers.augmented_pid.proportional_gain", "1500 A/m", "2700 A/m", "log"),
-        f'[[load_cases]]\nname = "shock"\nscenario = "{RIG_SHOCK}"\n{case}',
-        objective("peak_contact_load", "100 N", tdb="DE"),
-        objective("peak_contact_load", "100 N", tdb="NDE"),
-        '[constraints]\nspeeds = ["9500 rpm", "9500 rpm"]\nspeed_points = 1\n')
-    path = tmp_path / "problem.toml"
-    path.write_text(text)
-    return path
+_problem = shock_problem_file
 
 
 def _flat(windows):

@@ -60,3 +60,18 @@ seed = 7
 population = 3
 generations = {generations}
 ''')
+
+
+def shock_problem_file(tmp_path, case: str, scenario=RIG_SHOCK, name="problem.toml"):
+    """A one-variable (K_P) problem file on the rig's shock scenario with the load-case
+    fields ``case``, DE and NDE peak-load objectives (100 N references) and the linear
+    screen at 9500 rpm; written to ``tmp_path / name``."""
+    text = rig_problem(
+        variable("controllers.augmented_pid.proportional_gain", "1500 A/m", "2700 A/m", "log"),
+        f'[[load_cases]]\nname = "shock"\nscenario = "{scenario}"\n{case}',
+        objective("peak_contact_load", "100 N", tdb="DE"),
+        objective("peak_contact_load", "100 N", tdb="NDE"),
+        '[constraints]\nspeeds = ["9500 rpm", "9500 rpm"]\nspeed_points = 1\n')
+    path = tmp_path / name
+    path.write_text(text)
+    return path

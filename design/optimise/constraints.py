@@ -90,6 +90,18 @@ class ModalSensitivity:
         s = 2j * np.pi * np.atleast_1d(np.asarray(frequencies, dtype=float))
         return np.abs(1.0 + (1.0 / (s[:, None] - self.eigenvalues[None, :])) @ self.residues.T)
 
+    def candidate_grid(self, frequencies):
+        """(grid f Hz with the damped frequencies of the lightly damped modes inside it
+        merged in, |S| on it (points, lines), the indices of those modes' points): the
+        candidates :meth:`peaks` refines."""
+        f = np.asarray(frequencies, dtype=float)
+        lam = self.eigenvalues
+        sharp = (lam.imag > 1e-6 * np.abs(lam)) & (-lam.real < 0.02 * np.abs(lam))
+        modal = lam.imag[sharp] / (2 * np.pi)
+        modal = modal[(modal > f.min()) & (modal < f.max())]
+        f = np.unique(np.concatenate([f, modal]))
+        return f, self(f), np.searchsorted(f, modal)
+
     def peaks(self, frequencies):
         """[(peak |S_j|, frequency Hz)] per line: the grid maximum and the damped frequencies
         Im(lambda)/2 pi of the lightly damped modes (zeta < 0.02) inside the grid, each
@@ -98,14 +110,7 @@ class ModalSensitivity:
         570.9 Hz peak of 3.83 lay between the points of the 1200-point grid, whose
         refinement around the grid maximum reported 2.91 (baseline: 2.886 at 570.5 Hz
         against 2.806 at 96 Hz)."""
-        f = np.asarray(frequencies, dtype=float)
-        lam = self.eigenvalues
-        sharp = (lam.imag > 1e-6 * np.abs(lam)) & (-lam.real < 0.02 * np.abs(lam))
-        modal = lam.imag[sharp] / (2 * np.pi)
-        modal = modal[(modal > f.min()) & (modal < f.max())]
-        f = np.unique(np.concatenate([f, modal]))
-        mag = self(f)
-        starts = np.searchsorted(f, modal)
+        f, mag, starts = self.candidate_grid(frequencies)
         out = []
         for j in range(mag.shape[1]):
             top = int(np.argmax(mag[:, j]))

@@ -149,10 +149,11 @@ def _checked(path) -> bool:
 
 
 def _same_dimension(unit_a: str, unit_b: str) -> bool:
-    from onboard.codegen.units import _REGISTRY
+    from onboard.codegen.units import _PINT
+    registry = _PINT.registry
     try:
-        a = _REGISTRY.Quantity(1, unit_a.replace("G", "standard_gravity") if unit_a == "G" else unit_a)
-        b = _REGISTRY.Quantity(1, unit_b)
+        a = registry.Quantity(1, unit_a.replace("G", "standard_gravity") if unit_a == "G" else unit_a)
+        b = registry.Quantity(1, unit_b)
         return a.dimensionality == b.dimensionality
     except Exception:
         return False

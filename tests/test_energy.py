@@ -42,7 +42,7 @@ def energy(system, states, p):
     return kinetic + strain + springs
 
 
-def run(duration, samples):
+def run(duration, samples, reltol=1e-12):
     system = build_system(conservative_jeffcott(), n_modes=12)
     p = system.parameter_vector({"speed": SPEED})
     rng = np.random.default_rng(11)
@@ -53,7 +53,7 @@ def run(duration, samples):
     integrator = casadi.integrator(
         "F", "cvodes", {"t": t, "x": x, "ode": system.rhs(t, x, casadi.SX(0, 1), p)}, 0.0,
         list(np.linspace(0.0, duration, samples)),
-        {"abstol": 1e-14, "reltol": 1e-12, "linear_multistep_method": "adams",
+        {"abstol": 1e-2 * reltol, "reltol": reltol, "linear_multistep_method": "adams",
          "nonlinear_solver_iteration": "functional", "max_num_steps": 10**7})
     states = np.array(integrator(x0=x0)["xf"])
     e = energy(system, np.hstack([x0[:, None], states]), p)
@@ -70,6 +70,9 @@ def test_energy_is_conserved_short_run():
 
 @pytest.mark.slow
 def test_energy_is_conserved_long_run():
-    # 20 s (500 periods of the first mode): tolerance 1e-6 (integrator drift only)
-    e, _ = run(20.0, 41)
+    # 20 s (500 periods of the first mode, ~38 000 of the 12th at 1.9 kHz): tolerance 1e-6
+    # (integrator drift only). Adams at reltol 1e-12 drifts linearly, 1.7e-5 over 20 s
+    # (measured 17 Dec 2026; dE/dt of the right-hand side itself is 1e-11 of E per second,
+    # round-off); at reltol 1e-13 the drift is 1.7e-9 over 4 s, so 20 s stay far below 1e-6.
+    e, _ = run(20.0, 41, reltol=1e-13)
     assert np.max(np.abs(e / e[0] - 1)) < 1e-6

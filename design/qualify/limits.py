@@ -67,14 +67,23 @@ class Limit:
         return f"{self.metric.replace('_', ' ')} > {self.threshold / factor:.4g} {unit} ({place})"
 
 
+def check_named_table(file, path: str, name: str, table, name_expected: str,
+                      table_expected: str) -> None:
+    """One-line InputError unless ``[PATH]`` (``path`` = "SECTION.NAME") has a name made of
+    letters, digits and _ and is a table; ``*_expected`` say what was expected."""
+    if not name.isidentifier():
+        raise InputError(file, path, name, name_expected)
+    if not isinstance(table, dict):
+        raise InputError(file, path, table, table_expected)
+
+
 def read_limit(name: str, table, *, file) -> Limit:
     """One ``[limits.NAME]`` table (module docstring)."""
     path = f"limits.{name}"
-    if not name.isidentifier():
-        raise InputError(file, path, name, "a limit name of letters, digits and _ (it names "
-                         "the figure file and the dataset's limit coordinate)")
-    if not isinstance(table, dict):
-        raise InputError(file, path, table, "a table (quantity, tdb/amb/station, threshold)")
+    check_named_table(file, path, name, table,
+                      "a limit name of letters, digits and _ (it names the figure file and "
+                      "the dataset's limit coordinate)",
+                      "a table (quantity, tdb/amb/station, threshold)")
     quantity = read_table({"quantity": table.get("quantity")} if "quantity" in table else {},
                           {"quantity": _COMMON["quantity"]}, file=file, path=path)["quantity"]
     metric, dim, kind = QUANTITIES[quantity]

@@ -58,7 +58,7 @@ from onboard.codegen.fields import (OPTIONAL, POSITIVE, Spec, bound, check_keys,
 from onboard.codegen.units import kind_of_unit
 
 from .distributions import SAMPLERS, Distribution, read_distribution
-from .limits import Limit, read_limit
+from .limits import Limit, check_named_table, read_limit
 
 TOP = {
     "scenario": Spec("string"),
@@ -270,11 +270,9 @@ def _kind(name, units, file, where) -> str:
 
 def _input(name, table, file, units) -> Input:
     path = f"inputs.{name}"
-    if not name.isidentifier():
-        raise InputError(file, path, name, "an input name of letters, digits and _ (it names "
-                         "the dataset's coordinate)")
-    if not isinstance(table, dict):
-        raise InputError(file, path, table, "a table (parameters, mode, distribution...)")
+    check_named_table(file, path, name, table,
+                      "an input name of letters, digits and _ (it names the dataset's coordinate)",
+                      "a table (parameters, mode, distribution...)")
     names = table.get("parameters")
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
         raise InputError(file, f"{path}.parameters", "<missing>" if names is None else names,

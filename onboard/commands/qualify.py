@@ -10,9 +10,10 @@ with one figure per limit.
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
+
+from ._sweep_options import add_sweep_arguments
 
 NAME = "qualify"
 HELP = "Monte Carlo qualification study: probabilities of exceedance and fragility curves"
@@ -22,15 +23,8 @@ def add_arguments(parser):
     parser.add_argument("study", help="qualification study TOML file")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="output folder (default out/qualification/STUDY-NAME)")
-    parser.add_argument("--scheduler", default=None,
-                        help="'serial', or a Dask scheduler address tcp://host:port "
-                             "(default: local processes)")
-    parser.add_argument("--workers", type=int, default=None, help="local processes")
-    parser.add_argument("--resume", action="store_true",
-                        help="continue DIR/runs.nc (the runs already done are kept)")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="tqdm bar over the runs (--no-progress: silent; default: the bar "
-                             "on a terminal, else plain lines on stderr)")
+    add_sweep_arguments(parser, items="runs",
+                        resume_help="continue DIR/runs.nc (the runs already done are kept)")
 
 
 def run(args) -> int:

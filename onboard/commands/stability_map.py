@@ -10,8 +10,9 @@ silences them.
 
 from __future__ import annotations
 
-import argparse
 import time
+
+from ._sweep_options import add_sweep_arguments
 
 NAME = "stability-map"
 HELP = "Floquet stability map for harmonic base rotation, or spectral abscissa over two gains"
@@ -25,16 +26,9 @@ def add_arguments(parser):
     parser.add_argument("--out", metavar="FILE.nc",
                         help="write the map to netCDF (checkpointed while it runs; see "
                              "--resume)")
-    parser.add_argument("--scheduler", default=None,
-                        help="'serial', or a Dask scheduler address tcp://host:port "
-                             "(default: local processes)")
-    parser.add_argument("--workers", type=int, default=None, help="local processes")
-    parser.add_argument("--resume", action="store_true",
-                        help="continue a partial --out file (points already done are kept)")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="tqdm bar over the points (--no-progress: silent; default: the "
-                             "bar on a terminal, else plain lines on stderr: start, about 20 "
-                             "while the map runs, end)")
+    add_sweep_arguments(parser, items="points",
+                        resume_help="continue a partial --out file (points already done are kept)",
+                        progress_tail=": start, about 20 while the map runs, end")
 
 
 def run(args) -> int:
